@@ -1,0 +1,1 @@
+"""ROS 2 adapters: parameters in, messages <-> core calls, messages out."""

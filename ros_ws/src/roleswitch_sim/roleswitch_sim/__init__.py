@@ -1,0 +1,1 @@
+"""roleswitch world: pure simulation core and fast engine (no rclpy) plus thin ROS 2 nodes in .nodes."""

@@ -1,0 +1,25 @@
+from setuptools import find_packages, setup
+
+package_name = "roleswitch_sim"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    package_data={package_name: ["maps/*.yaml"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=False,
+    maintainer="roleswitch developers",
+    maintainer_email="roleswitch@example.com",
+    description="The roleswitch world, fast batch engine, training and paper experiments.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "sim_info = roleswitch_sim.nodes.sim_info:main",
+        ],
+    },
+)

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# The test command: set up if needed, then run the whole suite (unit + rclpy integration).
+#   scripts/test.sh [pytest args...]
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+bash scripts/setup.sh
+# shellcheck disable=SC1091
+source scripts/env.sh
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST   # tests never leave the machine
+exec python -m pytest tests "$@"

@@ -1,0 +1,115 @@
+"""Test environment: discovery on loopback, a test-unique ROS domain, helpers to run nodes.
+
+Set before anything imports rclpy, so every node this test session creates or spawns
+stays on this machine and on its own domain.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+for pkg in ("roleswitch_robot", "roleswitch_sim"):
+    p = str(ROOT / "ros_ws" / "src" / pkg)
+    if p not in sys.path:
+        sys.path.insert(0, p)
+
+if "ROLESWITCH_TEST_DOMAIN_ID" in os.environ:
+    os.environ["ROS_DOMAIN_ID"] = os.environ["ROLESWITCH_TEST_DOMAIN_ID"]
+else:
+    # 101..200: away from the default 0 and from other test sessions on this machine.
+    os.environ["ROS_DOMAIN_ID"] = str(101 + os.getpid() % 100)
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ.pop("ROS_LOCALHOST_ONLY", None)
+os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".cache" / "numba"))
+os.environ.setdefault("PYTHONUNBUFFERED", "1")
+
+RS_RUN = ROOT / "scripts" / "rs-run"
+
+
+def ros_available() -> bool:
+    try:
+        import rclpy  # noqa: F401
+
+        import roleswitch_msgs.msg  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+requires_ros = pytest.mark.skipif(not ros_available(), reason="ROS workspace not built/sourced (run scripts/test.sh)")
+
+
+class Processes:
+    """Spawns node processes in their own process groups and ends exactly those."""
+
+    def __init__(self) -> None:
+        self.procs: list[subprocess.Popen] = []
+
+    def run(self, package: str, executable: str, *args: str, namespace: str | None = None,
+            params: dict | None = None, log: Path | None = None) -> subprocess.Popen:
+        cmd = [sys.executable, str(RS_RUN), package, executable, *args]
+        ros_args = []
+        if namespace:
+            ros_args += ["-r", f"__ns:={namespace}"]
+        for k, v in (params or {}).items():
+            ros_args += ["-p", f"{k}:={v}"]
+        if ros_args:
+            cmd += ["--ros-args", *ros_args]
+        out = open(log, "w") if log else subprocess.DEVNULL
+        proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, start_new_session=True,
+                                env=os.environ.copy())
+        self.procs.append(proc)
+        return proc
+
+    def stop(self, proc: subprocess.Popen, timeout: float = 5.0) -> int:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGINT)
+            try:
+                proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+        return proc.returncode
+
+    def stop_all(self) -> None:
+        for p in reversed(self.procs):
+            self.stop(p)
+        self.procs.clear()
+
+
+@pytest.fixture
+def processes():
+    procs = Processes()
+    yield procs
+    procs.stop_all()
+
+
+@pytest.fixture
+def rclpy_context():
+    import rclpy
+    from rclpy.context import Context
+    ctx = Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def spin_until(node, predicate, timeout: float, executor=None) -> bool:
+    """Spin `node` until predicate() is true or timeout [s] passes."""
+    import rclpy
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if executor is not None:
+            executor.spin_once(timeout_sec=0.05)
+        else:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        if predicate():
+            return True
+    return predicate()
