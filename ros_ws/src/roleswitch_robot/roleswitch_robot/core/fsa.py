@@ -1,0 +1,280 @@
+"""The role FSAs of PAPER §5 (SOLDIER, MECHANIC, FORAGER with FIND_OBJECT and
+COLLECT_OBJECT), one iteration at a time; every movement sums in AVOID_OBSTACLES.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import schemas as ms
+from .jit import njit
+from .layout import (
+    R_BASE_KNOWN,
+    R_BASE_X,
+    R_BASE_Y,
+    R_ENEMY_T,
+    R_ENEMY_VX,
+    R_ENEMY_VY,
+    R_ENEMY_X,
+    R_ENEMY_Y,
+    R_FSA,
+    R_GOAL_X,
+    R_GOAL_Y,
+    R_HOLDING,
+    R_ITER,
+    R_MAGNET,
+    R_MARKER_CMD,
+    R_MARKER_ID,
+    R_MARKER_X,
+    R_MARKER_Y,
+    R_ROLE,
+    R_TH,
+    R_V,
+    R_W,
+    R_X,
+    R_Y,
+)
+from .params import (
+    P_AVOID_GAIN,
+    P_AVOID_PAST_GAIN,
+    P_BASE_DROP_RADIUS,
+    P_DT,
+    P_ENEMY_TRACK_TIMEOUT,
+    P_FIX_REACH,
+    P_HERD_DISTANCE,
+    P_HERD_GAIN,
+    P_HERD_WANDER_GAIN,
+    P_MARKER_OFFSET,
+    P_MAX_SPEED,
+    P_MOVE_TO_GAIN,
+    P_NEAR_MARKER,
+    P_PICKUP_REACH,
+    P_SPHERE_OF_INFLUENCE,
+    P_WANDER_GAIN,
+)
+from .percept import (
+    DD_BEARING,
+    DD_COUNT,
+    DD_RANGE,
+    EN_COUNT,
+    MI_BEARING,
+    MI_COUNT,
+    MI_RANGE,
+    MK_BEARING,
+    MK_COUNT,
+    MK_ID,
+    MK_RANGE,
+    RB_COUNT,
+    RB_SX,
+    RB_SY,
+)
+from .roles import FORAGER, MECHANIC, SOLDIER
+
+# FSA states (R_FSA).
+HERDING = 0
+INTERCEPT = 1
+MOVE_TO_DEAD = 2
+EXPLORE = 3          # FORAGER / FIND_OBJECT
+MOVE_TO_MARKER = 4
+MOVE_TO_MINE = 5     # COLLECT_OBJECT / MOVE_TO_OBJECT(mine)
+PICKUP = 6           # COLLECT_OBJECT / PICKUP_OBJECT
+MOVE_TO_GOAL = 7     # COLLECT_OBJECT / MOVE_TO_GOAL(base)
+DROP = 8             # COLLECT_OBJECT / DROP_IN_BASKET
+STOPPED = 9          # dead: STOP
+FSA_NAMES = ("HERDING", "INTERCEPT", "MOVE_TO_DEAD", "EXPLORE", "MOVE_TO_MARKER", "MOVE_TO_MINE",
+             "PICKUP", "MOVE_TO_GOAL", "DROP", "STOPPED")
+MARKER_NONE, MARKER_PLACE, MARKER_REMOVE = 0, 1, 2
+
+
+@njit
+def initial_state(role: int) -> int:
+    return EXPLORE if role == FORAGER else HERDING
+
+
+@njit
+def _blob_xy(r: np.ndarray, rng: float, bearing: float) -> tuple[float, float]:
+    """Robot-frame (x, y) of a blob."""
+    return rng * math.cos(bearing), rng * math.sin(bearing)
+
+
+@njit
+def _drive(r: np.ndarray, p: np.ndarray, params: np.ndarray, gx: float, gy: float, goal_gain: float,
+           wander_gain: float, past_gain: float, dock_reach: float, visited: np.ndarray,
+           states: np.ndarray, k: int, has_goal: bool) -> None:
+    """Weighted sum of schemas -> (v, w). gx, gy: goal in the robot frame.
+    Near the goal object the avoidance of it fades (docking), or a mechanic could never
+    touch the robot it must fix."""
+    avx, avy = ms.avoid_obstacles(p)
+    avoid_w = params[P_AVOID_GAIN]
+    gd = 1e9
+    vx = vy = 0.0
+    if has_goal:
+        gd = math.hypot(gx, gy)
+        if dock_reach > 0.0:
+            avoid_w *= max(0.0, min(1.0, (gd - dock_reach) / params[P_SPHERE_OF_INFLUENCE]))
+        mx, my = ms.move_to(gx, gy)
+        vx += goal_gain * mx
+        vy += goal_gain * my
+        c, s = math.cos(r[R_TH]), math.sin(r[R_TH])
+        r[R_GOAL_X] = r[R_X] + c * gx - s * gy
+        r[R_GOAL_Y] = r[R_Y] + s * gx + c * gy
+    vx += avoid_w * avx
+    vy += avoid_w * avy
+    if wander_gain > 0.0:
+        wx, wy = ms.wander(r, params, states, k)
+        vx += wander_gain * wx
+        vy += wander_gain * wy
+    if past_gain > 0.0:
+        px, py = ms.avoid_past(r, visited, params)
+        vx += past_gain * px
+        vy += past_gain * py
+    v, w = ms.to_command(vx, vy, gd, params)
+    r[R_V] = v
+    r[R_W] = w
+
+
+@njit
+def _explore(r, p, params, visited, states, k) -> None:
+    _drive(r, p, params, 0.0, 0.0, 0.0, params[P_WANDER_GAIN], params[P_AVOID_PAST_GAIN], 0.0,
+           visited, states, k, False)
+
+
+@njit
+def _goto(r, p, params, gx, gy, dock_reach, visited, states, k) -> None:
+    _drive(r, p, params, gx, gy, params[P_MOVE_TO_GAIN], 0.0, 0.0, dock_reach, visited, states, k, True)
+
+
+@njit
+def _herding(r, p, params, visited, states, k) -> None:
+    """HERDING: AVOID_OBSTACLES + WANDER + MOVE_TO(centre of the robots seen)."""
+    n = p[RB_COUNT]
+    gx = gy = 0.0
+    has = False
+    if n > 0.0:
+        gx, gy = p[RB_SX] / n, p[RB_SY] / n
+        has = math.hypot(gx, gy) > params[P_HERD_DISTANCE]
+    _drive(r, p, params, gx, gy, params[P_HERD_GAIN], params[P_HERD_WANDER_GAIN], 0.0, 0.0,
+           visited, states, k, has)
+
+
+@njit
+def soldier_step(r, p, params, visited, states, k) -> None:
+    """No enemy seen -> HERDING; enemy seen (or freshly tracked) -> INTERCEPT."""
+    tracked = r[R_ITER] - r[R_ENEMY_T] <= params[P_ENEMY_TRACK_TIMEOUT]
+    if p[EN_COUNT] > 0.0 or tracked:
+        r[R_FSA] = INTERCEPT
+        speed = params[P_MAX_SPEED] * params[P_DT]
+        ix, iy = ms.intercept_point(r[R_ENEMY_X], r[R_ENEMY_Y], r[R_ENEMY_VX], r[R_ENEMY_VY],
+                                    r[R_X], r[R_Y], speed)
+        gx, gy = ms.point_in_robot_frame(r, ix, iy)
+        _goto(r, p, params, gx, gy, 0.0, visited, states, k)
+    else:
+        r[R_FSA] = HERDING
+        _herding(r, p, params, visited, states, k)
+
+
+@njit
+def mechanic_step(r, p, params, visited, states, k) -> None:
+    """No stuck robot seen -> HERDING; one seen -> MOVE_TO_OBJECT(dead robot); the fix
+    happens on contact (the world's repair)."""
+    if p[DD_COUNT] > 0.0:
+        r[R_FSA] = MOVE_TO_DEAD
+        gx, gy = _blob_xy(r, p[DD_RANGE], p[DD_BEARING])
+        _goto(r, p, params, gx, gy, params[P_FIX_REACH], visited, states, k)
+    else:
+        r[R_FSA] = HERDING
+        _herding(r, p, params, visited, states, k)
+
+
+@njit
+def forager_step(r, p, params, visited, states, k) -> None:
+    """FORAGER: FIND_OBJECT (EXPLORE; a mine seen -> drop a marker next to it), MOVE_TO
+    the marker (near it: mine seen -> COLLECT_OBJECT, else remove the marker), and
+    COLLECT_OBJECT: MOVE_TO(mine) -> PICKUP -> MOVE_TO_GOAL(last known base) -> DROP."""
+    r[R_MARKER_CMD] = MARKER_NONE
+    state = int(r[R_FSA])
+    holding = r[R_HOLDING] > 0.0
+    marker_seen = p[MK_COUNT] > 0.0
+    mine_seen = p[MI_COUNT] > 0.0
+
+    if holding:
+        if state != DROP:
+            state = MOVE_TO_GOAL
+        r[R_MAGNET] = 1.0
+    elif state == DROP or state == PICKUP or state == MOVE_TO_GOAL:
+        # after a drop (or a pickup that failed / a mine lost): marker seen -> go to it, else FIND_OBJECT
+        state = MOVE_TO_MARKER if marker_seen else EXPLORE
+        r[R_MAGNET] = 0.0
+    if state == MOVE_TO_MINE and not mine_seen:
+        state = MOVE_TO_MARKER if marker_seen else EXPLORE
+    if state == MOVE_TO_MARKER and not marker_seen:
+        state = EXPLORE
+    if state == EXPLORE or state == HERDING or state == INTERCEPT or state == MOVE_TO_DEAD or state == STOPPED:
+        if marker_seen:
+            state = MOVE_TO_MARKER
+        elif mine_seen:
+            # FIND_OBJECT found a mine: drop a marker next to it, then leave FIND_OBJECT
+            mx, my = _blob_xy(r, p[MI_RANGE] - params[P_MARKER_OFFSET], p[MI_BEARING])
+            c, s = math.cos(r[R_TH]), math.sin(r[R_TH])
+            r[R_MARKER_CMD] = MARKER_PLACE
+            r[R_MARKER_X] = r[R_X] + c * mx - s * my
+            r[R_MARKER_Y] = r[R_Y] + s * mx + c * my
+            state = MOVE_TO_MARKER
+        else:
+            state = EXPLORE
+
+    if state == MOVE_TO_MARKER and marker_seen and p[MK_RANGE] < params[P_NEAR_MARKER]:
+        if mine_seen:
+            state = MOVE_TO_MINE
+        else:
+            r[R_MARKER_CMD] = MARKER_REMOVE
+            r[R_MARKER_ID] = p[MK_ID]
+            state = EXPLORE
+    if state == MOVE_TO_MINE and p[MI_RANGE] < params[P_PICKUP_REACH]:
+        state = PICKUP
+    if state == MOVE_TO_GOAL and r[R_BASE_KNOWN] > 0.0:
+        bx, by = ms.point_in_robot_frame(r, r[R_BASE_X], r[R_BASE_Y])
+        if math.hypot(bx, by) < params[P_BASE_DROP_RADIUS]:
+            state = DROP
+
+    r[R_FSA] = state
+    if state == EXPLORE:
+        r[R_MAGNET] = 0.0
+        _explore(r, p, params, visited, states, k)
+    elif state == MOVE_TO_MARKER:
+        if r[R_MARKER_CMD] == MARKER_PLACE:
+            gx, gy = ms.point_in_robot_frame(r, r[R_MARKER_X], r[R_MARKER_Y])
+        else:
+            gx, gy = _blob_xy(r, p[MK_RANGE], p[MK_BEARING])
+        _goto(r, p, params, gx, gy, 0.0, visited, states, k)
+    elif state == MOVE_TO_MINE:
+        gx, gy = _blob_xy(r, p[MI_RANGE], p[MI_BEARING])
+        _goto(r, p, params, gx, gy, params[P_PICKUP_REACH], visited, states, k)
+    elif state == PICKUP:
+        r[R_MAGNET] = 1.0
+        r[R_V] = 0.0
+        r[R_W] = 0.0
+    elif state == MOVE_TO_GOAL:
+        if r[R_BASE_KNOWN] > 0.0:
+            gx, gy = ms.point_in_robot_frame(r, r[R_BASE_X], r[R_BASE_Y])
+            _goto(r, p, params, gx, gy, params[P_BASE_DROP_RADIUS], visited, states, k)
+        else:
+            _explore(r, p, params, visited, states, k)   # base never seen yet: look for it
+    elif state == DROP:
+        r[R_MAGNET] = 0.0
+        r[R_V] = 0.0
+        r[R_W] = 0.0
+
+
+@njit
+def role_step(r, p, params, visited, states, k) -> None:
+    role = int(r[R_ROLE])
+    if role == SOLDIER:
+        soldier_step(r, p, params, visited, states, k)
+    elif role == MECHANIC:
+        mechanic_step(r, p, params, visited, states, k)
+    else:
+        forager_step(r, p, params, visited, states, k)
+    if role != FORAGER:
+        r[R_MARKER_CMD] = MARKER_NONE

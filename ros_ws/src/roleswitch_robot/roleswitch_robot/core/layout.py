@@ -1,0 +1,53 @@
+"""One robot's state as a float64 row: R_<NAME> index constants.
+
+Pose and memory are in the robot's odom frame (in simulation odom = world). The world
+writes R_STATUS, R_HOLDING and the R_EV_* event flags; the robot core writes the rest.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+R_X, R_Y, R_TH = 0, 1, 2                 # [m, m, rad] pose
+R_V, R_W = 3, 4                          # [m/s, rad/s] command issued this iteration
+R_STATUS = 5                             # 0 alive, 1 killed, 2 stuck (world's truth)
+R_ROLE = 6                               # FORAGER/SOLDIER/MECHANIC
+R_FSA = 7                                # role FSA state (fsa.py)
+R_HOLDING = 8                            # 1 while a mine is on the electromagnet (world's truth)
+R_MAGNET = 9                             # electromagnet command
+R_MARKER_CMD = 10                        # 0 none, 1 place, 2 remove (this iteration)
+R_MARKER_X, R_MARKER_Y = 11, 12          # [m] where to place
+R_MARKER_ID = 13                         # marker to remove (-1 = nearest)
+R_BASE_KNOWN, R_BASE_X, R_BASE_Y = 14, 15, 16   # last known base location
+R_WANDER_DIR, R_WANDER_T = 17, 18        # [rad odom] wander heading, iterations left
+R_ENEMY_T, R_ENEMY_X, R_ENEMY_Y = 19, 20, 21    # last enemy fix: iteration, position
+R_ENEMY_VX, R_ENEMY_VY = 22, 23          # [m/iteration] estimated enemy velocity
+R_CONTROLLER = 24                        # teams.py: FIXED, HANDCODED, QLEARN
+R_QL_PREV_S, R_QL_PREV_A = 25, 26        # last decision (-1 = none: restart)
+R_QL_TIMER = 27                          # iterations since the last decision
+R_QL_REWARD = 28                         # reward accumulated since the last decision
+R_QL_BITS = 29                           # trigger bits at the last consultation
+R_QL_ALPHA, R_QL_EPS = 30, 31            # this trial's learning / exploration rate
+R_QL_DECISIONS, R_QL_EXPLORED = 32, 33   # counters
+R_QL_REASON = 34                         # why the last decision: 0 start, 1 event, 2 triggers, 3 timeout
+R_EV_DELIVERED = 35                      # world: this robot dropped a mine at the base this iteration
+R_EV_FIXED = 36                          # world: this robot repaired a dead robot this iteration
+R_EV_REPAIRED = 37                       # world: this robot was repaired this iteration
+R_ITER = 38                              # iteration counter seen by the robot
+R_ROLE_T0, R_ROLE_T1, R_ROLE_T2 = 39, 40, 41    # iterations spent alive in each role
+R_DELIVERED, R_FIXES = 42, 43            # totals
+R_GOAL_X, R_GOAL_Y = 44, 45              # current MOVE_TO goal (for logs and pictures)
+N_ROBOT = 46
+
+REASONS = ("start", "event", "triggers", "timeout")
+
+
+def new_robot_row(x: float, y: float, theta: float, role: int, controller: int) -> np.ndarray:
+    r = np.zeros(N_ROBOT)
+    r[R_X], r[R_Y], r[R_TH] = x, y, theta
+    r[R_ROLE] = role
+    r[R_CONTROLLER] = controller
+    r[R_QL_PREV_S] = r[R_QL_PREV_A] = -1.0
+    r[R_QL_BITS] = -1.0
+    r[R_MARKER_ID] = -1.0
+    r[R_ENEMY_T] = -1e9
+    return r

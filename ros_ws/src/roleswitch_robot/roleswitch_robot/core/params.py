@@ -1,0 +1,121 @@
+"""Robot parameters: one float64 row, every entry named, with its unit and why.
+
+`RobotParams` is the readable form (a dataclass a node fills from ROS parameters and the
+engine from a config); `.array()` packs it for the compiled core, where each field is
+read by its index constant (P_<NAME>).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+
+@dataclasses.dataclass
+class RobotParams:
+    # --- triggers (PAPER §3) ---
+    detect_range: float = 30.0        # [m] Detect_Enemy / Detect_Dead range (paper: 30.0 m)
+    safety_margin: float = 3.0        # [m] Is_Invasion / Is_DieOff: one object this close is enough [open]
+    # --- sensing of the other objects (MissionLab DETECT_OBJECT ranges are [open]) ---
+    mine_range: float = 3.0           # [m] mines are small: seen only close up, so foragers must explore
+    # --- motion (Pioneer2-DXE) ---
+    max_speed: float = 0.5            # [m/s] a safe Pioneer2-DXE speed (hardware max ~1.6 m/s)
+    max_turn: float = 1.75            # [rad/s] about 100 deg/s
+    turn_gain: float = 2.5            # [1/s] angular rate per rad of heading error
+    dt: float = 0.1                   # [s] one iteration: 0.05 m per iteration at max_speed
+    # --- motor schemas: gains of the weighted sums (PAPER §5) ---
+    avoid_gain: float = 1.5           # AVOID_OBSTACLES weight
+    sphere_of_influence: float = 1.2  # [m] obstacles farther than this (from the robot's surface) are ignored
+    avoid_safety: float = 0.1         # [m] surface distance at which repulsion is maximal
+    wander_gain: float = 0.4          # WANDER weight
+    wander_persistence: float = 30.0  # [iterations] a wander direction is kept this long
+    move_to_gain: float = 1.0         # MOVE_TO weight
+    avoid_past_gain: float = 0.8      # AVOID_PAST weight (EXPLORE)
+    past_cell: float = 2.0            # [m] cell of the per-robot visited map
+    herd_gain: float = 0.6            # MOVE_TO(centre of the group) weight in HERDING
+    herd_wander_gain: float = 0.6     # WANDER weight in HERDING
+    herd_distance: float = 4.0        # [m] no pull to the group centre closer than this
+    # --- object handling (PAPER: 0.1 m thresholds) ---
+    near_marker: float = 0.1          # [m] "when near it (< 0.1 m)"
+    pickup_reach: float = 0.35        # [m] centre-to-mine distance at which the electromagnet grabs (radius 0.25 + 0.1)
+    base_drop_radius: float = 1.0     # [m] drop in the basket when this close to the base (pole) position
+    fix_reach: float = 0.6            # [m] centre-to-centre distance of a mechanic's bump (2 * radius + 0.1)
+    marker_offset: float = 0.3        # [m] a marker is dropped this far from the mine, towards the robot
+    enemy_track_timeout: float = 50.0  # [iterations] an enemy estimate older than this is forgotten
+    # --- Q-learner (PAPER §4, MissionLab QLEARN defaults) ---
+    learning_rate: float = 0.1        # alpha
+    learning_rate_decay: float = 0.9  # alpha *= this once per trial
+    exploration_rate: float = 0.1     # epsilon (random role with this probability)
+    exploration_decay: float = 1.0    # epsilon *= this once per trial
+    discount: float = 0.8             # gamma
+    action_timeout: float = 300.0     # [iterations] the learner is re-consulted after this long in a role
+    reward_mine: float = 20.0         # reward for dropping a mine at the base (R4)
+    reward_fix: float = 10.0          # reward for repairing a dead robot as MECHANIC (R4)
+    q_init_low: float = 1.0           # Q initialised uniformly in [low, high)
+    q_init_high: float = 2.0
+    learning: float = 1.0             # 1 = learn, 0 = frozen table, greedy (pure transfer)
+
+    def array(self) -> np.ndarray:
+        vals = [float(getattr(self, f.name)) for f in dataclasses.fields(self)]
+        for f, v in zip(dataclasses.fields(self), vals):
+            if not math.isfinite(v):
+                raise ValueError(f"robot parameter {f.name} must be finite, got {v}")
+        return np.array(vals, dtype=np.float64)
+
+    def replace(self, **kw) -> RobotParams:
+        unknown = set(kw) - {f.name for f in dataclasses.fields(self)}
+        if unknown:
+            raise ValueError(f"unknown robot parameter(s): {', '.join(sorted(unknown))}")
+        return dataclasses.replace(self, **kw)
+
+
+# Index constants P_<NAME> (compile-time constants inside numba functions); a test checks
+# they match the dataclass field order.
+P_DETECT_RANGE = 0
+P_SAFETY_MARGIN = 1
+P_MINE_RANGE = 2
+P_MAX_SPEED = 3
+P_MAX_TURN = 4
+P_TURN_GAIN = 5
+P_DT = 6
+P_AVOID_GAIN = 7
+P_SPHERE_OF_INFLUENCE = 8
+P_AVOID_SAFETY = 9
+P_WANDER_GAIN = 10
+P_WANDER_PERSISTENCE = 11
+P_MOVE_TO_GAIN = 12
+P_AVOID_PAST_GAIN = 13
+P_PAST_CELL = 14
+P_HERD_GAIN = 15
+P_HERD_WANDER_GAIN = 16
+P_HERD_DISTANCE = 17
+P_NEAR_MARKER = 18
+P_PICKUP_REACH = 19
+P_BASE_DROP_RADIUS = 20
+P_FIX_REACH = 21
+P_MARKER_OFFSET = 22
+P_ENEMY_TRACK_TIMEOUT = 23
+P_LEARNING_RATE = 24
+P_LEARNING_RATE_DECAY = 25
+P_EXPLORATION_RATE = 26
+P_EXPLORATION_DECAY = 27
+P_DISCOUNT = 28
+P_ACTION_TIMEOUT = 29
+P_REWARD_MINE = 30
+P_REWARD_FIX = 31
+P_Q_INIT_LOW = 32
+P_Q_INIT_HIGH = 33
+P_LEARNING = 34
+N_PARAMS = 35
+
+# Reward functions of Table 3: (reward for a fixed robot, reward for a collected mine).
+REWARD_FUNCTIONS = {"R1": (50.0, 10.0), "R2": (20.0, 10.0), "R3": (20.0, 20.0), "R4": (10.0, 20.0), "R5": (10.0, 50.0)}
+DEFAULT_REWARD_FN = "R4"
+
+
+def with_reward_fn(params: RobotParams, name: str) -> RobotParams:
+    if name not in REWARD_FUNCTIONS:
+        raise ValueError(f"unknown reward function {name!r}; expected one of {', '.join(REWARD_FUNCTIONS)}")
+    fix, mine = REWARD_FUNCTIONS[name]
+    return params.replace(reward_fix=fix, reward_mine=mine)

@@ -1,0 +1,128 @@
+"""What a robot perceives in one iteration, reduced to one float row (the percept).
+
+The input is a blob list — (kind, bearing [rad, CCW from the heading], range [m], id) for
+every object seen — and obstacle echoes (bearing, distance to the robot's surface). In the
+fast engine the world computes them geometrically; on a robot they come from the barcode
+detector and the sonars. Either way `add_blob` / `add_obstacle` fold them into the same
+row, so everything downstream is one code path.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .jit import njit
+from .params import P_AVOID_SAFETY, P_DETECT_RANGE, P_MINE_RANGE, P_SPHERE_OF_INFLUENCE
+
+# Object kinds (same numbers as roleswitch_msgs/Blob KIND_*).
+KIND_UNKNOWN = 0
+KIND_ENEMY = 1
+KIND_BASE = 2
+KIND_MINE = 3
+KIND_MARKER = 4
+KIND_ROBOT_ALIVE = 5
+KIND_ROBOT_DEAD = 6
+KIND_NAMES = ("UNKNOWN", "ENEMY", "BASE", "MINE", "MARKER", "ROBOT_ALIVE", "ROBOT_DEAD")
+
+# Percept row layout. *_RANGE holds the nearest object's range (inf when none).
+EN_COUNT, EN_RANGE, EN_BEARING, EN_SUM, EN_ID = 0, 1, 2, 3, 4
+DD_COUNT, DD_RANGE, DD_BEARING, DD_SUM, DD_ID = 5, 6, 7, 8, 9
+MI_COUNT, MI_RANGE, MI_BEARING, MI_ID = 10, 11, 12, 13
+MK_COUNT, MK_RANGE, MK_BEARING, MK_ID = 14, 15, 16, 17
+BA_COUNT, BA_RANGE, BA_BEARING = 18, 19, 20
+RB_COUNT, RB_SX, RB_SY = 21, 22, 23          # live robots seen: count and sum of relative (x, y)
+OB_VX, OB_VY, OB_NEAREST = 24, 25, 26        # AVOID_OBSTACLES vector (robot frame), nearest surface distance
+N_PERCEPT = 27
+
+# 10000 / d^2 is what the paper sums; d is clamped so one object at d ~ 0 stays finite.
+_MIN_D = 0.01
+
+
+def new_percept() -> np.ndarray:
+    p = np.zeros(N_PERCEPT)
+    clear_percept(p)
+    return p
+
+
+@njit
+def clear_percept(p: np.ndarray) -> None:
+    p[:] = 0.0
+    for k in (EN_RANGE, DD_RANGE, MI_RANGE, MK_RANGE, BA_RANGE, OB_NEAREST):
+        p[k] = np.inf
+    for k in (EN_ID, DD_ID, MI_ID, MK_ID):
+        p[k] = -1.0
+
+
+@njit
+def _nearest(p: np.ndarray, count: int, rng_i: int, brg_i: int, rng: float, brg: float) -> bool:
+    p[count] += 1.0
+    if rng < p[rng_i]:
+        p[rng_i] = rng
+        p[brg_i] = brg
+        return True
+    return False
+
+
+@njit
+def add_blob(p: np.ndarray, kind: int, bearing: float, rng: float, obj_id: float, params: np.ndarray) -> None:
+    """Fold one perceived object into the percept (objects out of their range are ignored)."""
+    if not (math.isfinite(bearing) and math.isfinite(rng)) or rng < 0.0:
+        return
+    detect = params[P_DETECT_RANGE]
+    if kind == KIND_ENEMY:
+        if rng <= detect:
+            if _nearest(p, EN_COUNT, EN_RANGE, EN_BEARING, rng, bearing):
+                p[EN_ID] = obj_id
+            d = max(rng, _MIN_D)
+            p[EN_SUM] += 10000.0 / (d * d)
+    elif kind == KIND_ROBOT_DEAD:
+        if rng <= detect:
+            if _nearest(p, DD_COUNT, DD_RANGE, DD_BEARING, rng, bearing):
+                p[DD_ID] = obj_id
+            d = max(rng, _MIN_D)
+            p[DD_SUM] += 10000.0 / (d * d)
+    elif kind == KIND_MINE:
+        if rng <= params[P_MINE_RANGE]:
+            if _nearest(p, MI_COUNT, MI_RANGE, MI_BEARING, rng, bearing):
+                p[MI_ID] = obj_id
+    elif kind == KIND_MARKER:
+        if rng <= detect:
+            if _nearest(p, MK_COUNT, MK_RANGE, MK_BEARING, rng, bearing):
+                p[MK_ID] = obj_id
+    elif kind == KIND_BASE:
+        if rng <= detect:
+            _nearest(p, BA_COUNT, BA_RANGE, BA_BEARING, rng, bearing)
+    elif kind == KIND_ROBOT_ALIVE:
+        if rng <= detect:
+            p[RB_COUNT] += 1.0
+            p[RB_SX] += rng * math.cos(bearing)
+            p[RB_SY] += rng * math.sin(bearing)
+
+
+@njit
+def add_obstacle(p: np.ndarray, bearing: float, surface_distance: float, params: np.ndarray) -> None:
+    """AVOID_OBSTACLES for one echo: repulsion grows linearly from the sphere of influence
+    to the safety distance, where it is 1 (then saturates), pointing away from the echo."""
+    if not (math.isfinite(bearing) and math.isfinite(surface_distance)):
+        return
+    soi = params[P_SPHERE_OF_INFLUENCE]
+    safe = params[P_AVOID_SAFETY]
+    if surface_distance < p[OB_NEAREST]:
+        p[OB_NEAREST] = surface_distance
+    if surface_distance >= soi:
+        return
+    mag = 1.0 if surface_distance <= safe else (soi - surface_distance) / (soi - safe)
+    p[OB_VX] -= mag * math.cos(bearing)
+    p[OB_VY] -= mag * math.sin(bearing)
+
+
+def percept_from_blobs(blobs, obstacles, params: np.ndarray) -> np.ndarray:
+    """Python entry for nodes/tests: blobs = iterable of (kind, bearing, range, id);
+    obstacles = iterable of (bearing, surface_distance)."""
+    p = new_percept()
+    for kind, bearing, rng, obj_id in blobs:
+        add_blob(p, int(kind), float(bearing), float(rng), float(obj_id), params)
+    for bearing, dist in obstacles:
+        add_obstacle(p, float(bearing), float(dist), params)
+    return p

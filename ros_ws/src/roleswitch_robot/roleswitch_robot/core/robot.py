@@ -1,0 +1,133 @@
+"""One robot's whole decision for one iteration: percept -> memories -> role -> FSA -> command.
+
+`robot_step` is what the fast engine calls for every robot of every world, and what the
+ROS nodes call for their one robot. Inputs: the robot row (pose, world status, event
+flags), its percept row, its Q-table and visited map, the parameter row and a random
+stream. Outputs (in the row): R_V, R_W, R_MAGNET, R_MARKER_CMD/X/Y/ID, R_ROLE, R_FSA.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import qlearner as ql
+from . import schemas as ms
+from .fsa import STOPPED, initial_state, role_step
+from .jit import njit
+from .layout import (
+    R_BASE_KNOWN,
+    R_BASE_X,
+    R_BASE_Y,
+    R_CONTROLLER,
+    R_DELIVERED,
+    R_ENEMY_T,
+    R_ENEMY_VX,
+    R_ENEMY_VY,
+    R_ENEMY_X,
+    R_ENEMY_Y,
+    R_EV_DELIVERED,
+    R_EV_FIXED,
+    R_EV_REPAIRED,
+    R_FIXES,
+    R_FSA,
+    R_ITER,
+    R_MAGNET,
+    R_MARKER_CMD,
+    R_QL_REWARD,
+    R_QL_TIMER,
+    R_ROLE,
+    R_ROLE_T0,
+    R_STATUS,
+    R_TH,
+    R_V,
+    R_W,
+    R_X,
+    R_Y,
+)
+from .params import P_REWARD_FIX, P_REWARD_MINE
+from .percept import BA_BEARING, BA_COUNT, BA_RANGE, EN_BEARING, EN_COUNT, EN_RANGE
+from .roles import MECHANIC
+from .states import state_index
+from .teams import FIXED, HANDCODED, handcoded_role
+from .triggers import detect_dead, detect_enemy, trigger_bits_of
+
+_TRACK_GAP = 5.0     # [iterations] enemy fixes further apart than this do not give a velocity
+_TRACK_BLEND = 0.5   # smoothing of the velocity estimate
+
+
+@njit
+def update_memory(r: np.ndarray, p: np.ndarray) -> None:
+    """Last-known base location (refreshed whenever the base is seen) and enemy track."""
+    c, s = math.cos(r[R_TH]), math.sin(r[R_TH])
+    if p[BA_COUNT] > 0.0:
+        bx, by = p[BA_RANGE] * math.cos(p[BA_BEARING]), p[BA_RANGE] * math.sin(p[BA_BEARING])
+        r[R_BASE_KNOWN] = 1.0
+        r[R_BASE_X] = r[R_X] + c * bx - s * by
+        r[R_BASE_Y] = r[R_Y] + s * bx + c * by
+    if p[EN_COUNT] > 0.0:
+        ex, ey = p[EN_RANGE] * math.cos(p[EN_BEARING]), p[EN_RANGE] * math.sin(p[EN_BEARING])
+        wx, wy = r[R_X] + c * ex - s * ey, r[R_Y] + s * ex + c * ey
+        gap = r[R_ITER] - r[R_ENEMY_T]
+        if 0.0 < gap <= _TRACK_GAP:
+            vx, vy = (wx - r[R_ENEMY_X]) / gap, (wy - r[R_ENEMY_Y]) / gap
+            r[R_ENEMY_VX] = _TRACK_BLEND * vx + (1.0 - _TRACK_BLEND) * r[R_ENEMY_VX]
+            r[R_ENEMY_VY] = _TRACK_BLEND * vy + (1.0 - _TRACK_BLEND) * r[R_ENEMY_VY]
+        elif gap > _TRACK_GAP:
+            r[R_ENEMY_VX] = 0.0
+            r[R_ENEMY_VY] = 0.0
+        r[R_ENEMY_T] = r[R_ITER]
+        r[R_ENEMY_X] = wx
+        r[R_ENEMY_Y] = wy
+
+
+@njit
+def select_role(r: np.ndarray, p: np.ndarray, q: np.ndarray, params: np.ndarray,
+                states: np.ndarray, k: int) -> int:
+    """The controller's role for this iteration (QLEARN: consult only when due)."""
+    ctrl = int(r[R_CONTROLLER])
+    role = int(r[R_ROLE])
+    if ctrl == FIXED:
+        return role
+    if ctrl == HANDCODED:
+        return handcoded_role(detect_enemy(p), detect_dead(p))
+    # QLEARN: rewards of this iteration's events, then consult if an event, a trigger
+    # change or the action timeout says so.
+    reward = 0.0
+    if r[R_EV_DELIVERED] > 0.0:
+        reward += params[P_REWARD_MINE] * r[R_EV_DELIVERED]
+    if r[R_EV_FIXED] > 0.0 and role == MECHANIC:
+        reward += params[P_REWARD_FIX] * r[R_EV_FIXED]
+    r[R_QL_REWARD] += reward
+    bits = trigger_bits_of(p, params)
+    reason = ql.consult_reason(r, bits, reward > 0.0, params)
+    if reason >= 0:
+        role = ql.decide(r, q, state_index(bits, role), reason, params, states, k)
+    r[R_QL_TIMER] += 1.0
+    return role
+
+
+@njit
+def robot_step(r: np.ndarray, p: np.ndarray, q: np.ndarray, visited: np.ndarray,
+               params: np.ndarray, states: np.ndarray, k: int) -> None:
+    """One iteration of one robot (see module doc). Dead robots execute STOP."""
+    r[R_DELIVERED] += r[R_EV_DELIVERED]
+    r[R_FIXES] += r[R_EV_FIXED]
+    if r[R_STATUS] != 0.0:
+        r[R_V] = 0.0
+        r[R_W] = 0.0
+        r[R_MAGNET] = 0.0
+        r[R_MARKER_CMD] = 0.0
+        r[R_FSA] = STOPPED
+        return
+    if r[R_EV_REPAIRED] > 0.0:
+        ql.restart(r)                 # the decision process restarts; the table is kept
+        r[R_FSA] = initial_state(int(r[R_ROLE]))
+    update_memory(r, p)
+    role = select_role(r, p, q, params, states, k)
+    if role != int(r[R_ROLE]) or r[R_FSA] == STOPPED:
+        r[R_ROLE] = role
+        r[R_FSA] = initial_state(role)
+    role_step(r, p, params, visited, states, k)
+    ms.mark_visited(r, visited, params)
+    r[R_ROLE_T0 + role] += 1.0
