@@ -1,0 +1,1 @@
+"""The world core (no rclpy): maps, array state of B worlds x N robots, the step kernel."""

@@ -1,0 +1,536 @@
+"""The world step: B worlds x N robots, compiled with numba, one world per thread.
+
+Per iteration and world: sense (geometric blob list + obstacle echoes, with occlusion)
+-> robot_step of roleswitch_robot.core for every robot -> kinematics and collisions ->
+electromagnet (pickup / drop / delivery) -> markers -> enemy -> hazards -> repairs ->
+termination. Each world touches only its own rows and its own random streams, so a
+world's run does not depend on the batch it is stepped in, nor on thread scheduling.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from roleswitch_robot.core import rng as _rng
+from roleswitch_robot.core.jit import njit
+from roleswitch_robot.core.layout import (
+    R_EV_DELIVERED,
+    R_EV_FIXED,
+    R_EV_REPAIRED,
+    R_HOLDING,
+    R_ITER,
+    R_MAGNET,
+    R_MARKER_CMD,
+    R_MARKER_ID,
+    R_MARKER_X,
+    R_MARKER_Y,
+    R_ROLE,
+    R_STATUS,
+    R_TH,
+    R_V,
+    R_W,
+    R_X,
+    R_Y,
+)
+from roleswitch_robot.core.percept import (
+    KIND_BASE,
+    KIND_ENEMY,
+    KIND_MARKER,
+    KIND_MINE,
+    KIND_ROBOT_ALIVE,
+    KIND_ROBOT_DEAD,
+    add_blob,
+    add_obstacle,
+    clear_percept,
+)
+from roleswitch_robot.core.robot import robot_step
+from roleswitch_robot.core.roles import MECHANIC, SOLDIER
+
+from .layout import (
+    ENEMY_HUNT,
+    ENEMY_RETREAT,
+    ENEMY_WAIT,
+    ID_BASE,
+    ID_DEAD_POLE,
+    ID_ENEMY,
+    ID_MARKER0,
+    ID_MINE0,
+    K_ACTIVE,
+    K_X,
+    K_Y,
+    M_CARRIER,
+    M_STATE,
+    M_X,
+    M_Y,
+    MINE_CARRIED,
+    MINE_DELIVERED,
+    MINE_GROUND,
+    W_CLEARED,
+    W_DEAD_POLE,
+    W_DEATHS,
+    W_DELIVERED,
+    W_DONE,
+    W_EN_MODE,
+    W_EN_TARGET,
+    W_EN_TIMER,
+    W_EN_TX,
+    W_EN_TY,
+    W_EN_X,
+    W_EN_Y,
+    W_INTERCEPTS,
+    W_ITER,
+    W_KILLS,
+    W_MARKERS_PLACED,
+    W_MARKERS_REMOVED,
+    W_PICKED,
+    W_POLE_X,
+    W_POLE_Y,
+    W_REPAIRS,
+    W_RESULT,
+    W_STUCK,
+    WP_BASE_R,
+    WP_BASE_X,
+    WP_BASE_Y,
+    WP_DEAD_SCORE,
+    WP_DT,
+    WP_EN_SPEED,
+    WP_EN_WAIT,
+    WP_FIX_RADIUS,
+    WP_FOV,
+    WP_GRAB,
+    WP_HAZARD_MAX,
+    WP_HEIGHT,
+    WP_INTERCEPT,
+    WP_KILL,
+    WP_MARKER_MERGE,
+    WP_MARKER_REACH,
+    WP_MAX_ITER,
+    WP_MAX_V,
+    WP_MAX_W,
+    WP_MINE_SENSE,
+    WP_ROBOT_RADIUS,
+    WP_SENSE,
+    WP_SONAR_RANGE,
+    WP_WIDTH,
+)
+
+# Robot status values (RobotStatus.msg)
+ALIVE, KILLED, STUCK = 0.0, 1.0, 2.0
+
+
+@njit
+def wrap_angle(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit
+def occluded(ax: float, ay: float, bx: float, by: float, obstacles: np.ndarray) -> bool:
+    """Does any obstacle cylinder cut the segment a-b (the line of sight)?"""
+    dx, dy = bx - ax, by - ay
+    L2 = dx * dx + dy * dy
+    for o in range(obstacles.shape[0]):
+        cx, cy, rad = obstacles[o, 0], obstacles[o, 1], obstacles[o, 2]
+        t = 0.0 if L2 == 0.0 else max(0.0, min(1.0, ((cx - ax) * dx + (cy - ay) * dy) / L2))
+        px, py = ax + t * dx - cx, ay + t * dy - cy
+        if px * px + py * py < rad * rad:
+            return True
+    return False
+
+
+@njit
+def _emit(kinds, bearings, ranges, ids, n, kind, rx, ry, th, ox, oy, oid, max_range, fov, obstacles) -> int:
+    dx, dy = ox - rx, oy - ry
+    d = math.sqrt(dx * dx + dy * dy)
+    if d > max_range or n >= kinds.shape[0]:
+        return n
+    b = wrap_angle(math.atan2(dy, dx) - th)
+    if abs(b) > 0.5 * fov:
+        return n
+    if occluded(rx, ry, ox, oy, obstacles):
+        return n
+    kinds[n] = kind
+    bearings[n] = b
+    ranges[n] = d
+    ids[n] = oid
+    return n + 1
+
+
+@njit
+def sense_blobs(i, R, M, K, Wb, obstacles, wp, kinds, bearings, ranges, ids) -> int:
+    """Robot i's geometric blob list (what MissionLab's DETECT_OBJECT gave): every object
+    within its sensing range and field of view and not hidden by an obstacle. Returns the count."""
+    rx, ry, th = R[i, R_X], R[i, R_Y], R[i, R_TH]
+    sense, fov = wp[WP_SENSE], wp[WP_FOV]
+    n = 0
+    if Wb[W_EN_MODE] != ENEMY_WAIT:
+        n = _emit(kinds, bearings, ranges, ids, n, KIND_ENEMY, rx, ry, th, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY,
+                  sense, fov, obstacles)
+    n = _emit(kinds, bearings, ranges, ids, n, KIND_BASE, rx, ry, th, wp[WP_BASE_X], wp[WP_BASE_Y], ID_BASE,
+              sense, fov, obstacles)
+    if Wb[W_DEAD_POLE] > 0.0:
+        n = _emit(kinds, bearings, ranges, ids, n, KIND_ROBOT_DEAD, rx, ry, th, Wb[W_POLE_X], Wb[W_POLE_Y],
+                  ID_DEAD_POLE, sense, fov, obstacles)
+    for j in range(R.shape[0]):
+        if j == i:
+            continue
+        kind = KIND_ROBOT_ALIVE if R[j, R_STATUS] == ALIVE else KIND_ROBOT_DEAD
+        n = _emit(kinds, bearings, ranges, ids, n, kind, rx, ry, th, R[j, R_X], R[j, R_Y], j + 1,
+                  sense, fov, obstacles)
+    for k in range(K.shape[0]):
+        if K[k, K_ACTIVE] > 0.0:
+            n = _emit(kinds, bearings, ranges, ids, n, KIND_MARKER, rx, ry, th, K[k, K_X], K[k, K_Y],
+                      ID_MARKER0 + k, sense, fov, obstacles)
+    ms = wp[WP_MINE_SENSE]
+    for m in range(M.shape[0]):
+        if M[m, M_STATE] == MINE_GROUND:
+            if abs(M[m, M_X] - rx) <= ms and abs(M[m, M_Y] - ry) <= ms:
+                n = _emit(kinds, bearings, ranges, ids, n, KIND_MINE, rx, ry, th, M[m, M_X], M[m, M_Y],
+                          ID_MINE0 + m, ms, fov, obstacles)
+    return n
+
+
+@njit
+def sense_obstacles(i, R, obstacles, wp, ob_bearing, ob_dist) -> int:
+    """Obstacle echoes of robot i: nearest point of each wall, obstacle and other robot
+    within sonar range, as (bearing, distance from the robot's surface)."""
+    rx, ry, th = R[i, R_X], R[i, R_Y], R[i, R_TH]
+    rad = wp[WP_ROBOT_RADIUS]
+    reach = wp[WP_SONAR_RANGE]
+    n = 0
+    # walls: (distance to the wall, direction of the wall's normal)
+    for wd, wa in ((rx, math.pi), (wp[WP_WIDTH] - rx, 0.0), (ry, -0.5 * math.pi), (wp[WP_HEIGHT] - ry, 0.5 * math.pi)):
+        if wd - rad <= reach and n < ob_dist.shape[0]:
+            ob_bearing[n] = wrap_angle(wa - th)
+            ob_dist[n] = wd - rad
+            n += 1
+    for o in range(obstacles.shape[0]):
+        dx, dy = obstacles[o, 0] - rx, obstacles[o, 1] - ry
+        if abs(dx) > reach + 2.0 or abs(dy) > reach + 2.0:
+            continue
+        d = math.sqrt(dx * dx + dy * dy) - obstacles[o, 2] - rad
+        if d <= reach and n < ob_dist.shape[0]:
+            ob_bearing[n] = wrap_angle(math.atan2(dy, dx) - th)
+            ob_dist[n] = d
+            n += 1
+    for j in range(R.shape[0]):
+        if j == i:
+            continue
+        dx, dy = R[j, R_X] - rx, R[j, R_Y] - ry
+        d = math.sqrt(dx * dx + dy * dy) - 2.0 * rad
+        if d <= reach and n < ob_dist.shape[0]:
+            ob_bearing[n] = wrap_angle(math.atan2(dy, dx) - th)
+            ob_dist[n] = d
+            n += 1
+    return n
+
+
+@njit
+def random_edge_point(states: np.ndarray, k: int, wp: np.ndarray) -> tuple[float, float]:
+    """A point on the arena's edge, uniform along the perimeter."""
+    w, h = wp[WP_WIDTH], wp[WP_HEIGHT]
+    t = _rng.uniform(states, k) * 2.0 * (w + h)
+    if t < w:
+        return t, 0.0
+    t -= w
+    if t < h:
+        return w, t
+    t -= h
+    if t < w:
+        return w - t, h
+    return 0.0, h - (t - w)
+
+
+@njit
+def hazard_delay(states: np.ndarray, k: int, wp: np.ndarray) -> float:
+    """Iterations until a robot's next terrain hazard: uniform on [1, max_interval]."""
+    return 1.0 + float(_rng.randint(states, k, int(wp[WP_HAZARD_MAX])))
+
+
+@njit
+def _drop_mine(b, i, R, M, wp, Wb) -> bool:
+    """Robot i lets go of its mine at its position; True when that is in the base."""
+    R[i, R_HOLDING] = 0.0
+    for m in range(M.shape[0]):
+        if M[m, M_STATE] == MINE_CARRIED and M[m, M_CARRIER] == i:
+            M[m, M_X] = R[i, R_X]
+            M[m, M_Y] = R[i, R_Y]
+            M[m, M_CARRIER] = -1.0
+            if math.hypot(R[i, R_X] - wp[WP_BASE_X], R[i, R_Y] - wp[WP_BASE_Y]) <= wp[WP_BASE_R]:
+                M[m, M_STATE] = MINE_DELIVERED
+                Wb[W_DELIVERED] += 1.0
+                return True
+            M[m, M_STATE] = MINE_GROUND
+            return False
+    return False
+
+
+@njit
+def _die(i, status, R, M, wp, Wb) -> None:
+    R[i, R_STATUS] = status
+    R[i, R_V] = 0.0
+    R[i, R_W] = 0.0
+    if R[i, R_HOLDING] > 0.0:
+        _drop_mine(0, i, R, M, wp, Wb)   # a dead carrier leaves its mine on the ground
+    Wb[W_DEATHS] += 1.0
+
+
+@njit
+def _move_and_collide(R, obstacles, wp) -> None:
+    n = R.shape[0]
+    dt, rad = wp[WP_DT], wp[WP_ROBOT_RADIUS]
+    for i in range(n):
+        if R[i, R_STATUS] != ALIVE:
+            continue
+        v = max(-wp[WP_MAX_V], min(wp[WP_MAX_V], R[i, R_V]))
+        w = max(-wp[WP_MAX_W], min(wp[WP_MAX_W], R[i, R_W]))
+        mid = R[i, R_TH] + 0.5 * w * dt
+        R[i, R_X] += v * math.cos(mid) * dt
+        R[i, R_Y] += v * math.sin(mid) * dt
+        R[i, R_TH] = wrap_angle(R[i, R_TH] + w * dt)
+    # robots push each other apart (a dead robot does not move)
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx, dy = R[j, R_X] - R[i, R_X], R[j, R_Y] - R[i, R_Y]
+            d = math.sqrt(dx * dx + dy * dy)
+            over = 2.0 * rad - d
+            if over > 0.0:
+                if d < 1e-9:
+                    dx, dy, d = 1.0, 0.0, 1.0
+                ai, aj = R[i, R_STATUS] == ALIVE, R[j, R_STATUS] == ALIVE
+                si = 0.5 if (ai and aj) else (1.0 if ai else 0.0)
+                sj = 0.5 if (ai and aj) else (1.0 if aj else 0.0)
+                R[i, R_X] -= si * over * dx / d
+                R[i, R_Y] -= si * over * dy / d
+                R[j, R_X] += sj * over * dx / d
+                R[j, R_Y] += sj * over * dy / d
+    for i in range(n):
+        for o in range(obstacles.shape[0]):
+            dx, dy = R[i, R_X] - obstacles[o, 0], R[i, R_Y] - obstacles[o, 1]
+            d = math.sqrt(dx * dx + dy * dy)
+            over = obstacles[o, 2] + rad - d
+            if over > 0.0 and d > 1e-9:
+                R[i, R_X] += over * dx / d
+                R[i, R_Y] += over * dy / d
+        R[i, R_X] = max(rad, min(wp[WP_WIDTH] - rad, R[i, R_X]))
+        R[i, R_Y] = max(rad, min(wp[WP_HEIGHT] - rad, R[i, R_Y]))
+
+
+@njit
+def _electromagnets(R, M, wp, Wb) -> None:
+    grab2 = wp[WP_GRAB] * wp[WP_GRAB]
+    for i in range(R.shape[0]):
+        if R[i, R_STATUS] != ALIVE:
+            continue
+        if R[i, R_HOLDING] > 0.0:
+            if R[i, R_MAGNET] <= 0.0 and _drop_mine(0, i, R, M, wp, Wb):
+                R[i, R_EV_DELIVERED] += 1.0
+        elif R[i, R_MAGNET] > 0.0:
+            best, best_d2 = -1, grab2
+            for m in range(M.shape[0]):
+                if M[m, M_STATE] == MINE_GROUND:
+                    dx, dy = M[m, M_X] - R[i, R_X], M[m, M_Y] - R[i, R_Y]
+                    d2 = dx * dx + dy * dy
+                    if d2 <= best_d2:
+                        best, best_d2 = m, d2
+            if best >= 0:
+                M[best, M_STATE] = MINE_CARRIED
+                M[best, M_CARRIER] = i
+                R[i, R_HOLDING] = 1.0
+                Wb[W_PICKED] += 1.0
+
+
+@njit
+def _markers(R, K, wp, Wb) -> None:
+    merge2 = wp[WP_MARKER_MERGE] * wp[WP_MARKER_MERGE]
+    reach2 = wp[WP_MARKER_REACH] * wp[WP_MARKER_REACH]
+    for i in range(R.shape[0]):
+        cmd = R[i, R_MARKER_CMD]
+        if R[i, R_STATUS] != ALIVE or cmd == 0.0:
+            continue
+        if cmd == 1.0:
+            x = max(0.0, min(wp[WP_WIDTH], R[i, R_MARKER_X]))
+            y = max(0.0, min(wp[WP_HEIGHT], R[i, R_MARKER_Y]))
+            free = -1
+            near = False
+            for k in range(K.shape[0]):
+                if K[k, K_ACTIVE] > 0.0:
+                    dx, dy = K[k, K_X] - x, K[k, K_Y] - y
+                    if dx * dx + dy * dy < merge2:
+                        near = True
+                        break
+                elif free < 0:
+                    free = k
+            if not near and free >= 0:
+                K[free, K_X], K[free, K_Y], K[free, K_ACTIVE] = x, y, 1.0
+                Wb[W_MARKERS_PLACED] += 1.0
+        elif cmd == 2.0:
+            want = int(R[i, R_MARKER_ID]) - ID_MARKER0
+            best, best_d2 = -1, reach2
+            for k in range(K.shape[0]):
+                if K[k, K_ACTIVE] > 0.0 and (want < 0 or k == want):
+                    dx, dy = K[k, K_X] - R[i, R_X], K[k, K_Y] - R[i, R_Y]
+                    d2 = dx * dx + dy * dy
+                    if d2 <= best_d2:
+                        best, best_d2 = k, d2
+            if best >= 0:
+                K[best, K_ACTIVE] = 0.0
+                Wb[W_MARKERS_REMOVED] += 1.0
+
+
+@njit
+def _relocate_enemy(Wb, wp, states) -> None:
+    ex, ey = random_edge_point(states, 0, wp)
+    Wb[W_EN_X], Wb[W_EN_Y] = ex, ey
+    Wb[W_EN_MODE] = ENEMY_WAIT
+    Wb[W_EN_TIMER] = wp[WP_EN_WAIT]
+    Wb[W_EN_TARGET] = -1.0
+
+
+@njit
+def _enemy(R, M, wp, Wb, states) -> None:
+    mode = Wb[W_EN_MODE]
+    step = wp[WP_EN_SPEED] * wp[WP_DT]
+    if mode == ENEMY_WAIT:
+        Wb[W_EN_TIMER] -= 1.0
+        if Wb[W_EN_TIMER] <= 0.0:
+            Wb[W_EN_MODE] = ENEMY_HUNT
+        return
+    # a soldier close enough intercepts it: the environment removes and relocates it
+    ic2 = wp[WP_INTERCEPT] * wp[WP_INTERCEPT]
+    for i in range(R.shape[0]):
+        if R[i, R_STATUS] == ALIVE and R[i, R_ROLE] == SOLDIER:
+            dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
+            if dx * dx + dy * dy <= ic2:
+                Wb[W_INTERCEPTS] += 1.0
+                _relocate_enemy(Wb, wp, states)
+                return
+    if mode == ENEMY_HUNT:
+        best, best_d = -1, np.inf
+        for i in range(R.shape[0]):
+            if R[i, R_STATUS] == ALIVE:
+                d = math.hypot(R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y])
+                if d < best_d:
+                    best, best_d = i, d
+        Wb[W_EN_TARGET] = best
+        if best < 0:
+            return
+        tx, ty = R[best, R_X], R[best, R_Y]
+    else:
+        tx, ty = Wb[W_EN_TX], Wb[W_EN_TY]
+    dx, dy = tx - Wb[W_EN_X], ty - Wb[W_EN_Y]
+    d = math.sqrt(dx * dx + dy * dy)
+    if d <= step:
+        Wb[W_EN_X], Wb[W_EN_Y] = tx, ty
+        d = 0.0
+    else:
+        Wb[W_EN_X] += step * dx / d
+        Wb[W_EN_Y] += step * dy / d
+        d -= step
+    if mode == ENEMY_HUNT:
+        if d <= wp[WP_KILL]:
+            _die(best, KILLED, R, M, wp, Wb)
+            Wb[W_KILLS] += 1.0
+            Wb[W_EN_MODE] = ENEMY_RETREAT
+            Wb[W_EN_TX], Wb[W_EN_TY] = random_edge_point(states, 0, wp)
+    elif d <= 0.0:
+        Wb[W_EN_MODE] = ENEMY_WAIT
+        Wb[W_EN_TIMER] = wp[WP_EN_WAIT]
+
+
+@njit
+def _hazards_and_repairs(R, M, H, wp, Wb, states) -> None:
+    it = Wb[W_ITER]
+    n = R.shape[0]
+    for i in range(n):
+        if R[i, R_STATUS] == ALIVE and it >= H[i]:
+            _die(i, STUCK, R, M, wp, Wb)
+            Wb[W_STUCK] += 1.0
+    fix2 = wp[WP_FIX_RADIUS] * wp[WP_FIX_RADIUS]
+    for j in range(n):
+        if R[j, R_STATUS] == ALIVE:
+            continue
+        for i in range(n):
+            if i != j and R[i, R_STATUS] == ALIVE and R[i, R_ROLE] == MECHANIC:
+                dx, dy = R[i, R_X] - R[j, R_X], R[i, R_Y] - R[j, R_Y]
+                if dx * dx + dy * dy <= fix2:
+                    R[j, R_STATUS] = ALIVE
+                    R[j, R_EV_REPAIRED] = 1.0
+                    R[i, R_EV_FIXED] += 1.0
+                    Wb[W_REPAIRS] += 1.0
+                    H[j] = it + hazard_delay(states, 0, wp)
+                    break
+    if Wb[W_DEAD_POLE] > 0.0:
+        for i in range(n):
+            if R[i, R_STATUS] == ALIVE and R[i, R_ROLE] == MECHANIC:
+                dx, dy = R[i, R_X] - Wb[W_POLE_X], R[i, R_Y] - Wb[W_POLE_Y]
+                if dx * dx + dy * dy <= fix2:
+                    Wb[W_DEAD_POLE] = 0.0     # the operator takes the pole away after the bump
+                    R[i, R_EV_FIXED] += 1.0
+                    Wb[W_REPAIRS] += 1.0
+                    break
+
+
+@njit
+def world_iteration(R, P, Q, V, M, K, Wb, H, states, obstacles, wp, params, buf_k, buf_b, buf_r, buf_i,
+                    ob_b, ob_d) -> None:
+    """One iteration of one world (arrays are that world's slices)."""
+    n = R.shape[0]
+    it = Wb[W_ITER]
+    # sense, then decide (robots consume last iteration's event flags)
+    for i in range(n):
+        R[i, R_ITER] = it
+        clear_percept(P[i])
+        if R[i, R_STATUS] == ALIVE:
+            nb = sense_blobs(i, R, M, K, Wb, obstacles, wp, buf_k, buf_b, buf_r, buf_i)
+            for j in range(nb):
+                add_blob(P[i], buf_k[j], buf_b[j], buf_r[j], buf_i[j], params[i])
+            no = sense_obstacles(i, R, obstacles, wp, ob_b, ob_d)
+            for j in range(no):
+                add_obstacle(P[i], ob_b[j], ob_d[j], params[i])
+    for i in range(n):
+        robot_step(R[i], P[i], Q[i], V[i], params[i], states, 1 + i)
+        R[i, R_EV_DELIVERED] = 0.0
+        R[i, R_EV_FIXED] = 0.0
+        R[i, R_EV_REPAIRED] = 0.0
+    _move_and_collide(R, obstacles, wp)
+    _electromagnets(R, M, wp, Wb)
+    _markers(R, K, wp, Wb)
+    _enemy(R, M, wp, Wb, states)
+    _hazards_and_repairs(R, M, H, wp, Wb, states)
+    it += 1.0
+    Wb[W_ITER] = it
+    total = 0
+    for m in range(M.shape[0]):
+        if M[m, M_STATE] != MINE_DELIVERED:
+            total += 1
+    alive = 0
+    for i in range(n):
+        if R[i, R_STATUS] == ALIVE:
+            alive += 1
+    if total == 0:
+        Wb[W_DONE], Wb[W_CLEARED], Wb[W_RESULT] = 1.0, 1.0, it
+    elif alive == 0 and Wb[W_DEAD_POLE] == 0.0:
+        Wb[W_DONE], Wb[W_RESULT] = 1.0, wp[WP_DEAD_SCORE]
+    elif it >= wp[WP_MAX_ITER]:
+        Wb[W_DONE], Wb[W_RESULT] = 1.0, wp[WP_MAX_ITER]
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def step_worlds(R, P, Q, V, M, K, W, H, S, obstacles, wp, params, n_steps: int) -> None:
+    """Advance every unfinished world by up to n_steps iterations (one world per thread)."""
+    B = R.shape[0]
+    nbuf = R.shape[1] + K.shape[1] + M.shape[1] + 4
+    for b in numba.prange(B):
+        buf_k = np.empty(nbuf, np.int64)
+        buf_b = np.empty(nbuf)
+        buf_r = np.empty(nbuf)
+        buf_i = np.empty(nbuf)
+        ob_b = np.empty(R.shape[1] + obstacles.shape[0] + 4)
+        ob_d = np.empty(R.shape[1] + obstacles.shape[0] + 4)
+        for _ in range(n_steps):
+            if W[b, W_DONE] > 0.0:
+                break
+            world_iteration(R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], S[b], obstacles, wp, params[b],
+                            buf_k, buf_b, buf_r, buf_i, ob_b, ob_d)

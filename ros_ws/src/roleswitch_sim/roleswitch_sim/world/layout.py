@@ -1,0 +1,64 @@
+"""Array layout of B worlds: index constants of the per-world scalar row (W_*) and of the
+world parameter row (WP_*). Robots use roleswitch_robot.core.layout (R_*)."""
+from __future__ import annotations
+
+# Per-world scalars W[b, :]
+W_ITER = 0            # iterations done
+W_DONE = 1            # 1 when finished
+W_RESULT = 2          # the metric: iterations to clear, or 1e6 when every robot died / the cap hit
+W_CLEARED = 3         # 1 when every mine was delivered
+W_DELIVERED = 4
+W_DEATHS = 5          # kills + hazards
+W_KILLS = 6
+W_STUCK = 7
+W_REPAIRS = 8
+W_INTERCEPTS = 9
+W_MARKERS_PLACED = 10
+W_MARKERS_REMOVED = 11
+W_PICKED = 12
+W_EN_X, W_EN_Y = 13, 14
+W_EN_MODE = 15        # ENEMY_WAIT (hidden at the edge), ENEMY_HUNT, ENEMY_RETREAT
+W_EN_TIMER = 16       # iterations left to wait
+W_EN_TX, W_EN_TY = 17, 18   # retreat point
+W_EN_TARGET = 19      # robot being hunted (-1 none)
+W_DEAD_POLE = 20      # 1 while the operator's dead-robot pole stands (lab)
+W_TRIAL = 21
+W_POLE_X, W_POLE_Y = 22, 23   # where the dead-robot pole stands
+N_W = 24
+
+ENEMY_WAIT, ENEMY_HUNT, ENEMY_RETREAT = 0, 1, 2
+ENEMY_MODE_NAMES = ("WAIT", "HUNT", "RETREAT")
+
+# Mines M[b, m, :] and markers K[b, k, :]
+M_X, M_Y, M_STATE, M_CARRIER = 0, 1, 2, 3
+MINE_GROUND, MINE_CARRIED, MINE_DELIVERED = 0, 1, 2
+K_X, K_Y, K_ACTIVE = 0, 1, 2
+MAX_MARKERS = 64
+
+# Object ids in blob lists: robots 1..N, base 100, enemy 200, dead pole 300, mines 1000+m, markers 5000+k
+ID_BASE, ID_ENEMY, ID_DEAD_POLE, ID_MINE0, ID_MARKER0 = 100, 200, 300, 1000, 5000
+
+# World parameters WP[:]
+WP_WIDTH, WP_HEIGHT = 0, 1
+WP_BASE_X, WP_BASE_Y, WP_BASE_R = 2, 3, 4
+WP_ROBOT_RADIUS = 5        # [m] Pioneer2-DXE footprint ~0.44 x 0.38 m -> 0.25 m circle
+WP_DT = 6                  # [s] per iteration
+WP_MAX_V = 7               # [m/s] the world clamps commands to the hardware limit
+WP_MAX_W = 8               # [rad/s]
+WP_EN_SPEED = 9            # [m/s]
+WP_EN_WAIT = 10            # [iterations]
+WP_INTERCEPT = 11          # [m]
+WP_KILL = 12               # [m]
+WP_HAZARD_MAX = 13         # [iterations]
+WP_SENSE = 14              # [m] pole sensing range
+WP_MINE_SENSE = 15         # [m]
+WP_GRAB = 16               # [m] electromagnet reach, centre to mine
+WP_MARKER_MERGE = 17       # [m] no new marker within this distance of an active one
+WP_MARKER_REACH = 18       # [m] a robot can remove a marker this close
+WP_FIX_RADIUS = 19         # [m] contact distance for a repair (centre to centre)
+WP_MAX_ITER = 20           # hard cap (1e6)
+WP_DEAD_SCORE = 21         # the score when every robot is dead (1e6)
+WP_FOV = 22                # [rad] field of view of the blob sensor (2*pi: all round, as MissionLab)
+WP_SONAR_RANGE = 23        # [m] max range of an obstacle echo
+WP_EN_FIRST_WAIT = 24
+N_WP = 25

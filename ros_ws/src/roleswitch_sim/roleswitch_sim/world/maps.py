@@ -1,0 +1,216 @@
+"""Maps as YAML files, loaded into a validated `MapSpec`.
+
+Every value the paper leaves open is a named field with a unit. Loading refuses unknown
+keys, wrong types, negative counts and objects outside the arena, naming the file, the
+field and the bad value (`MapError`).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+MAPS_DIR = Path(__file__).resolve().parent.parent / "maps"
+MAP_NAMES = ("map1", "map2", "map3", "map4", "map5", "map6", "map7", "lab")
+
+
+class MapError(ValueError):
+    """A map file is malformed; the message names the file, the field and the value."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Patch:
+    x: float          # [m] centre
+    y: float          # [m]
+    radius: float     # [m] mines lie uniformly in this disk
+    mines: int        # how many mines (patches of one map need not be even)
+    marked: bool      # starts with a marker at its centre
+
+
+@dataclasses.dataclass(frozen=True)
+class Obstacle:
+    x: float
+    y: float
+    radius: float     # [m] obstacles are vertical cylinders
+
+
+@dataclasses.dataclass(frozen=True)
+class MapSpec:
+    name: str
+    description: str
+    width: float                 # [m] arena x extent, walls at x=0 and x=width
+    height: float                # [m] arena y extent
+    base_x: float                # [m] home base (storage area) centre
+    base_y: float
+    base_radius: float           # [m] a mine dropped within this distance is delivered
+    start_x: float               # [m] centre of the robots' starting cluster
+    start_y: float
+    start_spacing: float         # [m] grid spacing of the starting cluster
+    start_heading: float         # [rad] initial heading of every robot
+    patches: tuple[Patch, ...]
+    obstacles: tuple[Obstacle, ...]
+    hazard_max_interval: int     # [iterations] max time between terrain hazards, per robot (uniform on [1, max])
+    enemy_x: float               # [m] where the enemy first waits (on the edge)
+    enemy_y: float
+    enemy_speed: float           # [m/s] slower than a robot, so soldiers can catch it
+    enemy_wait: int              # [iterations] wait at the edge before attacking again
+    enemy_first_wait: int        # [iterations] wait before the first attack
+    intercept_radius: float      # [m] a soldier this close removes the enemy
+    kill_radius: float           # [m] the enemy kills a robot this close (paper: 0.1 m)
+    sense_range: float           # [m] range at which poles (enemy, base, markers, robots) are seen
+    mine_sense_range: float      # [m] range at which a mine is seen
+    dead_pole: bool              # lab: the operator places a "dead robot" pole instead of hazards
+    dead_pole_x: float           # [m] where the operator's pole stands when placed
+    dead_pole_y: float
+
+    @property
+    def mines_total(self) -> int:
+        return sum(p.mines for p in self.patches)
+
+
+# Field -> (type, default or REQUIRED, check). Types are what YAML gives.
+REQUIRED = object()
+_TOP = {
+    "name": (str, REQUIRED), "description": (str, ""),
+    "arena": (dict, REQUIRED), "base": (dict, REQUIRED), "start": (dict, REQUIRED),
+    "patches": (list, REQUIRED), "obstacles": (list, []), "hazards": (dict, REQUIRED),
+    "enemy": (dict, REQUIRED), "sensing": (dict, {}), "dead_pole": (dict, {}),
+}
+_SECTIONS = {
+    "arena": {"width": (float, REQUIRED), "height": (float, REQUIRED)},
+    "base": {"x": (float, REQUIRED), "y": (float, REQUIRED), "radius": (float, 1.5)},
+    "start": {"x": (float, REQUIRED), "y": (float, REQUIRED), "spacing": (float, 1.0), "heading": (float, 0.0)},
+    "hazards": {"max_interval": (int, REQUIRED)},
+    "enemy": {"x": (float, REQUIRED), "y": (float, REQUIRED), "speed": (float, 0.3), "wait": (int, 3000),
+              "first_wait": (int, 3000), "intercept_radius": (float, 1.0), "kill_radius": (float, 0.1)},
+    "sensing": {"range": (float, 30.0), "mine_range": (float, 3.0)},
+    "dead_pole": {"enabled": (bool, False), "x": (float, 0.0), "y": (float, 0.0)},
+    "patch": {"x": (float, REQUIRED), "y": (float, REQUIRED), "radius": (float, REQUIRED),
+              "mines": (int, REQUIRED), "marked": (bool, False)},
+    "obstacle": {"x": (float, REQUIRED), "y": (float, REQUIRED), "radius": (float, REQUIRED)},
+}
+
+
+def _fail(src: str, field: str, msg: str) -> MapError:
+    return MapError(f"{src}: field '{field}': {msg}")
+
+
+def _value(src: str, field: str, raw: Any, typ: type) -> Any:
+    if typ is float:
+        if isinstance(raw, bool) or not isinstance(raw, (int, float)):
+            raise _fail(src, field, f"expected a number, got {raw!r}")
+        if not math.isfinite(raw):
+            raise _fail(src, field, f"expected a finite number, got {raw!r}")
+        return float(raw)
+    if typ is int:
+        if isinstance(raw, bool) or not isinstance(raw, int):
+            raise _fail(src, field, f"expected an integer, got {raw!r}")
+        return raw
+    if not isinstance(raw, typ):
+        raise _fail(src, field, f"expected {typ.__name__}, got {raw!r}")
+    return raw
+
+
+def _section(src: str, prefix: str, raw: Any, schema: dict) -> dict:
+    if not isinstance(raw, dict):
+        raise _fail(src, prefix, f"expected a mapping, got {raw!r}")
+    unknown = sorted(set(raw) - set(schema))
+    if unknown:
+        raise _fail(src, f"{prefix}.{unknown[0]}" if prefix else unknown[0],
+                    f"unknown key (known: {', '.join(schema)})")
+    out = {}
+    for key, (typ, default) in schema.items():
+        field = f"{prefix}.{key}" if prefix else key
+        if key not in raw:
+            if default is REQUIRED:
+                raise _fail(src, field, "missing")
+            out[key] = default
+        else:
+            out[key] = _value(src, field, raw[key], typ)
+    return out
+
+
+def parse_map(data: Any, src: str = "<map>") -> MapSpec:
+    top = _section(src, "", data, _TOP)
+    sec = {k: _section(src, k, top[k], _SECTIONS[k]) for k in ("arena", "base", "start", "hazards", "enemy",
+                                                               "sensing", "dead_pole")}
+    w, h = sec["arena"]["width"], sec["arena"]["height"]
+
+    def positive(field: str, v: float, allow_zero: bool = False) -> None:
+        if v < 0 or (v == 0 and not allow_zero):
+            raise _fail(src, field, f"must be {'>= 0' if allow_zero else '> 0'}, got {v!r}")
+
+    def inside(field: str, x: float, y: float) -> None:
+        if not (0.0 <= x <= w and 0.0 <= y <= h):
+            raise _fail(src, field, f"({x}, {y}) is outside the {w} x {h} m arena")
+
+    positive("arena.width", w)
+    positive("arena.height", h)
+    positive("base.radius", sec["base"]["radius"])
+    inside("base", sec["base"]["x"], sec["base"]["y"])
+    inside("start", sec["start"]["x"], sec["start"]["y"])
+    positive("start.spacing", sec["start"]["spacing"])
+    positive("hazards.max_interval", sec["hazards"]["max_interval"])
+    e = sec["enemy"]
+    inside("enemy", e["x"], e["y"])
+    for f in ("speed", "intercept_radius", "kill_radius"):
+        positive(f"enemy.{f}", e[f])
+    for f in ("wait", "first_wait"):
+        positive(f"enemy.{f}", e[f], allow_zero=True)
+    positive("sensing.range", sec["sensing"]["range"])
+    positive("sensing.mine_range", sec["sensing"]["mine_range"])
+    if sec["dead_pole"]["enabled"]:
+        inside("dead_pole", sec["dead_pole"]["x"], sec["dead_pole"]["y"])
+
+    patches = []
+    for i, raw in enumerate(top["patches"]):
+        p = _section(src, f"patches[{i}]", raw, _SECTIONS["patch"])
+        positive(f"patches[{i}].radius", p["radius"])
+        positive(f"patches[{i}].mines", p["mines"], allow_zero=True)
+        if not (p["radius"] <= p["x"] <= w - p["radius"] and p["radius"] <= p["y"] <= h - p["radius"]):
+            raise _fail(src, f"patches[{i}]", f"disk at ({p['x']}, {p['y']}) radius {p['radius']} is outside the arena")
+        patches.append(Patch(**p))
+    if not patches:
+        raise _fail(src, "patches", "a map needs at least one patch")
+    if sum(p.mines for p in patches) == 0:
+        raise _fail(src, "patches", "a map needs at least one mine")
+    obstacles = []
+    for i, raw in enumerate(top["obstacles"]):
+        o = _section(src, f"obstacles[{i}]", raw, _SECTIONS["obstacle"])
+        positive(f"obstacles[{i}].radius", o["radius"])
+        inside(f"obstacles[{i}]", o["x"], o["y"])
+        obstacles.append(Obstacle(**o))
+    return MapSpec(
+        name=top["name"], description=top["description"], width=w, height=h,
+        base_x=sec["base"]["x"], base_y=sec["base"]["y"], base_radius=sec["base"]["radius"],
+        start_x=sec["start"]["x"], start_y=sec["start"]["y"], start_spacing=sec["start"]["spacing"],
+        start_heading=sec["start"]["heading"], patches=tuple(patches), obstacles=tuple(obstacles),
+        hazard_max_interval=sec["hazards"]["max_interval"], enemy_x=e["x"], enemy_y=e["y"],
+        enemy_speed=e["speed"], enemy_wait=e["wait"], enemy_first_wait=e["first_wait"],
+        intercept_radius=e["intercept_radius"], kill_radius=e["kill_radius"],
+        sense_range=sec["sensing"]["range"], mine_sense_range=sec["sensing"]["mine_range"],
+        dead_pole=sec["dead_pole"]["enabled"], dead_pole_x=sec["dead_pole"]["x"], dead_pole_y=sec["dead_pole"]["y"])
+
+
+def load_map(name_or_path: str | Path) -> MapSpec:
+    """A shipped map by name ('map1'..'map7', 'lab', or '1'..'7'), or a YAML file path."""
+    s = str(name_or_path)
+    if s.isdigit():
+        s = f"map{s}"
+    path = Path(s)
+    if not path.suffix:
+        path = MAPS_DIR / f"{s}.yaml"
+        if not path.exists():
+            raise MapError(f"unknown map {name_or_path!r}; shipped maps: {', '.join(MAP_NAMES)} (or give a .yaml path)")
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise MapError(f"{path}: cannot read: {e.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise MapError(f"{path}: not valid YAML: {e}") from None
+    return parse_map(data, str(path))

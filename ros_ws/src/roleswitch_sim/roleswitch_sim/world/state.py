@@ -1,0 +1,157 @@
+"""Create and reset the arrays of B worlds of one map and one team (`Worlds`).
+
+World k of a run with seed S draws from the random streams (S, k, 0..N): its run is the
+same whether it is stepped alone or in a batch of any size.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from roleswitch_robot.core import qlearner as ql
+from roleswitch_robot.core import rng as _rng
+from roleswitch_robot.core.fsa import initial_state
+from roleswitch_robot.core.layout import N_ROBOT, R_STATUS, new_robot_row
+from roleswitch_robot.core.params import N_PARAMS, RobotParams
+from roleswitch_robot.core.percept import N_PERCEPT
+from roleswitch_robot.core.roles import N_ROLES
+from roleswitch_robot.core.states import N_STATES
+from roleswitch_robot.core.teams import Team
+
+from . import kernel
+from .layout import (ENEMY_WAIT, K_ACTIVE, K_X, K_Y, M_CARRIER, M_STATE, M_X, M_Y, MAX_MARKERS, MINE_GROUND, N_W, N_WP,
+                     W_DEAD_POLE, W_EN_MODE, W_EN_TARGET, W_EN_TIMER, W_EN_X, W_EN_Y, W_POLE_X, W_POLE_Y, W_TRIAL,
+                     WP_BASE_R, WP_BASE_X, WP_BASE_Y, WP_DEAD_SCORE, WP_DT, WP_EN_FIRST_WAIT, WP_EN_SPEED, WP_EN_WAIT,
+                     WP_FIX_RADIUS, WP_FOV, WP_GRAB, WP_HAZARD_MAX, WP_HEIGHT, WP_INTERCEPT, WP_KILL, WP_MARKER_MERGE,
+                     WP_MARKER_REACH, WP_MAX_ITER, WP_MAX_V, WP_MAX_W, WP_MINE_SENSE, WP_ROBOT_RADIUS, WP_SENSE,
+                     WP_SONAR_RANGE, WP_WIDTH)
+from .maps import MapSpec
+
+VISITED_CELLS = 32          # the AVOID_PAST map: 32 x 32 cells of 2 m (wraps beyond 64 m)
+MAX_ITERATIONS = 1_000_000  # the paper's cap, also the score of a run in which every robot died
+ROBOT_RADIUS = 0.25         # [m]
+MAX_SPEED = 0.75            # [m/s] the world's clamp (the robots cruise at their own max_speed)
+MAX_TURN = 1.75             # [rad/s]
+
+
+def world_params(spec: MapSpec, max_iterations: int = MAX_ITERATIONS, fov: float = 2 * math.pi) -> np.ndarray:
+    wp = np.zeros(N_WP)
+    wp[WP_WIDTH], wp[WP_HEIGHT] = spec.width, spec.height
+    wp[WP_BASE_X], wp[WP_BASE_Y], wp[WP_BASE_R] = spec.base_x, spec.base_y, spec.base_radius
+    wp[WP_ROBOT_RADIUS] = ROBOT_RADIUS
+    wp[WP_DT] = 0.1
+    wp[WP_MAX_V], wp[WP_MAX_W] = MAX_SPEED, MAX_TURN
+    wp[WP_EN_SPEED], wp[WP_EN_WAIT], wp[WP_EN_FIRST_WAIT] = spec.enemy_speed, spec.enemy_wait, spec.enemy_first_wait
+    wp[WP_INTERCEPT], wp[WP_KILL] = spec.intercept_radius, spec.kill_radius
+    wp[WP_HAZARD_MAX] = spec.hazard_max_interval
+    wp[WP_SENSE], wp[WP_MINE_SENSE] = spec.sense_range, spec.mine_sense_range
+    wp[WP_GRAB] = ROBOT_RADIUS + 0.15       # the electromagnet reaches just past the bumper
+    wp[WP_MARKER_MERGE] = 1.0
+    wp[WP_MARKER_REACH] = 1.0
+    wp[WP_FIX_RADIUS] = 2 * ROBOT_RADIUS + 0.1   # bumper contact plus the paper's 0.1 m
+    wp[WP_MAX_ITER] = max_iterations
+    wp[WP_DEAD_SCORE] = MAX_ITERATIONS
+    wp[WP_FOV] = fov
+    wp[WP_SONAR_RANGE] = 5.0                # [m] Pioneer sonar max range
+    return wp
+
+
+def start_positions(spec: MapSpec, n: int) -> np.ndarray:
+    """A square-ish grid cluster around the start point."""
+    cols = math.ceil(math.sqrt(n))
+    rows = math.ceil(n / cols)
+    out = np.empty((n, 2))
+    for i in range(n):
+        c, r = i % cols, i // cols
+        out[i, 0] = spec.start_x + (c - (cols - 1) / 2) * spec.start_spacing
+        out[i, 1] = spec.start_y + (r - (rows - 1) / 2) * spec.start_spacing
+    out[:, 0] = np.clip(out[:, 0], ROBOT_RADIUS, spec.width - ROBOT_RADIUS)
+    out[:, 1] = np.clip(out[:, 1], ROBOT_RADIUS, spec.height - ROBOT_RADIUS)
+    return out
+
+
+class Worlds:
+    """B worlds of one map and one team, as arrays (see layout.py)."""
+
+    def __init__(self, spec: MapSpec, team: Team, n_worlds: int, seed: int,
+                 params: RobotParams | Sequence[RobotParams] = RobotParams(),
+                 world_ids: Sequence[int] | None = None, max_iterations: int = MAX_ITERATIONS,
+                 fov: float = 2 * math.pi) -> None:
+        if n_worlds < 1:
+            raise ValueError(f"n_worlds must be >= 1, got {n_worlds}")
+        self.spec, self.team, self.seed = spec, team, seed
+        self.B, self.N = n_worlds, team.size
+        self.world_ids = np.arange(n_worlds) if world_ids is None else np.asarray(world_ids, dtype=np.int64)
+        if len(self.world_ids) != n_worlds:
+            raise ValueError("world_ids must have one id per world")
+        plist = [params] * n_worlds if isinstance(params, RobotParams) else list(params)
+        if len(plist) != n_worlds:
+            raise ValueError(f"need one RobotParams per world ({n_worlds}), got {len(plist)}")
+        B, N = self.B, self.N
+        self.params = np.empty((B, N, N_PARAMS))
+        for b, p in enumerate(plist):
+            self.params[b, :, :] = p.array()
+        self.wp = world_params(spec, max_iterations, fov)
+        self.obstacles = np.array([[o.x, o.y, o.radius] for o in spec.obstacles], dtype=np.float64).reshape(-1, 3)
+        self.n_mines = spec.mines_total
+        self.R = np.zeros((B, N, N_ROBOT))
+        self.P = np.zeros((B, N, N_PERCEPT))
+        self.Q = np.zeros((B, N, N_STATES, N_ROLES))
+        self.V = np.zeros((B, N, VISITED_CELLS, VISITED_CELLS), dtype=np.uint16)
+        self.M = np.zeros((B, self.n_mines, 4))
+        self.K = np.zeros((B, MAX_MARKERS, 3))
+        self.W = np.zeros((B, N_W))
+        self.H = np.zeros((B, N))
+        # streams: 0 = the world, 1 + i = robot i; keyed by (seed, world id)
+        self.S = np.stack([_rng.stream_states(seed, [int(w) * 1024 + s for s in range(N + 1)])
+                           for w in self.world_ids])
+        for b in range(B):
+            for i in range(N):
+                ql.init_q(self.Q[b, i], self.params[b, i], self.S[b], 1 + i)
+        self.trial = 0
+        self.reset(trial=0)
+
+    def reset(self, trial: int | None = None) -> None:
+        """Start a trial: fresh world and robots; Q-tables are kept; rates decay per trial."""
+        if trial is not None:
+            self.trial = trial
+        spec, B, N = self.spec, self.B, self.N
+        ctrl, roles = self.team.arrays()
+        starts = start_positions(spec, N)
+        self.V[:] = 0
+        self.K[:] = 0.0
+        self.W[:] = 0.0
+        for b in range(B):
+            S = self.S[b]
+            for i in range(N):
+                self.R[b, i] = new_robot_row(starts[i, 0], starts[i, 1], spec.start_heading, roles[i], ctrl[i])
+                self.R[b, i, R_STATUS] = 0.0
+                self.R[b, i][7] = initial_state(int(roles[i]))
+                ql.start_trial(self.R[b, i], self.trial, self.params[b, i])
+                self.H[b, i] = kernel.hazard_delay(S, 0, self.wp)
+            m = 0
+            k = 0
+            for patch in spec.patches:
+                for _ in range(patch.mines):
+                    r = patch.radius * math.sqrt(_rng.uniform(S, 0))
+                    a = 2 * math.pi * _rng.uniform(S, 0)
+                    self.M[b, m, M_X] = patch.x + r * math.cos(a)
+                    self.M[b, m, M_Y] = patch.y + r * math.sin(a)
+                    self.M[b, m, M_STATE] = MINE_GROUND
+                    self.M[b, m, M_CARRIER] = -1
+                    m += 1
+                if patch.marked:
+                    self.K[b, k, K_X], self.K[b, k, K_Y], self.K[b, k, K_ACTIVE] = patch.x, patch.y, 1.0
+                    k += 1
+            w = self.W[b]
+            w[W_EN_X], w[W_EN_Y] = spec.enemy_x, spec.enemy_y
+            w[W_EN_MODE], w[W_EN_TIMER], w[W_EN_TARGET] = ENEMY_WAIT, self.wp[WP_EN_FIRST_WAIT], -1
+            w[W_TRIAL] = self.trial
+            w[W_POLE_X], w[W_POLE_Y] = spec.dead_pole_x, spec.dead_pole_y
+            w[W_DEAD_POLE] = 0.0
+
+    def step(self, n: int = 1) -> None:
+        kernel.step_worlds(self.R, self.P, self.Q, self.V, self.M, self.K, self.W, self.H, self.S,
+                           self.obstacles, self.wp, self.params, n)
