@@ -1,6 +1,6 @@
 name: lab
 description: "The 12 ft x 16 ft lab of section 7: a mine pole with metal objects, a base pole, a human-driven (here scripted) enemy, the operator's dead-robot pole"
-arena: {width: 4.88, height: 3.66}          # [m] 16 ft x 12 ft
+arena: {width: 4.877, height: 3.658}        # [m] 16 ft x 12 ft
 base: {x: 0.6, y: 0.6, radius: 0.5}         # [m] base pole in a corner
 start: {x: 1.0, y: 1.9, spacing: 0.7, heading: 0.0}
 hazards: {max_interval: 1000000}            # [iterations] no mud pits in the lab: the operator's pole plays the dead robot

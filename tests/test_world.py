@@ -1,0 +1,288 @@
+"""World core: rules of PAPER §2, sensing, determinism, maps (no ROS)."""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from roleswitch_robot.core import rng as _rng
+from roleswitch_robot.core.layout import (
+    R_EV_DELIVERED,
+    R_EV_FIXED,
+    R_EV_REPAIRED,
+    R_HOLDING,
+    R_MAGNET,
+    R_ROLE,
+    R_STATUS,
+    R_X,
+    R_Y,
+)
+from roleswitch_robot.core.percept import KIND_BASE, KIND_MARKER, KIND_MINE, KIND_ROBOT_DEAD
+from roleswitch_robot.core.roles import FORAGER, MECHANIC, SOLDIER
+from roleswitch_robot.core.teams import fixed_team, parse_team
+from roleswitch_sim.world import kernel
+from roleswitch_sim.world.layout import (
+    ENEMY_HUNT,
+    ENEMY_RETREAT,
+    ENEMY_WAIT,
+    K_ACTIVE,
+    K_X,
+    K_Y,
+    M_CARRIER,
+    M_STATE,
+    M_X,
+    M_Y,
+    MINE_CARRIED,
+    MINE_DELIVERED,
+    W_DELIVERED,
+    W_DONE,
+    W_EN_MODE,
+    W_EN_TIMER,
+    W_EN_X,
+    W_EN_Y,
+    W_INTERCEPTS,
+    W_KILLS,
+    W_REPAIRS,
+    W_RESULT,
+    WP_BASE_X,
+    WP_BASE_Y,
+    WP_DT,
+    WP_EN_SPEED,
+    WP_HAZARD_MAX,
+    WP_HEIGHT,
+    WP_WIDTH,
+)
+from roleswitch_sim.world.maps import MAP_NAMES, MapError, load_map, parse_map
+from roleswitch_sim.world.run import results, run_to_end
+from roleswitch_sim.world.state import Worlds
+
+MAP3 = load_map("map3")
+
+
+def worlds(team="3/1/2", n=1, seed=1, spec=MAP3, **kw) -> Worlds:
+    return Worlds(spec, parse_team(team), n, seed, **kw)
+
+
+def _blob_kinds(w: Worlds, i: int, b: int = 0):
+    n = w.N + w.K.shape[1] + w.M.shape[1] + 4
+    k, br, r, ids = np.empty(n, np.int64), np.empty(n), np.empty(n), np.empty(n)
+    c = kernel.sense_blobs(i, w.R[b], w.M[b], w.K[b], w.W[b], w.obstacles, w.wp, k, br, r, ids)
+    return list(zip(k[:c].tolist(), br[:c].tolist(), r[:c].tolist(), ids[:c].astype(int).tolist()))
+
+
+def test_every_shipped_map_loads_with_table_1_counts():
+    table = {"map1": (21, 4, 1), "map2": (146, 4, 0), "map3": (11, 1, 0), "map4": (21, 1, 1), "map5": (51, 3, 3),
+             "map6": (16, 1, 0), "map7": (35, 35, 0)}
+    for name in MAP_NAMES:
+        m = load_map(name)
+        if name in table:
+            assert (m.mines_total, len(m.patches), sum(p.marked for p in m.patches)) == table[name], name
+    assert len(load_map("map6").obstacles) > 10
+    assert {p.mines for p in load_map("map7").patches} == {1}
+    lab = load_map("lab")
+    assert lab.width == pytest.approx(16 * 0.3048, abs=1e-3) and lab.height == pytest.approx(12 * 0.3048, abs=1e-3) and lab.dead_pole
+
+
+def test_kill_at_0_1_m():
+    for gap, killed in ((0.1, True), (0.1001, False)):
+        w = worlds("0/0/1")
+        R, Wb = w.R[0], w.W[0]
+        step = w.wp[WP_EN_SPEED] * w.wp[WP_DT]
+        R[0, R_X], R[0, R_Y] = 10.0, 10.0
+        Wb[W_EN_X], Wb[W_EN_Y], Wb[W_EN_MODE] = 10.0 + gap + step, 10.0, ENEMY_HUNT
+        kernel._enemy(R, w.M[0], w.wp, Wb, w.S[0])
+        assert (R[0, R_STATUS] == kernel.KILLED) == killed, gap
+        assert (Wb[W_EN_MODE] == ENEMY_RETREAT) == killed and Wb[W_KILLS] == int(killed)
+
+
+def test_soldier_intercept_relocates_the_enemy_to_the_edge():
+    w = worlds("0/1/0")
+    R, Wb = w.R[0], w.W[0]
+    R[0, R_X], R[0, R_Y] = 20.0, 20.0
+    Wb[W_EN_X], Wb[W_EN_Y], Wb[W_EN_MODE] = 20.9, 20.0, ENEMY_HUNT
+    kernel._enemy(R, w.M[0], w.wp, Wb, w.S[0])
+    assert Wb[W_INTERCEPTS] == 1 and Wb[W_EN_MODE] == ENEMY_WAIT and Wb[W_EN_TIMER] == MAP3.enemy_wait
+    x, y = Wb[W_EN_X], Wb[W_EN_Y]
+    assert min(x, y, w.wp[WP_WIDTH] - x, w.wp[WP_HEIGHT] - y) == pytest.approx(0.0, abs=1e-9)
+    assert R[0, R_STATUS] == 0
+    # a forager that close does not intercept
+    w = worlds("1/0/0")
+    w.R[0, 0, R_X], w.R[0, 0, R_Y] = 20.0, 20.0
+    w.W[0, W_EN_X], w.W[0, W_EN_Y], w.W[0, W_EN_MODE] = 20.5, 20.0, ENEMY_HUNT
+    kernel._enemy(w.R[0], w.M[0], w.wp, w.W[0], w.S[0])
+    assert w.W[0, W_INTERCEPTS] == 0
+
+
+def test_hazard_interval_is_respected():
+    spec = dataclasses.replace(MAP3, hazard_max_interval=50)
+    w = worlds("homogeneous", n=4, spec=spec)
+    assert ((w.H >= 1) & (w.H <= 50)).all()
+    s = _rng.stream_states(9, [0])
+    d = np.array([kernel.hazard_delay(s, 0, w.wp) for _ in range(20000)])
+    assert d.min() == 1 and d.max() == 50 and abs(d.mean() - 25.5) < 0.5
+    # in a run: no robot stays alive longer than the interval after its (re)start
+    w.step(50)
+    assert (w.R[:, :, R_STATUS] != 0).any(axis=1).all() or (w.W[:, W_REPAIRS] > 0).all()
+    assert w.wp[WP_HAZARD_MAX] == 50
+
+
+def test_repair_by_contact_with_a_mechanic_only():
+    for role, dist, repaired in ((MECHANIC, 0.59, True), (MECHANIC, 0.61, False), (FORAGER, 0.4, False)):
+        w = worlds("0/0/2")
+        R, H = w.R[0], w.H[0]
+        H[:] = 1e9
+        R[0, R_STATUS] = kernel.STUCK
+        R[1, R_ROLE] = role
+        R[0, R_X], R[0, R_Y], R[1, R_X], R[1, R_Y] = 10.0, 10.0, 10.0 + dist, 10.0
+        kernel._hazards_and_repairs(R, w.M[0], H, w.wp, w.W[0], w.S[0])
+        assert (R[0, R_STATUS] == 0) == repaired, (role, dist)
+        assert R[0, R_EV_REPAIRED] == float(repaired) and R[1, R_EV_FIXED] == float(repaired)
+        assert w.W[0, W_REPAIRS] == int(repaired)
+        if repaired:
+            assert 0 < H[0] <= MAP3.hazard_max_interval
+
+
+def test_mine_delivery_is_counted_only_at_the_base():
+    for x, delivered in ((MAP3.base_x + 1.0, True), (MAP3.base_x + 2.0, False)):
+        w = worlds("1/0/0")
+        R, M = w.R[0], w.M[0]
+        R[0, R_X], R[0, R_Y] = x, MAP3.base_y
+        M[0, M_STATE], M[0, M_CARRIER] = MINE_CARRIED, 0
+        R[0, R_HOLDING], R[0, R_MAGNET] = 1.0, 0.0
+        kernel._electromagnets(R, M, w.wp, w.W[0])
+        assert (M[0, M_STATE] == MINE_DELIVERED) == delivered
+        assert w.W[0, W_DELIVERED] == int(delivered) and R[0, R_EV_DELIVERED] == float(delivered)
+        assert R[0, R_HOLDING] == 0 and (M[0, M_X], M[0, M_Y]) == (x, MAP3.base_y)
+
+
+def test_pickup_and_a_dead_carrier_leaves_its_mine():
+    w = worlds("1/0/0")
+    R, M = w.R[0], w.M[0]
+    R[0, R_X], R[0, R_Y] = M[3, M_X] + 0.3, M[3, M_Y]
+    R[0, R_MAGNET] = 1.0
+    kernel._electromagnets(R, M, w.wp, w.W[0])
+    assert R[0, R_HOLDING] == 1 and M[3, M_STATE] == MINE_CARRIED
+    R[0, R_X] += 5.0
+    kernel._die(0, kernel.KILLED, R, M, w.wp, w.W[0])
+    assert M[3, M_STATE] == 0 and M[3, M_X] == R[0, R_X] and R[0, R_HOLDING] == 0
+
+
+def test_all_dead_scores_one_million():
+    w = worlds("homogeneous", n=2)
+    w.H[:] = 0.0                        # every robot hits a hazard at the first iteration
+    w.step(10)
+    assert (w.W[:, W_DONE] == 1).all() and (w.W[:, W_RESULT] == 1_000_000).all()
+    assert not any(r["cleared"] for r in results(w))
+
+
+def test_markers_are_visible_in_range_and_only_while_active():
+    w = worlds("1/0/0")
+    R, K = w.R[0], w.K[0]
+    R[0, R_X], R[0, R_Y] = 5.0, 5.0
+    K[0, K_X], K[0, K_Y], K[0, K_ACTIVE] = 5.0 + 29.0, 5.0, 1.0
+    K[1, K_X], K[1, K_Y], K[1, K_ACTIVE] = 5.0, 5.0 + 31.0, 1.0
+    K[2, K_X], K[2, K_Y], K[2, K_ACTIVE] = 6.0, 6.0, 0.0
+    markers = [b for b in _blob_kinds(w, 0) if b[0] == KIND_MARKER]
+    assert len(markers) == 1 and markers[0][2] == pytest.approx(29.0) and markers[0][3] == 5000
+
+
+def test_obstacles_occlude_poles_and_mines():
+    spec = dataclasses.replace(MAP3, obstacles=(type(load_map("map6").obstacles[0])(x=20.0, y=10.0, radius=1.0),))
+    w = worlds("1/0/0", spec=spec)
+    R, M = w.R[0], w.M[0]
+    R[0, R_X], R[0, R_Y], R[0, 2] = 18.0, 10.0, 0.0
+    M[0, M_X], M[0, M_Y] = 21.5, 10.0          # behind the obstacle, within mine range
+    M[1, M_X], M[1, M_Y] = 18.0, 12.0          # in the open
+    mines = {b[3] for b in _blob_kinds(w, 0) if b[0] == KIND_MINE}
+    assert 1001 in mines and 1000 not in mines
+    w.wp[WP_BASE_X], w.wp[WP_BASE_Y] = 25.0, 10.0   # base straight behind the obstacle
+    assert KIND_BASE not in {b[0] for b in _blob_kinds(w, 0)}
+    w.wp[WP_BASE_Y] = 16.0
+    assert KIND_BASE in {b[0] for b in _blob_kinds(w, 0)}
+
+
+def test_dead_robot_is_seen_as_dead():
+    w = worlds("0/0/2")
+    w.R[0, 1, R_STATUS] = kernel.STUCK
+    kinds = {b[3]: b[0] for b in _blob_kinds(w, 0)}
+    assert kinds[2] == KIND_ROBOT_DEAD
+
+
+def _snapshot(w: Worlds, b: int):
+    return [a[b].copy() for a in (w.R, w.P, w.Q, w.V, w.M, w.K, w.W, w.H, w.S)]
+
+
+def test_one_seed_one_run_bit_for_bit_and_independent_of_batch_size():
+    spec = load_map("map1")
+    a = Worlds(spec, parse_team("qlearn"), 3, seed=11)
+    b = Worlds(spec, parse_team("qlearn"), 3, seed=11)
+    c = Worlds(spec, parse_team("qlearn"), 1, seed=11, world_ids=[2])
+    for w in (a, b, c):
+        w.step(3000)
+    for x, y in zip(_snapshot(a, 2), _snapshot(b, 2)):
+        assert np.array_equal(x, y)
+    for x, y in zip(_snapshot(a, 2), _snapshot(c, 0)):
+        assert np.array_equal(x, y)
+    assert not np.array_equal(a.R[0], a.R[1])            # independent streams per world
+    d = Worlds(spec, parse_team("qlearn"), 1, seed=12, world_ids=[2])
+    d.step(3000)
+    assert not np.array_equal(d.R[0], c.R[0])
+
+
+@pytest.mark.parametrize("team, map_name", [("homogeneous", "map3"), ("homogeneous", "map4"), ("2/2/2", "map4")])
+def test_teams_of_six_clear_maps(team, map_name):
+    w = Worlds(load_map(map_name), parse_team(team), 2, seed=2026)
+    run_to_end(w)
+    res = results(w)
+    assert all(r["cleared"] for r in res), res
+    assert all(r["mines_delivered"] == load_map(map_name).mines_total for r in res)
+    assert all(r["iterations"] < 300_000 for r in res)
+
+
+# ---------------------------------------------------------------- map validation
+def _good():
+    return yaml.safe_load(open(load_map.__globals__["MAPS_DIR"] / "map3.yaml"))
+
+
+@pytest.mark.parametrize("mutate, message", [
+    (lambda d: d.update(colour="red"), "field 'colour': unknown key"),
+    (lambda d: d["arena"].update(depth=3), "field 'arena.depth': unknown key"),
+    (lambda d: d["arena"].update(width="wide"), "field 'arena.width': expected a number, got 'wide'"),
+    (lambda d: d["arena"].update(width=-5.0), "field 'arena.width': must be > 0, got -5.0"),
+    (lambda d: d["patches"][0].update(mines=-3), r"field 'patches\[0\].mines': must be >= 0, got -3"),
+    (lambda d: d["patches"][0].update(mines=2.5), r"field 'patches\[0\].mines': expected an integer, got 2.5"),
+    (lambda d: d["patches"][0].update(x=100.0), r"field 'patches\[0\]': disk at \(100.0"),
+    (lambda d: d["base"].update(x=-1.0), r"field 'base': \(-1.0, 4.0\) is outside"),
+    (lambda d: d.update(obstacles=[{"x": 10, "y": 99, "radius": 1}]), r"field 'obstacles\[0\]': \(10.0, 99.0\) is outside"),
+    (lambda d: d["hazards"].update(max_interval=0), "field 'hazards.max_interval': must be > 0"),
+    (lambda d: d["enemy"].update(kill_radius=True), "field 'enemy.kill_radius': expected a number, got True"),
+    (lambda d: d.pop("enemy"), "field 'enemy': missing"),
+    (lambda d: d.update(patches=[]), "field 'patches': a map needs at least one patch"),
+])
+def test_map_validation_errors_name_file_field_and_value(mutate, message):
+    d = _good()
+    mutate(d)
+    with pytest.raises(MapError, match=message) as e:
+        parse_map(d, "maps/bad.yaml")
+    assert str(e.value).startswith("maps/bad.yaml: ")
+
+
+def test_map_file_errors(tmp_path):
+    with pytest.raises(MapError, match="unknown map 'map9'"):
+        load_map("map9")
+    p = tmp_path / "m.yaml"
+    p.write_text("name: [")
+    with pytest.raises(MapError, match=f"{p}: not valid YAML"):
+        load_map(p)
+    with pytest.raises(MapError, match="cannot read"):
+        load_map(tmp_path / "none.yaml")
+
+
+def test_fixed_team_keeps_roles_for_a_whole_run():
+    w = Worlds(MAP3, fixed_team(1, 1, 1), 1, seed=4)
+    w.step(5000)
+    assert list(w.R[0, :, R_ROLE]) == [FORAGER, SOLDIER, MECHANIC]
+    _ = math
