@@ -286,3 +286,18 @@ def test_fixed_team_keeps_roles_for_a_whole_run():
     w.step(5000)
     assert list(w.R[0, :, R_ROLE]) == [FORAGER, SOLDIER, MECHANIC]
     _ = math
+
+
+def test_top_down_picture_is_a_png_of_the_arena(tmp_path):
+    from roleswitch_sim.world.picture import TrailRecorder, draw_world
+    w = Worlds(load_map("map6"), parse_team("2/2/2"), 1, seed=3)
+    w.R[0, 1, R_STATUS] = kernel.STUCK
+    tr = TrailRecorder(w)
+    for _ in range(5):
+        w.step(20)
+        tr.sample()
+    out = draw_world(w, tmp_path / "sub" / "w.png", trails=tr.trails())
+    data = out.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+    assert tr.trails().shape == (6, 5, 2)
+    assert [p.name for p in out.parent.iterdir()] == ["w.png"]

@@ -20,6 +20,7 @@ setup(
     entry_points={
         "console_scripts": [
             "sim_info = roleswitch_sim.nodes.sim_info:main",
+            "bench = roleswitch_sim.bench:main",
         ],
     },
 )
