@@ -1,0 +1,105 @@
+"""phase_profile: time each phase of the world iteration separately (a profile of the
+compiled kernel, which sampling profilers see only as native addresses).
+
+    python -m roleswitch_sim.phase_profile [--map map1] [--iterations 3000]
+
+Runs one world single-threaded to a mid-run state, then repeats each phase on that state
+and reports ns per robot-step and its share.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from roleswitch_robot.core.jit import njit
+from roleswitch_robot.core.percept import add_blob, add_obstacle, clear_percept
+from roleswitch_robot.core.robot import robot_step
+from roleswitch_robot.core.teams import parse_team
+
+from .world import kernel
+from .world.maps import load_map
+from .world.state import Worlds
+
+
+@njit
+def _sense(R, P, M, K, Wb, obstacles, wp, params, reps):
+    n = R.shape[0]
+    nbuf = n + K.shape[0] + M.shape[0] + 4
+    bk, bb, br, bi = np.empty(nbuf, np.int64), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf)
+    ob, od = np.empty(n + obstacles.shape[0] + 4), np.empty(n + obstacles.shape[0] + 4)
+    c = 0
+    for _ in range(reps):
+        for i in range(n):
+            clear_percept(P[i])
+            nb = kernel.sense_blobs(i, R, M, K, Wb, obstacles, wp, bk, bb, br, bi)
+            for j in range(nb):
+                add_blob(P[i], bk[j], bb[j], br[j], bi[j], params[i])
+            no = kernel.sense_obstacles(i, R, obstacles, wp, ob, od)
+            for j in range(no):
+                add_obstacle(P[i], ob[j], od[j], params[i])
+            c += nb
+    return c
+
+
+@njit
+def _decide(R, P, Q, V, params, S, reps):
+    n = R.shape[0]
+    R0 = R.copy()
+    for _ in range(reps):
+        for i in range(n):
+            robot_step(R[i], P[i], Q[i], V[i], params[i], S, 1 + i)
+        R[:] = R0
+    return 0
+
+
+@njit
+def _physics(R, M, K, Wb, H, S, obstacles, wp, reps):
+    R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
+    for _ in range(reps):
+        kernel._move_and_collide(R, obstacles, wp)
+        kernel._electromagnets(R, M, wp, Wb)
+        kernel._markers(R, K, wp, Wb)
+        kernel._enemy(R, M, wp, Wb, S)
+        kernel._hazards_and_repairs(R, M, H, wp, Wb, S)
+        R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0
+    return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="phase_profile")
+    ap.add_argument("--map", default="map1")
+    ap.add_argument("--iterations", type=int, default=3000)
+    ap.add_argument("--reps", type=int, default=20000)
+    a = ap.parse_args(argv)
+    w = Worlds(load_map(a.map), parse_team("homogeneous", 6), 1, seed=1)
+    w.step(a.iterations)
+    b = 0
+    args = {
+        "sense (blobs + echoes + percept)": lambda r: _sense(w.R[b], w.P[b], w.M[b], w.K[b], w.W[b], w.obstacles, w.wp,
+                                                             w.params[b], r),
+        "decide (robot_step)": lambda r: _decide(w.R[b], w.P[b], w.Q[b], w.V[b], w.params[b], w.S[b], r),
+        "world rules (move, magnet, markers, enemy, hazards)": lambda r: _physics(
+            w.R[b], w.M[b], w.K[b], w.W[b], w.H[b], w.S[b], w.obstacles, w.wp, r),
+    }
+    for f in args.values():
+        f(10)
+    t_full0 = time.perf_counter()
+    w.step(a.reps // 10)
+    full = (time.perf_counter() - t_full0) / (a.reps // 10) / w.N * 1e9
+    rows = []
+    for name, f in args.items():
+        t0 = time.perf_counter()
+        f(a.reps)
+        rows.append((name, (time.perf_counter() - t0) / a.reps / w.N * 1e9))
+    total = sum(ns for _, ns in rows)
+    print(f"# {a.map}, homogeneous team of 6, state after {a.iterations} iterations, single thread")
+    print(f"full iteration: {full:8.0f} ns per robot-step")
+    for name, ns in sorted(rows, key=lambda x: -x[1]):
+        print(f"{name:<55} {ns:8.0f} ns  {100 * ns / total:5.1f} %")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
