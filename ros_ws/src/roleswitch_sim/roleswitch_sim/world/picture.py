@@ -11,8 +11,27 @@ import numpy as np
 from roleswitch_robot.core.layout import R_ROLE, R_STATUS, R_TH, R_X, R_Y
 from roleswitch_robot.core.roles import ROLES
 
-from .layout import (ENEMY_MODE_NAMES, ENEMY_WAIT, K_ACTIVE, K_X, K_Y, M_CARRIER, M_STATE, M_X, M_Y, MINE_CARRIED,
-                     MINE_GROUND, W_DEAD_POLE, W_DELIVERED, W_EN_MODE, W_EN_X, W_EN_Y, W_ITER, W_POLE_X, W_POLE_Y)
+from .layout import (
+    ENEMY_MODE_NAMES,
+    ENEMY_WAIT,
+    K_ACTIVE,
+    K_X,
+    K_Y,
+    M_CARRIER,
+    M_STATE,
+    M_X,
+    M_Y,
+    MINE_CARRIED,
+    MINE_GROUND,
+    W_DEAD_POLE,
+    W_DELIVERED,
+    W_EN_MODE,
+    W_EN_X,
+    W_EN_Y,
+    W_ITER,
+    W_POLE_X,
+    W_POLE_Y,
+)
 from .state import ROBOT_RADIUS, Worlds
 
 ROLE_COLOURS = {0: "tab:green", 1: "tab:red", 2: "tab:purple"}

@@ -57,3 +57,43 @@ def results(worlds: Worlds) -> list[dict]:
 
 def metric(worlds: Worlds) -> np.ndarray:
     return worlds.W[:, W_RESULT].astype(np.int64)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """python -m roleswitch_sim.world.run --map map1 --team homogeneous --worlds 4 --seed 1 [--png out.png]"""
+    import argparse
+    import json
+    import time
+
+    from roleswitch_robot.core.teams import parse_team
+
+    from .maps import load_map
+
+    ap = argparse.ArgumentParser(prog="roleswitch_sim.world.run", description="run B worlds of one map to the end")
+    ap.add_argument("--map", default="map1")
+    ap.add_argument("--team", default="homogeneous", help="3/1/2, 2/2/2, homogeneous, qlearn")
+    ap.add_argument("--size", type=int, default=6, help="team size (homogeneous / qlearn)")
+    ap.add_argument("--worlds", type=int, default=4)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--png", default=None, help="draw world 0 at the end to this PNG")
+    a = ap.parse_args(argv)
+    w = Worlds(load_map(a.map), parse_team(a.team, a.size), a.worlds, seed=a.seed)
+    t0 = time.perf_counter()
+    try:
+        from tqdm import tqdm
+        bar = tqdm(unit="it", unit_scale=True, desc=f"{a.map} {a.team}")
+        run_to_end(w, bar.update)
+        bar.close()
+    except ImportError:
+        run_to_end(w)
+    for r in results(w):
+        print(json.dumps(r))
+    print(f"median iterations {int(np.median(metric(w)))}, wall {time.perf_counter() - t0:.1f} s")
+    if a.png:
+        from .picture import draw_world
+        print(f"picture: {draw_world(w, a.png)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
