@@ -406,3 +406,13 @@ def test_trigger_bits_match_the_state_encoding():
     p = _p([(KIND_ENEMY, 0.0, 1.0, 1), (KIND_ROBOT_DEAD, 0.0, 10.0, 2)])
     assert trigger_bits_of(p, PA) == 0b1110
     assert state_name(state_index(trigger_bits_of(p, PA), MECHANIC)) == "DE1-II1-DD1-ID0/MECHANIC"
+
+
+def test_reward_functions_of_table_3_and_the_default():
+    assert pm.REWARD_FUNCTIONS == {"R1": (50, 10), "R2": (20, 10), "R3": (20, 20), "R4": (10, 20), "R5": (10, 50)}
+    d = pm.RobotParams()
+    assert (d.reward_fix, d.reward_mine) == pm.REWARD_FUNCTIONS[pm.DEFAULT_REWARD_FN] == (10.0, 20.0)
+    r5 = pm.with_reward_fn(d, "R5")
+    assert (r5.reward_fix, r5.reward_mine) == (10.0, 50.0)
+    with pytest.raises(ValueError, match="unknown reward function 'R9'"):
+        pm.with_reward_fn(d, "R9")
