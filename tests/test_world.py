@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest
@@ -285,7 +284,6 @@ def test_fixed_team_keeps_roles_for_a_whole_run():
     w = Worlds(MAP3, fixed_team(1, 1, 1), 1, seed=4)
     w.step(5000)
     assert list(w.R[0, :, R_ROLE]) == [FORAGER, SOLDIER, MECHANIC]
-    _ = math
 
 
 def test_top_down_picture_is_a_png_of_the_arena(tmp_path):

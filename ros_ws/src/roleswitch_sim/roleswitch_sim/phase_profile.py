@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import numpy as np
 
-from roleswitch_robot.core.jit import njit
+from roleswitch_robot.core.jit import njit, set_cache_scope
 from roleswitch_robot.core.percept import add_blob, add_obstacle, clear_percept
 from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.teams import parse_team
@@ -21,6 +22,8 @@ from roleswitch_robot.core.teams import parse_team
 from .world import kernel
 from .world.maps import load_map
 from .world.state import Worlds
+
+set_cache_scope(Path(__file__).resolve().parent / "world")   # these call world/kernel.py
 
 
 @njit

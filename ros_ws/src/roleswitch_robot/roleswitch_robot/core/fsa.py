@@ -29,7 +29,6 @@ from .layout import (
     R_MARKER_X,
     R_MARKER_Y,
     R_ROLE,
-    R_TH,
     R_V,
     R_W,
     R_X,
@@ -93,12 +92,6 @@ def initial_state(role: int) -> int:
 
 
 @njit
-def _blob_xy(r: np.ndarray, rng: float, bearing: float) -> tuple[float, float]:
-    """Robot-frame (x, y) of a blob."""
-    return rng * math.cos(bearing), rng * math.sin(bearing)
-
-
-@njit
 def _drive(r: np.ndarray, p: np.ndarray, params: np.ndarray, gx: float, gy: float, goal_gain: float,
            wander_gain: float, past_gain: float, dock_reach: float, visited: np.ndarray,
            states: np.ndarray, k: int, has_goal: bool) -> None:
@@ -116,9 +109,7 @@ def _drive(r: np.ndarray, p: np.ndarray, params: np.ndarray, gx: float, gy: floa
         mx, my = ms.move_to(gx, gy)
         vx += goal_gain * mx
         vy += goal_gain * my
-        c, s = math.cos(r[R_TH]), math.sin(r[R_TH])
-        r[R_GOAL_X] = r[R_X] + c * gx - s * gy
-        r[R_GOAL_Y] = r[R_Y] + s * gx + c * gy
+        r[R_GOAL_X], r[R_GOAL_Y] = ms.to_odom_point(r, gx, gy)
     vx += avoid_w * avx
     vy += avoid_w * avy
     if wander_gain > 0.0:
@@ -180,7 +171,7 @@ def mechanic_step(r, p, params, visited, states, k) -> None:
     happens on contact (the world's repair)."""
     if p[DD_COUNT] > 0.0:
         r[R_FSA] = MOVE_TO_DEAD
-        gx, gy = _blob_xy(r, p[DD_RANGE], p[DD_BEARING])
+        gx, gy = ms.blob_xy(p[DD_RANGE], p[DD_BEARING])
         _goto(r, p, params, gx, gy, params[P_FIX_REACH], visited, states, k)
     else:
         r[R_FSA] = HERDING
@@ -215,11 +206,9 @@ def forager_step(r, p, params, visited, states, k) -> None:
             state = MOVE_TO_MARKER
         elif mine_seen:
             # FIND_OBJECT found a mine: drop a marker next to it, then leave FIND_OBJECT
-            mx, my = _blob_xy(r, p[MI_RANGE] - params[P_MARKER_OFFSET], p[MI_BEARING])
-            c, s = math.cos(r[R_TH]), math.sin(r[R_TH])
+            mx, my = ms.blob_xy(p[MI_RANGE] - params[P_MARKER_OFFSET], p[MI_BEARING])
             r[R_MARKER_CMD] = MARKER_PLACE
-            r[R_MARKER_X] = r[R_X] + c * mx - s * my
-            r[R_MARKER_Y] = r[R_Y] + s * mx + c * my
+            r[R_MARKER_X], r[R_MARKER_Y] = ms.to_odom_point(r, mx, my)
             state = MOVE_TO_MARKER
         else:
             state = EXPLORE
@@ -246,10 +235,10 @@ def forager_step(r, p, params, visited, states, k) -> None:
         if r[R_MARKER_CMD] == MARKER_PLACE:
             gx, gy = ms.point_in_robot_frame(r, r[R_MARKER_X], r[R_MARKER_Y])
         else:
-            gx, gy = _blob_xy(r, p[MK_RANGE], p[MK_BEARING])
+            gx, gy = ms.blob_xy(p[MK_RANGE], p[MK_BEARING])
         _goto(r, p, params, gx, gy, 0.0, visited, states, k)
     elif state == MOVE_TO_MINE:
-        gx, gy = _blob_xy(r, p[MI_RANGE], p[MI_BEARING])
+        gx, gy = ms.blob_xy(p[MI_RANGE], p[MI_BEARING])
         _goto(r, p, params, gx, gy, params[P_PICKUP_REACH], visited, states, k)
     elif state == PICKUP:
         r[R_MAGNET] = 1.0

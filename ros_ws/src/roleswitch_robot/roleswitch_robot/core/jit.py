@@ -3,7 +3,8 @@
 numba keys a cached function on its own file only, not on the functions it calls from
 other files: an edit to, say, schemas.py would leave a stale compiled robot_step in the
 cache. So the cache lives in a folder named after a hash of every core source file
-(NUMBA_CACHE_DIR/<hash>): any change to the core starts a fresh cache.
+(NUMBA_CACHE_DIR/<hash>): any change to the core starts a fresh cache. Code outside the
+core that compiles callers of other files widens the hash with `set_cache_scope`.
 """
 from __future__ import annotations
 
@@ -13,17 +14,22 @@ from pathlib import Path
 
 import numba
 
+_CORE_DIR = Path(__file__).resolve().parent
+_BASE = os.environ.get("NUMBA_CACHE_DIR") or str(Path.home() / ".cache" / "roleswitch-numba")
 
-def _core_digest() -> str:
+
+def set_cache_scope(*source_dirs: str | Path) -> None:
+    """Cache the functions decorated from now on under a hash of the core and of
+    `source_dirs` (call it before decorating functions that call into those folders)."""
     h = hashlib.sha256()
-    for p in sorted(Path(__file__).resolve().parent.glob("*.py")):
-        h.update(p.name.encode())
-        h.update(p.read_bytes())
-    return h.hexdigest()[:16]
+    for d in (_CORE_DIR, *source_dirs):
+        for p in sorted(Path(d).resolve().glob("*.py")):
+            h.update(p.name.encode())
+            h.update(p.read_bytes())
+    numba.config.CACHE_DIR = os.path.join(_BASE, h.hexdigest()[:16])
 
 
-_base = os.environ.get("NUMBA_CACHE_DIR") or str(Path.home() / ".cache" / "roleswitch-numba")
-numba.config.CACHE_DIR = os.path.join(_base, _core_digest())
+set_cache_scope()
 
 # fastmath stays off: it would let the compiler reorder float sums and break bit-for-bit
 # reproducibility. inline="always" lets LLVM see through the many small array-taking

@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
 
+from ..files import atomic_path, read_yaml
 from .roles import N_ROLES, ROLES
 from .states import FEASIBLE_NAMES, FEASIBLE_STATES, N_STATES, is_feasible, parse_state, state_name
 
@@ -46,20 +46,11 @@ def save_policy(path: str | Path, q: np.ndarray, provenance: dict[str, Any]) -> 
         raise ValueError("Q-table has non-finite values in feasible states; not saving")
     doc = {"format": FORMAT, "roles": list(ROLES), "q": q_to_dict(q),
            "provenance": {k: provenance.get(k) for k in PROVENANCE_KEYS} | dict(provenance)}
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write("# roleswitch Q-table: values in the order of `roles`; regenerate, don't hand-edit\n")
-            yaml.safe_dump(doc, f, sort_keys=False, default_flow_style=None, width=120)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_path(path) as tmp, open(tmp, "w") as f:
+        f.write("# roleswitch Q-table: values in the order of `roles`; regenerate, don't hand-edit\n")
+        yaml.safe_dump(doc, f, sort_keys=False, default_flow_style=None, width=120)
+        f.flush()
+        os.fsync(f.fileno())
 
 
 def parse_policy(doc: Any, src: str = "<policy>") -> tuple[np.ndarray, dict[str, Any]]:
@@ -101,13 +92,4 @@ def parse_policy(doc: Any, src: str = "<policy>") -> tuple[np.ndarray, dict[str,
 
 
 def load_policy(path: str | Path) -> tuple[np.ndarray, dict[str, Any]]:
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise PolicyError(f"{path}: cannot read: {e.strerror}") from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise PolicyError(f"{path}: not valid YAML: {e}") from None
-    return parse_policy(doc, str(path))
+    return parse_policy(read_yaml(path, PolicyError), str(path))

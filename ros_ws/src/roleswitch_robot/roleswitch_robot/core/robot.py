@@ -7,8 +7,6 @@ stream. Outputs (in the row): R_V, R_W, R_MAGNET, R_MARKER_CMD/X/Y/ID, R_ROLE, R
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from . import qlearner as ql
@@ -39,11 +37,8 @@ from .layout import (
     R_ROLE,
     R_ROLE_T0,
     R_STATUS,
-    R_TH,
     R_V,
     R_W,
-    R_X,
-    R_Y,
 )
 from .params import P_REWARD_FIX, P_REWARD_MINE
 from .percept import BA_BEARING, BA_COUNT, BA_RANGE, EN_BEARING, EN_COUNT, EN_RANGE
@@ -59,15 +54,13 @@ _TRACK_BLEND = 0.5   # smoothing of the velocity estimate
 @njit
 def update_memory(r: np.ndarray, p: np.ndarray) -> None:
     """Last-known base location (refreshed whenever the base is seen) and enemy track."""
-    c, s = math.cos(r[R_TH]), math.sin(r[R_TH])
     if p[BA_COUNT] > 0.0:
-        bx, by = p[BA_RANGE] * math.cos(p[BA_BEARING]), p[BA_RANGE] * math.sin(p[BA_BEARING])
         r[R_BASE_KNOWN] = 1.0
-        r[R_BASE_X] = r[R_X] + c * bx - s * by
-        r[R_BASE_Y] = r[R_Y] + s * bx + c * by
+        bx, by = ms.blob_xy(p[BA_RANGE], p[BA_BEARING])
+        r[R_BASE_X], r[R_BASE_Y] = ms.to_odom_point(r, bx, by)
     if p[EN_COUNT] > 0.0:
-        ex, ey = p[EN_RANGE] * math.cos(p[EN_BEARING]), p[EN_RANGE] * math.sin(p[EN_BEARING])
-        wx, wy = r[R_X] + c * ex - s * ey, r[R_Y] + s * ex + c * ey
+        ex, ey = ms.blob_xy(p[EN_RANGE], p[EN_BEARING])
+        wx, wy = ms.to_odom_point(r, ex, ey)
         gap = r[R_ITER] - r[R_ENEMY_T]
         if 0.0 < gap <= _TRACK_GAP:
             vx, vy = (wx - r[R_ENEMY_X]) / gap, (wy - r[R_ENEMY_Y]) / gap

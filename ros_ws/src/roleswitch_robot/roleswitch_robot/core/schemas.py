@@ -25,6 +25,19 @@ def to_robot_frame(r: np.ndarray, wx: float, wy: float) -> tuple[float, float]:
 
 
 @njit
+def to_odom_point(r: np.ndarray, x: float, y: float) -> tuple[float, float]:
+    """A point in the robot frame, in the odom frame."""
+    c, s = math.cos(r[R_TH]), math.sin(r[R_TH])
+    return r[R_X] + c * x - s * y, r[R_Y] + s * x + c * y
+
+
+@njit
+def blob_xy(rng: float, bearing: float) -> tuple[float, float]:
+    """Robot-frame (x, y) of an object seen at (range, bearing)."""
+    return rng * math.cos(bearing), rng * math.sin(bearing)
+
+
+@njit
 def point_in_robot_frame(r: np.ndarray, gx: float, gy: float) -> tuple[float, float]:
     return to_robot_frame(r, gx - r[R_X], gy - r[R_Y])
 

@@ -9,12 +9,13 @@ world's run does not depend on the batch it is stepped in, nor on thread schedul
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numba
 import numpy as np
 
 from roleswitch_robot.core import rng as _rng
-from roleswitch_robot.core.jit import njit
+from roleswitch_robot.core.jit import njit, set_cache_scope
 from roleswitch_robot.core.layout import (
     R_EV_DELIVERED,
     R_EV_FIXED,
@@ -115,6 +116,8 @@ from .layout import (
     WP_SONAR_RANGE,
     WP_WIDTH,
 )
+
+set_cache_scope(Path(__file__).resolve().parent)   # callers of world/ functions
 
 # Robot status values (RobotStatus.msg)
 ALIVE, KILLED, STUCK = 0.0, 1.0, 2.0
@@ -249,7 +252,7 @@ def hazard_delay(states: np.ndarray, k: int, wp: np.ndarray) -> float:
 
 
 @njit
-def _drop_mine(b, i, R, M, wp, Wb) -> bool:
+def _drop_mine(i, R, M, wp, Wb) -> bool:
     """Robot i lets go of its mine at its position; True when that is in the base."""
     R[i, R_HOLDING] = 0.0
     for m in range(M.shape[0]):
@@ -272,7 +275,7 @@ def _die(i, status, R, M, wp, Wb) -> None:
     R[i, R_V] = 0.0
     R[i, R_W] = 0.0
     if R[i, R_HOLDING] > 0.0:
-        _drop_mine(0, i, R, M, wp, Wb)   # a dead carrier leaves its mine on the ground
+        _drop_mine(i, R, M, wp, Wb)   # a dead carrier leaves its mine on the ground
     Wb[W_DEATHS] += 1.0
 
 
@@ -324,7 +327,7 @@ def _electromagnets(R, M, wp, Wb) -> None:
         if R[i, R_STATUS] != ALIVE:
             continue
         if R[i, R_HOLDING] > 0.0:
-            if R[i, R_MAGNET] <= 0.0 and _drop_mine(0, i, R, M, wp, Wb):
+            if R[i, R_MAGNET] <= 0.0 and _drop_mine(i, R, M, wp, Wb):
                 R[i, R_EV_DELIVERED] += 1.0
         elif R[i, R_MAGNET] > 0.0:
             best, best_d2 = -1, grab2

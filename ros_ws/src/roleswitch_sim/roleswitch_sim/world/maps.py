@@ -11,7 +11,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-import yaml
+from roleswitch_robot.files import read_yaml
 
 MAPS_DIR = Path(__file__).resolve().parent.parent / "maps"
 MAP_NAMES = ("map1", "map2", "map3", "map4", "map5", "map6", "map7", "lab")
@@ -205,12 +205,4 @@ def load_map(name_or_path: str | Path) -> MapSpec:
         path = MAPS_DIR / f"{s}.yaml"
         if not path.exists():
             raise MapError(f"unknown map {name_or_path!r}; shipped maps: {', '.join(MAP_NAMES)} (or give a .yaml path)")
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise MapError(f"{path}: cannot read: {e.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise MapError(f"{path}: not valid YAML: {e}") from None
-    return parse_map(data, str(path))
+    return parse_map(read_yaml(path, MapError), str(path))

@@ -2,14 +2,13 @@
 coloured by role (dead robots yellow, as in the paper), the enemy, and trails."""
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from roleswitch_robot.core.layout import R_ROLE, R_STATUS, R_TH, R_X, R_Y
 from roleswitch_robot.core.roles import ROLES
+from roleswitch_robot.files import atomic_path
 
 from .layout import (
     ENEMY_MODE_NAMES,
@@ -106,15 +105,9 @@ def draw_world(worlds: Worlds, path: str | Path, b: int = 0, trails: np.ndarray 
                  f"{int(W[W_DELIVERED])}/{worlds.n_mines} mines delivered")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
-    os.close(fd)
     try:
-        fig.savefig(tmp)
-        os.replace(tmp, path)
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return Path(path)

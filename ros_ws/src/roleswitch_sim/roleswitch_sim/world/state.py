@@ -13,7 +13,7 @@ import numpy as np
 from roleswitch_robot.core import qlearner as ql
 from roleswitch_robot.core import rng as _rng
 from roleswitch_robot.core.fsa import initial_state
-from roleswitch_robot.core.layout import N_ROBOT, R_FSA, R_STATUS, new_robot_row
+from roleswitch_robot.core.layout import N_ROBOT, R_FSA, new_robot_row
 from roleswitch_robot.core.params import N_PARAMS, RobotParams
 from roleswitch_robot.core.percept import N_PERCEPT
 from roleswitch_robot.core.roles import N_ROLES
@@ -169,7 +169,6 @@ class Worlds:
             S = self.S[b]
             for i in range(N):
                 self.R[b, i] = new_robot_row(starts[i, 0], starts[i, 1], spec.start_heading, roles[i], ctrl[i])
-                self.R[b, i, R_STATUS] = 0.0
                 self.R[b, i, R_FSA] = initial_state(int(roles[i]))
                 ql.start_trial(self.R[b, i], self.trial, self.params[b, i])
                 self.H[b, i] = kernel.hazard_delay(S, 0, self.wp)
