@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -14,6 +15,10 @@ from roleswitch_robot.core.layout import (
     R_EV_REPAIRED,
     R_HOLDING,
     R_MAGNET,
+    R_MARKER_CMD,
+    R_MARKER_ID,
+    R_MARKER_X,
+    R_MARKER_Y,
     R_ROLE,
     R_STATUS,
     R_X,
@@ -36,6 +41,7 @@ from roleswitch_sim.world.layout import (
     M_Y,
     MINE_CARRIED,
     MINE_DELIVERED,
+    W_DEATHS,
     W_DELIVERED,
     W_DONE,
     W_EN_MODE,
@@ -44,14 +50,19 @@ from roleswitch_sim.world.layout import (
     W_EN_Y,
     W_INTERCEPTS,
     W_KILLS,
+    W_MARKERS_PLACED,
+    W_MARKERS_REMOVED,
+    W_PICKED,
     W_REPAIRS,
     W_RESULT,
+    W_STUCK,
     WP_BASE_X,
     WP_BASE_Y,
     WP_DT,
     WP_EN_SPEED,
     WP_HAZARD_MAX,
     WP_HEIGHT,
+    WP_SONAR_RANGE,
     WP_WIDTH,
 )
 from roleswitch_sim.world.maps import MAP_NAMES, MapError, load_map, parse_map
@@ -68,7 +79,8 @@ def worlds(team="3/1/2", n=1, seed=1, spec=MAP3, **kw) -> Worlds:
 def _blob_kinds(w: Worlds, i: int, b: int = 0):
     n = w.N + w.K.shape[1] + w.M.shape[1] + 4
     k, br, r, ids = np.empty(n, np.int64), np.empty(n), np.empty(n), np.empty(n)
-    c = kernel.sense_blobs(i, w.R[b], w.M[b], w.K[b], w.W[b], w.obstacles, w.wp, k, br, r, ids)
+    c = kernel.sense_blobs(i, w.R[b], w.M[b], w.K[b], w.W[b], kernel.line_of_sight_table(w.obstacles), w.wp,
+                           k, br, r, ids)
     return list(zip(k[:c].tolist(), br[:c].tolist(), r[:c].tolist(), ids[:c].astype(int).tolist()))
 
 
@@ -92,9 +104,10 @@ def test_kill_at_0_1_m():
         step = w.wp[WP_EN_SPEED] * w.wp[WP_DT]
         R[0, R_X], R[0, R_Y] = 10.0, 10.0
         Wb[W_EN_X], Wb[W_EN_Y], Wb[W_EN_MODE] = 10.0 + gap + step, 10.0, ENEMY_HUNT
-        kernel._enemy(R, w.M[0], w.wp, Wb, w.S[0])
+        kernel._enemy(R, w.M[0], w.wp, Wb, w.E[0], w.S[0])
         assert (R[0, R_STATUS] == kernel.KILLED) == killed, gap
         assert (Wb[W_EN_MODE] == ENEMY_RETREAT) == killed and Wb[W_KILLS] == int(killed)
+        assert w.events() == ([("robot_killed", 0)] if killed else [])
 
 
 def test_soldier_intercept_relocates_the_enemy_to_the_edge():
@@ -102,8 +115,9 @@ def test_soldier_intercept_relocates_the_enemy_to_the_edge():
     R, Wb = w.R[0], w.W[0]
     R[0, R_X], R[0, R_Y] = 20.0, 20.0
     Wb[W_EN_X], Wb[W_EN_Y], Wb[W_EN_MODE] = 20.9, 20.0, ENEMY_HUNT
-    kernel._enemy(R, w.M[0], w.wp, Wb, w.S[0])
+    kernel._enemy(R, w.M[0], w.wp, Wb, w.E[0], w.S[0])
     assert Wb[W_INTERCEPTS] == 1 and Wb[W_EN_MODE] == ENEMY_WAIT and Wb[W_EN_TIMER] == MAP3.enemy_wait
+    assert w.events() == [("enemy_intercepted", 0)]
     x, y = Wb[W_EN_X], Wb[W_EN_Y]
     assert min(x, y, w.wp[WP_WIDTH] - x, w.wp[WP_HEIGHT] - y) == pytest.approx(0.0, abs=1e-9)
     assert R[0, R_STATUS] == 0
@@ -111,7 +125,7 @@ def test_soldier_intercept_relocates_the_enemy_to_the_edge():
     w = worlds("1/0/0")
     w.R[0, 0, R_X], w.R[0, 0, R_Y] = 20.0, 20.0
     w.W[0, W_EN_X], w.W[0, W_EN_Y], w.W[0, W_EN_MODE] = 20.5, 20.0, ENEMY_HUNT
-    kernel._enemy(w.R[0], w.M[0], w.wp, w.W[0], w.S[0])
+    kernel._enemy(w.R[0], w.M[0], w.wp, w.W[0], w.E[0], w.S[0])
     assert w.W[0, W_INTERCEPTS] == 0
 
 
@@ -136,10 +150,11 @@ def test_repair_by_contact_with_a_mechanic_only():
         R[0, R_STATUS] = kernel.STUCK
         R[1, R_ROLE] = role
         R[0, R_X], R[0, R_Y], R[1, R_X], R[1, R_Y] = 10.0, 10.0, 10.0 + dist, 10.0
-        kernel._hazards_and_repairs(R, w.M[0], H, w.wp, w.W[0], w.S[0])
+        kernel._hazards_and_repairs(R, w.M[0], H, w.wp, w.W[0], w.E[0], w.S[0])
         assert (R[0, R_STATUS] == 0) == repaired, (role, dist)
         assert R[0, R_EV_REPAIRED] == float(repaired) and R[1, R_EV_FIXED] == float(repaired)
         assert w.W[0, W_REPAIRS] == int(repaired)
+        assert sorted(w.events()) == ([("robot_fixed_other", 1), ("robot_repaired", 0)] if repaired else [])
         if repaired:
             assert 0 < H[0] <= MAP3.hazard_max_interval
 
@@ -151,10 +166,11 @@ def test_mine_delivery_is_counted_only_at_the_base():
         R[0, R_X], R[0, R_Y] = x, MAP3.base_y
         M[0, M_STATE], M[0, M_CARRIER] = MINE_CARRIED, 0
         R[0, R_HOLDING], R[0, R_MAGNET] = 1.0, 0.0
-        kernel._electromagnets(R, M, w.wp, w.W[0])
+        kernel._electromagnets(R, M, w.wp, w.W[0], w.E[0])
         assert (M[0, M_STATE] == MINE_DELIVERED) == delivered
         assert w.W[0, W_DELIVERED] == int(delivered) and R[0, R_EV_DELIVERED] == float(delivered)
         assert R[0, R_HOLDING] == 0 and (M[0, M_X], M[0, M_Y]) == (x, MAP3.base_y)
+        assert w.events() == [("mine_delivered" if delivered else "mine_dropped", 0)]
 
 
 def test_pickup_and_a_dead_carrier_leaves_its_mine():
@@ -162,11 +178,12 @@ def test_pickup_and_a_dead_carrier_leaves_its_mine():
     R, M = w.R[0], w.M[0]
     R[0, R_X], R[0, R_Y] = M[3, M_X] + 0.3, M[3, M_Y]
     R[0, R_MAGNET] = 1.0
-    kernel._electromagnets(R, M, w.wp, w.W[0])
+    kernel._electromagnets(R, M, w.wp, w.W[0], w.E[0])
     assert R[0, R_HOLDING] == 1 and M[3, M_STATE] == MINE_CARRIED
     R[0, R_X] += 5.0
-    kernel._die(0, kernel.KILLED, R, M, w.wp, w.W[0])
+    kernel._die(0, kernel.KILLED, R, M, w.wp, w.W[0], w.E[0])
     assert M[3, M_STATE] == 0 and M[3, M_X] == R[0, R_X] and R[0, R_HOLDING] == 0
+    assert sorted(w.events()) == [("mine_dropped", 0), ("mine_picked", 0), ("robot_killed", 0)]
 
 
 def test_all_dead_scores_one_million():
@@ -211,7 +228,7 @@ def test_dead_robot_is_seen_as_dead():
 
 
 def _snapshot(w: Worlds, b: int):
-    return [a[b].copy() for a in (w.R, w.P, w.Q, w.V, w.M, w.K, w.W, w.H, w.S)]
+    return [a[b].copy() for a in (w.R, w.P, w.Q, w.V, w.M, w.K, w.W, w.H, w.E, w.S)]
 
 
 def test_one_seed_one_run_bit_for_bit_and_independent_of_batch_size():
@@ -299,3 +316,66 @@ def test_top_down_picture_is_a_png_of_the_arena(tmp_path):
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
     assert tr.trails().shape == (6, 5, 2)
     assert [p.name for p in out.parent.iterdir()] == ["w.png"]
+
+
+# ---------------------------------------------------------------- events and sonar
+def test_events_of_each_iteration_add_up_to_the_world_counters():
+    from roleswitch_sim.world.layout import EVENT_NAMES
+    spec = dataclasses.replace(load_map("map1"), hazard_max_interval=3000, enemy_first_wait=300, enemy_wait=300)
+    w = Worlds(spec, parse_team("2/2/2"), 1, seed=5)
+    seen = {name: 0 for name in EVENT_NAMES}
+    for _ in range(12000):
+        w.step(1)
+        for name, i in w.events():
+            assert 0 <= i < w.N
+            seen[name] += 1
+    W = w.W[0]
+    assert seen["mine_picked"] == W[W_PICKED] > 0
+    assert seen["mine_delivered"] == W[W_DELIVERED] > 0
+    assert seen["robot_killed"] == W[W_KILLS] and seen["robot_stuck"] == W[W_STUCK] > 0
+    assert seen["robot_killed"] + seen["robot_stuck"] == W[W_DEATHS]
+    assert seen["robot_repaired"] == W[W_REPAIRS] == seen["robot_fixed_other"] > 0
+    assert seen["enemy_intercepted"] == W[W_INTERCEPTS]
+    assert seen["marker_placed"] == W[W_MARKERS_PLACED] and seen["marker_removed"] == W[W_MARKERS_REMOVED]
+    assert W[W_INTERCEPTS] + W[W_KILLS] > 0
+
+
+def test_marker_place_and_remove_events():
+    w = worlds("1/0/0")
+    R, K = w.R[0], w.K[0]
+    R[0, R_X], R[0, R_Y] = 10.0, 10.0
+    R[0, R_MARKER_CMD], R[0, R_MARKER_X], R[0, R_MARKER_Y] = 1.0, 10.5, 10.0
+    kernel._markers(R, K, w.wp, w.W[0], w.E[0])
+    assert w.events() == [("marker_placed", 0)] and K[0, K_ACTIVE] == 1.0
+    R[0, R_MARKER_CMD], R[0, R_MARKER_ID] = 2.0, -1.0
+    kernel._markers(R, K, w.wp, w.W[0], w.E[0])
+    assert sorted(w.events()) == [("marker_placed", 0), ("marker_removed", 0)] and K[0, K_ACTIVE] == 0.0
+
+
+def test_sonar_ranges_see_walls_obstacles_and_robots_along_16_pioneer_directions():
+    from roleswitch_sim.world.layout import SONAR_ANGLES_DEG
+    rad = 0.25
+    spec = dataclasses.replace(MAP3, obstacles=(type(load_map("map6").obstacles[0])(x=13.0, y=1.25, radius=1.0),))
+    w = worlds("0/0/2", spec=spec)
+    R = w.R[0]
+    R[0, R_X], R[0, R_Y], R[0, 2] = 10.0, 1.25, math.pi / 2    # facing +y, 1 m from the bottom wall
+    a10 = math.radians(100.0)                                  # another robot 3 m along the +10 deg sonar
+    R[1, R_X], R[1, R_Y] = 10.0 + 3.0 * math.cos(a10), 1.25 + 3.0 * math.sin(a10)
+    s = w.sonar(0)[0]
+    assert len(SONAR_ANGLES_DEG) == 16 and s.shape == (16,)
+    ang = dict(enumerate(SONAR_ANGLES_DEG))
+    front = [k for k, a in ang.items() if a == 10.0][0]
+    assert s[front] == pytest.approx(3.0 - 2 * rad, abs=1e-9)
+    rear = [k for k, a in ang.items() if a == 170.0][0]          # towards the bottom wall
+    assert s[rear] == pytest.approx(1.25 / math.cos(math.radians(10)) - rad, abs=1e-9)
+    right = [k for k, a in ang.items() if a == -90.0]            # +x: the obstacle 3 m away, 2 m to its surface
+    assert all(s[k] == pytest.approx(3.0 - 1.0 - rad, abs=1e-9) for k in right)
+    left = [k for k, a in ang.items() if a == 90.0]              # -x: wall 10 m away, beyond the 5 m range
+    assert all(s[k] == w.wp[WP_SONAR_RANGE] for k in left)
+    assert (s >= 0).all() and (s <= w.wp[WP_SONAR_RANGE]).all()
+
+
+def test_sonar_driven_robots_still_clear_a_map():
+    w = Worlds(MAP3, parse_team("homogeneous"), 1, seed=2026, sonar_percept=True)
+    run_to_end(w)
+    assert results(w)[0]["cleared"]

@@ -21,6 +21,7 @@ setup(
         "console_scripts": [
             "sim_info = roleswitch_sim.nodes.sim_info:main",
             "bench = roleswitch_sim.bench:main",
+            "experiments = roleswitch_sim.experiments.cli:main",
         ],
     },
 )

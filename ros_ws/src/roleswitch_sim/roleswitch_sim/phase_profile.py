@@ -29,6 +29,7 @@ set_cache_scope(Path(__file__).resolve().parent / "world")   # these call world/
 @njit
 def _sense(R, P, M, K, Wb, obstacles, wp, params, reps):
     n = R.shape[0]
+    sight = kernel.line_of_sight_table(obstacles)
     nbuf = n + K.shape[0] + M.shape[0] + 4
     bk, bb, br, bi = np.empty(nbuf, np.int64), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf)
     ob, od = np.empty(n + obstacles.shape[0] + 4), np.empty(n + obstacles.shape[0] + 4)
@@ -36,7 +37,7 @@ def _sense(R, P, M, K, Wb, obstacles, wp, params, reps):
     for _ in range(reps):
         for i in range(n):
             clear_percept(P[i])
-            nb = kernel.sense_blobs(i, R, M, K, Wb, obstacles, wp, bk, bb, br, bi)
+            nb = kernel.sense_blobs(i, R, M, K, Wb, sight, wp, bk, bb, br, bi)
             for j in range(nb):
                 add_blob(P[i], bk[j], bb[j], br[j], bi[j], params[i])
             no = kernel.sense_obstacles(i, R, obstacles, wp, ob, od)
@@ -58,14 +59,14 @@ def _decide(R, P, Q, V, params, S, reps):
 
 
 @njit
-def _physics(R, M, K, Wb, H, S, obstacles, wp, reps):
+def _physics(R, M, K, Wb, H, E, S, obstacles, wp, reps):
     R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
     for _ in range(reps):
         kernel._move_and_collide(R, obstacles, wp)
-        kernel._electromagnets(R, M, wp, Wb)
-        kernel._markers(R, K, wp, Wb)
-        kernel._enemy(R, M, wp, Wb, S)
-        kernel._hazards_and_repairs(R, M, H, wp, Wb, S)
+        kernel._electromagnets(R, M, wp, Wb, E)
+        kernel._markers(R, K, wp, Wb, E)
+        kernel._enemy(R, M, wp, Wb, E, S)
+        kernel._hazards_and_repairs(R, M, H, wp, Wb, E, S)
         R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0
     return 0
 
@@ -84,7 +85,7 @@ def main(argv=None) -> int:
                                                              w.params[b], r),
         "decide (robot_step)": lambda r: _decide(w.R[b], w.P[b], w.Q[b], w.V[b], w.params[b], w.S[b], r),
         "world rules (move, magnet, markers, enemy, hazards)": lambda r: _physics(
-            w.R[b], w.M[b], w.K[b], w.W[b], w.H[b], w.S[b], w.obstacles, w.wp, r),
+            w.R[b], w.M[b], w.K[b], w.W[b], w.H[b], w.E[b], w.S[b], w.obstacles, w.wp, r),
     }
     for f in args.values():
         f(10)

@@ -39,7 +39,7 @@ class RobotParams:
     # --- object handling (PAPER: 0.1 m thresholds) ---
     near_marker: float = 0.1          # [m] "when near it (< 0.1 m)"
     pickup_reach: float = 0.35        # [m] centre-to-mine distance at which the electromagnet grabs (radius 0.25 + 0.1)
-    base_drop_radius: float = 1.0     # [m] drop in the basket when this close to the base (pole) position
+    base_drop_radius: float = 0.4     # [m] drop when this close to the base pole: inside even the lab's 0.5 m basket
     fix_reach: float = 0.6            # [m] centre-to-centre distance of a mechanic's bump (2 * radius + 0.1)
     marker_offset: float = 0.3        # [m] a marker is dropped this far from the mine, towards the robot
     enemy_track_timeout: float = 50.0  # [iterations] an enemy estimate older than this is forgotten

@@ -53,6 +53,16 @@ from .layout import (
     ENEMY_HUNT,
     ENEMY_RETREAT,
     ENEMY_WAIT,
+    EV_DELIVERED,
+    EV_DROPPED,
+    EV_FIXED,
+    EV_INTERCEPTED,
+    EV_KILLED,
+    EV_MARKER_PLACED,
+    EV_MARKER_REMOVED,
+    EV_PICKED,
+    EV_REPAIRED,
+    EV_STUCK,
     ID_BASE,
     ID_DEAD_POLE,
     ID_ENEMY,
@@ -68,6 +78,7 @@ from .layout import (
     MINE_CARRIED,
     MINE_DELIVERED,
     MINE_GROUND,
+    SONAR_ANGLES_DEG,
     W_CLEARED,
     W_DEAD_POLE,
     W_DEATHS,
@@ -113,6 +124,7 @@ from .layout import (
     WP_MINE_SENSE,
     WP_ROBOT_RADIUS,
     WP_SENSE,
+    WP_SONAR_PERCEPT,
     WP_SONAR_RANGE,
     WP_WIDTH,
 )
@@ -128,22 +140,84 @@ def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+SONAR_ANGLES = np.radians(np.array(SONAR_ANGLES_DEG))
+
+
 @njit
-def occluded(ax: float, ay: float, bx: float, by: float, obstacles: np.ndarray) -> bool:
-    """Does any obstacle cylinder cut the segment a-b (the line of sight)?"""
+def line_of_sight_table(obstacles: np.ndarray) -> np.ndarray:
+    """Obstacles as rows x, y, radius^2 (3 x n, contiguous): the form `occluded` scans."""
+    t = np.empty((3, obstacles.shape[0]))
+    for o in range(obstacles.shape[0]):
+        t[0, o], t[1, o], t[2, o] = obstacles[o, 0], obstacles[o, 1], obstacles[o, 2] * obstacles[o, 2]
+    return t
+
+
+@njit
+def occluded(ax: float, ay: float, bx: float, by: float, sight: np.ndarray) -> bool:
+    """Does any obstacle cylinder cut the segment a-b (the line of sight)? `sight` is
+    line_of_sight_table(obstacles); the loop has no early exit so that it vectorises
+    (3-4x faster on map 6 than testing one obstacle at a time)."""
     dx, dy = bx - ax, by - ay
     L2 = dx * dx + dy * dy
-    for o in range(obstacles.shape[0]):
-        cx, cy, rad = obstacles[o, 0], obstacles[o, 1], obstacles[o, 2]
-        t = 0.0 if L2 == 0.0 else max(0.0, min(1.0, ((cx - ax) * dx + (cy - ay) * dy) / L2))
-        px, py = ax + t * dx - cx, ay + t * dy - cy
-        if px * px + py * py < rad * rad:
-            return True
-    return False
+    inv = 0.0 if L2 == 0.0 else 1.0 / L2
+    xs, ys, r2 = sight[0], sight[1], sight[2]
+    hits = 0
+    for o in range(xs.shape[0]):
+        cx, cy = xs[o] - ax, ys[o] - ay
+        t = max(0.0, min(1.0, (cx * dx + cy * dy) * inv))
+        px, py = t * dx - cx, t * dy - cy
+        hits += (px * px + py * py) < r2[o]
+    return hits > 0
 
 
 @njit
-def _emit(kinds, bearings, ranges, ids, n, kind, rx, ry, th, ox, oy, oid, max_range, fov, obstacles) -> int:
+def _ray_circle(ox: float, oy: float, ux: float, uy: float, cx: float, cy: float, r: float) -> float:
+    """Distance along the unit ray (o, u) to the circle (c, r); inf when it misses."""
+    fx, fy = cx - ox, cy - oy
+    tp = fx * ux + fy * uy
+    f2 = fx * fx + fy * fy
+    if f2 <= r * r:
+        return 0.0
+    if tp <= 0.0:
+        return np.inf
+    d2 = f2 - tp * tp
+    if d2 >= r * r:
+        return np.inf
+    return tp - math.sqrt(r * r - d2)
+
+
+@njit
+def sonar_ranges(i: int, R: np.ndarray, obstacles: np.ndarray, wp: np.ndarray, out: np.ndarray) -> None:
+    """The 16 Pioneer2-DXE sonar ranges of robot i [m from the robot's rim], each a ray
+    along its transducer's axis against walls, obstacles and other robots; nothing within
+    WP_SONAR_RANGE reads as the maximum range, as a real sonar does."""
+    rx, ry, th = R[i, R_X], R[i, R_Y], R[i, R_TH]
+    rad, reach = wp[WP_ROBOT_RADIUS], wp[WP_SONAR_RANGE]
+    w, h = wp[WP_WIDTH], wp[WP_HEIGHT]
+    for s in range(SONAR_ANGLES.shape[0]):
+        a = th + SONAR_ANGLES[s]
+        ux, uy = math.cos(a), math.sin(a)
+        t = np.inf
+        if ux > 1e-12:
+            t = min(t, (w - rx) / ux)
+        elif ux < -1e-12:
+            t = min(t, -rx / ux)
+        if uy > 1e-12:
+            t = min(t, (h - ry) / uy)
+        elif uy < -1e-12:
+            t = min(t, -ry / uy)
+        for o in range(obstacles.shape[0]):
+            if abs(obstacles[o, 0] - rx) < reach + rad + obstacles[o, 2] and \
+                    abs(obstacles[o, 1] - ry) < reach + rad + obstacles[o, 2]:
+                t = min(t, _ray_circle(rx, ry, ux, uy, obstacles[o, 0], obstacles[o, 1], obstacles[o, 2]))
+        for j in range(R.shape[0]):
+            if j != i:
+                t = min(t, _ray_circle(rx, ry, ux, uy, R[j, R_X], R[j, R_Y], rad))
+        out[s] = max(0.0, min(reach, t - rad))
+
+
+@njit
+def _emit(kinds, bearings, ranges, ids, n, kind, rx, ry, th, ox, oy, oid, max_range, fov, sight) -> int:
     dx, dy = ox - rx, oy - ry
     d = math.sqrt(dx * dx + dy * dy)
     if d > max_range or n >= kinds.shape[0]:
@@ -151,7 +225,7 @@ def _emit(kinds, bearings, ranges, ids, n, kind, rx, ry, th, ox, oy, oid, max_ra
     b = wrap_angle(math.atan2(dy, dx) - th)
     if abs(b) > 0.5 * fov:
         return n
-    if occluded(rx, ry, ox, oy, obstacles):
+    if occluded(rx, ry, ox, oy, sight):
         return n
     kinds[n] = kind
     bearings[n] = b
@@ -161,7 +235,7 @@ def _emit(kinds, bearings, ranges, ids, n, kind, rx, ry, th, ox, oy, oid, max_ra
 
 
 @njit
-def sense_blobs(i, R, M, K, Wb, obstacles, wp, kinds, bearings, ranges, ids) -> int:
+def sense_blobs(i, R, M, K, Wb, sight, wp, kinds, bearings, ranges, ids) -> int:
     """Robot i's geometric blob list (what MissionLab's DETECT_OBJECT gave): every object
     within its sensing range and field of view and not hidden by an obstacle. Returns the count."""
     rx, ry, th = R[i, R_X], R[i, R_Y], R[i, R_TH]
@@ -169,28 +243,28 @@ def sense_blobs(i, R, M, K, Wb, obstacles, wp, kinds, bearings, ranges, ids) -> 
     n = 0
     if Wb[W_EN_MODE] != ENEMY_WAIT:
         n = _emit(kinds, bearings, ranges, ids, n, KIND_ENEMY, rx, ry, th, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY,
-                  sense, fov, obstacles)
+                  sense, fov, sight)
     n = _emit(kinds, bearings, ranges, ids, n, KIND_BASE, rx, ry, th, wp[WP_BASE_X], wp[WP_BASE_Y], ID_BASE,
-              sense, fov, obstacles)
+              sense, fov, sight)
     if Wb[W_DEAD_POLE] > 0.0:
         n = _emit(kinds, bearings, ranges, ids, n, KIND_ROBOT_DEAD, rx, ry, th, Wb[W_POLE_X], Wb[W_POLE_Y],
-                  ID_DEAD_POLE, sense, fov, obstacles)
+                  ID_DEAD_POLE, sense, fov, sight)
     for j in range(R.shape[0]):
         if j == i:
             continue
         kind = KIND_ROBOT_ALIVE if R[j, R_STATUS] == ALIVE else KIND_ROBOT_DEAD
         n = _emit(kinds, bearings, ranges, ids, n, kind, rx, ry, th, R[j, R_X], R[j, R_Y], j + 1,
-                  sense, fov, obstacles)
+                  sense, fov, sight)
     for k in range(K.shape[0]):
         if K[k, K_ACTIVE] > 0.0:
             n = _emit(kinds, bearings, ranges, ids, n, KIND_MARKER, rx, ry, th, K[k, K_X], K[k, K_Y],
-                      ID_MARKER0 + k, sense, fov, obstacles)
+                      ID_MARKER0 + k, sense, fov, sight)
     ms = wp[WP_MINE_SENSE]
     for m in range(M.shape[0]):
         if M[m, M_STATE] == MINE_GROUND:
             if abs(M[m, M_X] - rx) <= ms and abs(M[m, M_Y] - ry) <= ms:
                 n = _emit(kinds, bearings, ranges, ids, n, KIND_MINE, rx, ry, th, M[m, M_X], M[m, M_Y],
-                          ID_MINE0 + m, ms, fov, obstacles)
+                          ID_MINE0 + m, ms, fov, sight)
     return n
 
 
@@ -252,7 +326,7 @@ def hazard_delay(states: np.ndarray, k: int, wp: np.ndarray) -> float:
 
 
 @njit
-def _drop_mine(i, R, M, wp, Wb) -> bool:
+def _drop_mine(i, R, M, wp, Wb, E) -> bool:
     """Robot i lets go of its mine at its position; True when that is in the base."""
     R[i, R_HOLDING] = 0.0
     for m in range(M.shape[0]):
@@ -263,20 +337,23 @@ def _drop_mine(i, R, M, wp, Wb) -> bool:
             if math.hypot(R[i, R_X] - wp[WP_BASE_X], R[i, R_Y] - wp[WP_BASE_Y]) <= wp[WP_BASE_R]:
                 M[m, M_STATE] = MINE_DELIVERED
                 Wb[W_DELIVERED] += 1.0
+                E[i, EV_DELIVERED] += 1.0
                 return True
             M[m, M_STATE] = MINE_GROUND
+            E[i, EV_DROPPED] += 1.0
             return False
     return False
 
 
 @njit
-def _die(i, status, R, M, wp, Wb) -> None:
+def _die(i, status, R, M, wp, Wb, E) -> None:
     R[i, R_STATUS] = status
     R[i, R_V] = 0.0
     R[i, R_W] = 0.0
     if R[i, R_HOLDING] > 0.0:
-        _drop_mine(i, R, M, wp, Wb)   # a dead carrier leaves its mine on the ground
+        _drop_mine(i, R, M, wp, Wb, E)   # a dead carrier leaves its mine on the ground
     Wb[W_DEATHS] += 1.0
+    E[i, EV_KILLED if status == KILLED else EV_STUCK] += 1.0
 
 
 @njit
@@ -321,13 +398,13 @@ def _move_and_collide(R, obstacles, wp) -> None:
 
 
 @njit
-def _electromagnets(R, M, wp, Wb) -> None:
+def _electromagnets(R, M, wp, Wb, E) -> None:
     grab2 = wp[WP_GRAB] * wp[WP_GRAB]
     for i in range(R.shape[0]):
         if R[i, R_STATUS] != ALIVE:
             continue
         if R[i, R_HOLDING] > 0.0:
-            if R[i, R_MAGNET] <= 0.0 and _drop_mine(i, R, M, wp, Wb):
+            if R[i, R_MAGNET] <= 0.0 and _drop_mine(i, R, M, wp, Wb, E):
                 R[i, R_EV_DELIVERED] += 1.0
         elif R[i, R_MAGNET] > 0.0:
             best, best_d2 = -1, grab2
@@ -342,10 +419,11 @@ def _electromagnets(R, M, wp, Wb) -> None:
                 M[best, M_CARRIER] = i
                 R[i, R_HOLDING] = 1.0
                 Wb[W_PICKED] += 1.0
+                E[i, EV_PICKED] += 1.0
 
 
 @njit
-def _markers(R, K, wp, Wb) -> None:
+def _markers(R, K, wp, Wb, E) -> None:
     merge2 = wp[WP_MARKER_MERGE] * wp[WP_MARKER_MERGE]
     reach2 = wp[WP_MARKER_REACH] * wp[WP_MARKER_REACH]
     for i in range(R.shape[0]):
@@ -368,6 +446,7 @@ def _markers(R, K, wp, Wb) -> None:
             if not near and free >= 0:
                 K[free, K_X], K[free, K_Y], K[free, K_ACTIVE] = x, y, 1.0
                 Wb[W_MARKERS_PLACED] += 1.0
+                E[i, EV_MARKER_PLACED] += 1.0
         elif cmd == 2.0:
             want = int(R[i, R_MARKER_ID]) - ID_MARKER0
             best, best_d2 = -1, reach2
@@ -380,6 +459,7 @@ def _markers(R, K, wp, Wb) -> None:
             if best >= 0:
                 K[best, K_ACTIVE] = 0.0
                 Wb[W_MARKERS_REMOVED] += 1.0
+                E[i, EV_MARKER_REMOVED] += 1.0
 
 
 @njit
@@ -392,7 +472,7 @@ def _relocate_enemy(Wb, wp, states) -> None:
 
 
 @njit
-def _enemy(R, M, wp, Wb, states) -> None:
+def _enemy(R, M, wp, Wb, E, states) -> None:
     mode = Wb[W_EN_MODE]
     step = wp[WP_EN_SPEED] * wp[WP_DT]
     if mode == ENEMY_WAIT:
@@ -407,6 +487,7 @@ def _enemy(R, M, wp, Wb, states) -> None:
             dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
             if dx * dx + dy * dy <= ic2:
                 Wb[W_INTERCEPTS] += 1.0
+                E[i, EV_INTERCEPTED] += 1.0
                 _relocate_enemy(Wb, wp, states)
                 return
     if mode == ENEMY_HUNT:
@@ -433,7 +514,7 @@ def _enemy(R, M, wp, Wb, states) -> None:
         d -= step
     if mode == ENEMY_HUNT:
         if d <= wp[WP_KILL]:
-            _die(best, KILLED, R, M, wp, Wb)
+            _die(best, KILLED, R, M, wp, Wb, E)
             Wb[W_KILLS] += 1.0
             Wb[W_EN_MODE] = ENEMY_RETREAT
             Wb[W_EN_TX], Wb[W_EN_TY] = random_edge_point(states, 0, wp)
@@ -443,12 +524,12 @@ def _enemy(R, M, wp, Wb, states) -> None:
 
 
 @njit
-def _hazards_and_repairs(R, M, H, wp, Wb, states) -> None:
+def _hazards_and_repairs(R, M, H, wp, Wb, E, states) -> None:
     it = Wb[W_ITER]
     n = R.shape[0]
     for i in range(n):
         if R[i, R_STATUS] == ALIVE and it >= H[i]:
-            _die(i, STUCK, R, M, wp, Wb)
+            _die(i, STUCK, R, M, wp, Wb, E)
             Wb[W_STUCK] += 1.0
     fix2 = wp[WP_FIX_RADIUS] * wp[WP_FIX_RADIUS]
     for j in range(n):
@@ -461,6 +542,8 @@ def _hazards_and_repairs(R, M, H, wp, Wb, states) -> None:
                     R[j, R_STATUS] = ALIVE
                     R[j, R_EV_REPAIRED] = 1.0
                     R[i, R_EV_FIXED] += 1.0
+                    E[j, EV_REPAIRED] += 1.0
+                    E[i, EV_FIXED] += 1.0
                     Wb[W_REPAIRS] += 1.0
                     H[j] = it + hazard_delay(states, 0, wp)
                     break
@@ -471,37 +554,45 @@ def _hazards_and_repairs(R, M, H, wp, Wb, states) -> None:
                 if dx * dx + dy * dy <= fix2:
                     Wb[W_DEAD_POLE] = 0.0     # the operator takes the pole away after the bump
                     R[i, R_EV_FIXED] += 1.0
+                    E[i, EV_FIXED] += 1.0
                     Wb[W_REPAIRS] += 1.0
                     break
 
 
 @njit
-def world_iteration(R, P, Q, V, M, K, Wb, H, states, obstacles, wp, params, buf_k, buf_b, buf_r, buf_i,
-                    ob_b, ob_d) -> None:
-    """One iteration of one world (arrays are that world's slices)."""
+def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, params, buf_k, buf_b, buf_r,
+                    buf_i, ob_b, ob_d, sonar) -> None:
+    """One iteration of one world (arrays are that world's slices); E gets its events."""
     n = R.shape[0]
     it = Wb[W_ITER]
+    E[:] = 0.0
     # sense, then decide (robots consume last iteration's event flags)
     for i in range(n):
         R[i, R_ITER] = it
         clear_percept(P[i])
         if R[i, R_STATUS] == ALIVE:
-            nb = sense_blobs(i, R, M, K, Wb, obstacles, wp, buf_k, buf_b, buf_r, buf_i)
+            nb = sense_blobs(i, R, M, K, Wb, sight, wp, buf_k, buf_b, buf_r, buf_i)
             for j in range(nb):
                 add_blob(P[i], buf_k[j], buf_b[j], buf_r[j], buf_i[j], params[i])
-            no = sense_obstacles(i, R, obstacles, wp, ob_b, ob_d)
-            for j in range(no):
-                add_obstacle(P[i], ob_b[j], ob_d[j], params[i])
+            if wp[WP_SONAR_PERCEPT] > 0.0:
+                sonar_ranges(i, R, obstacles, wp, sonar)
+                for j in range(sonar.shape[0]):
+                    if sonar[j] < wp[WP_SONAR_RANGE]:
+                        add_obstacle(P[i], SONAR_ANGLES[j], sonar[j], params[i])
+            else:
+                no = sense_obstacles(i, R, obstacles, wp, ob_b, ob_d)
+                for j in range(no):
+                    add_obstacle(P[i], ob_b[j], ob_d[j], params[i])
     for i in range(n):
         robot_step(R[i], P[i], Q[i], V[i], params[i], states, 1 + i)
         R[i, R_EV_DELIVERED] = 0.0
         R[i, R_EV_FIXED] = 0.0
         R[i, R_EV_REPAIRED] = 0.0
     _move_and_collide(R, obstacles, wp)
-    _electromagnets(R, M, wp, Wb)
-    _markers(R, K, wp, Wb)
-    _enemy(R, M, wp, Wb, states)
-    _hazards_and_repairs(R, M, H, wp, Wb, states)
+    _electromagnets(R, M, wp, Wb, E)
+    _markers(R, K, wp, Wb, E)
+    _enemy(R, M, wp, Wb, E, states)
+    _hazards_and_repairs(R, M, H, wp, Wb, E, states)
     it += 1.0
     Wb[W_ITER] = it
     total = 0
@@ -521,9 +612,11 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, states, obstacles, wp, params, buf_
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def step_worlds(R, P, Q, V, M, K, W, H, S, obstacles, wp, params, n_steps: int) -> None:
-    """Advance every unfinished world by up to n_steps iterations (one world per thread)."""
+def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: int) -> None:
+    """Advance every unfinished world by up to n_steps iterations (one world per thread).
+    E holds the events of each world's last iteration."""
     B = R.shape[0]
+    sight = line_of_sight_table(obstacles)
     nbuf = R.shape[1] + K.shape[1] + M.shape[1] + 4
     for b in numba.prange(B):
         buf_k = np.empty(nbuf, np.int64)
@@ -532,8 +625,9 @@ def step_worlds(R, P, Q, V, M, K, W, H, S, obstacles, wp, params, n_steps: int) 
         buf_i = np.empty(nbuf)
         ob_b = np.empty(R.shape[1] + obstacles.shape[0] + 4)
         ob_d = np.empty(R.shape[1] + obstacles.shape[0] + 4)
+        sonar = np.empty(SONAR_ANGLES.shape[0])
         for _ in range(n_steps):
             if W[b, W_DONE] > 0.0:
                 break
-            world_iteration(R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], S[b], obstacles, wp, params[b],
-                            buf_k, buf_b, buf_r, buf_i, ob_b, ob_d)
+            world_iteration(R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b], obstacles, sight, wp,
+                            params[b], buf_k, buf_b, buf_r, buf_i, ob_b, ob_d, sonar)

@@ -61,4 +61,26 @@ WP_DEAD_SCORE = 21         # the score when every robot is dead (1e6)
 WP_FOV = 22                # [rad] field of view of the blob sensor (2*pi: all round, as MissionLab)
 WP_SONAR_RANGE = 23        # [m] max range of an obstacle echo
 WP_EN_FIRST_WAIT = 24
-N_WP = 25
+WP_SONAR_PERCEPT = 25      # 1: robots avoid obstacles from the 16 sonar ranges (as on the real robot);
+                           # 0: from the nearest point of every object (MissionLab's obstacle list, faster)
+N_WP = 26
+
+# Events of the last iteration E[b, i, EV_*]: how many times each happened to/by robot i.
+EV_PICKED = 0          # i picked a mine up with its electromagnet
+EV_DELIVERED = 1       # i dropped a mine inside the base
+EV_KILLED = 2          # the enemy killed i
+EV_STUCK = 3           # a terrain hazard stopped i
+EV_REPAIRED = 4        # i was repaired (by a MECHANIC's contact)
+EV_FIXED = 5           # i, a MECHANIC, repaired a robot (or bumped the operator's dead-robot pole)
+EV_INTERCEPTED = 6     # i, a SOLDIER, intercepted the enemy
+EV_MARKER_PLACED = 7   # i placed a marker
+EV_MARKER_REMOVED = 8  # i removed a marker
+EV_DROPPED = 9         # i let go of a mine outside the base (or died holding it)
+N_EV = 10
+EVENT_NAMES = ("mine_picked", "mine_delivered", "robot_killed", "robot_stuck", "robot_repaired",
+               "robot_fixed_other", "enemy_intercepted", "marker_placed", "marker_removed", "mine_dropped")
+
+# The 16 sonar directions of a Pioneer2-DXE [deg, CCW from the heading]: front ring, then rear ring.
+SONAR_ANGLES_DEG = (90.0, 50.0, 30.0, 10.0, -10.0, -30.0, -50.0, -90.0,
+                    -90.0, -130.0, -150.0, -170.0, 170.0, 150.0, 130.0, 90.0)
+N_SONAR = 16

@@ -23,6 +23,7 @@ from roleswitch_robot.core.teams import Team
 from . import kernel
 from .layout import (
     ENEMY_WAIT,
+    EVENT_NAMES,
     K_ACTIVE,
     K_X,
     K_Y,
@@ -32,6 +33,8 @@ from .layout import (
     M_Y,
     MAX_MARKERS,
     MINE_GROUND,
+    N_EV,
+    N_SONAR,
     N_W,
     N_WP,
     W_DEAD_POLE,
@@ -66,6 +69,7 @@ from .layout import (
     WP_MINE_SENSE,
     WP_ROBOT_RADIUS,
     WP_SENSE,
+    WP_SONAR_PERCEPT,
     WP_SONAR_RANGE,
     WP_WIDTH,
 )
@@ -78,7 +82,8 @@ MAX_SPEED = 0.75            # [m/s] the world's clamp (the robots cruise at thei
 MAX_TURN = 1.75             # [rad/s]
 
 
-def world_params(spec: MapSpec, max_iterations: int = MAX_ITERATIONS, fov: float = 2 * math.pi) -> np.ndarray:
+def world_params(spec: MapSpec, max_iterations: int = MAX_ITERATIONS, fov: float = 2 * math.pi,
+                 sonar_percept: bool = False) -> np.ndarray:
     wp = np.zeros(N_WP)
     wp[WP_WIDTH], wp[WP_HEIGHT] = spec.width, spec.height
     wp[WP_BASE_X], wp[WP_BASE_Y], wp[WP_BASE_R] = spec.base_x, spec.base_y, spec.base_radius
@@ -97,6 +102,7 @@ def world_params(spec: MapSpec, max_iterations: int = MAX_ITERATIONS, fov: float
     wp[WP_DEAD_SCORE] = MAX_ITERATIONS
     wp[WP_FOV] = fov
     wp[WP_SONAR_RANGE] = 5.0                # [m] Pioneer sonar max range
+    wp[WP_SONAR_PERCEPT] = 1.0 if sonar_percept else 0.0
     return wp
 
 
@@ -115,12 +121,17 @@ def start_positions(spec: MapSpec, n: int) -> np.ndarray:
 
 
 class Worlds:
-    """B worlds of one map and one team, as arrays (see layout.py)."""
+    """B worlds of one map and one team, as arrays (see layout.py).
+
+    fov: the blob sensor's field of view [rad] (2*pi = all round, as MissionLab's);
+    sonar_percept: robots avoid obstacles from the 16 sonar ranges, as the real robot's
+    `behaviour` node does, instead of from every object's nearest point (the default, faster).
+    """
 
     def __init__(self, spec: MapSpec, team: Team, n_worlds: int, seed: int,
                  params: RobotParams | Sequence[RobotParams] = RobotParams(),
                  world_ids: Sequence[int] | None = None, max_iterations: int = MAX_ITERATIONS,
-                 fov: float = 2 * math.pi) -> None:
+                 fov: float = 2 * math.pi, sonar_percept: bool = False) -> None:
         if n_worlds < 1:
             raise ValueError(f"n_worlds must be >= 1, got {n_worlds}")
         self.spec, self.team, self.seed = spec, team, seed
@@ -135,7 +146,7 @@ class Worlds:
         self.params = np.empty((B, N, N_PARAMS))
         for b, p in enumerate(plist):
             self.params[b, :, :] = p.array()
-        self.wp = world_params(spec, max_iterations, fov)
+        self.wp = world_params(spec, max_iterations, fov, sonar_percept)
         self.obstacles = np.array([[o.x, o.y, o.radius] for o in spec.obstacles], dtype=np.float64).reshape(-1, 3)
         self.n_mines = spec.mines_total
         self.R = np.zeros((B, N, N_ROBOT))
@@ -146,6 +157,7 @@ class Worlds:
         self.K = np.zeros((B, MAX_MARKERS, 3))
         self.W = np.zeros((B, N_W))
         self.H = np.zeros((B, N))
+        self.E = np.zeros((B, N, N_EV))   # events of the last iteration
         # streams: 0 = the world, 1 + i = robot i; keyed by (seed, world id)
         self.S = np.stack([_rng.stream_states(seed, [int(w) * 1024 + s for s in range(N + 1)])
                            for w in self.world_ids])
@@ -165,6 +177,7 @@ class Worlds:
         self.V[:] = 0
         self.K[:] = 0.0
         self.W[:] = 0.0
+        self.E[:] = 0.0
         for b in range(B):
             S = self.S[b]
             for i in range(N):
@@ -194,5 +207,22 @@ class Worlds:
             w[W_DEAD_POLE] = 0.0
 
     def step(self, n: int = 1) -> None:
-        kernel.step_worlds(self.R, self.P, self.Q, self.V, self.M, self.K, self.W, self.H, self.S,
+        """Advance every unfinished world by up to n iterations."""
+        kernel.step_worlds(self.R, self.P, self.Q, self.V, self.M, self.K, self.W, self.H, self.E, self.S,
                            self.obstacles, self.wp, self.params, n)
+
+    def events(self, b: int = 0) -> list[tuple[str, int]]:
+        """World b's events of its last iteration, as (event name, robot index) pairs
+        (layout.EVENT_NAMES); step one iteration at a time to see every event."""
+        out = []
+        for i in range(self.N):
+            for e in range(N_EV):
+                out.extend([(EVENT_NAMES[e], i)] * int(self.E[b, i, e]))
+        return out
+
+    def sonar(self, b: int = 0) -> np.ndarray:
+        """(N, 16) sonar ranges [m from the rim] of world b's robots (layout.SONAR_ANGLES_DEG)."""
+        out = np.empty((self.N, N_SONAR))
+        for i in range(self.N):
+            kernel.sonar_ranges(i, self.R[b], self.obstacles, self.wp, out[i])
+        return out

@@ -1,0 +1,72 @@
+"""§7: the learned 2-robot policy — role shares over the feasible states, and policy files."""
+from __future__ import annotations
+
+import subprocess
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from roleswitch_robot.core.policy import save_policy
+from roleswitch_robot.core.roles import ROLES
+from roleswitch_robot.core.states import COMMON_STATES, FEASIBLE_STATES
+
+# PAPER.md §6: share of states in which each role is chosen (robot 1 all / common, robot 2 all / common) [%]
+PAPER_SHARES = {
+    "FORAGER": (18.5, 25.0, 51.9, 66.7),
+    "MECHANIC": (37.0, 41.7, 22.2, 8.3),
+    "SOLDIER": (44.5, 33.3, 25.9, 25.0),
+}
+
+
+def role_shares(q: np.ndarray, states: Sequence[int]) -> dict[str, float]:
+    """Percentage of `states` whose greedy role is each role."""
+    picks = [int(np.argmax(q[s])) for s in states]
+    return {r: 100.0 * picks.count(i) / len(picks) for i, r in enumerate(ROLES)}
+
+
+def share_table(qs: Sequence[np.ndarray]) -> list[dict]:
+    """One row per role: ours and the paper's, per robot, over all 27 and the 12 common states."""
+    rows = []
+    for role in ("FORAGER", "MECHANIC", "SOLDIER"):
+        row = {"role": role}
+        for i, q in enumerate(qs):
+            row[f"robot{i + 1}_all"] = role_shares(q, FEASIBLE_STATES)[role]
+            row[f"robot{i + 1}_common"] = role_shares(q, COMMON_STATES)[role]
+        p = PAPER_SHARES[role]
+        row |= {"paper_robot1_all": p[0], "paper_robot1_common": p[1], "paper_robot2_all": p[2],
+                "paper_robot2_common": p[3]}
+        rows.append(row)
+    return rows
+
+
+def format_share_table(map_name: str, rows: Sequence[dict]) -> str:
+    head = (f"role shares of the learned 2-robot policy ({map_name}): % of the {len(FEASIBLE_STATES)} feasible / "
+            f"{len(COMMON_STATES)} common states\n"
+            f"{'role':<9} {'r1 all':>7} {'r1 com':>7} {'r2 all':>7} {'r2 com':>7}   | paper: "
+            f"{'r1 all':>6} {'r1 com':>6} {'r2 all':>6} {'r2 com':>6}")
+    lines = [head]
+    for r in rows:
+        lines.append(f"{r['role']:<9} {r['robot1_all']:7.1f} {r['robot1_common']:7.1f} {r['robot2_all']:7.1f} "
+                     f"{r['robot2_common']:7.1f}   |        {r['paper_robot1_all']:6.1f} {r['paper_robot1_common']:6.1f} "
+                     f"{r['paper_robot2_all']:6.1f} {r['paper_robot2_common']:6.1f}")
+    return "\n".join(lines)
+
+
+def code_version() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              cwd=Path(__file__).resolve().parent, timeout=5).stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def write_policies(out_dir: str | Path, map_name: str, qs: Sequence[np.ndarray], provenance: dict) -> list[Path]:
+    """policies/<map>_robot<N>.yaml, one per robot, atomically."""
+    paths = []
+    for i, q in enumerate(qs):
+        p = Path(out_dir) / f"{map_name}_robot{i + 1}.yaml"
+        save_policy(p, q, provenance | {"map": map_name, "team_size": len(qs), "robot_index": i + 1,
+                                        "code_version": code_version()})
+        paths.append(p)
+    return paths

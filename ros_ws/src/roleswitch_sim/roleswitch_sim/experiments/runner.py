@@ -1,0 +1,128 @@
+"""Run tasks on a local process pool or a Dask scheduler, keeping runs.jsonl resumable.
+
+Every finished task appends its rows to runs.jsonl in one write (flushed and fsynced), each
+row tagged with the task's hash; a killed sweep restarted with the same output dir skips
+every task whose rows are all there (a torn last line is dropped). At the end the file is
+rewritten in a canonical order (temp file + rename), so the same seed gives the same file
+whichever executor ran it and in whatever order tasks finished.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+
+from roleswitch_robot.files import atomic_path
+
+from .task import Task, run_task
+
+ORDER = ("experiment", "map", "team", "team_size", "reward_fn", "learning_rate", "exploration_rate",
+         "exploration_decay", "tag", "training_trials", "seed", "trial")
+
+
+def task_hash(task: Task) -> str:
+    return hashlib.sha256(task.key().encode()).hexdigest()[:16]
+
+
+def _sort_key(row: dict) -> tuple:
+    return tuple((row.get(k) is not None, row.get(k) if row.get(k) is not None else 0) for k in ORDER)
+
+
+class RunStore:
+    """runs.jsonl of one output dir."""
+
+    def __init__(self, out: str | Path) -> None:
+        self.path = Path(out) / "runs.jsonl"
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.rows: list[dict] = []
+        if self.path.exists():
+            for n, line in enumerate(self.path.read_text().splitlines(), 1):
+                if not line.strip():
+                    continue
+                try:
+                    self.rows.append(json.loads(line))
+                except json.JSONDecodeError:
+                    print(f"{self.path}:{n}: dropping a torn line (an interrupted write)", flush=True)
+        counts: dict[str, int] = {}
+        for r in self.rows:
+            counts[r.get("task", "")] = counts.get(r.get("task", ""), 0) + 1
+        self._counts = counts
+
+    def done(self, task: Task) -> bool:
+        return self._counts.get(task_hash(task), 0) >= task.trials
+
+    def rows_of(self, task: Task) -> list[dict]:
+        h = task_hash(task)
+        return [r for r in self.rows if r.get("task") == h]
+
+    def add(self, task: Task, rows: Sequence[dict]) -> None:
+        h = task_hash(task)
+        rows = [dict(r, task=h) for r in rows]
+        with open(self.path, "a") as f:
+            f.write("".join(json.dumps(r) + "\n" for r in rows))
+            f.flush()
+            os.fsync(f.fileno())
+        self.rows += rows
+        self._counts[h] = self._counts.get(h, 0) + len(rows)
+
+    def canonicalise(self) -> None:
+        """Drop duplicate rows (a task finished twice) and rewrite in canonical order."""
+        seen, uniq = set(), []
+        for r in self.rows:
+            k = (r.get("task"), r.get("trial"))
+            if k not in seen:
+                seen.add(k)
+                uniq.append(r)
+        self.rows = sorted(uniq, key=_sort_key)
+        with atomic_path(self.path) as tmp, open(tmp, "w") as f:
+            f.write("".join(json.dumps(r) + "\n" for r in self.rows))
+            f.flush()
+            os.fsync(f.fileno())
+
+
+def _single_threaded_run(task: Task) -> list[dict]:
+    """Worker entry: one numba thread per worker process (the pool gives the parallelism)."""
+    import numba
+    numba.set_num_threads(1)
+    return run_task(task)
+
+
+def _cost(task: Task) -> float:
+    """A rough cost, to start the long tasks first (better load balance)."""
+    from ..world.maps import load_map
+    mines = load_map(task.map).mines_total
+    return (task.training_trials + 1) * task.trials * mines * (12 / max(task.team_size, 1)) ** 0.5
+
+
+def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler: str | None = None,
+            progress: Callable[[int], None] | None = None) -> int:
+    """Run every task not already in `store`; returns how many ran now."""
+    todo = sorted({t for t in tasks if not store.done(t)}, key=lambda t: (-_cost(t), t.key()))
+    if not todo:
+        return 0
+    if scheduler:
+        from distributed import Client, as_completed
+        with Client(scheduler, timeout="30s") as client:
+            futures = {client.submit(_single_threaded_run, t, pure=False): t for t in todo}
+            for fut in as_completed(futures):
+                store.add(futures[fut], fut.result())
+                if progress:
+                    progress(futures[fut].trials)
+        return len(todo)
+    if workers <= 1:
+        for t in todo:
+            store.add(t, run_task(t))
+            if progress:
+                progress(t.trials)
+        return len(todo)
+    import concurrent.futures as cf
+    import multiprocessing as mp
+    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+        futures = {pool.submit(_single_threaded_run, t): t for t in todo}
+        for fut in cf.as_completed(futures):
+            store.add(futures[fut], fut.result())
+            if progress:
+                progress(futures[fut].trials)
+    return len(todo)

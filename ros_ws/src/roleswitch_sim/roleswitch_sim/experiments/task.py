@@ -1,0 +1,114 @@
+"""One unit of experiment work (`Task`) and the function that runs it (`run_task`).
+
+A task is one configuration — experiment, map, team, team size, reward function and
+Q-learning rates — evaluated on `trials` independent worlds stepped as one batch. Its
+random streams are keyed by a hash of the configuration and the global seed, so a task's
+runs are the same whichever worker runs it, in whatever order, alone or with others.
+
+Training protocol (docs/REPRODUCTION.md): a Q-learning team first plays
+`training_trials` trials in its world, keeping its Q-tables from trial to trial; the
+learning and exploration rates decay once per trial (rate * decay**trial, as MissionLab's
+QLEARN applied the decay each time a learner was constructed). The evaluated run is the
+next trial, and learning continues during it, as it did in QLEARN. Hand-coded and fixed
+teams have nothing to train and are evaluated directly. Each of the `trials` worlds
+trains its own team, so the evaluated runs are independent samples.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import time
+from typing import Any
+
+from roleswitch_robot.core.params import RobotParams, with_reward_fn
+from roleswitch_robot.core.teams import Team, fixed_team, homogeneous_team, qlearn_team
+
+TEAM_NAMES = ("het_3_1_2", "het_2_2_2", "homogeneous", "qlearn", "qlearn_tuned")
+LEARNING_TEAMS = ("qlearn", "qlearn_tuned")
+
+
+@dataclasses.dataclass(frozen=True)
+class Task:
+    experiment: str                   # teams, tune, tuned, sweep, policy
+    map: str
+    team: str                         # one of TEAM_NAMES
+    team_size: int
+    seed: int                         # the global --seed
+    trials: int                       # evaluated runs (independent worlds)
+    training_trials: int = 0
+    reward_fn: str | None = None      # R1..R5 (learning teams), None otherwise
+    learning_rate: float | None = None
+    exploration_rate: float | None = None
+    exploration_decay: float | None = None
+    max_iterations: int = 1_000_000   # the paper's cap per run
+    tag: str = ""                     # free label (e.g. "paper" / "ours" for tuned parameters)
+
+    @property
+    def learning(self) -> bool:
+        return self.team in LEARNING_TEAMS
+
+    def key(self) -> str:
+        """A stable identity: same configuration, same key (and the same random streams)."""
+        return json.dumps(dataclasses.asdict(self), sort_keys=True)
+
+    def stream_seed(self) -> int:
+        return int.from_bytes(hashlib.sha256(self.key().encode()).digest()[:8], "little") >> 1
+
+    def make_team(self) -> Team:
+        if self.team.startswith("het_"):
+            f, s, m = (int(x) for x in self.team[4:].split("_"))
+            return fixed_team(f, s, m)
+        if self.team == "homogeneous":
+            return homogeneous_team(self.team_size)
+        if self.learning:
+            return qlearn_team(self.team_size)
+        raise ValueError(f"unknown team {self.team!r}; expected one of {', '.join(TEAM_NAMES)}")
+
+    def robot_params(self) -> RobotParams:
+        p = RobotParams()
+        if self.learning:
+            p = with_reward_fn(p, self.reward_fn or "R4")
+            kw = {k: v for k, v in (("learning_rate", self.learning_rate),
+                                    ("exploration_rate", self.exploration_rate),
+                                    ("exploration_decay", self.exploration_decay)) if v is not None}
+            p = p.replace(**kw)
+        return p
+
+
+def run_task(task: Task, return_worlds: bool = False) -> Any:
+    """Train (learning teams) and evaluate one task; one dict per evaluated run.
+    With return_worlds, also return the Worlds (for policies and pictures)."""
+    from ..world.layout import W_CLEARED, W_DEATHS, W_DELIVERED, W_INTERCEPTS, W_REPAIRS, W_RESULT
+    from ..world.maps import load_map
+    from ..world.run import run_to_end
+    from ..world.state import Worlds
+
+    t0 = time.perf_counter()
+    spec = load_map(task.map)
+    worlds = Worlds(spec, task.make_team(), task.trials, seed=task.stream_seed(),
+                    params=task.robot_params(), max_iterations=task.max_iterations)
+    training = task.training_trials if task.learning else 0
+    for t in range(training):
+        worlds.reset(trial=t)
+        run_to_end(worlds)
+    worlds.reset(trial=training)
+    run_to_end(worlds)
+    wall = time.perf_counter() - t0
+    rows = []
+    for b in range(worlds.B):
+        w = worlds.W[b]
+        rows.append({
+            "experiment": task.experiment, "map": task.map, "team": task.team, "team_size": task.team_size,
+            "reward_fn": task.reward_fn if task.learning else None,
+            "learning_rate": task.learning_rate if task.learning else None,
+            "exploration_rate": task.exploration_rate if task.learning else None,
+            "exploration_decay": task.exploration_decay if task.learning else None,
+            "training_trials": training, "tag": task.tag or None,
+            "seed": task.seed, "trial": b,
+            "iterations": int(w[W_RESULT]), "cleared": bool(w[W_CLEARED] > 0),
+            "mines_delivered": int(w[W_DELIVERED]), "mines_total": spec.mines_total,
+            "deaths": int(w[W_DEATHS]), "repairs": int(w[W_REPAIRS]), "intercepts": int(w[W_INTERCEPTS]),
+            "wall_s": round(wall / worlds.B, 4),
+        })
+    return (rows, worlds) if return_worlds else rows

@@ -1,0 +1,164 @@
+"""The experiment CLI (issue 5): tasks, resumable store, fit, role shares, the quick run's
+schema, resume, and the Dask path against a LocalCluster on 127.0.0.1."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from roleswitch_robot.core.policy import load_policy
+from roleswitch_robot.core.roles import FORAGER, MECHANIC, SOLDIER
+from roleswitch_robot.core.states import COMMON_STATES, FEASIBLE_STATES, N_STATES
+from roleswitch_sim.experiments import grid, report
+from roleswitch_sim.experiments.policies import role_shares
+from roleswitch_sim.experiments.runner import RunStore, execute, task_hash
+from roleswitch_sim.experiments.task import Task, run_task
+
+from conftest import RS_RUN
+
+REQUIRED = {"experiment": str, "map": str, "team": str, "team_size": int, "reward_fn": (str, type(None)),
+            "learning_rate": (float, type(None)), "exploration_rate": (float, type(None)),
+            "exploration_decay": (float, type(None)), "seed": int, "trial": int, "iterations": int,
+            "cleared": bool, "mines_delivered": int, "deaths": int, "repairs": int, "intercepts": int,
+            "wall_s": float}
+TEAMS = {"het_3_1_2", "het_2_2_2", "homogeneous", "qlearn", "qlearn_tuned"}
+
+
+def experiments(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(RS_RUN), "roleswitch_sim", "experiments", *args],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def tiny(**kw) -> Task:
+    base = dict(experiment="teams", map="map3", team="qlearn", team_size=2, seed=7, trials=2, training_trials=1,
+                reward_fn="R4", learning_rate=0.1, exploration_rate=0.1, exploration_decay=1.0,
+                max_iterations=20_000)
+    return Task(**(base | kw))
+
+
+def without_wall(path) -> list[dict]:
+    return [{k: v for k, v in json.loads(line).items() if k != "wall_s"} for line in open(path)]
+
+
+def test_task_identity_and_streams_are_stable():
+    a, b = tiny(), tiny()
+    assert a.key() == b.key() and a.stream_seed() == b.stream_seed() and task_hash(a) == task_hash(b)
+    assert tiny(seed=8).stream_seed() != a.stream_seed()
+    assert tiny(reward_fn="R1").stream_seed() != a.stream_seed()
+    p = tiny(reward_fn="R1").robot_params()
+    assert (p.reward_fix, p.reward_mine) == (50.0, 10.0)
+    assert Task("teams", "map3", "het_3_1_2", 6, 1, 1).make_team().roles.count(FORAGER) == 3
+    with pytest.raises(ValueError, match="unknown team 'het3'"):
+        Task("teams", "map3", "het3", 6, 1, 1).make_team()
+
+
+def test_run_task_is_deterministic_and_reports_every_field():
+    r1, r2 = run_task(tiny()), run_task(tiny())
+    strip = [{k: v for k, v in r.items() if k != "wall_s"} for r in r1]
+    assert strip == [{k: v for k, v in r.items() if k != "wall_s"} for r in r2]
+    assert [r["trial"] for r in r1] == [0, 1]
+    for r in r1:
+        for k, t in REQUIRED.items():
+            assert isinstance(r[k], t), (k, r[k])
+        assert 0 < r["iterations"] <= 1_000_000
+
+
+def test_paper_grid_contains_table_2_and_sizes():
+    cells = set(grid.tune_grid(quick=False))
+    assert all(v in cells for v in grid.PAPER_TUNED.values())
+    plan = grid.Plan(grid.PAPER_MAPS, 3, 2, 1)
+    assert len(grid.teams_tasks(plan)) == 7 * 4
+    sweep = grid.sweep_tasks(plan)
+    assert len(sweep) == 5 * 6 * 7 and {t.team_size for t in sweep} == {2, 4, 6, 8, 10, 12}
+    tuned = grid.tuned_tasks(plan, {"map1": (0.1, 0.2, 0.99)})
+    assert {(t.map, t.tag) for t in tuned if t.team == "qlearn_tuned"} >= {("map1", "ours"), ("map1", "paper")}
+
+
+def test_curve_fit_recovers_the_papers_curve():
+    xs = np.array([2, 4, 6, 8, 10, 12], dtype=float)
+    fit = report.fit_curve(xs, report.paper_curve(xs))
+    assert fit["M"] == pytest.approx(-0.16, abs=0.01)
+    assert fit["K"] == pytest.approx(10091, rel=0.1) and fit["C"] == pytest.approx(99.6, rel=0.2)
+    assert fit["r2_log"] > 0.999
+    assert report.paper_curve(2) == pytest.approx(875_000, rel=0.01) and report.paper_curve(12) == pytest.approx(
+        91_000, rel=0.02)
+
+
+def test_role_shares_count_greedy_roles_over_the_feasible_and_common_states():
+    q = np.zeros((N_STATES, 3))
+    q[:, SOLDIER] = 1.0
+    q[list(COMMON_STATES)[:3], FORAGER] = 2.0
+    s_all, s_common = role_shares(q, FEASIBLE_STATES), role_shares(q, COMMON_STATES)
+    assert s_common["FORAGER"] == pytest.approx(100 * 3 / 12) and s_all["FORAGER"] == pytest.approx(100 * 3 / 27)
+    assert s_all["SOLDIER"] == pytest.approx(100 * 24 / 27) and s_all["MECHANIC"] == 0.0
+    assert q[0, MECHANIC] == 0.0
+
+
+def test_store_resumes_and_drops_a_torn_line(tmp_path):
+    store = RunStore(tmp_path)
+    t1, t2 = tiny(), tiny(map="map4")
+    execute([t1], store, workers=1)
+    assert store.done(t1) and not store.done(t2)
+    with open(store.path, "a") as f:
+        f.write('{"experiment": "teams", "map"')        # a write cut by a kill
+    again = RunStore(tmp_path)
+    assert again.done(t1) and len(again.rows) == 2
+    assert execute([t1], again, workers=1) == 0          # nothing redone
+    again.canonicalise()
+    assert len(open(store.path).read().splitlines()) == 2
+
+
+def test_bad_flags_give_clear_errors(tmp_path):
+    r = experiments("teams", "--maps", "1,9", "--out", str(tmp_path), timeout=120)
+    assert r.returncode != 0 and "unknown map 'map9'" in r.stderr
+    r = experiments("teams", "--trials", "0", "--out", str(tmp_path), timeout=120)
+    assert r.returncode == 2 and "--trials must be >= 1, got 0" in r.stderr
+    assert not (tmp_path / "runs.jsonl").exists()
+
+
+def test_all_quick_outputs_pass_the_schema_and_resume(tmp_path):
+    out = tmp_path / "q"
+    r = experiments("all", "--quick", "--out", str(out), "--workers", "2")
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    rows = [json.loads(line) for line in open(out / "runs.jsonl")]
+    assert {r["experiment"] for r in rows} == {"teams", "tune", "tuned", "sweep", "policy"}
+    for row in rows:
+        for k, t in REQUIRED.items():
+            assert isinstance(row[k], t), (k, row)
+        assert row["team"] in TEAMS and row["map"] in ("map3", "map4", "lab")
+        assert (row["reward_fn"] is None) == (row["team"] not in ("qlearn", "qlearn_tuned"))
+        assert row["iterations"] == 1_000_000 or row["iterations"] <= 200_000 or not row["cleared"]
+    with open(out / "summary.csv") as f:
+        summary = list(csv.DictReader(f))
+    assert {s["experiment"] for s in summary} == {"teams", "tune", "tuned", "sweep", "policy"}
+    for png in ("fig5_teams.png", "fig6_tuned.png", "fig7_sweep.png"):
+        assert (out / png).read_bytes()[:4] == b"\x89PNG"
+    best = json.loads((out / "tune_best.json").read_text())
+    assert set(best) == {"map3", "map4"}
+    for name in ("lab_robot1.yaml", "lab_robot2.yaml", "map3_robot1.yaml", "map3_robot2.yaml"):
+        q, prov = load_policy(out / "policies" / name)
+        assert prov["team_size"] == 2 and math.isfinite(q.sum())
+    assert "paper" in (out / "policy_shares.txt").read_text()
+    before = (out / "runs.jsonl").read_text()
+    r = experiments("all", "--quick", "--out", str(out), "--workers", "2")
+    assert r.returncode == 0 and "already in" in r.stdout
+    assert (out / "runs.jsonl").read_text() == before
+
+
+def test_dask_local_cluster_gives_the_same_runs_as_the_local_pool(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    args = ["teams", "--quick", "--maps", "map3", "--trials", "2", "--training-trials", "1"]
+    r = experiments(*args, "--out", str(tmp_path / "pool"), "--workers", "2")
+    assert r.returncode == 0, r.stderr[-3000:]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+                                  processes=True) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        r = experiments(*args, "--out", str(tmp_path / "dask"), "--scheduler", cluster.scheduler_address)
+        assert r.returncode == 0, r.stderr[-3000:]
+    assert without_wall(tmp_path / "pool" / "runs.jsonl") == without_wall(tmp_path / "dask" / "runs.jsonl")
+    assert len(without_wall(tmp_path / "dask" / "runs.jsonl")) == 4 * 2
