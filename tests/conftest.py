@@ -15,10 +15,13 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-for pkg in ("roleswitch_robot", "roleswitch_sim"):
-    p = str(ROOT / "ros_ws" / "src" / pkg)
-    if p not in sys.path:
-        sys.path.insert(0, p)
+try:   # from the install space when scripts/env.sh is sourced: the path node processes use too,
+    import roleswitch_sim  # noqa: F401  (numba keys its cache on a module's path: one path, one compile)
+except ImportError:
+    for pkg in ("roleswitch_robot", "roleswitch_sim"):
+        p = str(ROOT / "ros_ws" / "src" / pkg)
+        if p not in sys.path:
+            sys.path.insert(0, p)
 
 if "ROLESWITCH_TEST_DOMAIN_ID" in os.environ:
     os.environ["ROS_DOMAIN_ID"] = os.environ["ROLESWITCH_TEST_DOMAIN_ID"]

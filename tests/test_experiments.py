@@ -11,6 +11,7 @@ import sys
 import numpy as np
 import pytest
 
+from conftest import RS_RUN
 from roleswitch_robot.core.policy import load_policy
 from roleswitch_robot.core.roles import FORAGER, MECHANIC, SOLDIER
 from roleswitch_robot.core.states import COMMON_STATES, FEASIBLE_STATES, N_STATES
@@ -18,8 +19,6 @@ from roleswitch_sim.experiments import grid, report
 from roleswitch_sim.experiments.policies import role_shares
 from roleswitch_sim.experiments.runner import RunStore, execute, task_hash
 from roleswitch_sim.experiments.task import Task, run_task
-
-from conftest import RS_RUN
 
 REQUIRED = {"experiment": str, "map": str, "team": str, "team_size": int, "reward_fn": (str, type(None)),
             "learning_rate": (float, type(None)), "exploration_rate": (float, type(None)),

@@ -22,6 +22,8 @@ setup(
             "sim_info = roleswitch_sim.nodes.sim_info:main",
             "bench = roleswitch_sim.bench:main",
             "experiments = roleswitch_sim.experiments.cli:main",
+            "vision_bench = roleswitch_sim.vision.bench:main",
+            "vision_agreement = roleswitch_sim.vision.agreement:main",
         ],
     },
 )

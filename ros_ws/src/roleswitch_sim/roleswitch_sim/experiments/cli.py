@@ -20,12 +20,12 @@ from pathlib import Path
 
 from roleswitch_robot.files import atomic_path
 
-from ..world.maps import MAP_NAMES, MapError, load_map
+from ..world.maps import MapError, load_map
 from . import grid, report
 from .runner import RunStore, execute
 
 SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "policy", "all")
-FULL = {"trials": 10, "training_trials": 10}
+FULL = {"trials": 5, "training_trials": 5}
 QUICK = {"trials": 2, "training_trials": 2, "maps": ("map3", "map4"), "max_iterations": 200_000}
 
 

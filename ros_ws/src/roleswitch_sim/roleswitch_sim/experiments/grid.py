@@ -87,7 +87,9 @@ def tuned_tasks(plan: Plan, ours: dict[str, tuple[float, float, float]]) -> list
 def sweep_tasks(plan: Plan) -> list[Task]:
     sizes = QUICK_SWEEP_SIZES if plan.quick else SWEEP_SIZES
     rewards = ("R1", "R5") if plan.quick else SWEEP_REWARDS
-    return [_q(plan, "sweep", m, "qlearn", k, UNTUNED, reward_fn=r) for m in plan.maps for k in sizes for r in rewards]
+    n = max(2, plan.trials // 2)    # 210 cells: each averages over the maps, so fewer worlds per cell
+    return [_q(plan, "sweep", m, "qlearn", k, UNTUNED, reward_fn=r, trials=n)
+            for m in plan.maps for k in sizes for r in rewards]
 
 
 def policy_tasks(plan: Plan, maps: tuple[str, ...]) -> list[Task]:

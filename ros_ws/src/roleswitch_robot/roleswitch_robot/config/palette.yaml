@@ -1,0 +1,30 @@
+# Barcode palette and code table, shared by the world's camera renderer and the robot's
+# detector (roleswitch_robot.vision). Edit it for your own poles and lighting.
+#
+# colors: rgb is what the renderer paints; hsv_low / hsv_high is the OpenCV HSV box the
+#   detector accepts (H 0-179, S and V 0-255). Hues are 30 OpenCV units (60 deg) apart and
+#   red is left out, so no range wraps around H = 0.
+# codes: the three bands of each object kind's pole, top to bottom. Adjacent bands differ,
+#   so every band boundary is visible. Kinds are those of roleswitch_msgs/Blob; add more
+#   (e.g. ROBOT_3) with any unused triple.
+# pole: band_height [m] of each band, radius [m] of the pole, base_height [m] of the lowest
+#   band's bottom above the floor.
+colors:
+  ORANGE:  {rgb: [255, 128, 0],   hsv_low: [8, 120, 70],   hsv_high: [22, 255, 255]}
+  YELLOW:  {rgb: [255, 255, 0],   hsv_low: [23, 120, 70],  hsv_high: [37, 255, 255]}
+  GREEN:   {rgb: [0, 200, 0],     hsv_low: [50, 120, 70],  hsv_high: [70, 255, 255]}
+  CYAN:    {rgb: [0, 220, 220],   hsv_low: [83, 120, 70],  hsv_high: [97, 255, 255]}
+  BLUE:    {rgb: [0, 64, 255],    hsv_low: [104, 120, 70], hsv_high: [122, 255, 255]}
+  MAGENTA: {rgb: [230, 0, 230],   hsv_low: [140, 120, 70], hsv_high: [160, 255, 255]}
+codes:
+  ENEMY:       [MAGENTA, YELLOW, MAGENTA]
+  BASE:        [BLUE, YELLOW, BLUE]
+  MINE:        [ORANGE, CYAN, ORANGE]
+  MARKER:      [GREEN, MAGENTA, GREEN]
+  ROBOT_ALIVE: [CYAN, GREEN, CYAN]
+  ROBOT_DEAD:  [YELLOW, BLUE, YELLOW]
+pole:
+  band_height: 0.2    # [m] 3 bands = 0.6 m: ~11 px tall at 10 m on the default 320x240 camera
+  radius: 0.1         # [m] ~4 px wide at 10 m
+  base_height: 0.2    # [m] bands from 0.2 to 0.8 m: centred on the camera (0.5 m), so a pole
+                      # is whole in the picture from 0.48 m on (robots touch at 0.5 m)

@@ -1,0 +1,7 @@
+"""Cognachrome-like barcode vision (no rclpy): palette, pinhole camera, detector."""
+from .camera import Camera
+from .detector import BarcodeDetector, Detection, ImageError, detections_to_blobs
+from .palette import DEFAULT_PALETTE, Colour, Palette, PaletteError, load_palette, parse_palette
+
+__all__ = ["DEFAULT_PALETTE", "BarcodeDetector", "Camera", "Colour", "Detection", "ImageError", "Palette",
+           "PaletteError", "detections_to_blobs", "load_palette", "parse_palette"]

@@ -1,0 +1,170 @@
+"""The Cognachrome-like barcode detector: BGR image -> decoded poles with bearing and range.
+
+1. segment: HSV, then one bit per palette colour from three per-channel lookup tables
+   (a colour's HSV box is the AND of its three channel intervals);
+2. bands: connected components of each colour, kept when big and rectangular enough;
+3. poles: bands stacked exactly on top of each other (touching, overlapping columns,
+   similar widths) chained top to bottom; exactly three in a chain, none branching;
+4. decode the chain's colours with the code table; unknown codes are rejected, so are
+   poles touching the image border (possibly cut) and bands of very unequal heights;
+5. bearing from the chain's centre column, range from its apparent height (top and bottom
+   edges back-projected through the camera, so any tilt is handled).
+"""
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from .camera import Camera
+from .palette import Palette, load_palette
+
+
+class ImageError(ValueError):
+    """The image is not a BGR uint8 array of the camera's size (the message says what it is)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Detection:
+    kind: str                           # palette code kind: ENEMY, BASE, MINE, ...
+    code: tuple[str, str, str]          # band colours, top to bottom
+    bearing: float                      # [rad] CCW positive, 0 = optical axis
+    range: float                        # [m] horizontal distance to the pole's axis
+    box: tuple[int, int, int, int]      # x, y, w, h [px]
+    area: int                           # [px] coloured pixels of the three bands
+    confidence: float                   # 0..1: how rectangular and even the bands are
+
+
+@dataclasses.dataclass(frozen=True)
+class _Band:
+    colour: int
+    x: int
+    y: int
+    w: int
+    h: int
+    area: int
+
+
+def check_image(image: object, camera: Camera) -> np.ndarray:
+    if not isinstance(image, np.ndarray):
+        raise ImageError(f"expected a numpy array (BGR image), got {type(image).__name__}")
+    if image.dtype != np.uint8:
+        raise ImageError(f"expected dtype uint8, got {image.dtype}")
+    if image.ndim != 3 or image.shape[2] != 3:
+        raise ImageError(f"expected shape (H, W, 3) BGR, got {image.shape}")
+    if image.shape[:2] != (camera.height, camera.width):
+        raise ImageError(f"image is {image.shape[1]}x{image.shape[0]}, the camera is {camera.width}x{camera.height}")
+    return image
+
+
+class BarcodeDetector:
+    """`BarcodeDetector.from_yaml(path).detect(image_bgr, camera)` -> list[Detection]."""
+
+    def __init__(self, palette: Palette, min_band_area: int = 3, min_fill: float = 0.55,
+                 max_height_ratio: float = 1.8) -> None:
+        self.palette = palette
+        self.min_band_area = min_band_area
+        self.min_fill = min_fill
+        self.max_height_ratio = max_height_ratio
+        self._lut = [np.zeros((1, 256), np.uint8) for _ in range(3)]
+        for bit, c in enumerate(palette.colours):
+            for ch in range(3):
+                self._lut[ch][0, c.hsv_low[ch]:c.hsv_high[ch] + 1] |= np.uint8(1 << bit)
+        self._names = [c.name for c in palette.colours]
+
+    @classmethod
+    def from_yaml(cls, path: str | Path | None = None, **kw) -> BarcodeDetector:
+        return cls(load_palette(path), **kw)
+
+    def segment(self, image_bgr: np.ndarray) -> np.ndarray:
+        """Per-pixel colour bits (bit k = palette colour k)."""
+        h, s, v = cv2.split(cv2.cvtColor(image_bgr, cv2.COLOR_BGR2HSV))
+        bits = cv2.bitwise_and(cv2.LUT(h, self._lut[0]), cv2.LUT(s, self._lut[1]))
+        return cv2.bitwise_and(bits, cv2.LUT(v, self._lut[2]))
+
+    def _bands(self, bits: np.ndarray) -> list[_Band]:
+        present = int(np.bitwise_or.reduce(bits, axis=None)) if bits.size else 0
+        out = []
+        for k in range(len(self._names)):
+            if not present >> k & 1:
+                continue
+            mask = cv2.bitwise_and(bits, 1 << k)
+            # outer contours: ~30x faster than connectedComponentsWithStats at this size
+            contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+            for c in contours:
+                x, y, w, h = cv2.boundingRect(c)
+                if w * h < self.min_band_area:
+                    continue
+                area = cv2.countNonZero(mask[y:y + h, x:x + w])
+                if area >= self.min_band_area and area >= self.min_fill * w * h:
+                    out.append(_Band(k, x, y, w, h, area))
+        return out
+
+    @staticmethod
+    def _stacked(a: _Band, b: _Band) -> bool:
+        """b sits directly under a: touching rows, overlapping columns, similar widths."""
+        if abs(b.y - (a.y + a.h)) > max(1, a.h // 4):
+            return False
+        overlap = min(a.x + a.w, b.x + b.w) - max(a.x, b.x)
+        return overlap >= 0.6 * min(a.w, b.w) and max(a.w, b.w) <= 1.7 * min(a.w, b.w) + 1
+
+    def detect(self, image_bgr: np.ndarray, camera: Camera) -> list[Detection]:
+        img = check_image(image_bgr, camera)
+        bands = self._bands(self.segment(img))
+        below = {i: [j for j, b in enumerate(bands) if j != i and self._stacked(a, b)] for i, a in enumerate(bands)}
+        above = {j: [i for i in below if j in below[i]] for j in range(len(bands))}
+        out = []
+        for i in range(len(bands)):
+            if above[i]:
+                continue                            # not a chain's top
+            chain, ok = [i], True
+            while below[chain[-1]]:
+                nxt = below[chain[-1]]
+                if len(nxt) != 1 or len(above[nxt[0]]) != 1 or len(chain) > 3:
+                    ok = False                      # branching or too long: ambiguous
+                    break
+                chain.append(nxt[0])
+            if ok and len(chain) == 3:
+                d = self._pole([bands[k] for k in chain], img.shape, camera)
+                if d is not None:
+                    out.append(d)
+        out.sort(key=lambda d: d.range)
+        return out
+
+    def _pole(self, chain: list[_Band], shape: tuple[int, ...], camera: Camera) -> Detection | None:
+        code = tuple(self._names[b.colour] for b in chain)
+        kind = self.palette.kind_of(code)           # type: ignore[arg-type]
+        if kind is None:
+            return None
+        x0 = min(b.x for b in chain)
+        x1 = max(b.x + b.w for b in chain)
+        y0, y1 = chain[0].y, chain[-1].y + chain[-1].h
+        if x0 <= 0 or y0 <= 0 or x1 >= shape[1] or y1 >= shape[0]:
+            return None                             # touches the border: maybe cut
+        hs = [b.h for b in chain]
+        if max(hs) > self.max_height_ratio * min(hs) + 1:
+            return None                             # a band partly hidden
+        # horizontal extent: the widest band (occlusion narrows bands, it does not widen them)
+        widest = max(chain, key=lambda b: b.w)
+        u = widest.x + 0.5 * widest.w
+        p = self.palette
+        t_top, t_bot = camera.tan_elevation(u, y0), camera.tan_elevation(u, y1)
+        if t_top - t_bot <= 1e-9:
+            return None
+        rng = (p.pole_height) / (t_top - t_bot)
+        fill = sum(b.area for b in chain) / sum(b.w * b.h for b in chain)
+        even = min(hs) / max(hs)
+        return Detection(kind, code, camera.bearing(u, 0.5 * (y0 + y1)), float(rng),  # type: ignore[arg-type]
+                         (x0, y0, x1 - x0, y1 - y0), sum(b.area for b in chain),
+                         float(max(0.0, min(1.0, fill * even))))
+
+
+def detections_to_blobs(dets: list[Detection]) -> list[tuple[int, float, float, float]]:
+    """(kind number, bearing, range, id) tuples for roleswitch_robot.core.percept."""
+    from ..core.percept import KIND_NAMES
+    return [(KIND_NAMES.index(d.kind) if d.kind in KIND_NAMES else 0, d.bearing, d.range, -1.0) for d in dets]
+
+
+__all__ = ["BarcodeDetector", "Detection", "ImageError", "check_image", "detections_to_blobs"]

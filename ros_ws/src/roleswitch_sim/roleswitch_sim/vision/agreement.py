@@ -1,0 +1,108 @@
+"""vision_agreement: do triggers from camera images agree with triggers from the world's
+geometric blob list?
+
+    ros2 run roleswitch_sim vision_agreement [--map lab] [--team homogeneous] [--size 2]
+        [--iterations 20000] [--every 10] [--width 320 --height 240] [--seed 1] [--runs 4]
+
+Runs worlds whose geometric sensor has the camera's field of view; every --every
+iterations, for every live robot, computes the four triggers (1) from the geometric blob
+list the engine uses and (2) from BarcodeDetector on that robot's rendered camera image,
+and counts the robot-iterations where all four agree. Disagreements are listed by cause.
+"""
+from __future__ import annotations
+
+import argparse
+import collections
+import sys
+
+import numpy as np
+
+from roleswitch_robot.core.layout import R_STATUS
+from roleswitch_robot.core.percept import percept_from_blobs
+from roleswitch_robot.core.teams import parse_team
+from roleswitch_robot.core.triggers import trigger_bits_of
+from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
+
+from ..world import kernel
+from ..world.layout import W_DONE, W_ITER
+from ..world.maps import load_map
+from ..world.state import Worlds
+from .render import Effects, Renderer, render_robot_view
+
+TRIGGERS = ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")
+
+
+def geometric_blobs(w: Worlds, b: int, i: int) -> list[tuple[int, float, float, float]]:
+    n = w.N + w.K.shape[1] + w.M.shape[1] + 4
+    k, br, r, ids = np.empty(n, np.int64), np.empty(n), np.empty(n), np.empty(n)
+    c = kernel.sense_blobs(i, w.R[b], w.M[b], w.K[b], w.W[b], kernel.line_of_sight_table(w.obstacles), w.wp,
+                           k, br, r, ids)
+    return list(zip(k[:c].tolist(), br[:c].tolist(), r[:c].tolist(), ids[:c].tolist()))
+
+
+def agreement(map_name: str, team: str, size: int, iterations: int, every: int, camera: Camera, seed: int,
+              runs: int = 1, noise: float = 2.0) -> dict:
+    """Sampled over `runs` runs (world ids 0..runs-1 of `seed`), each up to `iterations` iterations."""
+    pal = load_palette()
+    ren = Renderer(pal, camera, Effects(noise_sigma=noise, seed=seed))
+    det = BarcodeDetector(pal)
+    agree = total = 0
+    wrong: collections.Counter = collections.Counter()
+    done = 0
+    for run in range(runs):
+        w = Worlds(load_map(map_name), parse_team(team, size), 1, seed=seed, world_ids=[run], fov=camera.hfov,
+                   max_iterations=iterations)
+        a, t = _sample_run(w, every, ren, det, camera, wrong)
+        agree, total, done = agree + a, total + t, done + int(w.W[0, W_ITER])
+    return {"map": map_name, "samples": total, "agree": agree, "rate": agree / max(1, total),
+            "disagreements": dict(wrong), "iterations": done}
+
+
+def _sample_run(w: Worlds, every: int, ren: Renderer, det: BarcodeDetector, camera: Camera,
+                wrong: collections.Counter) -> tuple[int, int]:
+    agree = total = 0
+    b = 0
+    while w.W[b, W_DONE] == 0:
+        w.step(every)
+        for i in range(w.N):
+            if w.R[b, i, R_STATUS] != 0:
+                continue
+            params = w.params[b, i]
+            geo = trigger_bits_of(percept_from_blobs(geometric_blobs(w, b, i), [], params), params)
+            img = render_robot_view(ren, w, b, i)
+            vis = trigger_bits_of(percept_from_blobs(detections_to_blobs(det.detect(img, camera)), [], params), params)
+            total += 1
+            if geo == vis:
+                agree += 1
+            else:
+                for t, name in enumerate(TRIGGERS):
+                    bit = 1 << (3 - t)
+                    if geo & bit != vis & bit:
+                        wrong[f"{name} {'missed' if geo & bit else 'extra'}"] += 1
+    return agree, total
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="vision_agreement", description=__doc__.split("\n")[0])
+    ap.add_argument("--map", default="lab")
+    ap.add_argument("--team", default="homogeneous")
+    ap.add_argument("--size", type=int, default=None, help="team size (default: 2 in lab, 6 elsewhere)")
+    ap.add_argument("--iterations", type=int, default=20000)
+    ap.add_argument("--every", type=int, default=10)
+    ap.add_argument("--width", type=int, default=320)
+    ap.add_argument("--height", type=int, default=240)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--runs", type=int, default=4, help="runs sampled (one world each)")
+    a = ap.parse_args(argv)
+    size = a.size or (2 if a.map == "lab" else 6)
+    res = agreement(a.map, a.team, size, a.iterations, a.every, Camera(width=a.width, height=a.height), a.seed,
+                    a.runs)
+    print(f"{res['map']}: {a.team} team of {size}, camera {a.width}x{a.height}, {a.runs} runs, "
+          f"{res['iterations']} iterations, "
+          f"every {a.every}: triggers agree on {res['agree']} of {res['samples']} robot-iterations "
+          f"({res['rate']:.2%}); disagreements: {res['disagreements'] or 'none'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

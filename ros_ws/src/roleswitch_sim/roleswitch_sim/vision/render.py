@@ -1,0 +1,150 @@
+"""What a robot's camera sees: a BGR image of barcode poles and obstacles (numpy/OpenCV).
+
+Poles and obstacle cylinders are painted far to near (so nearer ones occlude), each as
+the rectangles its silhouette projects to through the pinhole `Camera`, over a
+precomputed floor/wall background. Optional effects: brightness scale, Gaussian blur,
+sensor noise (drawn from a seeded generator, so a seed gives the same frames).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterable, Sequence
+
+import cv2
+import numpy as np
+
+from roleswitch_robot.vision.camera import Camera
+from roleswitch_robot.vision.palette import Palette
+
+OBSTACLE_HEIGHT = 1.0        # [m] obstacles stand taller than a pole (0.75 m): a pole behind one is hidden
+OBSTACLE_BGR = (90, 90, 96)
+FLOOR_BGR = (60, 64, 70)
+WALL_BGR = (170, 172, 175)
+NEAR = 0.05                  # [m] nearer than this to the lens: not drawn
+
+
+@dataclasses.dataclass(frozen=True)
+class Pole:
+    kind: str                # a kind of the palette's code table
+    x: float                 # [m] world frame
+    y: float
+
+
+@dataclasses.dataclass
+class Effects:
+    brightness: float = 1.0  # multiplies every pixel
+    blur_sigma: float = 0.0  # [px] Gaussian blur
+    noise_sigma: float = 0.0  # [grey levels] additive Gaussian noise
+    seed: int = 0
+
+
+class Renderer:
+    def __init__(self, palette: Palette, camera: Camera = Camera(), effects: Effects | None = None) -> None:
+        self.palette, self.camera = palette, camera
+        self.effects = effects or Effects()
+        self._bands = {kind: [palette.colour(c).bgr for c in code] for kind, code in palette.codes.items()}
+        self._background = self._make_background()
+        self._rng = np.random.default_rng(self.effects.seed)
+        self._noise = None
+
+    def _make_background(self) -> np.ndarray:
+        cam = self.camera
+        img = np.empty((cam.height, cam.width, 3), np.uint8)
+        horizon = cam.cy - cam.fy * math.tan(cam.tilt)    # the row of the horizon
+        rows = np.arange(cam.height)[:, None]
+        img[:] = np.where(rows[..., None] < horizon, np.array(WALL_BGR, np.uint8), np.array(FLOOR_BGR, np.uint8))
+        return img
+
+    def _rect(self, img: np.ndarray, u0: float, u1: float, v0: float, v1: float, bgr) -> None:
+        h, w = img.shape[:2]
+        a, b = max(0, int(round(u0))), min(w, int(round(u1)))
+        c, d = max(0, int(round(v0))), min(h, int(round(v1)))
+        if a < b and c < d:
+            img[c:d, a:b] = bgr
+
+    def render(self, x: float, y: float, theta: float, poles: Iterable[Pole],
+               obstacles: np.ndarray | Sequence = ()) -> np.ndarray:
+        """The image of a camera on a robot at (x, y, theta) in the world frame."""
+        p = self.palette
+        ct, st = math.cos(theta), math.sin(theta)
+        items = []      # (depth X, pole kind or None for an obstacle, lateral Y, radius)
+        for pole in poles:
+            dx, dy = pole.x - x, pole.y - y
+            items.append((dx * ct + dy * st, pole.kind, -dx * st + dy * ct, p.radius))
+        for ox, oy, r in np.asarray(obstacles, dtype=float).reshape(-1, 3):
+            dx, dy = ox - x, oy - y
+            items.append((dx * ct + dy * st, None, -dx * st + dy * ct, r))
+        img = self._background.copy()
+        for X, kind, Y, r in sorted(items, key=lambda t: -t[0]):
+            if X - r <= NEAR:
+                continue
+            if kind is None:
+                self._draw(img, X, Y, r, ((0.0, OBSTACLE_HEIGHT, OBSTACLE_BGR),))
+            else:
+                bh, z0 = p.band_height, p.base_height
+                bands = self._bands[kind]
+                self._draw(img, X, Y, r, [(z0 + (2 - k) * bh, z0 + (3 - k) * bh, bands[k]) for k in range(3)])
+        return self._effects(img)
+
+    def _draw(self, img, X, Y, r, spans) -> None:
+        cam = self.camera
+        zs = [z for span in spans for z in span[:2]]
+        mid = cam.project(X, Y, 0.5 * (min(zs) + max(zs)))
+        if mid is None:
+            return
+        u, _, depth = mid
+        half = cam.fx * r / depth
+        if u + half < 0 or u - half > cam.width:
+            return
+        for z0, z1, bgr in spans:
+            top, bot = cam.project(X, Y, z1), cam.project(X, Y, z0)
+            if top is None or bot is None:
+                continue
+            self._rect(img, u - half, u + half, top[1], bot[1], bgr)
+
+    def _effects(self, img: np.ndarray) -> np.ndarray:
+        e = self.effects
+        if e.brightness != 1.0:
+            img = cv2.convertScaleAbs(img, alpha=e.brightness)
+        if e.blur_sigma > 0:
+            img = cv2.GaussianBlur(img, (0, 0), e.blur_sigma)
+        if e.noise_sigma > 0:
+            if self._noise is None:    # one big noise field, sampled at a random offset per frame
+                h, w = img.shape[:2]
+                self._noise = self._rng.normal(0.0, e.noise_sigma, (2 * h, 2 * w, 3)).astype(np.int16)
+            h, w = img.shape[:2]
+            oy, ox = int(self._rng.integers(0, h)), int(self._rng.integers(0, w))
+            img = np.clip(img.astype(np.int16) + self._noise[oy:oy + h, ox:ox + w], 0, 255).astype(np.uint8)
+        return img
+
+
+def world_poles(worlds, b: int, i: int) -> list[Pole]:
+    """The poles of world b as robot i's camera could see them (all but its own): the
+    enemy while it is out, the base, the operator's dead-robot pole, the other robots
+    (alive or dead), active markers and mines on the ground."""
+    from roleswitch_robot.core.layout import R_STATUS, R_X, R_Y
+
+    from ..world import layout as L
+    W, wp = worlds.W[b], worlds.wp
+    out = [Pole("BASE", wp[L.WP_BASE_X], wp[L.WP_BASE_Y])]
+    if W[L.W_EN_MODE] != L.ENEMY_WAIT:
+        out.append(Pole("ENEMY", W[L.W_EN_X], W[L.W_EN_Y]))
+    if W[L.W_DEAD_POLE] > 0:
+        out.append(Pole("ROBOT_DEAD", W[L.W_POLE_X], W[L.W_POLE_Y]))
+    for j in range(worlds.N):
+        if j != i:
+            r = worlds.R[b, j]
+            out.append(Pole("ROBOT_ALIVE" if r[R_STATUS] == 0 else "ROBOT_DEAD", r[R_X], r[R_Y]))
+    for k in np.flatnonzero(worlds.K[b, :, L.K_ACTIVE] > 0):
+        out.append(Pole("MARKER", worlds.K[b, k, L.K_X], worlds.K[b, k, L.K_Y]))
+    for m in np.flatnonzero(worlds.M[b, :, L.M_STATE] == L.MINE_GROUND):
+        out.append(Pole("MINE", worlds.M[b, m, L.M_X], worlds.M[b, m, L.M_Y]))
+    return out
+
+
+def render_robot_view(renderer: Renderer, worlds, b: int, i: int) -> np.ndarray:
+    """Robot i's camera image in world b."""
+    from roleswitch_robot.core.layout import R_TH, R_X, R_Y
+    r = worlds.R[b, i]
+    return renderer.render(r[R_X], r[R_Y], r[R_TH], world_poles(worlds, b, i), worlds.obstacles)

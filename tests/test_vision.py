@@ -1,0 +1,159 @@
+"""Barcode vision (issue 6): palette, camera, renderer, detector; errors; truth agreement."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from roleswitch_robot.vision import (
+    DEFAULT_PALETTE,
+    BarcodeDetector,
+    Camera,
+    ImageError,
+    PaletteError,
+    load_palette,
+    parse_palette,
+)
+from roleswitch_sim.vision.render import Effects, Pole, Renderer
+from roleswitch_sim.vision.truth import paint_distractors, pole_truth
+
+PAL = load_palette()
+CAM = Camera()
+DET = BarcodeDetector.from_yaml(DEFAULT_PALETTE)
+
+
+def view(*poles, obstacles=(), effects=None, cam=CAM):
+    return Renderer(PAL, cam, effects).render(0.0, 0.0, 0.0, list(poles), np.array(obstacles, float).reshape(-1, 3))
+
+
+def at(kind, d, bearing_deg):
+    b = math.radians(bearing_deg)
+    return Pole(kind, d * math.cos(b), d * math.sin(b))
+
+
+def test_palette_file_has_the_documented_keys():
+    doc = yaml.safe_load(DEFAULT_PALETTE.read_text())
+    assert set(doc) == {"colors", "codes", "pole"}
+    for c in doc["colors"].values():
+        assert set(c) == {"rgb", "hsv_low", "hsv_high"}
+    assert all(len(v) == 3 for v in doc["codes"].values())
+    assert set(doc["pole"]) == {"band_height", "radius", "base_height"}
+    assert {"ENEMY", "BASE", "MINE", "MARKER", "ROBOT_ALIVE", "ROBOT_DEAD"} <= set(PAL.codes)
+
+
+@pytest.mark.parametrize("mutate, message", [
+    (lambda d: d.update(extra=1), "field 'extra': unknown key"),
+    (lambda d: d["colors"]["GREEN"].update(rgb=[0, 300, 0]), r"colors.GREEN.rgb': values must be in \[0, 255\]"),
+    (lambda d: d["codes"].update(ENEMY=["GREEN", "GREEN", "BLUE"]), "adjacent bands must differ"),
+    (lambda d: d["codes"].update(ENEMY=["GREEN", "PINK", "BLUE"]), "unknown colour 'PINK'"),
+    (lambda d: d["codes"].update(BASE=list(d["codes"]["ENEMY"])), "already used by another kind"),
+    (lambda d: d["codes"].pop("MINE"), "missing kind"),
+    (lambda d: d["pole"].update(radius=-0.1), r"pole.radius': must be > 0, got -0.1"),
+])
+def test_palette_errors_name_the_field(mutate, message):
+    doc = yaml.safe_load(DEFAULT_PALETTE.read_text())
+    mutate(doc)
+    with pytest.raises(PaletteError, match=message):
+        parse_palette(doc, "my_palette.yaml")
+
+
+def test_camera_projection_and_inverse_agree_and_camera_info():
+    cam = Camera(tilt=0.2)
+    u, v, depth = cam.project(3.0, 1.0, 0.7)
+    assert math.atan2(1.0, 3.0) == pytest.approx(cam.bearing(u, v), abs=1e-9)
+    assert (0.7 - cam.mount_height) / math.hypot(3.0, 1.0) == pytest.approx(cam.tan_elevation(u, v), abs=1e-9)
+    info = Camera().camera_info()
+    assert info["width"] == 320 and info["height"] == 240 and len(info["k"]) == 9 and len(info["p"]) == 12
+    assert info["k"][0] == pytest.approx(160 / math.tan(math.radians(40)))
+    with pytest.raises(ValueError, match="hfov"):
+        Camera(hfov=4.0)
+
+
+@pytest.mark.parametrize("kind", sorted(PAL.codes))
+def test_every_kind_is_decoded_at_several_distances_and_bearings(kind):
+    for d in (0.9, 2.0, 4.5, 8.0, 11.0):
+        for b in (-30.0, -8.0, 0.0, 12.0, 33.0):
+            dets = DET.detect(view(at(kind, d, b)), CAM)
+            assert len(dets) == 1 and dets[0].kind == kind, (d, b, dets)
+            det = dets[0]
+            assert det.code == PAL.codes[kind]
+            assert math.degrees(abs(det.bearing - math.radians(b))) < 0.5
+            assert abs(det.range - d) / d < (0.05 if d <= 4.5 else 0.12)   # one pixel of 11 px at 11 m is 9 %
+            assert det.area > 0 and 0 < det.confidence <= 1 and det.box[2] > 0
+
+
+def test_bearing_is_ccw_positive():
+    left = DET.detect(view(at("BASE", 3.0, 20.0)), CAM)[0]
+    right = DET.detect(view(at("BASE", 3.0, -20.0)), CAM)[0]
+    assert left.bearing > 0 > right.bearing and left.box[0] < right.box[0]
+
+
+def test_occluded_poles_are_not_misdecoded():
+    # an obstacle in front hides the pole's middle: nothing, or the right kind, never a wrong one
+    for dy in np.linspace(-0.4, 0.4, 9):
+        img = view(at("ENEMY", 6.0, 0.0), obstacles=[(3.0, dy, 0.15)])
+        assert all(d.kind == "ENEMY" for d in DET.detect(img, CAM))
+    # fully hidden behind a wide obstacle
+    assert DET.detect(view(at("ENEMY", 6.0, 0.0), obstacles=[(3.0, 0.0, 0.5)]), CAM) == []
+    # a nearer pole half over a farther one: the nearer is decoded, the farther is not mistaken
+    dets = DET.detect(view(at("BASE", 3.0, 0.0), Pole("MINE", 6.0, 0.1)), CAM)
+    assert [d.kind for d in dets if d.kind not in ("BASE", "MINE")] == []
+    assert "BASE" in [d.kind for d in dets]
+
+
+def test_a_pole_cut_by_the_image_edge_is_rejected():
+    edge = math.degrees(CAM.hfov / 2)
+    assert DET.detect(view(at("MINE", 3.0, edge)), CAM) == []          # half outside, left edge
+    assert DET.detect(view(at("MINE", 3.0, -edge)), CAM) == []         # right edge
+    assert DET.detect(view(at("MINE", 0.35, 0.0)), CAM) == []          # so near its ends are out of the frame
+
+
+def test_distractors_give_no_detection():
+    rng = np.random.default_rng(3)
+    for _ in range(100):
+        img = paint_distractors(view(), rng, PAL, n=15)
+        assert DET.detect(img, CAM) == []
+
+
+def test_noise_blur_and_brightness_still_decode():
+    for fx in (Effects(noise_sigma=6.0, seed=1), Effects(blur_sigma=0.8), Effects(brightness=0.7),
+               Effects(brightness=1.25, noise_sigma=4.0, seed=2)):
+        dets = DET.detect(view(at("ROBOT_DEAD", 4.0, 10.0), effects=fx), CAM)
+        assert [d.kind for d in dets] == ["ROBOT_DEAD"], fx
+
+
+@pytest.mark.parametrize("bad, message", [
+    (np.zeros((240, 320), np.uint8), r"expected shape \(H, W, 3\) BGR, got \(240, 320\)"),
+    (np.zeros((240, 320, 3), np.float32), "expected dtype uint8, got float32"),
+    (np.zeros((0, 0, 3), np.uint8), "image is 0x0, the camera is 320x240"),
+    (np.zeros((241, 321, 3), np.uint8), "image is 321x241, the camera is 320x240"),
+    (np.zeros((240, 320, 4), np.uint8), r"expected shape \(H, W, 3\)"),
+    ([[0, 0, 0]], "expected a numpy array"),
+])
+def test_bad_images_raise_image_error(bad, message):
+    with pytest.raises(ImageError, match=message):
+        DET.detect(bad, CAM)
+
+
+def test_truth_marks_poles_full_partial_and_out():
+    t = {x.pole.kind: x.state for x in pole_truth(CAM, PAL, 0, 0, 0, [at("BASE", 4.0, 0.0), at("MINE", 4.0, 39.5),
+                                                                     at("ENEMY", 4.0, 120.0)])}
+    assert t == {"BASE": "full", "MINE": "partial", "ENEMY": "out"}
+
+
+def test_renderer_is_fast_enough_to_be_an_image_source():
+    img = view(at("BASE", 3.0, 0.0))
+    assert img.shape == (240, 320, 3) and img.dtype == np.uint8
+    big = Camera(width=640, height=480)
+    assert view(at("BASE", 3.0, 0.0), cam=big).shape == (480, 640, 3)
+    assert [d.kind for d in DET.detect(view(at("BASE", 3.0, 0.0), cam=big), big)] == ["BASE"]
+
+
+def test_triggers_from_images_agree_with_geometric_triggers():
+    from roleswitch_sim.vision.agreement import agreement
+    lab = agreement("lab", "homogeneous", 2, 20000, 10, CAM, seed=1, runs=4)
+    map1 = agreement("map1", "homogeneous", 6, 20000, 20, CAM, seed=1, runs=1)
+    assert lab["samples"] > 2000 and map1["samples"] > 3000
+    assert lab["rate"] >= 0.99 and map1["rate"] >= 0.99, (lab, map1)
