@@ -1,5 +1,9 @@
 # roleswitch — the short names for the scripts in scripts/.
-.PHONY: setup test lint clean
+.PHONY: demo setup test lint clean
+
+# The main job: the lab scenario of the paper's section 7 with the shipped policy.
+demo:
+	bash scripts/demo.sh
 
 setup:
 	bash scripts/setup.sh

@@ -320,7 +320,7 @@ def test_forager_full_cycle_find_mark_collect_drop():
     bot.r[R_HOLDING] = 1.0                                   # the world's electromagnet grabbed it
     bot.step([(KIND_MARKER, 0.0, 0.5, 5000)])
     assert bot.fsa == "MOVE_TO_GOAL" and bot.r[R_MAGNET] == 1 and abs(bot.r[R_W]) > 0  # base is behind
-    bot.r[0], bot.r[1] = 2.5, 10.0                           # arrived near the remembered base
+    bot.r[0], bot.r[1] = 2.3, 10.0                           # within base_drop_radius of the remembered base
     bot.step()
     assert bot.fsa == "DROP" and bot.r[R_MAGNET] == 0
     bot.r[R_HOLDING] = 0.0

@@ -10,7 +10,8 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/config", ["roleswitch_robot/config/palette.yaml"]),
+        ("share/" + package_name + "/config", ["roleswitch_robot/config/palette.yaml",
+                                                 "roleswitch_robot/config/robot.yaml"]),
     ],
     install_requires=["setuptools"],
     zip_safe=False,
@@ -21,6 +22,10 @@ setup(
     entry_points={
         "console_scripts": [
             "msg_echo = roleswitch_robot.nodes.msg_echo:main",
+            "blob_detector = roleswitch_robot.nodes.blob_detector:main",
+            "trigger_node = roleswitch_robot.nodes.trigger_node:main",
+            "role_selector = roleswitch_robot.nodes.role_selector:main",
+            "behaviour = roleswitch_robot.nodes.behaviour:main",
         ],
     },
 )

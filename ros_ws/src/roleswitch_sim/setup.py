@@ -20,6 +20,8 @@ setup(
     entry_points={
         "console_scripts": [
             "sim_info = roleswitch_sim.nodes.sim_info:main",
+            "world_sim = roleswitch_sim.nodes.world_sim:main",
+            "recorder = roleswitch_sim.nodes.recorder:main",
             "bench = roleswitch_sim.bench:main",
             "experiments = roleswitch_sim.experiments.cli:main",
             "vision_bench = roleswitch_sim.vision.bench:main",

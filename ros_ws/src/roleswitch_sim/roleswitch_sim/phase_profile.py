@@ -23,7 +23,8 @@ from .world import kernel
 from .world.maps import load_map
 from .world.state import Worlds
 
-set_cache_scope(Path(__file__).resolve().parent / "world")   # these call world/kernel.py
+_WORLD = Path(__file__).resolve().parent / "world"
+set_cache_scope(_WORLD / "kernel.py", _WORLD / "layout.py", __file__)   # these call world/kernel.py
 
 
 @njit

@@ -18,12 +18,15 @@ _CORE_DIR = Path(__file__).resolve().parent
 _BASE = os.environ.get("NUMBA_CACHE_DIR") or str(Path.home() / ".cache" / "roleswitch-numba")
 
 
-def set_cache_scope(*source_dirs: str | Path) -> None:
+def set_cache_scope(*sources: str | Path) -> None:
     """Cache the functions decorated from now on under a hash of the core and of
-    `source_dirs` (call it before decorating functions that call into those folders)."""
+    `sources` (files, or folders of .py files): call it before decorating functions
+    that call into those files. Name only files with compiled code, so that editing
+    plain Python beside them does not cost a recompile."""
     h = hashlib.sha256()
-    for d in (_CORE_DIR, *source_dirs):
-        for p in sorted(Path(d).resolve().glob("*.py")):
+    for src in (_CORE_DIR, *sources):
+        src = Path(src).resolve()
+        for p in (sorted(src.glob("*.py")) if src.is_dir() else [src]):
             h.update(p.name.encode())
             h.update(p.read_bytes())
     numba.config.CACHE_DIR = os.path.join(_BASE, h.hexdigest()[:16])

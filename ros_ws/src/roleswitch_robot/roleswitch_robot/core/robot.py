@@ -45,7 +45,7 @@ from .percept import BA_BEARING, BA_COUNT, BA_RANGE, EN_BEARING, EN_COUNT, EN_RA
 from .roles import MECHANIC
 from .states import state_index
 from .teams import FIXED, HANDCODED, handcoded_role
-from .triggers import detect_dead, detect_enemy, trigger_bits_of
+from .triggers import trigger_bits_of
 
 _TRACK_GAP = 5.0     # [iterations] enemy fixes further apart than this do not give a velocity
 _TRACK_BLEND = 0.5   # smoothing of the velocity estimate
@@ -75,15 +75,17 @@ def update_memory(r: np.ndarray, p: np.ndarray) -> None:
 
 
 @njit
-def select_role(r: np.ndarray, p: np.ndarray, q: np.ndarray, params: np.ndarray,
-                states: np.ndarray, k: int) -> int:
-    """The controller's role for this iteration (QLEARN: consult only when due)."""
+def select_role_bits(r: np.ndarray, q: np.ndarray, params: np.ndarray, states: np.ndarray, k: int,
+                     bits: int) -> int:
+    """The controller's role for this iteration from the four trigger bits (DE*8 + II*4 +
+    DD*2 + ID) and the event flags in r (QLEARN: consult only when due). The ROS
+    role_selector calls this with the bits of a Triggers message."""
     ctrl = int(r[R_CONTROLLER])
     role = int(r[R_ROLE])
     if ctrl == FIXED:
         return role
     if ctrl == HANDCODED:
-        return handcoded_role(detect_enemy(p), detect_dead(p))
+        return handcoded_role((bits & 8) != 0, (bits & 2) != 0)
     # QLEARN: rewards of this iteration's events, then consult if an event, a trigger
     # change or the action timeout says so.
     reward = 0.0
@@ -92,7 +94,6 @@ def select_role(r: np.ndarray, p: np.ndarray, q: np.ndarray, params: np.ndarray,
     if r[R_EV_FIXED] > 0.0 and role == MECHANIC:
         reward += params[P_REWARD_FIX] * r[R_EV_FIXED]
     r[R_QL_REWARD] += reward
-    bits = trigger_bits_of(p, params)
     reason = ql.consult_reason(r, bits, reward > 0.0, params)
     if reason >= 0:
         role = ql.decide(r, q, state_index(bits, role), reason, params, states, k)
@@ -101,9 +102,14 @@ def select_role(r: np.ndarray, p: np.ndarray, q: np.ndarray, params: np.ndarray,
 
 
 @njit
-def robot_step(r: np.ndarray, p: np.ndarray, q: np.ndarray, visited: np.ndarray,
-               params: np.ndarray, states: np.ndarray, k: int) -> None:
-    """One iteration of one robot (see module doc). Dead robots execute STOP."""
+def select_role(r: np.ndarray, p: np.ndarray, q: np.ndarray, params: np.ndarray,
+                states: np.ndarray, k: int) -> int:
+    return select_role_bits(r, q, params, states, k, trigger_bits_of(p, params))
+
+
+@njit
+def begin_step(r: np.ndarray) -> bool:
+    """Totals and the dead/repaired bookkeeping; False when the robot is dead (it STOPs)."""
     r[R_DELIVERED] += r[R_EV_DELIVERED]
     r[R_FIXES] += r[R_EV_FIXED]
     if r[R_STATUS] != 0.0:
@@ -112,15 +118,33 @@ def robot_step(r: np.ndarray, p: np.ndarray, q: np.ndarray, visited: np.ndarray,
         r[R_MAGNET] = 0.0
         r[R_MARKER_CMD] = 0.0
         r[R_FSA] = STOPPED
-        return
+        return False
     if r[R_EV_REPAIRED] > 0.0:
         ql.restart(r)                 # the decision process restarts; the table is kept
         r[R_FSA] = initial_state(int(r[R_ROLE]))
-    update_memory(r, p)
-    role = select_role(r, p, q, params, states, k)
+    return True
+
+
+@njit
+def behave(r: np.ndarray, p: np.ndarray, role: int, params: np.ndarray, visited: np.ndarray,
+           states: np.ndarray, k: int) -> None:
+    """Run `role`'s FSA for one iteration (switching FSA when the role changed)."""
     if role != int(r[R_ROLE]) or r[R_FSA] == STOPPED:
         r[R_ROLE] = role
         r[R_FSA] = initial_state(role)
     role_step(r, p, params, visited, states, k)
     ms.mark_visited(r, visited, params)
     r[R_ROLE_T0 + role] += 1.0
+
+
+@njit
+def robot_step(r: np.ndarray, p: np.ndarray, q: np.ndarray, visited: np.ndarray,
+               params: np.ndarray, states: np.ndarray, k: int) -> None:
+    """One iteration of one robot (see module doc). Dead robots execute STOP. The ROS
+    graph runs the same three parts in two nodes: select_role_bits in role_selector,
+    begin_step / update_memory / behave in behaviour."""
+    if not begin_step(r):
+        return
+    update_memory(r, p)
+    role = select_role(r, p, q, params, states, k)
+    behave(r, p, role, params, visited, states, k)

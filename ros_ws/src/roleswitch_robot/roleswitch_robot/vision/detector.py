@@ -6,9 +6,12 @@
 3. poles: bands stacked exactly on top of each other (touching, overlapping columns,
    similar widths) chained top to bottom; exactly three in a chain, none branching;
 4. decode the chain's colours with the code table; unknown codes are rejected, so are
-   poles touching the image border (possibly cut) and bands of very unequal heights;
+   poles touching the left or right border (possibly cut: the column is unreliable) and
+   bands of very unequal heights. A pole so near that its top or bottom band leaves the
+   frame is still read when all three colours show and the middle band is whole;
 5. bearing from the chain's centre column, range from its apparent height (top and bottom
-   edges back-projected through the camera, so any tilt is handled).
+   edges back-projected through the camera, so any tilt is handled; the middle band
+   alone for a pole cut at the top or bottom, with half the confidence).
 """
 from __future__ import annotations
 
@@ -141,21 +144,27 @@ class BarcodeDetector:
         x0 = min(b.x for b in chain)
         x1 = max(b.x + b.w for b in chain)
         y0, y1 = chain[0].y, chain[-1].y + chain[-1].h
-        if x0 <= 0 or y0 <= 0 or x1 >= shape[1] or y1 >= shape[0]:
-            return None                             # touches the border: maybe cut
+        if x0 <= 0 or x1 >= shape[1]:
+            return None                             # cut by a side: its column (bearing) is unknown
+        cut = y0 <= 0 or y1 >= shape[0]             # so near that an end band leaves the frame
         hs = [b.h for b in chain]
-        if max(hs) > self.max_height_ratio * min(hs) + 1:
+        whole = [h for k, h in enumerate(hs) if not (cut and ((k == 0 and y0 <= 0) or (k == 2 and y1 >= shape[0])))]
+        if max(whole) > self.max_height_ratio * min(whole) + 1 or max(hs) > self.max_height_ratio * hs[1] + 1:
             return None                             # a band partly hidden
         # horizontal extent: the widest band (occlusion narrows bands, it does not widen them)
         widest = max(chain, key=lambda b: b.w)
         u = widest.x + 0.5 * widest.w
         p = self.palette
-        t_top, t_bot = camera.tan_elevation(u, y0), camera.tan_elevation(u, y1)
+        if cut:   # all three colours are seen; the range comes from the whole middle band
+            top, bot, height = chain[1].y, chain[1].y + chain[1].h, p.band_height
+        else:
+            top, bot, height = y0, y1, p.pole_height
+        t_top, t_bot = camera.tan_elevation(u, top), camera.tan_elevation(u, bot)
         if t_top - t_bot <= 1e-9:
             return None
-        rng = (p.pole_height) / (t_top - t_bot)
+        rng = height / (t_top - t_bot)
         fill = sum(b.area for b in chain) / sum(b.w * b.h for b in chain)
-        even = min(hs) / max(hs)
+        even = min(whole) / max(whole) * (0.5 if cut else 1.0)
         return Detection(kind, code, camera.bearing(u, 0.5 * (y0 + y1)), float(rng),  # type: ignore[arg-type]
                          (x0, y0, x1 - x0, y1 - y0), sum(b.area for b in chain),
                          float(max(0.0, min(1.0, fill * even))))

@@ -22,7 +22,7 @@ from roleswitch_robot.files import atomic_path
 
 from ..world.maps import MapError, load_map
 from . import grid, report
-from .runner import RunStore, execute
+from .runner import RunStore, execute, local_pool
 
 SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "policy", "all")
 FULL = {"trials": 5, "training_trials": 5}
@@ -86,14 +86,18 @@ def _progress(total: int, desc: str):
     return bar.update, bar.close
 
 
-def _run(tasks, store: RunStore, a, desc: str) -> None:
+def _run(tasks, store: RunStore, a, desc: str, pool=None) -> None:
     todo = [t for t in tasks if not store.done(t)]
     skipped = len(tasks) - len(todo)
-    if skipped:
+    if skipped and todo:
         print(f"{desc}: {skipped} of {len(tasks)} configurations already in {store.path}, resuming", flush=True)
+    elif skipped:
+        print(f"{desc}: all {len(tasks)} configurations already in {store.path}", flush=True)
+    if not todo:
+        return
     update, close = _progress(sum(t.trials for t in todo), desc)
     try:
-        execute(todo, store, workers=a.workers, scheduler=a.scheduler, progress=update)
+        execute(todo, store, workers=a.workers, scheduler=a.scheduler, progress=update, pool=pool)
     finally:
         close()
 
@@ -147,22 +151,27 @@ def main(argv: list[str] | None = None) -> int:
           f"{training} training trials, seed {a.seed}, out {out}"
           + (f", scheduler {a.scheduler}" if a.scheduler else f", {a.workers} workers"), flush=True)
     policy_text = ""
-    for cmd in cmds:
-        if cmd == "teams":
-            _run(grid.teams_tasks(plan), store, a, "teams (Fig. 5)")
-        elif cmd in ("tune", "tuned"):
-            _run(grid.tune_tasks(plan), store, a, "tune (Table 2)")
-            best = report.best_tuning(report.summarise(store.rows))
-            _write_json(out / "tune_best.json", {m: dict(zip(("learning_rate", "exploration_rate",
-                                                                "exploration_decay"), v)) for m, v in best.items()})
-            if cmd == "tuned":
-                _run(grid.tuned_tasks(plan, best), store, a, "tuned (Fig. 6)")
-        elif cmd == "sweep":
-            _run(grid.sweep_tasks(plan), store, a, "sweep (Fig. 7)")
-        elif cmd == "policy":
-            pmaps = _maps(a.maps, ("lab", "map1")) if a.command == "policy" else ("lab", maps[0])
-            pol_dir = Path(a.policies) if a.policies else (out / "policies" if a.quick else Path("policies"))
-            policy_text = run_policy(dataclasses.replace(plan, maps=pmaps), pmaps, store, out, pol_dir)
+    pool = local_pool(a.workers) if (a.workers > 1 and not a.scheduler) else None
+    try:
+        for cmd in cmds:
+            if cmd == "teams":
+                _run(grid.teams_tasks(plan), store, a, "teams (Fig. 5)", pool)
+            elif cmd in ("tune", "tuned"):
+                _run(grid.tune_tasks(plan), store, a, "tune (Table 2)", pool)
+                best = report.best_tuning(report.summarise(store.rows))
+                _write_json(out / "tune_best.json", {m: dict(zip(("learning_rate", "exploration_rate",
+                                                                    "exploration_decay"), v)) for m, v in best.items()})
+                if cmd == "tuned":
+                    _run(grid.tuned_tasks(plan, best), store, a, "tuned (Fig. 6)", pool)
+            elif cmd == "sweep":
+                _run(grid.sweep_tasks(plan), store, a, "sweep (Fig. 7)", pool)
+            elif cmd == "policy":
+                pmaps = _maps(a.maps, ("lab", "map1")) if a.command == "policy" else ("lab", maps[0])
+                pol_dir = Path(a.policies) if a.policies else (out / "policies" if a.quick else Path("policies"))
+                policy_text = run_policy(dataclasses.replace(plan, maps=pmaps), pmaps, store, out, pol_dir)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
     store.canonicalise()
     print(finish(store, out, policy_text))
     print(f"wall {time.perf_counter() - t0:.1f} s; outputs in {out.resolve()}")

@@ -96,9 +96,17 @@ def _cost(task: Task) -> float:
     return (task.training_trials + 1) * task.trials * mines * (12 / max(task.team_size, 1)) ** 0.5
 
 
+def local_pool(workers: int):
+    """A process pool of single-threaded workers (spawned: no state inherited from the parent)."""
+    import concurrent.futures as cf
+    import multiprocessing as mp
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"))
+
+
 def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler: str | None = None,
-            progress: Callable[[int], None] | None = None) -> int:
-    """Run every task not already in `store`; returns how many ran now."""
+            progress: Callable[[int], None] | None = None, pool=None) -> int:
+    """Run every task not already in `store`; returns how many ran now. `pool`: an open
+    local_pool to reuse (one per invocation, so workers load the compiled kernel once)."""
     todo = sorted({t for t in tasks if not store.done(t)}, key=lambda t: (-_cost(t), t.key()))
     if not todo:
         return 0
@@ -118,11 +126,15 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
                 progress(t.trials)
         return len(todo)
     import concurrent.futures as cf
-    import multiprocessing as mp
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+    own = pool is None
+    pool = pool or local_pool(workers)
+    try:
         futures = {pool.submit(_single_threaded_run, t): t for t in todo}
         for fut in cf.as_completed(futures):
             store.add(futures[fut], fut.result())
             if progress:
                 progress(futures[fut].trials)
+    finally:
+        if own:
+            pool.shutdown(cancel_futures=True)
     return len(todo)

@@ -108,6 +108,7 @@ from .layout import (
     WP_DEAD_SCORE,
     WP_DT,
     WP_EN_SPEED,
+    WP_EN_TELEOP,
     WP_EN_WAIT,
     WP_FIX_RADIUS,
     WP_FOV,
@@ -129,7 +130,8 @@ from .layout import (
     WP_WIDTH,
 )
 
-set_cache_scope(Path(__file__).resolve().parent)   # callers of world/ functions
+_HERE = Path(__file__).resolve().parent
+set_cache_scope(_HERE / "kernel.py", _HERE / "layout.py")   # the compiled world and its constants
 
 # Robot status values (RobotStatus.msg)
 ALIVE, KILLED, STUCK = 0.0, 1.0, 2.0
@@ -475,6 +477,9 @@ def _relocate_enemy(Wb, wp, states) -> None:
 def _enemy(R, M, wp, Wb, E, states) -> None:
     mode = Wb[W_EN_MODE]
     step = wp[WP_EN_SPEED] * wp[WP_DT]
+    if wp[WP_EN_TELEOP] > 0.0:
+        _teleop_enemy(R, M, wp, Wb, E, states)
+        return
     if mode == ENEMY_WAIT:
         Wb[W_EN_TIMER] -= 1.0
         if Wb[W_EN_TIMER] <= 0.0:
@@ -524,6 +529,32 @@ def _enemy(R, M, wp, Wb, E, states) -> None:
 
 
 @njit
+def _teleop_enemy(R, M, wp, Wb, E, states) -> None:
+    """A human drives the enemy (its pose is written from /enemy/cmd_vel): the world only
+    removes it on an intercept and applies its kills; after a kill it stays where it is."""
+    if Wb[W_EN_MODE] == ENEMY_WAIT:
+        Wb[W_EN_TIMER] -= 1.0
+        if Wb[W_EN_TIMER] <= 0.0:
+            Wb[W_EN_MODE] = ENEMY_HUNT
+        return
+    ic2 = wp[WP_INTERCEPT] * wp[WP_INTERCEPT]
+    k2 = wp[WP_KILL] * wp[WP_KILL]
+    for i in range(R.shape[0]):
+        if R[i, R_STATUS] != ALIVE:
+            continue
+        dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
+        d2 = dx * dx + dy * dy
+        if R[i, R_ROLE] == SOLDIER and d2 <= ic2:
+            Wb[W_INTERCEPTS] += 1.0
+            E[i, EV_INTERCEPTED] += 1.0
+            _relocate_enemy(Wb, wp, states)
+            return
+        if d2 <= k2:
+            _die(i, KILLED, R, M, wp, Wb, E)
+            Wb[W_KILLS] += 1.0
+
+
+@njit
 def _hazards_and_repairs(R, M, H, wp, Wb, E, states) -> None:
     it = Wb[W_ITER]
     n = R.shape[0]
@@ -565,7 +596,6 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, pa
     """One iteration of one world (arrays are that world's slices); E gets its events."""
     n = R.shape[0]
     it = Wb[W_ITER]
-    E[:] = 0.0
     # sense, then decide (robots consume last iteration's event flags)
     for i in range(n):
         R[i, R_ITER] = it
@@ -588,6 +618,17 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, pa
         R[i, R_EV_DELIVERED] = 0.0
         R[i, R_EV_FIXED] = 0.0
         R[i, R_EV_REPAIRED] = 0.0
+    world_rules(R, M, K, Wb, H, states, obstacles, wp, E)
+
+
+@njit
+def world_rules(R, M, K, Wb, H, states, obstacles, wp, E) -> None:
+    """The world's half of an iteration, after the robots chose their commands (R_V, R_W,
+    R_MAGNET, R_MARKER_*): motion, electromagnets, markers, enemy, hazards, repairs, the
+    end of the run. The world_sim node calls it with commands from cmd_vel topics."""
+    n = R.shape[0]
+    it = Wb[W_ITER]
+    E[:] = 0.0
     _move_and_collide(R, obstacles, wp)
     _electromagnets(R, M, wp, Wb, E)
     _markers(R, K, wp, Wb, E)

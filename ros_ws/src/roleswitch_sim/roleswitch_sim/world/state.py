@@ -38,6 +38,7 @@ from .layout import (
     N_W,
     N_WP,
     W_DEAD_POLE,
+    W_DONE,
     W_EN_MODE,
     W_EN_TARGET,
     W_EN_TIMER,
@@ -208,8 +209,10 @@ class Worlds:
 
     def step(self, n: int = 1) -> None:
         """Advance every unfinished world by up to n iterations."""
+        done_before = self.W[:, W_DONE] > 0.0
         kernel.step_worlds(self.R, self.P, self.Q, self.V, self.M, self.K, self.W, self.H, self.E, self.S,
                            self.obstacles, self.wp, self.params, n)
+        self.E[done_before] = 0.0     # a finished world had no events in this call
 
     def events(self, b: int = 0) -> list[tuple[str, int]]:
         """World b's events of its last iteration, as (event name, robot index) pairs

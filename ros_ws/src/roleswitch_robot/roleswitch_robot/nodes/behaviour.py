@@ -1,0 +1,225 @@
+"""behaviour: role + blobs + sonar + pose -> cmd_vel, electromagnet, marker requests,
+behaviour_state — the role FSAs and motor schemas of the core (`begin_step`,
+`update_memory`, `behave`: what the fast engine runs for every robot).
+
+One decision per role message (the role of the blobs with the same stamp). cmd_vel is
+published continuously (`cmd_rate`), set to zero when perception goes stale (no blobs for
+`perception_timeout` s, the watchdog a Pioneer driver has too) and at shutdown. Every
+robot parameter of the core (RobotParams) is a ROS parameter of the same name.
+Events (`events`) come from the world in simulation; `self_report_events` makes this
+node publish MINE_DELIVERED / ROBOT_FIXED itself from its FSA, for a real robot.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import Bool
+
+from roleswitch_msgs.msg import BehaviourEvent, BehaviourState, Blobs, MarkerRequest, RobotStatus, Role
+
+from ..core import rng
+from ..core.fsa import DROP, FSA_NAMES, MARKER_PLACE, MARKER_REMOVE, MOVE_TO_DEAD
+from ..core.layout import (
+    R_BASE_KNOWN,
+    R_BASE_X,
+    R_BASE_Y,
+    R_EV_DELIVERED,
+    R_EV_FIXED,
+    R_EV_REPAIRED,
+    R_FSA,
+    R_HOLDING,
+    R_ITER,
+    R_MAGNET,
+    R_MARKER_CMD,
+    R_MARKER_ID,
+    R_MARKER_X,
+    R_MARKER_Y,
+    R_ROLE,
+    R_STATUS,
+    R_TH,
+    R_V,
+    R_W,
+    R_X,
+    R_Y,
+    new_robot_row,
+)
+from ..core.params import RobotParams
+from ..core.percept import add_blob, add_obstacle, new_percept
+from ..core.robot import begin_step, behave, update_memory
+from ..core.roles import FORAGER, MECHANIC, ROLES
+from ..core.teams import FIXED
+from .convert import MessageError, blobs_to_tuples, cloud_to_echoes, iteration_of
+from .spin import run_node
+
+VISITED_CELLS = 32
+
+
+class Behaviour(Node):
+    def __init__(self) -> None:
+        super().__init__("behaviour")
+        d = ParameterDescriptor
+        defaults = RobotParams()
+        for f in dataclasses.fields(RobotParams):
+            self.declare_parameter(f.name, float(getattr(defaults, f.name)), d(description=f"core parameter {f.name}"))
+        self.declare_parameter("robot_radius", 0.25, d(description="[m] for sonar ranges from the rim"))
+        self.declare_parameter("sonar_max_range", 5.0, d(description="[m] echoes at or beyond this are no echo"))
+        self.declare_parameter("cmd_rate", 10.0, d(description="[Hz] cmd_vel is republished this often"))
+        self.declare_parameter("perception_timeout", 0.5, d(description="[s] no blobs this long: stop"))
+        self.declare_parameter("self_report_events", False, d(description="publish reward events from the FSA"))
+        self.declare_parameter("seed", 1, d(description="random seed"))
+        self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
+        g = lambda n: self.get_parameter(n).value  # noqa: E731
+        self.params = defaults.replace(**{f.name: float(g(f.name)) for f in dataclasses.fields(RobotParams)}).array()
+        self.dt = float(g("dt"))
+        self.radius, self.sonar_max = float(g("robot_radius")), float(g("sonar_max_range"))
+        self.timeout = float(g("perception_timeout"))
+        self.self_report = bool(g("self_report_events"))
+        self.states = rng.stream_states(int(g("seed")), [1000 + int(g("robot_index"))])
+        self.r = new_robot_row(0.0, 0.0, 0.0, FORAGER, FIXED)
+        self.visited = np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16)
+        self.blobs: Blobs | None = None
+        self.echoes: list[tuple[float, float]] = []
+        self.last_blobs_wall = -math.inf
+        self.done_stamp: tuple[int, int] | None = None
+        self.cmd = Twist()
+        self.p_cmd = self.create_publisher(Twist, "cmd_vel", 10)
+        self.p_magnet = self.create_publisher(Bool, "electromagnet", 10)
+        self.p_marker = self.create_publisher(MarkerRequest, "marker_request", 10)
+        self.p_state = self.create_publisher(BehaviourState, "behaviour_state", 10)
+        self.p_event = self.create_publisher(BehaviourEvent, "events", 10) if self.self_report else None
+        self.create_subscription(Blobs, "blobs", self._blobs, 10)
+        self.create_subscription(Role, "role", self._role, 10)
+        self.create_subscription(PointCloud2, "sonar/cloud", self._sonar, qos_profile_sensor_data)
+        self.create_subscription(Odometry, "pose", self._pose, 10)
+        self.create_subscription(RobotStatus, "status", self._status, 10)
+        if not self.self_report:
+            self.create_subscription(BehaviourEvent, "events", self._event, 50)
+        self.create_timer(1.0 / float(g("cmd_rate")), self._watchdog)
+
+    # ------------------------------------------------------------------ inputs
+    def _blobs(self, msg: Blobs) -> None:
+        self.blobs = msg
+        self.last_blobs_wall = time.monotonic()
+
+    def _sonar(self, msg: PointCloud2) -> None:
+        try:
+            self.echoes = cloud_to_echoes(msg, self.radius, self.sonar_max)
+        except MessageError as e:
+            self.get_logger().warning(f"sonar cloud skipped: {e}", throttle_duration_sec=5)
+
+    def _pose(self, msg: Odometry) -> None:
+        p, o = msg.pose.pose.position, msg.pose.pose.orientation
+        yaw = math.atan2(2.0 * (o.w * o.z + o.x * o.y), 1.0 - 2.0 * (o.y * o.y + o.z * o.z))
+        if not all(math.isfinite(v) for v in (p.x, p.y, yaw)):
+            self.get_logger().warning("pose with NaN skipped", throttle_duration_sec=5)
+            return
+        self.r[R_X], self.r[R_Y], self.r[R_TH] = p.x, p.y, yaw
+
+    def _status(self, msg: RobotStatus) -> None:
+        self.r[R_STATUS] = float(msg.state)
+        self.r[R_HOLDING] = 1.0 if msg.holding_mine else 0.0
+
+    def _event(self, msg: BehaviourEvent) -> None:
+        if msg.event == BehaviourEvent.MINE_DELIVERED:
+            self.r[R_EV_DELIVERED] += 1.0
+        elif msg.event == BehaviourEvent.ROBOT_FIXED:
+            self.r[R_EV_FIXED] += 1.0
+        elif msg.event == BehaviourEvent.REPAIRED:
+            self.r[R_EV_REPAIRED] = 1.0
+
+    # ------------------------------------------------------------------ decision
+    def _role(self, msg: Role) -> None:
+        b = self.blobs
+        if b is None or (b.header.stamp.sec, b.header.stamp.nanosec) != (msg.header.stamp.sec, msg.header.stamp.nanosec):
+            return      # the role of other blobs than the ones we hold (a lost message): wait for the next
+        key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if key == self.done_stamp:
+            return      # a repeated iteration (the world re-sent it): answer once
+        self.done_stamp = key
+        r = self.r
+        r[R_ITER] = float(iteration_of(msg.header.stamp, self.dt))
+        before_fsa, before_role = int(r[R_FSA]), int(r[R_ROLE])
+        if begin_step(r):
+            p = new_percept()
+            for kind, bearing, rng_, oid in blobs_to_tuples(b):
+                add_blob(p, kind, bearing, rng_, oid, self.params)
+            for bearing, dist in self.echoes:
+                add_obstacle(p, bearing, dist, self.params)
+            update_memory(r, p)
+            role = int(msg.role) if msg.role < len(ROLES) else int(r[R_ROLE])
+            behave(r, p, role, self.params, self.visited, self.states, 0)
+        self._self_report(before_fsa, before_role)
+        r[R_EV_DELIVERED] = r[R_EV_FIXED] = r[R_EV_REPAIRED] = 0.0
+        self.cmd = Twist()
+        self.cmd.linear.x, self.cmd.angular.z = float(r[R_V]), float(r[R_W])
+        self._publish_commands(msg)
+
+    def _self_report(self, before_fsa: int, before_role: int) -> None:
+        """On a real robot nobody else knows: a drop at the base / a bump of a dead robot."""
+        if self.p_event is None:
+            return
+        r = self.r
+        ev = None
+        if before_fsa == DROP and r[R_MAGNET] == 0.0:
+            ev = BehaviourEvent.MINE_DELIVERED
+        elif before_fsa == MOVE_TO_DEAD and before_role == MECHANIC and int(r[R_FSA]) != MOVE_TO_DEAD:
+            ev = BehaviourEvent.ROBOT_FIXED
+        if ev is not None:
+            e = BehaviourEvent()
+            e.header.stamp = self.get_clock().now().to_msg()
+            e.event = ev
+            e.event_name = "MINE_DELIVERED" if ev == BehaviourEvent.MINE_DELIVERED else "ROBOT_FIXED"
+            e.iteration = int(r[R_ITER])
+            self.p_event.publish(e)
+
+    def _publish_commands(self, role_msg: Role) -> None:
+        r = self.r
+        self.p_cmd.publish(self.cmd)
+        self.p_magnet.publish(Bool(data=bool(r[R_MAGNET] > 0.0)))
+        if r[R_MARKER_CMD] in (MARKER_PLACE, MARKER_REMOVE):
+            m = MarkerRequest()
+            m.header = role_msg.header
+            m.header.frame_id = "odom"
+            m.action = MarkerRequest.PLACE if r[R_MARKER_CMD] == MARKER_PLACE else MarkerRequest.REMOVE
+            m.position.x, m.position.y = float(r[R_MARKER_X]), float(r[R_MARKER_Y])
+            m.marker_id = max(0, int(r[R_MARKER_ID]))
+            self.p_marker.publish(m)
+        s = BehaviourState()
+        s.header = role_msg.header       # the answer to this iteration (lockstep)
+        s.role_name = ROLES[int(r[R_ROLE])] if r[R_STATUS] == 0.0 else "NONE"
+        s.fsa_state = FSA_NAMES[int(r[R_FSA])]
+        s.holding_mine = bool(r[R_HOLDING] > 0.0)
+        s.base_known = bool(r[R_BASE_KNOWN] > 0.0)
+        s.base_memory.x, s.base_memory.y = float(r[R_BASE_X]), float(r[R_BASE_Y])
+        s.cmd = self.cmd
+        self.p_state.publish(s)
+
+    def _watchdog(self) -> None:
+        if time.monotonic() - self.last_blobs_wall > self.timeout:
+            self.cmd = Twist()          # perception stale: stand still
+        self.p_cmd.publish(self.cmd)
+
+    def on_shutdown(self) -> None:
+        self.cmd = Twist()
+        try:
+            self.p_cmd.publish(self.cmd)
+            self.p_magnet.publish(Bool(data=False))
+        except Exception:  # noqa: BLE001 - the context may already be gone at shutdown
+            pass
+
+
+def main(args: list[str] | None = None) -> None:
+    run_node(Behaviour, args)
+
+
+if __name__ == "__main__":
+    main()

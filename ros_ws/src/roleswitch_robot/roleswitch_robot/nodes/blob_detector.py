@@ -1,0 +1,85 @@
+"""blob_detector: camera/image_raw (+ camera/camera_info) -> blobs (decoded barcode poles).
+
+Parameters: palette (path; '' = the installed palette), mount_height [m], tilt [rad]
+(where the camera sits; the intrinsics come from camera_info). A bad image (wrong
+encoding or size, empty) is logged and skipped.
+"""
+from __future__ import annotations
+
+import math
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import CameraInfo, Image
+
+from roleswitch_msgs.msg import Blob, Blobs
+
+from ..vision import BarcodeDetector, Camera, ImageError
+from .convert import MessageError, image_to_bgr
+from .spin import run_node
+
+
+class BlobDetector(Node):
+    def __init__(self) -> None:
+        super().__init__("blob_detector")
+        d = ParameterDescriptor
+        self.declare_parameter("palette", "", d(description="palette YAML ('' = installed default)"))
+        self.declare_parameter("mount_height", Camera().mount_height, d(description="[m] lens above the floor"))
+        self.declare_parameter("tilt", 0.0, d(description="[rad] camera pitch down"))
+        self.detector = BarcodeDetector.from_yaml(str(self.get_parameter("palette").value) or None)
+        self.mount = float(self.get_parameter("mount_height").value)
+        self.tilt = float(self.get_parameter("tilt").value)
+        self.camera: Camera | None = None
+        self.pub = self.create_publisher(Blobs, "blobs", 10)
+        self.create_subscription(CameraInfo, "camera/camera_info", self._info, qos_profile_sensor_data)
+        self.create_subscription(Image, "camera/image_raw", self._image, qos_profile_sensor_data)
+
+    def _info(self, msg: CameraInfo) -> None:
+        fx = msg.k[0]
+        if not (msg.width >= 16 and msg.height >= 16 and fx > 0 and math.isfinite(fx)):
+            self.get_logger().warning(f"camera_info ignored: {msg.width}x{msg.height} fx={fx}", throttle_duration_sec=5)
+            return
+        hfov = 2.0 * math.atan(0.5 * msg.width / fx)
+        cam = Camera(width=msg.width, height=msg.height, hfov=hfov, mount_height=self.mount, tilt=self.tilt)
+        if cam != self.camera:
+            self.camera = cam
+            self.get_logger().info(f"camera {msg.width}x{msg.height}, hfov {math.degrees(hfov):.1f} deg")
+
+    def _image(self, msg: Image) -> None:
+        if self.camera is None:
+            self.camera = Camera(width=msg.width or 320, height=msg.height or 240, mount_height=self.mount,
+                                 tilt=self.tilt) if msg.width >= 16 and msg.height >= 16 else None
+            if self.camera is None:
+                self.get_logger().warning("image skipped: no camera_info yet and the image is too small",
+                                          throttle_duration_sec=5)
+                return
+        try:
+            dets = self.detector.detect(image_to_bgr(msg), self.camera)
+        except (MessageError, ImageError) as e:
+            self.get_logger().warning(f"image skipped: {e}", throttle_duration_sec=5)
+            return
+        out = Blobs()
+        out.header = msg.header
+        out.image_width, out.image_height = msg.width, msg.height
+        for det in dets:
+            b = Blob()
+            b.kind = KIND_OF.get(det.kind, Blob.KIND_UNKNOWN)
+            b.code = "-".join(c.lower() for c in det.code)
+            b.bearing, b.range = float(det.bearing), float(det.range)
+            b.x, b.y, b.width, b.height = (int(v) for v in det.box)
+            b.area, b.confidence = int(det.area), float(det.confidence)
+            out.blobs.append(b)
+        self.pub.publish(out)
+
+
+KIND_OF = {"ENEMY": Blob.KIND_ENEMY, "BASE": Blob.KIND_BASE, "MINE": Blob.KIND_MINE, "MARKER": Blob.KIND_MARKER,
+           "ROBOT_ALIVE": Blob.KIND_ROBOT_ALIVE, "ROBOT_DEAD": Blob.KIND_ROBOT_DEAD}
+
+
+def main(args: list[str] | None = None) -> None:
+    run_node(BlobDetector, args)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,112 @@
+"""Message <-> core conversions shared by the nodes (no decisions here).
+
+Every function that reads a message validates it and raises MessageError with what is
+wrong; nodes log that and skip the message.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from sensor_msgs.msg import Image, PointCloud2, PointField
+
+from ..core.percept import KIND_NAMES
+
+SONAR_FIELDS = ("x", "y", "z")
+
+
+class MessageError(ValueError):
+    """A message that cannot be used (wrong encoding, size, NaN...)."""
+
+
+def stamp_of(seconds: float) -> Time:
+    t = Time()
+    ns = int(round(seconds * 1e9))
+    t.sec, t.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
+    return t
+
+
+def seconds_of(stamp: Time) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def iteration_of(stamp: Time, dt: float) -> int:
+    """The world iteration a sim stamp stands for (stamps are iteration * dt)."""
+    return int(round(seconds_of(stamp) / dt))
+
+
+def image_to_bgr(msg: Image) -> np.ndarray:
+    if msg.encoding not in ("bgr8", "rgb8"):
+        raise MessageError(f"image encoding {msg.encoding!r} not supported (bgr8 or rgb8)")
+    if msg.width == 0 or msg.height == 0:
+        raise MessageError(f"empty image ({msg.width}x{msg.height})")
+    if msg.step < 3 * msg.width or len(msg.data) < msg.step * msg.height:
+        raise MessageError(f"image data too short: {len(msg.data)} bytes for {msg.width}x{msg.height} "
+                           f"step {msg.step}")
+    buf = np.frombuffer(bytes(msg.data) if not isinstance(msg.data, (bytes, bytearray)) else msg.data,
+                        dtype=np.uint8)
+    img = buf[:msg.step * msg.height].reshape(msg.height, msg.step)[:, :3 * msg.width].reshape(
+        msg.height, msg.width, 3)
+    return np.ascontiguousarray(img[:, :, ::-1]) if msg.encoding == "rgb8" else img
+
+
+def bgr_to_image(img: np.ndarray, stamp: Time, frame_id: str) -> Image:
+    msg = Image()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = int(img.shape[0]), int(img.shape[1])
+    msg.encoding = "bgr8"
+    msg.is_bigendian = 0
+    msg.step = 3 * msg.width
+    msg.data = img.tobytes()
+    return msg
+
+
+def sonar_to_cloud(ranges: np.ndarray, angles: np.ndarray, radius: float, stamp: Time, frame_id: str) -> PointCloud2:
+    """16 sonar echoes as points in base_link (p2os2 style): each at rim + range along its axis."""
+    pts = np.zeros((len(ranges), 3), np.float32)
+    pts[:, 0] = (ranges + radius) * np.cos(angles)
+    pts[:, 1] = (ranges + radius) * np.sin(angles)
+    msg = PointCloud2()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = 1, len(ranges)
+    msg.fields = [PointField(name=n, offset=4 * k, datatype=PointField.FLOAT32, count=1)
+                  for k, n in enumerate(SONAR_FIELDS)]
+    msg.is_bigendian = False
+    msg.point_step, msg.row_step = 12, 12 * len(ranges)
+    msg.is_dense = True
+    msg.data = pts.tobytes()
+    return msg
+
+
+def cloud_to_echoes(msg: PointCloud2, radius: float, max_range: float) -> list[tuple[float, float]]:
+    """(bearing, distance from the robot's rim) of every point nearer than max_range."""
+    names = {f.name: f for f in msg.fields}
+    if "x" not in names or "y" not in names or names["x"].datatype != PointField.FLOAT32:
+        raise MessageError("sonar cloud needs float32 x and y fields")
+    n = msg.width * msg.height
+    if msg.point_step < 8 or len(msg.data) < n * msg.point_step:
+        raise MessageError(f"sonar cloud data too short: {len(msg.data)} bytes for {n} points")
+    raw = np.frombuffer(bytes(msg.data), dtype=np.uint8)[:n * msg.point_step].reshape(n, msg.point_step)
+    x = raw[:, names["x"].offset:names["x"].offset + 4].copy().view(np.float32).ravel()
+    y = raw[:, names["y"].offset:names["y"].offset + 4].copy().view(np.float32).ravel()
+    out = []
+    for xi, yi in zip(x.tolist(), y.tolist()):
+        if not (math.isfinite(xi) and math.isfinite(yi)):
+            continue
+        d = math.hypot(xi, yi) - radius
+        if d < max_range - 1e-3:
+            out.append((math.atan2(yi, xi), max(0.0, d)))
+    return out
+
+
+def blobs_to_tuples(msg) -> list[tuple[int, float, float, float]]:
+    """(kind, bearing, range, id) for the percept; blobs with NaN / negative values dropped."""
+    out = []
+    for b in msg.blobs:
+        if not (math.isfinite(b.bearing) and math.isfinite(b.range)) or b.range < 0 or b.kind >= len(KIND_NAMES):
+            continue
+        out.append((int(b.kind), float(b.bearing), float(b.range), float(b.object_id)))
+    return out

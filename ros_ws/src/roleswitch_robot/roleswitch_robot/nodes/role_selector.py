@@ -1,0 +1,170 @@
+"""role_selector: triggers + events -> role (the robot's own Q-learner, or a fixed / hand-
+coded controller), with the core's `select_role_bits` — the function the fast engine runs.
+
+Parameters: controller (qlearn | handcoded | fixed), role (start / fixed role), policy
+(a policy YAML to load; '' = a fresh table), learning (keep learning, or greedy frozen
+table: pure transfer), the Q-learning rates, trial (decays apply rate * decay**trial),
+seed and robot_index (its random stream), save_path (where the table is saved on the
+`save_policy` service and at shutdown; '' = not saved).
+"""
+from __future__ import annotations
+
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+
+from roleswitch_msgs.msg import BehaviourEvent, RobotStatus, Role, Triggers
+
+from ..core import qlearner as ql
+from ..core import rng
+from ..core.layout import (
+    R_EV_DELIVERED,
+    R_EV_FIXED,
+    R_QL_DECISIONS,
+    R_QL_EXPLORED,
+    R_QL_REASON,
+    R_ROLE,
+    R_STATUS,
+    REASONS,
+    new_robot_row,
+)
+from ..core.params import RobotParams
+from ..core.policy import PolicyError, load_policy, save_policy
+from ..core.robot import select_role_bits
+from ..core.roles import N_ROLES, ROLES, role_index
+from ..core.states import N_STATES, state_index, state_name
+from ..core.teams import FIXED, HANDCODED, QLEARN
+from .convert import iteration_of
+from .spin import run_node
+
+CONTROLLERS = {"fixed": FIXED, "handcoded": HANDCODED, "qlearn": QLEARN}
+Q_PARAMS = ("learning_rate", "learning_rate_decay", "exploration_rate", "exploration_decay", "discount",
+            "action_timeout", "reward_mine", "reward_fix")
+
+
+def trigger_bits(msg: Triggers) -> int:
+    return int(msg.detect_enemy) * 8 + int(msg.is_invasion) * 4 + int(msg.detect_dead) * 2 + int(msg.is_dieoff)
+
+
+class RoleSelector(Node):
+    def __init__(self) -> None:
+        super().__init__("role_selector")
+        d = ParameterDescriptor
+        defaults = RobotParams()
+        self.declare_parameter("controller", "qlearn", d(description="qlearn | handcoded | fixed"))
+        self.declare_parameter("role", "FORAGER", d(description="start role (the role of a fixed controller)"))
+        self.declare_parameter("policy", "", d(description="policy YAML to load ('' = fresh random table)"))
+        self.declare_parameter("learning", True, d(description="false: greedy on a frozen table (transfer)"))
+        for name in Q_PARAMS:
+            self.declare_parameter(name, float(getattr(defaults, name)), d(description=f"Q-learner {name}"))
+        self.declare_parameter("trial", 0, d(description="trial number: rates are rate * decay**trial"))
+        self.declare_parameter("seed", 1, d(description="random seed"))
+        self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
+        self.declare_parameter("save_path", "", d(description="save the table here on request and at shutdown"))
+        self.declare_parameter("dt", defaults.dt, d(description="[s] per world iteration (stamps -> iterations)"))
+        g = lambda n: self.get_parameter(n).value  # noqa: E731
+        ctrl = str(g("controller")).lower()
+        if ctrl not in CONTROLLERS:
+            raise ValueError(f"parameter controller: expected one of {', '.join(CONTROLLERS)}, got {ctrl!r}")
+        role = role_index(str(g("role")))
+        kw = {n: float(g(n)) for n in Q_PARAMS} | {"learning": 1.0 if g("learning") else 0.0}
+        self.params = defaults.replace(**kw).array()
+        self.dt = float(g("dt"))
+        self.index = int(g("robot_index"))
+        self.states = rng.stream_states(int(g("seed")), [self.index])
+        self.r = new_robot_row(0.0, 0.0, 0.0, role, CONTROLLERS[ctrl])
+        ql.start_trial(self.r, int(g("trial")), self.params)
+        self.q = np.zeros((N_STATES, N_ROLES))
+        self.save_path = str(g("save_path"))
+        self.provenance: dict = {}
+        policy = str(g("policy"))
+        if policy:
+            try:
+                self.q, self.provenance = load_policy(policy)
+            except PolicyError as e:
+                raise SystemExit(f"role_selector: {e}") from None
+            self.get_logger().info(f"policy {policy} loaded ({'learning' if g('learning') else 'frozen, greedy'})")
+        else:
+            ql.init_q(self.q, self.params, self.states, 0)
+        self.last_key: tuple[int, int] | None = None
+        self.last_role: Role | None = None
+        self.pub = self.create_publisher(Role, "role", 10)
+        self.create_subscription(Triggers, "triggers", self._triggers, 10)
+        self.create_subscription(BehaviourEvent, "events", self._event, 50)
+        self.create_subscription(RobotStatus, "status", self._status, 10)
+        self.create_service(Trigger, "save_policy", self._save_srv)
+
+    def _status(self, msg: RobotStatus) -> None:
+        self.r[R_STATUS] = float(msg.state)
+
+    def _event(self, msg: BehaviourEvent) -> None:
+        if msg.event == BehaviourEvent.MINE_DELIVERED:
+            self.r[R_EV_DELIVERED] += 1.0
+        elif msg.event == BehaviourEvent.ROBOT_FIXED:
+            self.r[R_EV_FIXED] += 1.0
+        elif msg.event == BehaviourEvent.REPAIRED:
+            ql.restart(self.r)          # as in the engine: a repaired robot starts deciding afresh
+            self.r[R_STATUS] = 0.0
+        elif msg.event in (BehaviourEvent.KILLED, BehaviourEvent.STUCK):
+            self.r[R_STATUS] = 1.0
+
+    def _triggers(self, msg: Triggers) -> None:
+        key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if key == self.last_key and self.last_role is not None:
+            self.pub.publish(self.last_role)      # the same iteration again (re-sent): same answer
+            return
+        self.last_key = key
+        out = Role()
+        out.header = msg.header
+        out.iteration = max(0, iteration_of(msg.header.stamp, self.dt))
+        bits = trigger_bits(msg)
+        if self.r[R_STATUS] != 0.0:
+            out.role, out.role_name, out.reason = Role.NONE, "NONE", "dead"
+            self.last_role = out
+            self.pub.publish(out)
+            return
+        explored = self.r[R_QL_EXPLORED]
+        decisions_before = self.r[R_QL_DECISIONS]
+        role = int(select_role_bits(self.r, self.q, self.params, self.states, 0, bits))
+        self.r[R_EV_DELIVERED] = 0.0
+        self.r[R_EV_FIXED] = 0.0
+        self.r[R_ROLE] = role
+        out.role, out.role_name = role, ROLES[role]
+        out.state_name = state_name(state_index(bits, role))
+        consulted = self.r[R_QL_DECISIONS] > decisions_before
+        out.reason = REASONS[int(self.r[R_QL_REASON])] if consulted else ""
+        out.explored = bool(self.r[R_QL_EXPLORED] > explored)
+        self.last_role = out
+        self.pub.publish(out)
+
+    def save(self) -> str:
+        save_policy(self.save_path, self.q, self.provenance | {"robot_index": self.index,
+                                                               "source": "role_selector"})
+        return self.save_path
+
+    def _save_srv(self, request, response):
+        if not self.save_path:
+            response.success, response.message = False, "parameter save_path is empty: nothing saved"
+            return response
+        try:
+            response.message = f"saved {self.save()}"
+            response.success = True
+        except (OSError, ValueError) as e:
+            response.success, response.message = False, f"not saved: {e}"
+        return response
+
+    def on_shutdown(self) -> None:
+        if self.save_path:
+            try:
+                self.save()
+            except (OSError, ValueError) as e:
+                self.get_logger().error(f"table not saved: {e}")
+
+
+def main(args: list[str] | None = None) -> None:
+    run_node(RoleSelector, args)
+
+
+if __name__ == "__main__":
+    main()

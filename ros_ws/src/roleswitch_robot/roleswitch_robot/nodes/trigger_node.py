@@ -1,0 +1,49 @@
+"""trigger_node: blobs -> triggers (the four perceptual triggers of the paper, §3).
+
+Parameters: detect_range [m] (30), safety_margin [m] (3). The computation is the core's
+(percept + triggers), the same the fast engine runs.
+"""
+from __future__ import annotations
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+
+from roleswitch_msgs.msg import Blobs, Triggers
+
+from ..core.params import P_DETECT_RANGE, RobotParams
+from ..core.percept import DD_SUM, EN_SUM, percept_from_blobs
+from ..core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
+from .convert import blobs_to_tuples
+from .spin import run_node
+
+
+class TriggerNode(Node):
+    def __init__(self) -> None:
+        super().__init__("trigger_node")
+        defaults = RobotParams()
+        self.declare_parameter("detect_range", defaults.detect_range,
+                               ParameterDescriptor(description="[m] Detect_Enemy / Detect_Dead range"))
+        self.declare_parameter("safety_margin", defaults.safety_margin,
+                               ParameterDescriptor(description="[m] Is_Invasion / Is_DieOff distance"))
+        self.params = defaults.replace(detect_range=float(self.get_parameter("detect_range").value),
+                                       safety_margin=float(self.get_parameter("safety_margin").value)).array()
+        self.pub = self.create_publisher(Triggers, "triggers", 10)
+        self.create_subscription(Blobs, "blobs", self._blobs, 10)
+
+    def _blobs(self, msg: Blobs) -> None:
+        p = percept_from_blobs(blobs_to_tuples(msg), [], self.params)
+        t = Triggers()
+        t.header = msg.header
+        t.detect_enemy, t.is_invasion = bool(detect_enemy(p)), bool(is_invasion(p, self.params))
+        t.detect_dead, t.is_dieoff = bool(detect_dead(p)), bool(is_dieoff(p, self.params))
+        t.enemy_sum, t.dead_sum = float(p[EN_SUM]), float(p[DD_SUM])
+        t.threshold, t.detect_range = float(threshold(self.params)), float(self.params[P_DETECT_RANGE])
+        self.pub.publish(t)
+
+
+def main(args: list[str] | None = None) -> None:
+    run_node(TriggerNode, args)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The main job (`make demo`): the §7 scenario in `lab` — world + 2 robots running the
+# shipped 2-robot policy (learning off), scripted enemy — until the mines are delivered or
+# the time limit; prints a summary and writes a top-down PNG and an MCAP recording.
+#
+#   scripts/demo.sh [--out demo_out] [--time-limit 150] [--seed 1]
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+OUT=demo_out; LIMIT=150; SEED=1
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --out) OUT="$2"; shift 2 ;;
+    --time-limit) LIMIT="$2"; shift 2 ;;
+    --seed) SEED="$2"; shift 2 ;;
+    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
+    *) echo "demo.sh: unknown option '$1'" >&2; exit 2 ;;
+  esac
+done
+bash "$ROOT/scripts/setup.sh"
+# shellcheck source=/dev/null
+source "$ROOT/scripts/env.sh"
+python -m roleswitch_sim.warmup
+rm -rf "$OUT"; mkdir -p "$OUT"
+bash "$ROOT/scripts/sim.sh" --map lab --robots 2 --policy "$ROOT/policies" --learning false --mode lockstep \
+  --seed "$SEED" --out "$OUT" --record "$OUT/demo.mcap" --time-limit "$LIMIT" --exit-on-finish
+python - "$OUT" <<'PY'
+import json, pathlib, sys
+out = pathlib.Path(sys.argv[1])
+s = json.loads((out / "summary.json").read_text())
+print(f"\ndemo: {s['map']}, {s['robots']} robots, {s['iterations']} iterations in {s['wall_s']:.0f} s: "
+      f"{s['mines_delivered']}/{s['mines_total']} mines delivered ({'cleared' if s['cleared'] else 'not cleared'}), "
+      f"{s['intercepts']} intercepts, {s['repairs']} repairs, {s['deaths']} deaths")
+for robot, shares in s["role_shares"].items():
+    print(f"  {robot}: " + ", ".join(f"{role} {100 * v:.0f}%" for role, v in shares.items()))
+mcap = out / "demo.mcap"
+print(f"outputs: {out / 'run.png'} (top-down picture), {mcap} ({mcap.stat().st_size // 1024} kB MCAP), "
+      f"{out / 'summary.json'}, logs in {out / 'logs'}")
+PY

@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# Bring up the simulator and N robots, every node with `ros2 run` (or scripts/rs-run) in
+# its robot's namespace. Ctrl-C stops exactly the processes this script started.
+#
+#   scripts/sim.sh [--map lab] [--robots 2] [--policy DIR|FILE_PREFIX|none] [--learning true|false]
+#                  [--mode lockstep|realtime] [--rate 10] [--seed 1] [--enemy scripted|teleop]
+#                  [--out DIR] [--record FILE.mcap] [--time-limit S] [--exit-on-finish]
+#
+# --policy DIR loads DIR/<map>_robot<N>.yaml for robot N when it exists (else a fresh table).
+# Logs go to OUT/logs (default OUT: sim_out).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+MAP=lab; ROBOTS=2; POLICY=none; LEARNING=true; MODE=lockstep; RATE=10; SEED=1; ENEMY=scripted
+OUT=sim_out; RECORD=""; TIME_LIMIT=0; EXIT_ON_FINISH=false
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --map) MAP="$2"; shift 2 ;;
+    --robots) ROBOTS="$2"; shift 2 ;;
+    --policy) POLICY="$2"; shift 2 ;;
+    --learning) LEARNING="$2"; shift 2 ;;
+    --mode) MODE="$2"; shift 2 ;;
+    --rate) RATE="$2"; shift 2 ;;
+    --seed) SEED="$2"; shift 2 ;;
+    --enemy) ENEMY="$2"; shift 2 ;;
+    --out) OUT="$2"; shift 2 ;;
+    --record) RECORD="$2"; shift 2 ;;
+    --time-limit) TIME_LIMIT="$2"; shift 2 ;;
+    --exit-on-finish) EXIT_ON_FINISH=true; shift ;;
+    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    *) echo "sim.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+case "$ROBOTS" in ''|*[!0-9]*) echo "sim.sh: --robots must be a number, got '$ROBOTS'" >&2; exit 2 ;; esac
+# shellcheck source=/dev/null
+source "$ROOT/scripts/env.sh"
+mkdir -p "$OUT/logs"
+PARAMS="$ROOT/ros_ws/src/roleswitch_robot/roleswitch_robot/config/robot.yaml"
+if command -v ros2 >/dev/null 2>&1; then RUN=(ros2 run); else RUN=("$ROOT/scripts/rs-run"); fi
+PIDS=()
+
+start() {   # start NAME LOG CMD...: one node, in its own process group, PID recorded
+  local log="$OUT/logs/$1.log"; shift
+  setsid "$@" >"$log" 2>&1 &
+  PIDS+=("$!")
+}
+
+stop_all() {
+  trap - INT TERM EXIT
+  for pid in "${PIDS[@]}"; do kill -INT -- "-$pid" 2>/dev/null || true; done
+  for _ in $(seq 50); do
+    alive=0; for pid in "${PIDS[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
+    [ "$alive" = 0 ] && break; sleep 0.1
+  done
+  for pid in "${PIDS[@]}"; do kill -KILL -- "-$pid" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+}
+trap stop_all INT TERM EXIT
+
+SIM_ARGS=(-p "map:=$MAP" -p "robots:=$ROBOTS" -p "mode:=$MODE" -p "rate_hz:=$RATE" -p "seed:=$SEED"
+          -p "enemy:=$ENEMY" -p "time_limit:=$TIME_LIMIT" -p "exit_on_finish:=$EXIT_ON_FINISH" -p "out_dir:=$OUT")
+start world_sim "${RUN[@]}" roleswitch_sim world_sim --ros-args "${SIM_ARGS[@]}"
+SIM_PID="${PIDS[0]}"
+if [ -n "$RECORD" ]; then
+  start recorder "${RUN[@]}" roleswitch_sim recorder --ros-args -p "output:=$RECORD"
+fi
+for i in $(seq 1 "$ROBOTS"); do
+  NS="/robot$i"
+  COMMON=(--ros-args -r "__ns:=$NS" --params-file "$PARAMS" -p "seed:=$SEED" -p "robot_index:=$i")
+  RS=("${COMMON[@]}" -p "learning:=$LEARNING")
+  if [ "$POLICY" != none ]; then
+    if [ -d "$POLICY" ]; then f="$POLICY/${MAP}_robot$i.yaml"; else f="${POLICY}_robot$i.yaml"; fi
+    if [ -f "$f" ]; then RS+=(-p "policy:=$f"); else echo "sim.sh: no policy $f for robot$i: fresh table" >&2; fi
+  fi
+  start "robot${i}_blob_detector" "${RUN[@]}" roleswitch_robot blob_detector "${COMMON[@]}"
+  start "robot${i}_trigger_node" "${RUN[@]}" roleswitch_robot trigger_node "${COMMON[@]}"
+  start "robot${i}_role_selector" "${RUN[@]}" roleswitch_robot role_selector "${RS[@]}"
+  start "robot${i}_behaviour" "${RUN[@]}" roleswitch_robot behaviour "${COMMON[@]}"
+done
+echo "sim.sh: map $MAP, $ROBOTS robots, $MODE; ${#PIDS[@]} processes (PIDs ${PIDS[*]}); logs in $OUT/logs"
+# run until world_sim ends (--exit-on-finish / --time-limit) or Ctrl-C
+while kill -0 "$SIM_PID" 2>/dev/null; do sleep 0.5; done
+stop_all
+echo "sim.sh: stopped"

@@ -1,0 +1,235 @@
+"""The node graph (issue 7): world_sim + per-robot nodes as separate processes, in lockstep,
+on this test's own ROS domain, discovery on loopback. Each test starts its own graph."""
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import ROOT, requires_ros, spin_until
+
+pytestmark = [requires_ros]
+
+ROBOT_NODES = ("blob_detector", "trigger_node", "role_selector", "behaviour")
+LAB_YAML = ROOT / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "maps" / "lab.yaml"
+
+
+@pytest.fixture(scope="module", autouse=True)
+def warm_kernels():
+    """Compile / load every kernel the nodes call once, before any node starts."""
+    from roleswitch_sim.warmup import warm
+    warm()
+
+
+def lab_variant(tmp_path, **enemy) -> str:
+    doc = yaml.safe_load(LAB_YAML.read_text())
+    doc["enemy"].update(enemy)
+    p = tmp_path / "lab_test.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    return str(p)
+
+
+def start_graph(processes, tmp_path, n=2, world=None, robot=None, selector=None, per_robot=None):
+    world = {"map": "lab", "robots": n, "mode": "lockstep", "lockstep_timeout": 0.2, "seed": 3,
+             "image_noise": 2.0} | (world or {})
+    procs = {"world_sim": processes.run("roleswitch_sim", "world_sim", params=world, log=tmp_path / "world_sim.log")}
+    for i in range(1, n + 1):
+        common = {"robot_index": i, "seed": 3, "mine_range": 6.0} | (robot or {})
+        for name in ROBOT_NODES:
+            params = dict(common)
+            if name == "role_selector":
+                params |= {"controller": "handcoded"} | (selector or {})
+            params |= (per_robot or {}).get((i, name), {})
+            procs[(i, name)] = processes.run("roleswitch_robot", name, namespace=f"/robot{i}", params=params,
+                                             log=tmp_path / f"robot{i}_{name}.log")
+    return procs
+
+
+class Observer:
+    """A test-side node that records world_status, roles, events and poses."""
+
+    def __init__(self, ctx, n=2) -> None:
+        from nav_msgs.msg import Odometry
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.node import Node
+
+        from roleswitch_msgs.msg import BehaviourEvent, Role, WorldStatus
+        self.node = Node("observer", context=ctx)
+        self.ex = SingleThreadedExecutor(context=ctx)
+        self.ex.add_node(self.node)
+        self.status = None
+        self.roles = {i: [] for i in range(1, n + 1)}
+        self.events = {i: [] for i in range(1, n + 1)}
+        self.poses = {i: [] for i in range(1, n + 1)}
+        self.node.create_subscription(WorldStatus, "/world_status", self._status, 10)
+        for i in range(1, n + 1):
+            self.node.create_subscription(Role, f"/robot{i}/role", lambda m, i=i: self.roles[i].append(m.role_name), 50)
+            self.node.create_subscription(BehaviourEvent, f"/robot{i}/events",
+                                          lambda m, i=i: self.events[i].append(m.event_name), 50)
+            self.node.create_subscription(Odometry, f"/robot{i}/pose", lambda m, i=i: self.poses[i].append(
+                (time.monotonic(), m.twist.twist.linear.x, m.pose.pose.position.x, m.pose.pose.position.y)), 50)
+
+    def _status(self, m) -> None:
+        self.status = m
+
+    def until(self, pred, timeout: float) -> bool:
+        return spin_until(self.node, pred, timeout, executor=self.ex)
+
+    def get(self, field: str, default=0):
+        return getattr(self.status, field) if self.status is not None else default
+
+
+def _dump_logs(tmp_path) -> str:
+    return "\n".join(f"--- {p.name}\n" + p.read_text()[-1500:] for p in sorted(tmp_path.glob("*.log")))
+
+
+def test_two_robots_deliver_a_mine_end_to_end_and_namespaces_never_cross(processes, rclpy_context, tmp_path):
+    start_graph(processes, tmp_path)
+    obs = Observer(rclpy_context)
+    ok = obs.until(lambda: obs.get("mines_delivered") >= 1, 240)
+    assert ok, f"no mine delivered by iteration {obs.get('iteration')}\n" + _dump_logs(tmp_path)
+    # (d) every /robotN topic is published and subscribed only by /robotN nodes, world_sim and us
+    node = obs.node
+    names = node.get_node_names_and_namespaces()
+    for i in (1, 2):
+        assert {n for n, ns in names if ns == f"/robot{i}"} >= set(ROBOT_NODES), names
+    for topic, _ in node.get_topic_names_and_types():
+        for i in (1, 2):
+            if not topic.startswith(f"/robot{i}/"):
+                continue
+            infos = node.get_publishers_info_by_topic(topic) + node.get_subscriptions_info_by_topic(topic)
+            for info in infos:
+                assert info.node_namespace == f"/robot{i}" or info.node_name in ("world_sim", "observer"), \
+                    (topic, info.node_name, info.node_namespace)
+    # blobs carry their own robot's camera frame
+    from roleswitch_msgs.msg import Blobs
+    frames = {1: set(), 2: set()}
+    for i in (1, 2):
+        node.create_subscription(Blobs, f"/robot{i}/blobs", lambda m, i=i: frames[i].add(m.header.frame_id), 10)
+    obs.until(lambda: frames[1] and frames[2], 20)
+    assert frames == {1: {"robot1/camera"}, 2: {"robot2/camera"}}
+
+
+def test_a_scripted_enemy_attack_is_intercepted_by_a_soldier(processes, rclpy_context, tmp_path):
+    start_graph(processes, tmp_path, world={"map": lab_variant(tmp_path, first_wait=100, wait=300)})
+    obs = Observer(rclpy_context)
+    ok = obs.until(lambda: obs.get("intercepts") >= 1, 240)
+    assert ok, f"no intercept by iteration {obs.get('iteration')}, deaths {obs.get('deaths')}\n" + _dump_logs(tmp_path)
+    obs.until(lambda: any("ENEMY_INTERCEPTED" in e for e in obs.events.values()), 10)
+    who = [i for i, e in obs.events.items() if "ENEMY_INTERCEPTED" in e]
+    assert who, obs.events
+    assert "FORAGER" in obs.roles[who[0]] and "SOLDIER" in obs.roles[who[0]]   # it switched
+
+
+def test_a_dead_robot_is_repaired_by_a_mechanic(processes, rclpy_context, tmp_path):
+    start_graph(processes, tmp_path, world={"stuck_at": "['robot2:150']"})
+    obs = Observer(rclpy_context)
+    ok = obs.until(lambda: obs.get("repairs") >= 1, 240)
+    assert ok, f"no repair by iteration {obs.get('iteration')}\n" + _dump_logs(tmp_path)
+    obs.until(lambda: "REPAIRED" in obs.events[2], 10)
+    assert "REPAIRED" in obs.events[2] and "ROBOT_FIXED" in obs.events[1]
+    assert "MECHANIC" in obs.roles[1]
+    assert obs.get("robot_states")[1] == 0       # robot2 alive again
+
+
+def test_killing_one_behaviour_stops_that_robot_and_a_restart_resumes(processes, rclpy_context, tmp_path):
+    procs = start_graph(processes, tmp_path)
+    obs = Observer(rclpy_context)
+    assert obs.until(lambda: obs.get("iteration") >= 100 and obs.poses[1] and abs(obs.poses[1][-1][1]) > 0.05, 120), \
+        _dump_logs(tmp_path)
+    victim = procs[(1, "behaviour")]
+    os.killpg(victim.pid, signal.SIGKILL)
+    t_kill = time.monotonic()
+    victim.wait(5)
+    assert obs.until(lambda: obs.poses[1] and obs.poses[1][-1][0] > t_kill and obs.poses[1][-1][1] == 0.0, 3)
+    stopped_at = next(t for t, v, _, _ in obs.poses[1] if t > t_kill and v == 0.0)
+    assert stopped_at - t_kill < 0.5, stopped_at - t_kill
+    # the other robot keeps working
+    p2 = obs.poses[2][-1]
+    assert obs.until(lambda: np.hypot(obs.poses[2][-1][2] - p2[2], obs.poses[2][-1][3] - p2[3]) > 0.05, 30)
+    # robot1 stays still while its behaviour is gone ...
+    x1 = obs.poses[1][-1][2:]
+    obs.until(lambda: False, 1.5)
+    assert np.allclose(obs.poses[1][-1][2:], x1)
+    # ... and moves again after a restart
+    processes.run("roleswitch_robot", "behaviour", namespace="/robot1", params={"robot_index": 1, "seed": 3,
+                                                                                 "mine_range": 6.0},
+                  log=tmp_path / "robot1_behaviour_restarted.log")
+    assert obs.until(lambda: np.hypot(obs.poses[1][-1][2] - x1[0], obs.poses[1][-1][3] - x1[1]) > 0.05, 60), \
+        _dump_logs(tmp_path)
+
+
+def test_policy_transfer_role_selector_decides_as_the_engine(processes, rclpy_context, tmp_path):
+    """A policy trained by the fast engine, loaded into role_selector (learning off), gives
+    the engine's role decision for the engine's trigger sequence."""
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+
+    from roleswitch_msgs.msg import Role, Triggers
+    from roleswitch_robot.core.layout import R_EV_DELIVERED, R_EV_FIXED, R_ROLE
+    from roleswitch_robot.core.params import RobotParams
+    from roleswitch_robot.core.policy import save_policy
+    from roleswitch_robot.core.robot import select_role_bits
+    from roleswitch_robot.core.teams import qlearn_team
+    from roleswitch_robot.core.triggers import trigger_bits_of
+    from roleswitch_robot.nodes.convert import stamp_of
+    from roleswitch_sim.experiments.task import Task, run_task
+    from roleswitch_sim.world.maps import load_map
+    from roleswitch_sim.world.state import Worlds
+
+    # train in the engine, save robot 1's table as a policy file
+    _, trained = run_task(Task("policy", "lab", "qlearn", 2, 5, 1, 3, "R4", 0.3, 0.3, 0.9, 100_000), return_worlds=True)
+    q = trained.Q[0, 0].copy()
+    policy = tmp_path / "lab_robot1.yaml"
+    save_policy(policy, q, {"map": "lab"})
+    # an engine run with that table frozen: record robot 1's trigger bits and roles
+    frozen = RobotParams(learning=0.0)
+    w = Worlds(load_map("lab"), qlearn_team(2), 1, seed=9, params=frozen)
+    w.Q[0, 0] = q
+    bits, engine_roles = [], []
+    while len(bits) < 400 and not w.W[0, 1]:
+        had_event = w.R[0, 0, R_EV_DELIVERED] + w.R[0, 0, R_EV_FIXED] > 0
+        w.step(1)
+        if had_event:
+            break                               # the trigger-only replay below has no events
+        bits.append(int(trigger_bits_of(w.P[0, 0], w.params[0, 0])))
+        engine_roles.append(int(w.R[0, 0, R_ROLE]))
+    assert len(bits) > 50 and len(set(bits)) >= 2, bits
+    # the same sequence through the core function the node runs
+    from roleswitch_robot.core import qlearner as ql
+    from roleswitch_robot.core import rng
+    from roleswitch_robot.core.layout import new_robot_row
+    from roleswitch_robot.core.teams import QLEARN
+    r = new_robot_row(0, 0, 0, 0, QLEARN)
+    ql.start_trial(r, 0, frozen.array())
+    st = rng.stream_states(3, [1])
+    replay = []
+    for b in bits:
+        role = int(select_role_bits(r, q, frozen.array(), st, 0, b))
+        r[R_ROLE] = role
+        replay.append(role)
+    assert replay == engine_roles
+    # and through the node
+    processes.run("roleswitch_robot", "role_selector", namespace="/robot1",
+                  params={"policy": str(policy), "learning": False, "robot_index": 1},
+                  log=tmp_path / "role_selector.log")
+    node = Node("transfer_test", context=rclpy_context)
+    ex = SingleThreadedExecutor(context=rclpy_context)
+    ex.add_node(node)
+    got = {}
+    node.create_subscription(Role, "/robot1/role", lambda m: got.__setitem__(m.iteration, m.role), 100)
+    pub = node.create_publisher(Triggers, "/robot1/triggers", 100)
+    assert spin_until(node, lambda: pub.get_subscription_count() > 0 and node.count_publishers("/robot1/role") > 0,
+                      30, executor=ex), _dump_logs(tmp_path)
+    time.sleep(0.5)
+    for k, b in enumerate(bits):
+        t = Triggers()
+        t.header.stamp = stamp_of(k * 0.1)
+        t.detect_enemy, t.is_invasion, t.detect_dead, t.is_dieoff = bool(b & 8), bool(b & 4), bool(b & 2), bool(b & 1)
+        pub.publish(t)
+        spin_until(node, lambda k=k: k in got, 2.0, executor=ex)
+    assert [got.get(k) for k in range(len(bits))] == engine_roles
