@@ -38,7 +38,7 @@ def start_graph(processes, tmp_path, n=2, world=None, robot=None, selector=None,
              "image_noise": 2.0} | (world or {})
     procs = {"world_sim": processes.run("roleswitch_sim", "world_sim", params=world, log=tmp_path / "world_sim.log")}
     for i in range(1, n + 1):
-        common = {"robot_index": i, "seed": 3, "mine_range": 6.0} | (robot or {})
+        common = {"robot_index": i, "seed": 3, "mine_range": 6.0, "use_markers": 0.0} | (robot or {})
         for name in ROBOT_NODES:
             params = dict(common)
             if name == "role_selector":
@@ -157,7 +157,7 @@ def test_killing_one_behaviour_stops_that_robot_and_a_restart_resumes(processes,
     assert np.allclose(obs.poses[1][-1][2:], x1)
     # ... and moves again after a restart
     processes.run("roleswitch_robot", "behaviour", namespace="/robot1", params={"robot_index": 1, "seed": 3,
-                                                                                 "mine_range": 6.0},
+                                                                                 "mine_range": 6.0, "use_markers": 0.0},
                   log=tmp_path / "robot1_behaviour_restarted.log")
     assert obs.until(lambda: np.hypot(obs.poses[1][-1][2] - x1[0], obs.poses[1][-1][3] - x1[1]) > 0.05, 60), \
         _dump_logs(tmp_path)

@@ -6,6 +6,7 @@
     detect_range: 30.0      # [m] Detect_Enemy / Detect_Dead (the paper's 30 m)
     safety_margin: 3.0      # [m] Is_Invasion / Is_DieOff: one object this close is enough
     mine_range: 6.0         # [m] the lab's mine pole is visible from anywhere (engine maps: 3 m)
+    use_markers: 0.0        # the paper's real robots used no markers (a marker pole under the robot is unseen)
 /**/blob_detector:
   ros__parameters:
     palette: ""             # '' = the installed roleswitch_robot/config/palette.yaml

@@ -50,6 +50,7 @@ from .params import (
     P_NEAR_MARKER,
     P_PICKUP_REACH,
     P_SPHERE_OF_INFLUENCE,
+    P_USE_MARKERS,
     P_WANDER_GAIN,
 )
 from .percept import (
@@ -204,6 +205,8 @@ def forager_step(r, p, params, visited, states, k) -> None:
     if state == EXPLORE or state == HERDING or state == INTERCEPT or state == MOVE_TO_DEAD or state == STOPPED:
         if marker_seen:
             state = MOVE_TO_MARKER
+        elif mine_seen and params[P_USE_MARKERS] <= 0.0:
+            state = MOVE_TO_MINE          # no markers (the real robots): COLLECT_OBJECT at once
         elif mine_seen:
             # FIND_OBJECT found a mine: drop a marker next to it, then leave FIND_OBJECT
             mx, my = ms.blob_xy(p[MI_RANGE] - params[P_MARKER_OFFSET], p[MI_BEARING])

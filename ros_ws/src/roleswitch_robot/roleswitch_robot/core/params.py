@@ -55,6 +55,8 @@ class RobotParams:
     q_init_low: float = 1.0           # Q initialised uniformly in [low, high)
     q_init_high: float = 2.0
     learning: float = 1.0             # 1 = learn, 0 = frozen table, greedy (pure transfer)
+    # --- markers (MissionLab's foragers marked mine patches; the paper's real robots did not) ---
+    use_markers: float = 1.0          # 1 = drop / follow / remove markers; 0 = go for a seen mine directly
 
     def array(self) -> np.ndarray:
         vals = [float(getattr(self, f.name)) for f in dataclasses.fields(self)]
@@ -107,7 +109,8 @@ P_REWARD_FIX = 31
 P_Q_INIT_LOW = 32
 P_Q_INIT_HIGH = 33
 P_LEARNING = 34
-N_PARAMS = 35
+P_USE_MARKERS = 35
+N_PARAMS = 36
 
 # Reward functions of Table 3: (reward for a fixed robot, reward for a collected mine).
 REWARD_FUNCTIONS = {"R1": (50.0, 10.0), "R2": (20.0, 10.0), "R3": (20.0, 20.0), "R4": (10.0, 20.0), "R5": (10.0, 50.0)}

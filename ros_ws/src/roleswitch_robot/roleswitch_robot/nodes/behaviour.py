@@ -18,7 +18,6 @@ import time
 import numpy as np
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import PointCloud2
@@ -58,7 +57,7 @@ from ..core.robot import begin_step, behave, update_memory
 from ..core.roles import FORAGER, MECHANIC, ROLES
 from ..core.teams import FIXED
 from .convert import MessageError, blobs_to_tuples, cloud_to_echoes, iteration_of
-from .spin import run_node
+from .spin import param_descriptor, run_node, typed_param
 
 VISITED_CELLS = 32
 
@@ -66,7 +65,7 @@ VISITED_CELLS = 32
 class Behaviour(Node):
     def __init__(self) -> None:
         super().__init__("behaviour")
-        d = ParameterDescriptor
+        d = param_descriptor
         defaults = RobotParams()
         for f in dataclasses.fields(RobotParams):
             self.declare_parameter(f.name, float(getattr(defaults, f.name)), d(description=f"core parameter {f.name}"))
@@ -77,13 +76,12 @@ class Behaviour(Node):
         self.declare_parameter("self_report_events", False, d(description="publish reward events from the FSA"))
         self.declare_parameter("seed", 1, d(description="random seed"))
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
-        g = lambda n: self.get_parameter(n).value  # noqa: E731
-        self.params = defaults.replace(**{f.name: float(g(f.name)) for f in dataclasses.fields(RobotParams)}).array()
-        self.dt = float(g("dt"))
-        self.radius, self.sonar_max = float(g("robot_radius")), float(g("sonar_max_range"))
-        self.timeout = float(g("perception_timeout"))
-        self.self_report = bool(g("self_report_events"))
-        self.states = rng.stream_states(int(g("seed")), [1000 + int(g("robot_index"))])
+        self.params = defaults.replace(**{f.name: typed_param(self, f.name, float) for f in dataclasses.fields(RobotParams)}).array()
+        self.dt = typed_param(self, "dt", float)
+        self.radius, self.sonar_max = typed_param(self, "robot_radius", float), typed_param(self, "sonar_max_range", float)
+        self.timeout = typed_param(self, "perception_timeout", float)
+        self.self_report = typed_param(self, "self_report_events", bool)
+        self.states = rng.stream_states(typed_param(self, "seed", int), [1000 + typed_param(self, "robot_index", int)])
         self.r = new_robot_row(0.0, 0.0, 0.0, FORAGER, FIXED)
         self.visited = np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16)
         self.blobs: Blobs | None = None
@@ -103,7 +101,7 @@ class Behaviour(Node):
         self.create_subscription(RobotStatus, "status", self._status, 10)
         if not self.self_report:
             self.create_subscription(BehaviourEvent, "events", self._event, 50)
-        self.create_timer(1.0 / float(g("cmd_rate")), self._watchdog)
+        self.create_timer(1.0 / typed_param(self, "cmd_rate", float), self._watchdog)
 
     # ------------------------------------------------------------------ inputs
     def _blobs(self, msg: Blobs) -> None:

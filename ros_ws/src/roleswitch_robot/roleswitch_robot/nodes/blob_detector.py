@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image
@@ -17,19 +16,19 @@ from roleswitch_msgs.msg import Blob, Blobs
 
 from ..vision import BarcodeDetector, Camera, ImageError
 from .convert import MessageError, image_to_bgr
-from .spin import run_node
+from .spin import param_descriptor, run_node, typed_param
 
 
 class BlobDetector(Node):
     def __init__(self) -> None:
         super().__init__("blob_detector")
-        d = ParameterDescriptor
+        d = param_descriptor
         self.declare_parameter("palette", "", d(description="palette YAML ('' = installed default)"))
         self.declare_parameter("mount_height", Camera().mount_height, d(description="[m] lens above the floor"))
         self.declare_parameter("tilt", 0.0, d(description="[rad] camera pitch down"))
-        self.detector = BarcodeDetector.from_yaml(str(self.get_parameter("palette").value) or None)
-        self.mount = float(self.get_parameter("mount_height").value)
-        self.tilt = float(self.get_parameter("tilt").value)
+        self.detector = BarcodeDetector.from_yaml(typed_param(self, "palette", str) or None)
+        self.mount = typed_param(self, "mount_height", float)
+        self.tilt = typed_param(self, "tilt", float)
         self.camera: Camera | None = None
         self.pub = self.create_publisher(Blobs, "blobs", 10)
         self.create_subscription(CameraInfo, "camera/camera_info", self._info, qos_profile_sensor_data)

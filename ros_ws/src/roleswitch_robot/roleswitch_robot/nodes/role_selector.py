@@ -10,7 +10,6 @@ seed and robot_index (its random stream), save_path (where the table is saved on
 from __future__ import annotations
 
 import numpy as np
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
@@ -36,7 +35,7 @@ from ..core.roles import N_ROLES, ROLES, role_index
 from ..core.states import N_STATES, state_index, state_name
 from ..core.teams import FIXED, HANDCODED, QLEARN
 from .convert import iteration_of
-from .spin import run_node
+from .spin import param_descriptor, run_node, typed_param
 
 CONTROLLERS = {"fixed": FIXED, "handcoded": HANDCODED, "qlearn": QLEARN}
 Q_PARAMS = ("learning_rate", "learning_rate_decay", "exploration_rate", "exploration_decay", "discount",
@@ -50,7 +49,7 @@ def trigger_bits(msg: Triggers) -> int:
 class RoleSelector(Node):
     def __init__(self) -> None:
         super().__init__("role_selector")
-        d = ParameterDescriptor
+        d = param_descriptor
         defaults = RobotParams()
         self.declare_parameter("controller", "qlearn", d(description="qlearn | handcoded | fixed"))
         self.declare_parameter("role", "FORAGER", d(description="start role (the role of a fixed controller)"))
@@ -63,28 +62,27 @@ class RoleSelector(Node):
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
         self.declare_parameter("save_path", "", d(description="save the table here on request and at shutdown"))
         self.declare_parameter("dt", defaults.dt, d(description="[s] per world iteration (stamps -> iterations)"))
-        g = lambda n: self.get_parameter(n).value  # noqa: E731
-        ctrl = str(g("controller")).lower()
+        ctrl = typed_param(self, "controller", str).lower()
         if ctrl not in CONTROLLERS:
             raise ValueError(f"parameter controller: expected one of {', '.join(CONTROLLERS)}, got {ctrl!r}")
-        role = role_index(str(g("role")))
-        kw = {n: float(g(n)) for n in Q_PARAMS} | {"learning": 1.0 if g("learning") else 0.0}
+        role = role_index(typed_param(self, "role", str))
+        kw = {n: typed_param(self, n, float) for n in Q_PARAMS} | {"learning": 1.0 if typed_param(self, "learning", bool) else 0.0}
         self.params = defaults.replace(**kw).array()
-        self.dt = float(g("dt"))
-        self.index = int(g("robot_index"))
-        self.states = rng.stream_states(int(g("seed")), [self.index])
+        self.dt = typed_param(self, "dt", float)
+        self.index = typed_param(self, "robot_index", int)
+        self.states = rng.stream_states(typed_param(self, "seed", int), [self.index])
         self.r = new_robot_row(0.0, 0.0, 0.0, role, CONTROLLERS[ctrl])
-        ql.start_trial(self.r, int(g("trial")), self.params)
+        ql.start_trial(self.r, typed_param(self, "trial", int), self.params)
         self.q = np.zeros((N_STATES, N_ROLES))
-        self.save_path = str(g("save_path"))
+        self.save_path = typed_param(self, "save_path", str)
         self.provenance: dict = {}
-        policy = str(g("policy"))
+        policy = typed_param(self, "policy", str)
         if policy:
             try:
                 self.q, self.provenance = load_policy(policy)
             except PolicyError as e:
                 raise SystemExit(f"role_selector: {e}") from None
-            self.get_logger().info(f"policy {policy} loaded ({'learning' if g('learning') else 'frozen, greedy'})")
+            self.get_logger().info(f"policy {policy} loaded ({'learning' if typed_param(self, 'learning', bool) else 'frozen, greedy'})")
         else:
             ql.init_q(self.q, self.params, self.states, 0)
         self.last_key: tuple[int, int] | None = None

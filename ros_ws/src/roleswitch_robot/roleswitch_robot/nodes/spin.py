@@ -4,6 +4,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
@@ -24,3 +25,30 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> No
                 on_shutdown()
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def param_descriptor(description: str = "") -> ParameterDescriptor:
+    """Dynamically typed, so `-p rate_hz:=10` is accepted for a float parameter; the node
+    converts with `typed_param`, which names the parameter when the value is wrong."""
+    return ParameterDescriptor(description=description, dynamic_typing=True)
+
+
+def typed_param(node: Node, name: str, kind: type):
+    v = node.get_parameter(name).value
+    try:
+        if kind is bool:
+            if isinstance(v, str) and v.lower() in ("true", "false"):
+                return v.lower() == "true"
+            if not isinstance(v, bool):
+                raise ValueError
+            return v
+        if kind in (int, float) and isinstance(v, bool):
+            raise ValueError
+        if kind is list:
+            return list(v) if isinstance(v, (list, tuple)) else [v]
+        out = kind(v)
+        if kind is float and out != out:
+            raise ValueError
+        return out
+    except (TypeError, ValueError):
+        raise SystemExit(f"{node.get_name()}: parameter {name}: expected {kind.__name__}, got {v!r}") from None

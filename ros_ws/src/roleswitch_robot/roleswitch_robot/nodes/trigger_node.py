@@ -5,7 +5,6 @@ Parameters: detect_range [m] (30), safety_margin [m] (3). The computation is the
 """
 from __future__ import annotations
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
 from roleswitch_msgs.msg import Blobs, Triggers
@@ -14,7 +13,7 @@ from ..core.params import P_DETECT_RANGE, RobotParams
 from ..core.percept import DD_SUM, EN_SUM, percept_from_blobs
 from ..core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
 from .convert import blobs_to_tuples
-from .spin import run_node
+from .spin import param_descriptor, run_node, typed_param
 
 
 class TriggerNode(Node):
@@ -22,11 +21,11 @@ class TriggerNode(Node):
         super().__init__("trigger_node")
         defaults = RobotParams()
         self.declare_parameter("detect_range", defaults.detect_range,
-                               ParameterDescriptor(description="[m] Detect_Enemy / Detect_Dead range"))
+                               param_descriptor(description="[m] Detect_Enemy / Detect_Dead range"))
         self.declare_parameter("safety_margin", defaults.safety_margin,
-                               ParameterDescriptor(description="[m] Is_Invasion / Is_DieOff distance"))
-        self.params = defaults.replace(detect_range=float(self.get_parameter("detect_range").value),
-                                       safety_margin=float(self.get_parameter("safety_margin").value)).array()
+                               param_descriptor(description="[m] Is_Invasion / Is_DieOff distance"))
+        self.params = defaults.replace(detect_range=typed_param(self, "detect_range", float),
+                                       safety_margin=typed_param(self, "safety_margin", float)).array()
         self.pub = self.create_publisher(Triggers, "triggers", 10)
         self.create_subscription(Blobs, "blobs", self._blobs, 10)
 

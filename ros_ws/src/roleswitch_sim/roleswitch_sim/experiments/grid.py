@@ -20,10 +20,12 @@ PAPER_TUNED = {
     "map1": (0.3, 0.1, 0.98), "map2": (0.1, 0.3, 0.99), "map3": (0.3, 0.2, 0.1), "map4": (0.1, 0.3, 0.98),
     "map5": (0.1, 0.2, 0.9995), "map6": (0.1, 0.5, 0.9995), "map7": (0.1, 0.3, 0.99),
 }
-# The tune grid: every value Table 2 uses, so the paper's choice is always a candidate.
+# The tune grid: a small factorial around QLEARN's values plus every triple of Table 2, so
+# the paper's choice for each map is always a candidate (14 cells; the full product of
+# Table 2's values, 40 cells, is `tune_grid(full_product=True)`: 3x the time).
 TUNE_LEARNING_RATES = (0.1, 0.3)
-TUNE_EXPLORATION_RATES = (0.1, 0.2, 0.3, 0.5)
-TUNE_EXPLORATION_DECAYS = (0.1, 0.9, 0.98, 0.99, 0.9995)
+TUNE_EXPLORATION_RATES = (0.1, 0.3)
+TUNE_EXPLORATION_DECAYS = (0.9, 0.99)
 QUICK_TUNE = ((0.1, 0.3), (0.1, 0.3), (0.1, 0.99))
 SWEEP_REWARDS = ("R1", "R2", "R3", "R4", "R5")
 SWEEP_SIZES = (2, 4, 6, 8, 10, 12)
@@ -62,9 +64,14 @@ def teams_tasks(plan: Plan) -> list[Task]:
     return out
 
 
-def tune_grid(quick: bool) -> list[tuple[float, float, float]]:
-    axes = QUICK_TUNE if quick else (TUNE_LEARNING_RATES, TUNE_EXPLORATION_RATES, TUNE_EXPLORATION_DECAYS)
-    return list(itertools.product(*axes))
+def tune_grid(quick: bool, full_product: bool = False) -> list[tuple[float, float, float]]:
+    if quick:
+        return list(itertools.product(*QUICK_TUNE))
+    if full_product:
+        values = [sorted({v[k] for v in PAPER_TUNED.values()}) for k in range(3)]
+        return list(itertools.product(*values))
+    cells = list(itertools.product(TUNE_LEARNING_RATES, TUNE_EXPLORATION_RATES, TUNE_EXPLORATION_DECAYS))
+    return cells + [v for v in dict.fromkeys(PAPER_TUNED.values()) if v not in cells]
 
 
 def tune_tasks(plan: Plan) -> list[Task]:

@@ -15,11 +15,10 @@ from pathlib import Path
 
 from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 from mcap.writer import CompressionType, Writer
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 
-from roleswitch_robot.nodes.spin import run_node
+from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
 
 BUILTIN = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
            "int64", "uint64", "string", "wstring"}
@@ -72,13 +71,13 @@ def get_message(full_type: str):
 class Recorder(Node):
     def __init__(self) -> None:
         super().__init__("recorder")
-        d = ParameterDescriptor
+        d = param_descriptor
         self.declare_parameter("output", "recording.mcap", d(description="MCAP file to write"))
         self.declare_parameter("topics", [""], d(description="topic prefixes to record ([''] = all)"))
         self.declare_parameter("image_rate", 2.0, d(description="[Hz] at most this many images per topic"))
-        self.path = Path(str(self.get_parameter("output").value))
-        self.prefixes = [p for p in self.get_parameter("topics").value if p]
-        self.image_period = 1.0 / max(1e-3, float(self.get_parameter("image_rate").value))
+        self.path = Path(typed_param(self, "output", str))
+        self.prefixes = [p for p in typed_param(self, "topics", list) if p]
+        self.image_period = 1.0 / max(1e-3, typed_param(self, "image_rate", float))
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
         self.file = open(self.tmp, "wb")

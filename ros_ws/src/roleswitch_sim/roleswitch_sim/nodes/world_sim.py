@@ -24,7 +24,6 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import Pose2D, Twist
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
@@ -53,7 +52,7 @@ from roleswitch_robot.core.layout import (
 from roleswitch_robot.core.roles import NO_ROLE, ROLES
 from roleswitch_robot.core.teams import homogeneous_team
 from roleswitch_robot.nodes.convert import bgr_to_image, sonar_to_cloud, stamp_of
-from roleswitch_robot.nodes.spin import run_node
+from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
 from roleswitch_robot.vision import Camera, load_palette
 
 from ..vision.render import Effects, Renderer, render_robot_view
@@ -80,8 +79,9 @@ def _quat(yaw: float):
 class RobotIO:
     """One robot's topics and its latest commands."""
 
-    def __init__(self, node: Node, name: str, index: int) -> None:
+    def __init__(self, node: Node, name: str, index: int, on_answer) -> None:
         self.name, self.index = name, index
+        self.on_answer = on_answer
         ns = f"/{name}/"
         self.image = node.create_publisher(Image, ns + "camera/image_raw", qos_profile_sensor_data)
         self.info = node.create_publisher(CameraInfo, ns + "camera/camera_info", qos_profile_sensor_data)
@@ -122,13 +122,16 @@ class RobotIO:
             self.role = m.role
 
     def _answer(self, m: BehaviourState) -> None:
-        self.answered = int(round((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9) / DT))
+        k = int(round((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9) / DT))
+        if k > self.answered:
+            self.on_answer(self, k)
+        self.answered = max(self.answered, k)
 
 
 class WorldSim(Node):
     def __init__(self) -> None:
         super().__init__("world_sim")
-        d = ParameterDescriptor
+        d = param_descriptor
         for name, default, text in (
             ("map", "lab", "map name or YAML path"), ("robots", 2, "number of robots (/robot1..N)"),
             ("mode", "lockstep", "lockstep | realtime"), ("rate_hz", 10.0, "[Hz] realtime step rate"),
@@ -147,32 +150,33 @@ class WorldSim(Node):
             ("out_dir", "", "write summary.json and run.png here when the run ends ('' = no files)"),
         ):
             self.declare_parameter(name, default, d(description=text))
-        g = lambda n: self.get_parameter(n).value  # noqa: E731
         try:
-            self.spec = load_map(str(g("map")))
+            self.spec = load_map(typed_param(self, "map", str))
         except MapError as e:
             raise SystemExit(f"world_sim: parameter map: {e}") from None
-        self.n = int(g("robots"))
+        self.n = typed_param(self, "robots", int)
         if not 1 <= self.n <= 50:
             raise SystemExit(f"world_sim: parameter robots must be in 1..50, got {self.n}")
-        self.mode = str(g("mode"))
+        self.mode = typed_param(self, "mode", str)
         if self.mode not in ("lockstep", "realtime"):
             raise SystemExit(f"world_sim: parameter mode must be lockstep or realtime, got {self.mode!r}")
-        self.teleop = str(g("enemy")) == "teleop"
-        self.seed = int(g("seed"))
-        self.max_iterations = int(g("max_iterations"))
-        self.camera = Camera(width=int(g("camera_width")), height=int(g("camera_height")),
-                             hfov=math.radians(float(g("camera_hfov"))))
-        self.renderer = Renderer(load_palette(str(g("palette")) or None), self.camera,
-                                 Effects(noise_sigma=float(g("image_noise")), seed=self.seed))
-        self.timeout, self.resend = float(g("lockstep_timeout")), float(g("resend"))
-        self.cmd_timeout = float(g("cmd_vel_timeout"))
-        self.time_limit = float(g("time_limit"))
-        self.exit_on_finish = bool(g("exit_on_finish"))
-        self.startup_timeout = float(g("startup_timeout"))
-        self.out_dir = str(g("out_dir"))
-        self.stuck_at = self._parse_stuck_at([x for x in g("stuck_at") if x])
-        self.robots = [RobotIO(self, f"robot{i + 1}", i) for i in range(self.n)]
+        self.teleop = typed_param(self, "enemy", str) == "teleop"
+        self.seed = typed_param(self, "seed", int)
+        self.max_iterations = typed_param(self, "max_iterations", int)
+        self.camera = Camera(width=typed_param(self, "camera_width", int), height=typed_param(self, "camera_height", int),
+                             hfov=math.radians(typed_param(self, "camera_hfov", float)))
+        self.renderer = Renderer(load_palette(typed_param(self, "palette", str) or None), self.camera,
+                                 Effects(noise_sigma=typed_param(self, "image_noise", float), seed=self.seed))
+        self.timeout, self.resend = typed_param(self, "lockstep_timeout", float), typed_param(self, "resend", float)
+        self.cmd_timeout = typed_param(self, "cmd_vel_timeout", float)
+        self.time_limit = typed_param(self, "time_limit", float)
+        self.exit_on_finish = typed_param(self, "exit_on_finish", bool)
+        self.startup_timeout = typed_param(self, "startup_timeout", float)
+        self.out_dir = typed_param(self, "out_dir", str)
+        self.stuck_at = self._parse_stuck_at([str(x) for x in typed_param(self, "stuck_at", list) if x])
+        self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer) for i in range(self.n)]
+        self.latencies: list[float] = []    # [s] image published -> behaviour_state of that iteration back
+        self.missed = 0                     # realtime: answers that came after the next step
         self.p_status = self.create_publisher(WorldStatus, "/world_status", 10)
         self.p_clock = self.create_publisher(Clock, "/clock", 10)
         self.p_markers = self.create_publisher(MarkerArray, "/world_markers", 1)
@@ -183,7 +187,7 @@ class WorldSim(Node):
             self.create_subscription(Twist, "/enemy/cmd_vel", self._enemy_cmd, 10)
         self.finished_reported = False
         self._new_world()
-        period = 1.0 / float(g("rate_hz")) if self.mode == "realtime" else 0.002
+        period = 1.0 / typed_param(self, "rate_hz", float) if self.mode == "realtime" else 0.002
         self.create_timer(period, self._tick)
         self.create_timer(1.0, self._publish_markers)
         self.get_logger().info(f"map {self.spec.name}, {self.n} robots, {self.mode}, enemy "
@@ -197,6 +201,8 @@ class WorldSim(Node):
         for i, it in self.stuck_at.items():
             self.w.H[0, i] = it
         self.trails = TrailRecorder(self.w)
+        for io in self.robots:
+            io.answered = -1
         self.role_time = np.zeros((self.n, len(ROLES)))
         self.started = time.monotonic()
         self.waiting = self.mode == "lockstep"     # until every robot has answered once
@@ -213,6 +219,10 @@ class WorldSim(Node):
                                  f"got {item!r}")
             out[idx] = int(it)
         return out
+
+    def _on_answer(self, io: RobotIO, k: int) -> None:
+        if k == self.iteration and not self.waiting:
+            self.latencies.append(time.monotonic() - self.sent_first)
 
     @property
     def iteration(self) -> int:
@@ -256,6 +266,9 @@ class WorldSim(Node):
 
     def _advance(self, fresh) -> None:
         R = self.w.R[0]
+        if self.mode == "realtime" and self.iteration > 0:
+            k = self.iteration
+            self.missed += sum(1 for io in self.robots if self.w.R[0, io.index, R_STATUS] == 0.0 and io.answered < k)
         for io in self.robots:
             i = io.index
             v, om = io.cmd if fresh(io) else (0.0, 0.0)
@@ -426,6 +439,10 @@ class WorldSim(Node):
                 "mines_delivered": int(W[L.W_DELIVERED]), "mines_total": int(self.w.n_mines),
                 "intercepts": int(W[L.W_INTERCEPTS]), "repairs": int(W[L.W_REPAIRS]),
                 "deaths": int(W[L.W_DEATHS]), "wall_s": round(time.monotonic() - self.started, 2),
+                "iterations_per_s": round(self.iteration / max(1e-9, time.monotonic() - self.started), 2),
+                "latency_ms_p50": round(1e3 * float(np.percentile(self.latencies, 50)), 2) if self.latencies else None,
+                "latency_ms_p99": round(1e3 * float(np.percentile(self.latencies, 99)), 2) if self.latencies else None,
+                "missed_deadlines": self.missed if self.mode == "realtime" else None,
                 "role_shares": {io.name: {ROLES[j]: round(float(shares[io.index, j]), 4) for j in range(len(ROLES))}
                                 for io in self.robots}}
 
