@@ -126,7 +126,9 @@ def test_a_scripted_enemy_attack_is_intercepted_by_a_soldier(processes, rclpy_co
 
 
 def test_a_dead_robot_is_repaired_by_a_mechanic(processes, rclpy_context, tmp_path):
-    start_graph(processes, tmp_path, world={"stuck_at": "['robot2:150']"})
+    # robot2 (just ahead of robot1 at the start) gets stuck early; the enemy stays away
+    start_graph(processes, tmp_path, world={"stuck_at": "['robot2:20']",
+                                            "map": lab_variant(tmp_path, first_wait=100000)})
     obs = Observer(rclpy_context)
     ok = obs.until(lambda: obs.get("repairs") >= 1, 240)
     assert ok, f"no repair by iteration {obs.get('iteration')}\n" + _dump_logs(tmp_path)
@@ -170,7 +172,7 @@ def test_policy_transfer_role_selector_decides_as_the_engine(processes, rclpy_co
     from rclpy.node import Node
 
     from roleswitch_msgs.msg import Role, Triggers
-    from roleswitch_robot.core.layout import R_EV_DELIVERED, R_EV_FIXED, R_ROLE
+    from roleswitch_robot.core.layout import R_EV_DELIVERED, R_EV_FIXED, R_EV_REPAIRED, R_ROLE, R_STATUS
     from roleswitch_robot.core.params import RobotParams
     from roleswitch_robot.core.policy import save_policy
     from roleswitch_robot.core.robot import select_role_bits
@@ -188,17 +190,19 @@ def test_policy_transfer_role_selector_decides_as_the_engine(processes, rclpy_co
     save_policy(policy, q, {"map": "lab"})
     # an engine run with that table frozen: record robot 1's trigger bits and roles
     frozen = RobotParams(learning=0.0)
-    w = Worlds(load_map("lab"), qlearn_team(2), 1, seed=9, params=frozen)
+    import dataclasses
+    spec = dataclasses.replace(load_map("lab"), enemy_first_wait=30, enemy_wait=150)   # triggers that change
+    w = Worlds(spec, qlearn_team(2), 1, seed=9, params=frozen)
     w.Q[0, 0] = q
     bits, engine_roles = [], []
-    while len(bits) < 400 and not w.W[0, 1]:
-        had_event = w.R[0, 0, R_EV_DELIVERED] + w.R[0, 0, R_EV_FIXED] > 0
+    while len(bits) < 1500 and not w.W[0, 1]:
+        had_event = w.R[0, 0, R_EV_DELIVERED] + w.R[0, 0, R_EV_FIXED] + w.R[0, 0, R_EV_REPAIRED] > 0
+        if had_event or w.R[0, 0, R_STATUS] != 0:
+            break                               # the trigger-only replay below has no events or deaths
         w.step(1)
-        if had_event:
-            break                               # the trigger-only replay below has no events
         bits.append(int(trigger_bits_of(w.P[0, 0], w.params[0, 0])))
         engine_roles.append(int(w.R[0, 0, R_ROLE]))
-    assert len(bits) > 50 and len(set(bits)) >= 2, bits
+    assert len(bits) > 50 and len(set(bits)) >= 2 and len(set(engine_roles)) >= 2, (bits, engine_roles)
     # the same sequence through the core function the node runs
     from roleswitch_robot.core import qlearner as ql
     from roleswitch_robot.core import rng
@@ -233,3 +237,4 @@ def test_policy_transfer_role_selector_decides_as_the_engine(processes, rclpy_co
         pub.publish(t)
         spin_until(node, lambda k=k: k in got, 2.0, executor=ex)
     assert [got.get(k) for k in range(len(bits))] == engine_roles
+    print(f"transfer: {len(bits)} iterations, {len(set(bits))} trigger states, roles {sorted(set(engine_roles))}")
