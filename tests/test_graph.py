@@ -238,3 +238,37 @@ def test_policy_transfer_role_selector_decides_as_the_engine(processes, rclpy_co
         spin_until(node, lambda k=k: k in got, 2.0, executor=ex)
     assert [got.get(k) for k in range(len(bits))] == engine_roles
     print(f"transfer: {len(bits)} iterations, {len(set(bits))} trigger states, roles {sorted(set(engine_roles))}")
+
+
+def test_sim_sh_records_mcap_and_ctrl_c_stops_exactly_its_processes(tmp_path):
+    import re
+    import subprocess
+
+    from mcap_ros2.reader import read_ros2_messages
+    out = tmp_path / "sim"
+    proc = subprocess.Popen(["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--out",
+                             str(out), "--record", str(out / "rec.mcap")],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    try:
+        line = proc.stdout.readline()
+        pids = [int(p) for p in re.search(r"PIDs ([\d ]+)\)", line).group(1).split()]
+        assert len(pids) == 1 + 1 + 2 * 4, line            # world_sim, recorder, 4 nodes per robot
+        log = out / "logs" / "world_sim.log"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and "every robot answered" not in (log.read_text() if log.exists() else ""):
+            time.sleep(0.5)
+        time.sleep(5.0)                                     # let it run and record a while
+        proc.send_signal(signal.SIGINT)                     # Ctrl-C to the script only
+        rest = proc.communicate(timeout=30)[0]
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode is not None and "stopped" in rest
+    for pid in pids:
+        assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z", pid
+    topics = {}
+    for m in read_ros2_messages(str(out / "rec.mcap")):
+        topics[m.channel.topic] = topics.get(m.channel.topic, 0) + 1
+    for t in ("/world_status", "/robot1/cmd_vel", "/robot2/pose", "/robot1/blobs", "/robot2/role",
+              "/robot1/camera/image_raw", "/robot2/sonar/cloud"):
+        assert topics.get(t, 0) > 0, (t, topics)

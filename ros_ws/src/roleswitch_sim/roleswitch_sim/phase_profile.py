@@ -72,6 +72,31 @@ def _physics(R, M, K, Wb, H, E, S, obstacles, wp, reps):
     return 0
 
 
+@njit
+def _world_alone(R, P, M, K, Wb, H, E, S, obstacles, wp, params, reps):
+    """Sensing + world rules with the robots' last commands frozen: the world's own cost."""
+    n = R.shape[0]
+    sight = kernel.line_of_sight_table(obstacles)
+    nbuf = n + K.shape[0] + M.shape[0] + 4
+    bk, bb, br, bi = np.empty(nbuf, np.int64), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf)
+    ob, od = np.empty(n + obstacles.shape[0] + 4), np.empty(n + obstacles.shape[0] + 4)
+    R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
+    for rep in range(reps):
+        for i in range(n):
+            clear_percept(P[i])
+            nb = kernel.sense_blobs(i, R, M, K, Wb, sight, wp, bk, bb, br, bi)
+            for j in range(nb):
+                add_blob(P[i], bk[j], bb[j], br[j], bi[j], params[i])
+            no = kernel.sense_obstacles(i, R, obstacles, wp, ob, od)
+            for j in range(no):
+                add_obstacle(P[i], ob[j], od[j], params[i])
+        kernel.world_rules(R, M, K, Wb, H, S, obstacles, wp, E)
+        if rep % 200 == 199:          # back to the mid-run state now and then
+            R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0
+    R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="phase_profile")
     ap.add_argument("--map", default="map1")
@@ -98,11 +123,18 @@ def main(argv=None) -> int:
         t0 = time.perf_counter()
         f(a.reps)
         rows.append((name, (time.perf_counter() - t0) / a.reps / w.N * 1e9))
+    _world_alone(w.R[b], w.P[b], w.M[b], w.K[b], w.W[b], w.H[b], w.E[b], w.S[b], w.obstacles, w.wp, w.params[b], 10)
+    t0 = time.perf_counter()
+    _world_alone(w.R[b], w.P[b], w.M[b], w.K[b], w.W[b], w.H[b], w.E[b], w.S[b], w.obstacles, w.wp, w.params[b],
+                 a.reps)
+    alone = (time.perf_counter() - t0) / a.reps / w.N * 1e9
     total = sum(ns for _, ns in rows)
     print(f"# {a.map}, homogeneous team of 6, state after {a.iterations} iterations, single thread")
     print(f"full iteration: {full:8.0f} ns per robot-step")
     for name, ns in sorted(rows, key=lambda x: -x[1]):
         print(f"{name:<55} {ns:8.0f} ns  {100 * ns / total:5.1f} %")
+    print(f"world alone (sense + world rules, commands frozen):  {alone:8.0f} ns per robot-step = "
+          f"{1e9 / alone / 1e6:.2f}M robot-steps/s on one thread")
     return 0
 
 

@@ -4,6 +4,7 @@
         [--maps 1,2,...] [--trials N] [--training-trials N] [--seed S] [--out DIR]
         [--workers N] [--scheduler ADDRESS] [--quick] [--policies DIR]
 
+`report` prints the markdown tables of docs/REPRODUCTION.md from the runs in --out.
 Writes into --out: runs.jsonl (one JSON object per evaluated run), summary.csv, the
 plots fig5_teams.png / fig6_tuned.png / fig7_sweep.png, tune_best.json, sweep_fit.json and
 policy_shares.txt. Re-running with the same --out resumes: finished runs are not redone.
@@ -14,6 +15,7 @@ import argparse
 import dataclasses
 import json
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -22,9 +24,9 @@ from roleswitch_robot.files import atomic_path
 
 from ..world.maps import MapError, load_map
 from . import grid, report
-from .runner import RunStore, execute, local_pool
+from .runner import RunStore, execute, local_pool, task_hash
 
-SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "policy", "all")
+SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "policy", "all", "report")
 FULL = {"trials": 5, "training_trials": 5}
 QUICK = {"trials": 2, "training_trials": 2, "maps": ("map3", "map4"), "max_iterations": 200_000}
 
@@ -136,14 +138,24 @@ def run_policy(plan: grid.Plan, maps: tuple[str, ...], store: RunStore, out: Pat
     return text
 
 
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt    # SIGTERM ends a run like Ctrl-C: workers stopped, finished runs kept
+
+
 def main(argv: list[str] | None = None) -> int:
     a = parser().parse_args(argv)
+    signal.signal(signal.SIGTERM, _interrupt)
     base = QUICK if a.quick else FULL
     trials = a.trials or base["trials"]
     training = a.training_trials if a.training_trials is not None else base["training_trials"]
     maps = _maps(a.maps, QUICK["maps"] if a.quick else grid.PAPER_MAPS)
     plan = grid.Plan(maps, trials, training, a.seed, base.get("max_iterations", 1_000_000), a.quick)
     out = Path(a.out)
+    if a.command == "report":        # the tables of docs/REPRODUCTION.md from what --out holds
+        if not (out / "runs.jsonl").exists():
+            raise SystemExit(f"experiments report: no {out / 'runs.jsonl'}; run an experiment first")
+        print(report.markdown_tables(report.summarise(RunStore(out).rows)), end="")
+        return 0
     store = RunStore(out)
     t0 = time.perf_counter()
     cmds = ("teams", "tune", "tuned", "sweep", "policy") if a.command == "all" else (a.command,)
@@ -151,38 +163,61 @@ def main(argv: list[str] | None = None) -> int:
           f"{training} training trials, seed {a.seed}, out {out}"
           + (f", scheduler {a.scheduler}" if a.scheduler else f", {a.workers} workers"), flush=True)
     policy_text = ""
+    planned: set[str] = set()      # the tasks of this invocation: outputs use only their runs
     pool = local_pool(a.workers) if (a.workers > 1 and not a.scheduler) else None
     try:
         for cmd in cmds:
             if cmd == "teams":
-                _run(grid.teams_tasks(plan), store, a, "teams (Fig. 5)", pool)
+                tasks = grid.teams_tasks(plan)
+                planned |= {task_hash(t) for t in tasks}
+                _run(tasks, store, a, "teams (Fig. 5)", pool)
             elif cmd in ("tune", "tuned"):
-                _run(grid.tune_tasks(plan), store, a, "tune (Table 2)", pool)
-                best = report.best_tuning(report.summarise(store.rows))
+                tune = grid.tune_tasks(plan)
+                _run(tune, store, a, "tune (Table 2)", pool)
+                planned |= {task_hash(t) for t in tune}
+                best = report.best_tuning(report.summarise(_rows(store, planned)))
                 _write_json(out / "tune_best.json", {m: dict(zip(("learning_rate", "exploration_rate",
                                                                     "exploration_decay"), v)) for m, v in best.items()})
                 if cmd == "tuned":
-                    _run(grid.tuned_tasks(plan, best), store, a, "tuned (Fig. 6)", pool)
+                    tasks = grid.tuned_tasks(plan, best)
+                    planned |= {task_hash(t) for t in tasks}
+                    _run(tasks, store, a, "tuned (Fig. 6)", pool)
             elif cmd == "sweep":
-                _run(grid.sweep_tasks(plan), store, a, "sweep (Fig. 7)", pool)
+                tasks = grid.sweep_tasks(plan)
+                planned |= {task_hash(t) for t in tasks}
+                _run(tasks, store, a, "sweep (Fig. 7)", pool)
             elif cmd == "policy":
                 pmaps = _maps(a.maps, ("lab", "map1")) if a.command == "policy" else ("lab", maps[0])
                 pol_dir = Path(a.policies) if a.policies else (out / "policies" if a.quick else Path("policies"))
-                policy_text = run_policy(dataclasses.replace(plan, maps=pmaps), pmaps, store, out, pol_dir)
+                pplan = dataclasses.replace(plan, maps=pmaps)
+                planned |= {task_hash(t) for t in grid.policy_tasks(pplan, pmaps)}
+                policy_text = run_policy(pplan, pmaps, store, out, pol_dir)
+    except KeyboardInterrupt:
+        print(f"\nexperiments: interrupted; finished runs are in {store.path} (re-run the same command to resume)",
+              file=sys.stderr)
+        return 130
     finally:
         if pool is not None:
-            pool.shutdown(cancel_futures=True)
+            for proc in list(getattr(pool, "_processes", {}).values()):   # do not leave workers computing
+                proc.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
     store.canonicalise()
-    print(finish(store, out, policy_text))
+    print(finish(store, out, policy_text, planned))
     print(f"wall {time.perf_counter() - t0:.1f} s; outputs in {out.resolve()}")
     return 0
 
 
-def finish(store: RunStore, out: Path, policy_text: str = "") -> str:
-    """summary.csv, plots, the tuning table and the Figure 7 fit; returns a text report."""
-    summary = report.summarise(store.rows)
+def _rows(store: RunStore, planned: set[str]) -> list[dict]:
+    return [r for r in store.rows if r.get("task") in planned]
+
+
+def finish(store: RunStore, out: Path, policy_text: str = "", planned: set[str] | None = None) -> str:
+    """summary.csv, plots, the tuning table and the Figure 7 fit from the runs of this
+    invocation's tasks (a dir may also hold runs of other grids); returns a text report."""
+    rows = store.rows if planned is None else _rows(store, planned)
+    summary = report.summarise(rows)
     report.write_summary(summary, out / "summary.csv")
-    lines = [f"summary: {out / 'summary.csv'} ({len(store.rows)} runs)"]
+    lines = [f"summary: {out / 'summary.csv'} ({len(rows)} runs)"]
     teams = [("heterogeneous 3/1/2", "het_3_1_2", None), ("heterogeneous 2/2/2", "het_2_2_2", None),
              ("homogeneous hand-coded", "homogeneous", None), ("Q-learning (untuned)", "qlearn", None)]
     for p in (report.bar_plot(summary, "teams", teams, "Figure 5: teams of 6", out / "fig5_teams.png"),

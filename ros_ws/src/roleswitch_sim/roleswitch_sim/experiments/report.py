@@ -168,3 +168,91 @@ def sweep_points(summary: Sequence[dict]) -> tuple[list[float], list[float]]:
             xs.append(float(k))
             ys.append(float(np.mean([s["mean"] for s in cells if s["reward_fn"] == rf and s["team_size"] == k])))
     return xs, ys
+
+
+# ---------------------------------------------------------------- markdown for docs/REPRODUCTION.md
+def _cell(s: dict | None) -> str:
+    return "—" if s is None else f"{s['mean']:,.0f} ({s['cleared']}/{s['runs']})"
+
+
+def _find(summary, experiment, m, team, tag=None):
+    return next((s for s in summary if s["experiment"] == experiment and s["map"] == m and s["team"] == team
+                 and (tag is None or s["tag"] == tag)), None)
+
+
+def markdown_tables(summary: Sequence[dict]) -> str:
+    """The tables of docs/REPRODUCTION.md: mean iterations (cleared/runs) per map and team."""
+    out = []
+    maps = sorted({s["map"] for s in summary if s["experiment"] in ("teams", "tuned")}, key=lambda m: (len(m), m))
+    teams = ("het_3_1_2", "het_2_2_2", "homogeneous", "qlearn")
+    if any(s["experiment"] == "teams" for s in summary):
+        out.append("Figure 5 — mean iterations to clear (cleared/runs), teams of 6:\n")
+        out.append("| map | " + " | ".join(TEAM_LABELS[t] for t in teams) + " |")
+        out.append("|---|" + "---|" * len(teams))
+        for m in maps:
+            out.append(f"| {m} | " + " | ".join(_cell(_find(summary, "teams", m, t)) for t in teams) + " |")
+        cleared = {t: sum(s["cleared"] for s in summary if s["experiment"] == "teams" and s["team"] == t)
+                   for t in teams}
+        runs = {t: sum(s["runs"] for s in summary if s["experiment"] == "teams" and s["team"] == t) for t in teams}
+        out.append("| cleared, all maps | " + " | ".join(f"{cleared[t]}/{runs[t]}" for t in teams) + " |")
+        gm = {t: math.exp(np.mean([math.log(_find(summary, "teams", m, t)["mean"]) for m in maps
+                                   if _find(summary, "teams", m, t)])) for t in teams}
+        out.append("| geometric mean of the map means | " + " | ".join(f"{gm[t]:,.0f}" for t in teams) + " |")
+        ratio = [(_find(summary, "teams", m, "qlearn")["mean"] / _find(summary, "teams", m, "homogeneous")["mean"])
+                 for m in maps if _find(summary, "teams", m, "qlearn") and _find(summary, "teams", m, "homogeneous")]
+        out.append(f"\nQ-learning / homogeneous, per map: {', '.join(f'{r:.2f}' for r in ratio)}\n")
+    if any(s["experiment"] == "tuned" for s in summary):
+        out.append("Figure 6 — mean iterations (cleared/runs) with per-map tuned parameters:\n")
+        out.append("| map | homogeneous hand-coded | Q-learning, paper's Table 2 | Q-learning, our tuning |")
+        out.append("|---|---|---|---|")
+        for m in maps:
+            out.append(f"| {m} | {_cell(_find(summary, 'tuned', m, 'homogeneous'))} | "
+                       f"{_cell(_find(summary, 'tuned', m, 'qlearn_tuned', 'paper'))} | "
+                       f"{_cell(_find(summary, 'tuned', m, 'qlearn_tuned', 'ours'))} |")
+        out.append("")
+    best = best_tuning(summary)
+    if best:
+        from .grid import PAPER_TUNED
+        out.append("Table 2 — best (learning rate, exploration rate, exploration decay) per map:\n")
+        out.append("| map | ours | paper | paper's cell in our search: mean iterations (rank of "
+                   f"{len({(s['learning_rate'], s['exploration_rate'], s['exploration_decay']) for s in summary if s['experiment'] == 'tune'})}) |")
+        out.append("|---|---|---|---|")
+        for m, v in best.items():
+            cells = sorted((s for s in summary if s["experiment"] == "tune" and s["map"] == m), key=lambda s: s["mean"])
+            p = PAPER_TUNED.get(m)
+            rank = next((k + 1 for k, s in enumerate(cells)
+                         if (s["learning_rate"], s["exploration_rate"], s["exploration_decay"]) == p), None)
+            pm = next((s["mean"] for s in cells if (s["learning_rate"], s["exploration_rate"],
+                                                    s["exploration_decay"]) == p), None)
+            out.append(f"| {m} | {v} | {p} | {'—' if pm is None else f'{pm:,.0f} ({rank})'} |")
+        out.append("")
+    xs, ys = sweep_points(summary)
+    if xs:
+        cells = [s for s in summary if s["experiment"] == "sweep"]
+        sizes = sorted({s["team_size"] for s in cells})
+        rfs = sorted({s["reward_fn"] for s in cells})
+        out.append("Figure 7 — mean iterations over the maps, per reward function and team size:\n")
+        out.append("| reward | " + " | ".join(str(k) for k in sizes) + " |")
+        out.append("|---|" + "---|" * len(sizes))
+        for rf in rfs:
+            row = []
+            for k in sizes:
+                c = [s["mean"] for s in cells if s["reward_fn"] == rf and s["team_size"] == k]
+                row.append(f"{np.mean(c):,.0f}" if c else "—")
+            out.append(f"| {rf} | " + " | ".join(row) + " |")
+        out.append("| paper's curve | " + " | ".join(f"{paper_curve(k):,.0f}" for k in sizes) + " |")
+        if len(set(xs)) >= 3:
+            f = fit_curve(xs, ys)
+            out.append(f"\nFit of C·K^(Z·x^M) to the {f['points']} points: C = {f['C']:.4g}, K = {f['K']:.4g} "
+                       f"(Z = 1.1 fixed), M = {f['M']:.3f}, R² (log) = {f['r2_log']:.3f}; "
+                       "the paper: C = 99.6, K = 10091, Z = 1.1, M = −0.16.")
+        means = {(rf, k): float(np.mean(c)) for rf in rfs for k in sizes
+                 if (c := [s["mean"] for s in cells if s["reward_fn"] == rf and s["team_size"] == k])}
+        spread = [(k, max(v) / min(v)) for k in sizes if (v := [means[rf, k] for rf in rfs if (rf, k) in means])]
+        falls = [means[rf, sizes[0]] / means[rf, sizes[-1]] for rf in rfs if (rf, sizes[0]) in means
+                 and (rf, sizes[-1]) in means]
+        out.append("Spread of the reward functions at each team size (max/min of their means): "
+                   + ", ".join(f"{k}: {r:.2f}" for k, r in spread)
+                   + (f"; from {sizes[0]} to {sizes[-1]} robots the mean falls {min(falls):.1f}-{max(falls):.1f}x."
+                      if falls else "."))
+    return "\n".join(out) + "\n"
