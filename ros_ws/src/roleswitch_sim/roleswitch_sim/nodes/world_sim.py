@@ -187,7 +187,9 @@ class WorldSim(Node):
             self.create_subscription(Twist, "/enemy/cmd_vel", self._enemy_cmd, 10)
         self.finished_reported = False
         self._new_world()
-        period = 1.0 / typed_param(self, "rate_hz", float) if self.mode == "realtime" else 0.002
+        # lockstep steps on the last answer (in its callback); this timer only watches the
+        # timeouts and re-sends, so it can be slow: every wake-up of the executor costs.
+        period = 1.0 / typed_param(self, "rate_hz", float) if self.mode == "realtime" else 0.02
         self.create_timer(period, self._tick)
         self.create_timer(1.0, self._publish_markers)
         self.get_logger().info(f"map {self.spec.name}, {self.n} robots, {self.mode}, enemy "
@@ -223,6 +225,10 @@ class WorldSim(Node):
     def _on_answer(self, io: RobotIO, k: int) -> None:
         if k == self.iteration and not self.waiting:
             self.latencies.append(time.monotonic() - self.sent_first)
+            if self.mode == "lockstep" and self.w.W[0, L.W_DONE] == 0 and all(
+                    r.answered >= k or r is io or self.w.R[0, r.index, R_STATUS] != 0.0 for r in self.robots):
+                io.answered = k
+                self._advance(lambda r: r.answered >= k)   # the last answer: step now, not at the next tick
 
     @property
     def iteration(self) -> int:

@@ -112,6 +112,7 @@ from .layout import (
     WP_EN_WAIT,
     WP_FIX_RADIUS,
     WP_FOV,
+    WP_FROZEN_COMMANDS,
     WP_GRAB,
     WP_HAZARD_MAX,
     WP_HEIGHT,
@@ -613,8 +614,10 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, pa
                 no = sense_obstacles(i, R, obstacles, wp, ob_b, ob_d)
                 for j in range(no):
                     add_obstacle(P[i], ob_b[j], ob_d[j], params[i])
+    frozen = wp[WP_FROZEN_COMMANDS] > 0.0
     for i in range(n):
-        robot_step(R[i], P[i], Q[i], V[i], params[i], states, 1 + i)
+        if not frozen:
+            robot_step(R[i], P[i], Q[i], V[i], params[i], states, 1 + i)
         R[i, R_EV_DELIVERED] = 0.0
         R[i, R_EV_FIXED] = 0.0
         R[i, R_EV_REPAIRED] = 0.0

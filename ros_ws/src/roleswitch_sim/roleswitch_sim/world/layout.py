@@ -64,7 +64,8 @@ WP_EN_FIRST_WAIT = 24
 WP_SONAR_PERCEPT = 25      # 1: robots avoid obstacles from the 16 sonar ranges (as on the real robot);
                            # 0: from the nearest point of every object (MissionLab's obstacle list, faster)
 WP_EN_TELEOP = 26          # 1: a human drives the enemy (world_sim, /enemy/cmd_vel); 0: scripted
-N_WP = 27
+WP_FROZEN_COMMANDS = 27    # 1: robots keep their last commands (no robot_step): the world's own cost (bench)
+N_WP = 28
 
 # Events of the last iteration E[b, i, EV_*]: how many times each happened to/by robot i.
 EV_PICKED = 0          # i picked a mine up with its electromagnet
