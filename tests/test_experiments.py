@@ -70,7 +70,7 @@ def test_run_task_is_deterministic_and_reports_every_field():
 def test_paper_grid_contains_table_2_and_sizes():
     cells = set(grid.tune_grid(quick=False))
     assert all(v in cells for v in grid.PAPER_TUNED.values()) and len(cells) == len(grid.tune_grid(quick=False))
-    assert len(grid.tune_grid(quick=False, full_product=True)) == 2 * 4 * 5
+    assert len(grid.tune_grid(quick=False, full_product=True)) == 2 * 4 * 4   # Table 2: 2 rates, 4 rates, 4 decays
     plan = grid.Plan(grid.PAPER_MAPS, 3, 2, 1)
     assert len(grid.teams_tasks(plan)) == 7 * 4
     sweep = grid.sweep_tasks(plan)

@@ -107,9 +107,11 @@ def test_a_pole_cut_by_the_image_edge_is_rejected():
     edge = math.degrees(CAM.hfov / 2)
     assert DET.detect(view(at("MINE", 3.0, edge)), CAM) == []          # half outside, left edge
     assert DET.detect(view(at("MINE", 3.0, -edge)), CAM) == []         # right edge
-    near = DET.detect(view(at("MINE", 0.3, 0.0)), CAM)                 # ends out of the frame: middle band whole
+    assert DET.detect(view(at("MINE", 0.3, 0.0)), CAM) == []           # ends out of the frame: partial, rejected
+    reader = BarcodeDetector(PAL, read_cut_ends=True)                   # the robot's node reads such near poles
+    near = reader.detect(view(at("MINE", 0.3, 0.0)), CAM)
     assert [d.kind for d in near] == ["MINE"] and abs(near[0].range - 0.3) < 0.03 and near[0].confidence <= 0.5
-    assert DET.detect(view(at("MINE", 0.12, 0.0)), CAM) == []          # only the middle band: not a pole
+    assert reader.detect(view(at("MINE", 0.12, 0.0)), CAM) == []       # only the middle band: not a pole
 
 
 def test_distractors_give_no_detection():

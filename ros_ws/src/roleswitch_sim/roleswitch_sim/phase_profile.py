@@ -28,23 +28,36 @@ set_cache_scope(_WORLD / "kernel.py", _WORLD / "layout.py", __file__)   # these 
 
 
 @njit
-def _sense(R, P, M, K, Wb, obstacles, wp, params, reps):
+def _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, bk, bb, br, bi, ob, od) -> int:
+    """Every robot's percept, as world_iteration builds it."""
+    c = 0
+    for i in range(R.shape[0]):
+        clear_percept(P[i])
+        nb = kernel.sense_blobs(i, R, M, K, Wb, sight, wp, bk, bb, br, bi)
+        for j in range(nb):
+            add_blob(P[i], bk[j], bb[j], br[j], bi[j], params[i])
+        no = kernel.sense_obstacles(i, R, obstacles, wp, ob, od)
+        for j in range(no):
+            add_obstacle(P[i], ob[j], od[j], params[i])
+        c += nb
+    return c
+
+
+@njit
+def _buffers(R, M, K, obstacles):
     n = R.shape[0]
-    sight = kernel.line_of_sight_table(obstacles)
     nbuf = n + K.shape[0] + M.shape[0] + 4
-    bk, bb, br, bi = np.empty(nbuf, np.int64), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf)
-    ob, od = np.empty(n + obstacles.shape[0] + 4), np.empty(n + obstacles.shape[0] + 4)
+    return (np.empty(nbuf, np.int64), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf),
+            np.empty(n + obstacles.shape[0] + 4), np.empty(n + obstacles.shape[0] + 4))
+
+
+@njit
+def _sense(R, P, M, K, Wb, obstacles, wp, params, reps):
+    sight = kernel.line_of_sight_table(obstacles)
+    bk, bb, br, bi, ob, od = _buffers(R, M, K, obstacles)
     c = 0
     for _ in range(reps):
-        for i in range(n):
-            clear_percept(P[i])
-            nb = kernel.sense_blobs(i, R, M, K, Wb, sight, wp, bk, bb, br, bi)
-            for j in range(nb):
-                add_blob(P[i], bk[j], bb[j], br[j], bi[j], params[i])
-            no = kernel.sense_obstacles(i, R, obstacles, wp, ob, od)
-            for j in range(no):
-                add_obstacle(P[i], ob[j], od[j], params[i])
-            c += nb
+        c += _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, bk, bb, br, bi, ob, od)
     return c
 
 
@@ -75,21 +88,11 @@ def _physics(R, M, K, Wb, H, E, S, obstacles, wp, reps):
 @njit
 def _world_alone(R, P, M, K, Wb, H, E, S, obstacles, wp, params, reps):
     """Sensing + world rules with the robots' last commands frozen: the world's own cost."""
-    n = R.shape[0]
     sight = kernel.line_of_sight_table(obstacles)
-    nbuf = n + K.shape[0] + M.shape[0] + 4
-    bk, bb, br, bi = np.empty(nbuf, np.int64), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf)
-    ob, od = np.empty(n + obstacles.shape[0] + 4), np.empty(n + obstacles.shape[0] + 4)
+    bk, bb, br, bi, ob, od = _buffers(R, M, K, obstacles)
     R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
     for rep in range(reps):
-        for i in range(n):
-            clear_percept(P[i])
-            nb = kernel.sense_blobs(i, R, M, K, Wb, sight, wp, bk, bb, br, bi)
-            for j in range(nb):
-                add_blob(P[i], bk[j], bb[j], br[j], bi[j], params[i])
-            no = kernel.sense_obstacles(i, R, obstacles, wp, ob, od)
-            for j in range(no):
-                add_obstacle(P[i], ob[j], od[j], params[i])
+        _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, bk, bb, br, bi, ob, od)
         kernel.world_rules(R, M, K, Wb, H, S, obstacles, wp, E)
         if rep % 200 == 199:          # back to the mid-run state now and then
             R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0

@@ -12,6 +12,7 @@
     palette: ""             # '' = the installed roleswitch_robot/config/palette.yaml
     mount_height: 0.5       # [m] camera lens above the floor
     tilt: 0.0               # [rad] pitch down
+    read_cut_ends: true     # read a pole whose top/bottom band leaves the frame (a mine in the last 0.5 m)
 /**/role_selector:
   ros__parameters:
     controller: qlearn      # qlearn | handcoded | fixed

@@ -56,7 +56,7 @@ from ..core.percept import add_blob, add_obstacle, new_percept
 from ..core.robot import begin_step, behave, update_memory
 from ..core.roles import FORAGER, MECHANIC, ROLES
 from ..core.teams import FIXED
-from .convert import MessageError, blobs_to_tuples, cloud_to_echoes, iteration_of
+from .convert import MessageError, apply_reward_event, blobs_to_tuples, cloud_to_echoes, iteration_of
 from .spin import param_descriptor, run_node, typed_param
 
 VISITED_CELLS = 32
@@ -127,12 +127,7 @@ class Behaviour(Node):
         self.r[R_HOLDING] = 1.0 if msg.holding_mine else 0.0
 
     def _event(self, msg: BehaviourEvent) -> None:
-        if msg.event == BehaviourEvent.MINE_DELIVERED:
-            self.r[R_EV_DELIVERED] += 1.0
-        elif msg.event == BehaviourEvent.ROBOT_FIXED:
-            self.r[R_EV_FIXED] += 1.0
-        elif msg.event == BehaviourEvent.REPAIRED:
-            self.r[R_EV_REPAIRED] = 1.0
+        apply_reward_event(self.r, msg.event)
 
     # ------------------------------------------------------------------ decision
     def _role(self, msg: Role) -> None:

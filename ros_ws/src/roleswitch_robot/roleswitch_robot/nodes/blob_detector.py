@@ -26,7 +26,9 @@ class BlobDetector(Node):
         self.declare_parameter("palette", "", d(description="palette YAML ('' = installed default)"))
         self.declare_parameter("mount_height", Camera().mount_height, d(description="[m] lens above the floor"))
         self.declare_parameter("tilt", 0.0, d(description="[rad] camera pitch down"))
-        self.detector = BarcodeDetector.from_yaml(typed_param(self, "palette", str) or None)
+        self.declare_parameter("read_cut_ends", True, d(description="read poles cut at the top/bottom (near ones)"))
+        self.detector = BarcodeDetector.from_yaml(typed_param(self, "palette", str) or None,
+                                                  read_cut_ends=typed_param(self, "read_cut_ends", bool))
         self.mount = typed_param(self, "mount_height", float)
         self.tilt = typed_param(self, "tilt", float)
         self.camera: Camera | None = None

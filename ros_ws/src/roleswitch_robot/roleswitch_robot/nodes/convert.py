@@ -110,3 +110,20 @@ def blobs_to_tuples(msg) -> list[tuple[int, float, float, float]]:
             continue
         out.append((int(b.kind), float(b.bearing), float(b.range), float(b.object_id)))
     return out
+
+
+def apply_reward_event(r: np.ndarray, event: int) -> bool:
+    """Fold a BehaviourEvent into the core's event flags of robot row r (what the world sets
+    in the engine); True when it was one of them."""
+    from roleswitch_msgs.msg import BehaviourEvent
+
+    from ..core.layout import R_EV_DELIVERED, R_EV_FIXED, R_EV_REPAIRED
+    if event == BehaviourEvent.MINE_DELIVERED:
+        r[R_EV_DELIVERED] += 1.0
+    elif event == BehaviourEvent.ROBOT_FIXED:
+        r[R_EV_FIXED] += 1.0
+    elif event == BehaviourEvent.REPAIRED:
+        r[R_EV_REPAIRED] = 1.0
+    else:
+        return False
+    return True

@@ -34,7 +34,7 @@ from ..core.robot import select_role_bits
 from ..core.roles import N_ROLES, ROLES, role_index
 from ..core.states import N_STATES, state_index, state_name
 from ..core.teams import FIXED, HANDCODED, QLEARN
-from .convert import iteration_of
+from .convert import apply_reward_event, iteration_of
 from .spin import param_descriptor, run_node, typed_param
 
 CONTROLLERS = {"fixed": FIXED, "handcoded": HANDCODED, "qlearn": QLEARN}
@@ -97,15 +97,13 @@ class RoleSelector(Node):
         self.r[R_STATUS] = float(msg.state)
 
     def _event(self, msg: BehaviourEvent) -> None:
-        if msg.event == BehaviourEvent.MINE_DELIVERED:
-            self.r[R_EV_DELIVERED] += 1.0
-        elif msg.event == BehaviourEvent.ROBOT_FIXED:
-            self.r[R_EV_FIXED] += 1.0
-        elif msg.event == BehaviourEvent.REPAIRED:
+        if msg.event == BehaviourEvent.REPAIRED:
             ql.restart(self.r)          # as in the engine: a repaired robot starts deciding afresh
             self.r[R_STATUS] = 0.0
         elif msg.event in (BehaviourEvent.KILLED, BehaviourEvent.STUCK):
             self.r[R_STATUS] = 1.0
+        else:
+            apply_reward_event(self.r, msg.event)
 
     def _triggers(self, msg: Triggers) -> None:
         key = (msg.header.stamp.sec, msg.header.stamp.nanosec)

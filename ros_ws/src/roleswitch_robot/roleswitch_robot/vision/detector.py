@@ -7,8 +7,9 @@
    similar widths) chained top to bottom; exactly three in a chain, none branching;
 4. decode the chain's colours with the code table; unknown codes are rejected, so are
    poles touching the left or right border (possibly cut: the column is unreliable) and
-   bands of very unequal heights. A pole so near that its top or bottom band leaves the
-   frame is still read when all three colours show and the middle band is whole;
+   bands of very unequal heights, and (unless `read_cut_ends`) poles cut at the top or
+   bottom. With `read_cut_ends`, a pole so near that an end band leaves the frame is read
+   when all three colours show and the middle band is whole;
 5. bearing from the chain's centre column, range from its apparent height (top and bottom
    edges back-projected through the camera, so any tilt is handled; the middle band
    alone for a pole cut at the top or bottom, with half the confidence).
@@ -66,8 +67,13 @@ class BarcodeDetector:
     """`BarcodeDetector.from_yaml(path).detect(image_bgr, camera)` -> list[Detection]."""
 
     def __init__(self, palette: Palette, min_band_area: int = 3, min_fill: float = 0.55,
-                 max_height_ratio: float = 1.8) -> None:
+                 max_height_ratio: float = 1.8, read_cut_ends: bool = False) -> None:
+        """read_cut_ends: also read a pole whose top or bottom band leaves the frame (all
+        three colours seen, the middle band whole; range from the middle band). Off by
+        default: a partial pole is rejected. The robot's blob_detector turns it on, or a
+        forager would lose a mine pole in the last half metre before its electromagnet."""
         self.palette = palette
+        self.read_cut_ends = read_cut_ends
         self.min_band_area = min_band_area
         self.min_fill = min_fill
         self.max_height_ratio = max_height_ratio
@@ -147,6 +153,8 @@ class BarcodeDetector:
         if x0 <= 0 or x1 >= shape[1]:
             return None                             # cut by a side: its column (bearing) is unknown
         cut = y0 <= 0 or y1 >= shape[0]             # so near that an end band leaves the frame
+        if cut and not self.read_cut_ends:
+            return None
         hs = [b.h for b in chain]
         whole = [h for k, h in enumerate(hs) if not (cut and ((k == 0 and y0 <= 0) or (k == 2 and y1 >= shape[0])))]
         if max(whole) > self.max_height_ratio * min(whole) + 1 or max(hs) > self.max_height_ratio * hs[1] + 1:

@@ -2,7 +2,7 @@
 
     ros2 run roleswitch_sim experiments {teams,tune,tuned,sweep,policy,all}
         [--maps 1,2,...] [--trials N] [--training-trials N] [--seed S] [--out DIR]
-        [--workers N] [--scheduler ADDRESS] [--quick] [--policies DIR]
+        [--workers N] [--scheduler ADDRESS] [--quick] [--full-tune] [--policies DIR]
 
 `report` prints the markdown tables of docs/REPRODUCTION.md from the runs in --out.
 Writes into --out: runs.jsonl (one JSON object per evaluated run), summary.csv, the
@@ -74,6 +74,8 @@ def parser() -> argparse.ArgumentParser:
                     help="local worker processes (default: all cores)")
     ap.add_argument("--scheduler", default=None, help="address of a Dask scheduler (default: a local process pool)")
     ap.add_argument("--quick", action="store_true", help="smoke-sized: few maps, trials and iterations")
+    ap.add_argument("--full-tune", action="store_true",
+                    help="tune over the full product of Table 2's values (32 cells per map, ~2.5x the tuning time)")
     ap.add_argument("--policies", default=None,
                     help="where `policy` writes policy files (default: policies/, with --quick OUT/policies)")
     return ap
@@ -149,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     trials = a.trials or base["trials"]
     training = a.training_trials if a.training_trials is not None else base["training_trials"]
     maps = _maps(a.maps, QUICK["maps"] if a.quick else grid.PAPER_MAPS)
-    plan = grid.Plan(maps, trials, training, a.seed, base.get("max_iterations", 1_000_000), a.quick)
+    plan = grid.Plan(maps, trials, training, a.seed, base.get("max_iterations", 1_000_000), a.quick, a.full_tune)
     out = Path(a.out)
     if a.command == "report":        # the tables of docs/REPRODUCTION.md from what --out holds
         if not (out / "runs.jsonl").exists():

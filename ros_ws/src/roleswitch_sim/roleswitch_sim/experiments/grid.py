@@ -22,7 +22,7 @@ PAPER_TUNED = {
 }
 # The tune grid: a small factorial around QLEARN's values plus every triple of Table 2, so
 # the paper's choice for each map is always a candidate (14 cells; the full product of
-# Table 2's values, 40 cells, is `tune_grid(full_product=True)`: 3x the time).
+# Table 2's values, 32 cells, is `tune_grid(full_product=True)`, --full-tune: 2.5x the time).
 TUNE_LEARNING_RATES = (0.1, 0.3)
 TUNE_EXPLORATION_RATES = (0.1, 0.3)
 TUNE_EXPLORATION_DECAYS = (0.9, 0.99)
@@ -43,6 +43,7 @@ class Plan:
     seed: int
     max_iterations: int = 1_000_000
     quick: bool = False
+    full_tune: bool = False          # tune over the full product of Table 2's values (32 cells)
 
 
 def _q(plan: Plan, experiment: str, m: str, team: str, size: int, rates: tuple[float, float, float],
@@ -77,7 +78,8 @@ def tune_grid(quick: bool, full_product: bool = False) -> list[tuple[float, floa
 def tune_tasks(plan: Plan) -> list[Task]:
     # tuning uses fewer evaluated worlds per cell than the final comparison: it is a search
     n = max(2, plan.trials // 2)
-    return [_q(plan, "tune", m, "qlearn", 6, r, trials=n) for m in plan.maps for r in tune_grid(plan.quick)]
+    return [_q(plan, "tune", m, "qlearn", 6, r, trials=n) for m in plan.maps
+            for r in tune_grid(plan.quick, plan.full_tune)]
 
 
 def tuned_tasks(plan: Plan, ours: dict[str, tuple[float, float, float]]) -> list[Task]:
