@@ -85,6 +85,7 @@ class Behaviour(Node):
         self.r = new_robot_row(0.0, 0.0, 0.0, FORAGER, FIXED)
         self.visited = np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16)
         self.blobs: Blobs | None = None
+        self.pending_role: Role | None = None
         self.echoes: list[tuple[float, float]] = []
         self.last_blobs_wall = -math.inf
         self.done_stamp: tuple[int, int] | None = None
@@ -107,6 +108,9 @@ class Behaviour(Node):
     def _blobs(self, msg: Blobs) -> None:
         self.blobs = msg
         self.last_blobs_wall = time.monotonic()
+        pending, self.pending_role = self.pending_role, None
+        if pending is not None:          # its role came first (callbacks of two topics race)
+            self._role(pending)
 
     def _sonar(self, msg: PointCloud2) -> None:
         try:
@@ -133,7 +137,8 @@ class Behaviour(Node):
     def _role(self, msg: Role) -> None:
         b = self.blobs
         if b is None or (b.header.stamp.sec, b.header.stamp.nanosec) != (msg.header.stamp.sec, msg.header.stamp.nanosec):
-            return      # the role of other blobs than the ones we hold (a lost message): wait for the next
+            self.pending_role = msg     # the role of blobs not here yet: decide when they come
+            return
         key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
         if key == self.done_stamp:
             return      # a repeated iteration (the world re-sent it): answer once
