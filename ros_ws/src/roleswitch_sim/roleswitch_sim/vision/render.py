@@ -64,8 +64,10 @@ class Renderer:
             img[c:d, a:b] = bgr
 
     def render(self, x: float, y: float, theta: float, poles: Iterable[Pole],
-               obstacles: np.ndarray | Sequence = ()) -> np.ndarray:
-        """The image of a camera on a robot at (x, y, theta) in the world frame."""
+               obstacles: np.ndarray | Sequence = (), frame: tuple[int, ...] | None = None) -> np.ndarray:
+        """The image of a camera on a robot at (x, y, theta) in the world frame. `frame`
+        (e.g. (iteration, robot)) fixes the noise of that frame: rendering it again gives
+        the same image (otherwise each call draws the next noise)."""
         p = self.palette
         ct, st = math.cos(theta), math.sin(theta)
         items = []      # (depth X, pole kind or None for an obstacle, lateral Y, radius)
@@ -85,7 +87,7 @@ class Renderer:
                 bh, z0 = p.band_height, p.base_height
                 bands = self._bands[kind]
                 self._draw(img, X, Y, r, [(z0 + (2 - k) * bh, z0 + (3 - k) * bh, bands[k]) for k in range(3)])
-        return self._effects(img)
+        return self._effects(img, frame)
 
     def _draw(self, img, X, Y, r, spans) -> None:
         cam = self.camera
@@ -103,7 +105,7 @@ class Renderer:
                 continue
             self._rect(img, u - half, u + half, top[1], bot[1], bgr)
 
-    def _effects(self, img: np.ndarray) -> np.ndarray:
+    def _effects(self, img: np.ndarray, frame: tuple[int, ...] | None = None) -> np.ndarray:
         e = self.effects
         if e.brightness != 1.0:
             img = cv2.convertScaleAbs(img, alpha=e.brightness)
@@ -114,7 +116,8 @@ class Renderer:
                 h, w = img.shape[:2]
                 self._noise = self._rng.normal(0.0, e.noise_sigma, (2 * h, 2 * w, 3)).astype(np.int16)
             h, w = img.shape[:2]
-            oy, ox = int(self._rng.integers(0, h)), int(self._rng.integers(0, w))
+            rng = self._rng if frame is None else np.random.default_rng((self.effects.seed, *frame))
+            oy, ox = int(rng.integers(0, h)), int(rng.integers(0, w))
             img = np.clip(img.astype(np.int16) + self._noise[oy:oy + h, ox:ox + w], 0, 255).astype(np.uint8)
         return img
 
@@ -144,7 +147,11 @@ def world_poles(worlds, b: int, i: int) -> list[Pole]:
 
 
 def render_robot_view(renderer: Renderer, worlds, b: int, i: int) -> np.ndarray:
-    """Robot i's camera image in world b."""
+    """Robot i's camera image in world b; its noise is fixed by (iteration, i), so a
+    re-sent frame is the same image and a lockstep run does not depend on re-sends."""
     from roleswitch_robot.core.layout import R_TH, R_X, R_Y
+
+    from ..world.layout import W_ITER
     r = worlds.R[b, i]
-    return renderer.render(r[R_X], r[R_Y], r[R_TH], world_poles(worlds, b, i), worlds.obstacles)
+    return renderer.render(r[R_X], r[R_Y], r[R_TH], world_poles(worlds, b, i), worlds.obstacles,
+                           frame=(int(worlds.W[b, W_ITER]), i))
