@@ -14,7 +14,7 @@ def warm() -> float:
     t0 = time.perf_counter()
     from roleswitch_robot.core import qlearner as ql
     from roleswitch_robot.core import rng
-    from roleswitch_robot.core.layout import new_robot_row
+    from roleswitch_robot.core.layout import VISITED_CELLS, new_robot_row
     from roleswitch_robot.core.params import RobotParams
     from roleswitch_robot.core.percept import percept_from_blobs
     from roleswitch_robot.core.robot import begin_step, behave, select_role_bits, update_memory
@@ -34,7 +34,7 @@ def warm() -> float:
     p = percept_from_blobs([(1, 0.1, 5.0, -1.0), (2, 0.0, 3.0, -1.0)], [(0.2, 0.5)], params)
     detect_enemy(p), detect_dead(p), is_invasion(p, params), is_dieoff(p, params), threshold(params)
     select_role_bits(r, q, params, states, 0, 8)
-    visited = np.zeros((32, 32), np.uint16)
+    visited = np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16)
     if begin_step(r):
         update_memory(r, p)
         behave(r, p, 0, params, visited, states, 0)

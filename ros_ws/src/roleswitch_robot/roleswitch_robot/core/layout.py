@@ -38,6 +38,8 @@ R_DELIVERED, R_FIXES = 42, 43            # totals
 R_GOAL_X, R_GOAL_Y = 44, 45              # current MOVE_TO goal (for logs and pictures)
 N_ROBOT = 46
 
+VISITED_CELLS = 32   # the AVOID_PAST map of a robot: 32 x 32 cells of past_cell (2 m), wrapping (schemas.py)
+
 REASONS = ("start", "event", "triggers", "timeout")
 
 

@@ -49,6 +49,7 @@ from ..core.layout import (
     R_W,
     R_X,
     R_Y,
+    VISITED_CELLS,
     new_robot_row,
 )
 from ..core.params import RobotParams
@@ -58,8 +59,6 @@ from ..core.roles import FORAGER, MECHANIC, ROLES
 from ..core.teams import FIXED
 from .convert import MessageError, apply_reward_event, blobs_to_tuples, cloud_to_echoes, iteration_of
 from .spin import param_descriptor, run_node, typed_param
-
-VISITED_CELLS = 32
 
 
 class Behaviour(Node):

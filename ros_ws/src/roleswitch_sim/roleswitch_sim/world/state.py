@@ -13,7 +13,7 @@ import numpy as np
 from roleswitch_robot.core import qlearner as ql
 from roleswitch_robot.core import rng as _rng
 from roleswitch_robot.core.fsa import initial_state
-from roleswitch_robot.core.layout import N_ROBOT, R_FSA, new_robot_row
+from roleswitch_robot.core.layout import N_ROBOT, R_FSA, VISITED_CELLS, new_robot_row
 from roleswitch_robot.core.params import N_PARAMS, RobotParams
 from roleswitch_robot.core.percept import N_PERCEPT
 from roleswitch_robot.core.roles import N_ROLES
@@ -76,7 +76,6 @@ from .layout import (
 )
 from .maps import MapSpec
 
-VISITED_CELLS = 32          # the AVOID_PAST map: 32 x 32 cells of 2 m (wraps beyond 64 m)
 MAX_ITERATIONS = 1_000_000  # the paper's cap, also the score of a run in which every robot died
 ROBOT_RADIUS = 0.25         # [m]
 MAX_SPEED = 0.75            # [m/s] the world's clamp (the robots cruise at their own max_speed)
