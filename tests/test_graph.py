@@ -15,6 +15,7 @@ from conftest import ROOT, requires_ros, spin_until
 pytestmark = [requires_ros]
 
 ROBOT_NODES = ("blob_detector", "trigger_node", "role_selector", "behaviour")
+ATTACK_ITERATIONS = 300    # lab, enemy out at 100: the seed-3 run intercepts at 220, delivers at 232
 LAB_YAML = ROOT / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "maps" / "lab.yaml"
 
 
@@ -38,7 +39,8 @@ def start_graph(processes, tmp_path, n=2, world=None, robot=None, selector=None,
              "image_noise": 2.0} | (world or {})
     procs = {"world_sim": processes.run("roleswitch_sim", "world_sim", params=world, log=tmp_path / "world_sim.log")}
     for i in range(1, n + 1):
-        common = {"robot_index": i, "seed": 3, "mine_range": 6.0, "use_markers": 0.0} | (robot or {})
+        common = {"robot_index": i, "seed": 3, "mine_range": 6.0, "use_markers": 0.0,
+                  "lockstep": world["mode"] == "lockstep"} | (robot or {})
         for name in ROBOT_NODES:
             params = dict(common)
             if name == "role_selector":
@@ -114,15 +116,38 @@ def test_two_robots_deliver_a_mine_end_to_end_and_namespaces_never_cross(process
     assert frames == {1: {"robot1/camera"}, 2: {"robot2/camera"}}
 
 
-def test_a_scripted_enemy_attack_is_intercepted_by_a_soldier(processes, rclpy_context, tmp_path):
-    start_graph(processes, tmp_path, world={"map": lab_variant(tmp_path, first_wait=100, wait=300)})
-    obs = Observer(rclpy_context)
-    ok = obs.until(lambda: obs.get("intercepts") >= 1, 240)
-    assert ok, f"no intercept by iteration {obs.get('iteration')}, deaths {obs.get('deaths')}\n" + _dump_logs(tmp_path)
-    obs.until(lambda: any("ENEMY_INTERCEPTED" in e for e in obs.events.values()), 10)
-    who = [i for i, e in obs.events.items() if "ENEMY_INTERCEPTED" in e]
-    assert who, obs.events
-    assert "FORAGER" in obs.roles[who[0]] and "SOLDIER" in obs.roles[who[0]]   # it switched
+def _run_to_the_end(processes, tmp_path, name: str, world: dict, timeout: float = 180) -> dict:
+    """One whole lockstep run (world_sim exits at max_iterations); its summary.json."""
+    import json
+    out = tmp_path / name
+    out.mkdir()
+    procs = start_graph(processes, out, world={"exit_on_finish": True, "out_dir": str(out),
+                                               "lockstep_timeout": 5.0} | world)
+    try:
+        procs["world_sim"].wait(timeout)
+    except Exception:  # noqa: BLE001 - report with the logs below
+        pass
+    for p in procs.values():
+        processes.stop(p)
+    assert (out / "summary.json").exists(), f"{name} did not finish in {timeout} s\n" + _dump_logs(out)
+    return json.loads((out / "summary.json").read_text())
+
+
+def test_a_scripted_enemy_attack_is_intercepted_by_a_soldier_and_a_run_is_reproducible(processes, tmp_path):
+    """(b) and lockstep reproducibility: the same seed twice gives the same world, bit for bit."""
+    world = {"map": lab_variant(tmp_path, first_wait=100, wait=300), "max_iterations": ATTACK_ITERATIONS}
+    first = _run_to_the_end(processes, tmp_path, "run1", world)
+    assert first["intercepts"] >= 1 and first["mines_delivered"] >= 1, first
+    assert first["lockstep_timeouts"] == 0, first
+    log = (tmp_path / "run1" / "world_sim.log").read_text()
+    who = [r for r, counts in first["events"].items() if counts.get("ENEMY_INTERCEPTED")]
+    assert who, first
+    assert first["role_shares"][who[0]]["FORAGER"] > 0 and first["role_shares"][who[0]]["SOLDIER"] > 0, first
+    second = _run_to_the_end(processes, tmp_path, "run2", world)
+    same = ("iterations", "mines_delivered", "intercepts", "deaths", "repairs", "role_shares", "state_digest")
+    assert {k: second[k] for k in same} == {k: first[k] for k in same}, (first, second, log[-2000:])
+    print(f"intercept run: {first['intercepts']} intercepts in {first['iterations']} iterations, "
+          f"{first['iterations_per_s']} it/s, digest {first['state_digest']} twice")
 
 
 def test_a_dead_robot_is_repaired_by_a_mechanic(processes, rclpy_context, tmp_path):
@@ -159,7 +184,8 @@ def test_killing_one_behaviour_stops_that_robot_and_a_restart_resumes(processes,
     assert np.allclose(obs.poses[1][-1][2:], x1)
     # ... and moves again after a restart
     processes.run("roleswitch_robot", "behaviour", namespace="/robot1", params={"robot_index": 1, "seed": 3,
-                                                                                 "mine_range": 6.0, "use_markers": 0.0},
+                                                                                 "mine_range": 6.0, "use_markers": 0.0,
+                                                                                 "lockstep": True},
                   log=tmp_path / "robot1_behaviour_restarted.log")
     assert obs.until(lambda: np.hypot(obs.poses[1][-1][2] - x1[0], obs.poses[1][-1][3] - x1[1]) > 0.05, 60), \
         _dump_logs(tmp_path)

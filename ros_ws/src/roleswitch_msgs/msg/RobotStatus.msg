@@ -9,3 +9,4 @@ bool alive                    # state == ALIVE
 string colour                 # colour the robot shows: "blue" alive, "yellow" dead
 bool holding_mine             # carrying a mine on the electromagnet
 uint64 iteration              # world iteration
+uint32 event_count            # BehaviourEvents the world published with this stamp (simulation; 0 on hardware)

@@ -8,6 +8,8 @@ published continuously (`cmd_rate`), set to zero when perception goes stale (no 
 robot parameter of the core (RobotParams) is a ROS parameter of the same name.
 Events (`events`) come from the world in simulation; `self_report_events` makes this
 node publish MINE_DELIVERED / ROBOT_FIXED itself from its FSA, for a real robot.
+`lockstep` (simulation): iteration k is decided on the blobs, role, pose, sonar, status
+and events all stamped k (StampSync), so a seed gives one run whatever the callback order.
 """
 from __future__ import annotations
 
@@ -59,6 +61,7 @@ from ..core.roles import FORAGER, MECHANIC, ROLES
 from ..core.teams import FIXED
 from .convert import MessageError, apply_reward_event, blobs_to_tuples, cloud_to_echoes, iteration_of
 from .spin import param_descriptor, run_node, typed_param
+from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 
 
 class Behaviour(Node):
@@ -75,6 +78,8 @@ class Behaviour(Node):
         self.declare_parameter("self_report_events", False, d(description="publish reward events from the FSA"))
         self.declare_parameter("seed", 1, d(description="random seed"))
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
+        self.declare_parameter("lockstep", False, d(description="simulation: decide on the inputs stamped with the "
+                                                                "same iteration (reproducible runs)"))
         self.params = defaults.replace(**{f.name: typed_param(self, f.name, float) for f in dataclasses.fields(RobotParams)}).array()
         self.dt = typed_param(self, "dt", float)
         self.radius, self.sonar_max = typed_param(self, "robot_radius", float), typed_param(self, "sonar_max_range", float)
@@ -89,21 +94,41 @@ class Behaviour(Node):
         self.last_blobs_wall = -math.inf
         self.done_stamp: tuple[int, int] | None = None
         self.cmd = Twist()
+        self.last_state: BehaviourState | None = None
+        self.sync = StampSync(("blobs", "role", "pose", "sonar", STATUS), self._iteration_ready,
+                              with_events=not self.self_report, on_repeat=self._answer_again) if typed_param(self, "lockstep", bool) else None
         self.p_cmd = self.create_publisher(Twist, "cmd_vel", 10)
         self.p_magnet = self.create_publisher(Bool, "electromagnet", 10)
         self.p_marker = self.create_publisher(MarkerRequest, "marker_request", 10)
         self.p_state = self.create_publisher(BehaviourState, "behaviour_state", 10)
         self.p_event = self.create_publisher(BehaviourEvent, "events", 10) if self.self_report else None
-        self.create_subscription(Blobs, "blobs", self._blobs, 10)
-        self.create_subscription(Role, "role", self._role, 10)
-        self.create_subscription(PointCloud2, "sonar/cloud", self._sonar, qos_profile_sensor_data)
-        self.create_subscription(Odometry, "pose", self._pose, 10)
-        self.create_subscription(RobotStatus, "status", self._status, 10)
-        if not self.self_report:
-            self.create_subscription(BehaviourEvent, "events", self._event, 50)
+        for msg_type, topic, name, direct, qos in (
+                (Blobs, "blobs", "blobs", self._blobs, 10), (Role, "role", "role", self._role, 10),
+                (PointCloud2, "sonar/cloud", "sonar", self._sonar, qos_profile_sensor_data),
+                (Odometry, "pose", "pose", self._pose, 10), (RobotStatus, "status", STATUS, self._status, 10),
+                (BehaviourEvent, "events", EVENTS, self._event, 50)):
+            if name == EVENTS and self.self_report:
+                continue
+            self.create_subscription(msg_type, topic, direct if self.sync is None else self._gather(name), qos)
         self.create_timer(1.0 / typed_param(self, "cmd_rate", float), self._watchdog)
 
     # ------------------------------------------------------------------ inputs
+    def _gather(self, name: str):
+        def put(msg) -> None:
+            if name == "blobs":
+                self.last_blobs_wall = time.monotonic()
+            self.sync.put(name, msg)
+        return put
+
+    def _iteration_ready(self, key, b: dict) -> None:
+        self._pose(b["pose"])
+        self._sonar(b["sonar"])
+        self._status(b[STATUS])
+        for e in b[EVENTS]:
+            self._event(e)
+        self.blobs = b["blobs"]
+        self._decide(b["role"], b["blobs"])
+
     def _blobs(self, msg: Blobs) -> None:
         self.blobs = msg
         self.last_blobs_wall = time.monotonic()
@@ -135,13 +160,15 @@ class Behaviour(Node):
     # ------------------------------------------------------------------ decision
     def _role(self, msg: Role) -> None:
         b = self.blobs
-        if b is None or (b.header.stamp.sec, b.header.stamp.nanosec) != (msg.header.stamp.sec, msg.header.stamp.nanosec):
+        if b is None or stamp_key(b) != stamp_key(msg):
             self.pending_role = msg     # the role of blobs not here yet: decide when they come
             return
-        key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if key == self.done_stamp:
+        if stamp_key(msg) == self.done_stamp:
             return      # a repeated iteration (the world re-sent it): answer once
-        self.done_stamp = key
+        self.done_stamp = stamp_key(msg)
+        self._decide(msg, b)
+
+    def _decide(self, msg: Role, b: Blobs) -> None:
         r = self.r
         r[R_ITER] = float(iteration_of(msg.header.stamp, self.dt))
         before_fsa, before_role = int(r[R_FSA]), int(r[R_ROLE])
@@ -182,23 +209,30 @@ class Behaviour(Node):
         r = self.r
         self.p_cmd.publish(self.cmd)
         self.p_magnet.publish(Bool(data=bool(r[R_MAGNET] > 0.0)))
+        s = BehaviourState()
+        s.header = role_msg.header       # the answer to this iteration (lockstep)
         if r[R_MARKER_CMD] in (MARKER_PLACE, MARKER_REMOVE):
             m = MarkerRequest()
-            m.header = role_msg.header
-            m.header.frame_id = "odom"
+            m.header.stamp, m.header.frame_id = role_msg.header.stamp, "odom"
             m.action = MarkerRequest.PLACE if r[R_MARKER_CMD] == MARKER_PLACE else MarkerRequest.REMOVE
             m.position.x, m.position.y = float(r[R_MARKER_X]), float(r[R_MARKER_Y])
             m.marker_id = max(0, int(r[R_MARKER_ID]))
             self.p_marker.publish(m)
-        s = BehaviourState()
-        s.header = role_msg.header       # the answer to this iteration (lockstep)
+            s.marker_requests.append(m)
         s.role_name = ROLES[int(r[R_ROLE])] if r[R_STATUS] == 0.0 else "NONE"
+        s.role = int(r[R_ROLE]) if r[R_STATUS] == 0.0 else Role.NONE
         s.fsa_state = FSA_NAMES[int(r[R_FSA])]
         s.holding_mine = bool(r[R_HOLDING] > 0.0)
         s.base_known = bool(r[R_BASE_KNOWN] > 0.0)
         s.base_memory.x, s.base_memory.y = float(r[R_BASE_X]), float(r[R_BASE_Y])
         s.cmd = self.cmd
+        s.electromagnet = bool(r[R_MAGNET] > 0.0)
+        self.last_state = s
         self.p_state.publish(s)
+
+    def _answer_again(self, key, name: str) -> None:
+        if name == STATUS and self.last_state is not None and stamp_key(self.last_state) == key:
+            self.p_state.publish(self.last_state)
 
     def _watchdog(self) -> None:
         if time.monotonic() - self.last_blobs_wall > self.timeout:

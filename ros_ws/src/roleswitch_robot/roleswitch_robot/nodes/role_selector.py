@@ -5,7 +5,8 @@ Parameters: controller (qlearn | handcoded | fixed), role (start / fixed role), 
 (a policy YAML to load; '' = a fresh table), learning (keep learning, or greedy frozen
 table: pure transfer), the Q-learning rates, trial (decays apply rate * decay**trial),
 seed and robot_index (its random stream), save_path (where the table is saved on the
-`save_policy` service and at shutdown; '' = not saved).
+`save_policy` service and at shutdown; '' = not saved), lockstep (simulation: decide
+iteration k once its triggers, status and events are all in — a reproducible run).
 """
 from __future__ import annotations
 
@@ -36,6 +37,7 @@ from ..core.states import N_STATES, state_index, state_name
 from ..core.teams import FIXED, HANDCODED, QLEARN
 from .convert import apply_reward_event, iteration_of
 from .spin import param_descriptor, run_node, typed_param
+from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 
 CONTROLLERS = {"fixed": FIXED, "handcoded": HANDCODED, "qlearn": QLEARN}
 Q_PARAMS = ("learning_rate", "learning_rate_decay", "exploration_rate", "exploration_decay", "discount",
@@ -62,6 +64,8 @@ class RoleSelector(Node):
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
         self.declare_parameter("save_path", "", d(description="save the table here on request and at shutdown"))
         self.declare_parameter("dt", defaults.dt, d(description="[s] per world iteration (stamps -> iterations)"))
+        self.declare_parameter("lockstep", False, d(description="simulation: decide on the triggers, status and events "
+                                                                "stamped with the same iteration"))
         ctrl = typed_param(self, "controller", str).lower()
         if ctrl not in CONTROLLERS:
             raise ValueError(f"parameter controller: expected one of {', '.join(CONTROLLERS)}, got {ctrl!r}")
@@ -88,10 +92,24 @@ class RoleSelector(Node):
         self.last_key: tuple[int, int] | None = None
         self.last_role: Role | None = None
         self.pub = self.create_publisher(Role, "role", 10)
-        self.create_subscription(Triggers, "triggers", self._triggers, 10)
-        self.create_subscription(BehaviourEvent, "events", self._event, 50)
-        self.create_subscription(RobotStatus, "status", self._status, 10)
+        self.sync = StampSync(("triggers", STATUS), self._iteration_ready, with_events=True,
+                              on_repeat=self._answer_again) if typed_param(self, "lockstep", bool) else None
+        for msg_type, topic, direct, depth in ((Triggers, "triggers", self._triggers, 10),
+                                               (BehaviourEvent, EVENTS, self._event, 50),
+                                               (RobotStatus, STATUS, self._status, 10)):
+            self.create_subscription(msg_type, topic, direct if self.sync is None else
+                                     (lambda m, name=topic: self.sync.put(name, m)), depth)
         self.create_service(Trigger, "save_policy", self._save_srv)
+
+    def _iteration_ready(self, key, b: dict) -> None:
+        self._status(b[STATUS])
+        for e in b[EVENTS]:
+            self._event(e)
+        self._triggers(b["triggers"])
+
+    def _answer_again(self, key, name: str) -> None:
+        if name == "triggers" and self.last_role is not None and stamp_key(self.last_role) == key:
+            self.pub.publish(self.last_role)
 
     def _status(self, msg: RobotStatus) -> None:
         self.r[R_STATUS] = float(msg.state)

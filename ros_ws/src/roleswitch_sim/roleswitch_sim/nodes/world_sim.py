@@ -6,15 +6,19 @@ subscribes cmd_vel, electromagnet, marker_request, and role (the world needs to 
 a SOLDIER or a MECHANIC). Global: world_status, /clock, world_markers (RViz MarkerArray),
 services reset and set_dead_pole, and /enemy/cmd_vel when `enemy:=teleop`.
 
-Modes: `realtime` steps at `rate_hz`; `lockstep` advances as soon as every live robot has
-answered the current iteration (its behaviour_state carries the iteration's stamp), or
-after `lockstep_timeout` s, re-sending the iteration's sensors every `resend` s meanwhile.
+Modes: `realtime` steps at `rate_hz` on the latest cmd_vel / electromagnet / role /
+marker_request; `lockstep` advances as soon as every robot, dead or alive, has answered
+the current iteration (its behaviour_state carries the iteration's stamp and the whole
+answer: command, magnet, role, marker request), or after `lockstep_timeout` s,
+re-sending the iteration's sensors every `resend` s meanwhile. With the robot nodes'
+`lockstep` on, a seed then gives one run, bit for bit.
 Like a Pioneer driver, a robot whose commands go silent (no answer in lockstep, no
 cmd_vel for `cmd_vel_timeout` s in real time) is stopped. Stamps are sim time
 (iteration * 0.1 s), also on /clock.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import time
@@ -70,6 +74,8 @@ EVENT_MSG = {L.EV_PICKED: BehaviourEvent.MINE_PICKED, L.EV_DELIVERED: BehaviourE
              L.EV_KILLED: BehaviourEvent.KILLED, L.EV_STUCK: BehaviourEvent.STUCK,
              L.EV_REPAIRED: BehaviourEvent.REPAIRED}
 EVENT_NAME = {v: k for k, v in vars(BehaviourEvent).items() if k.isupper() and isinstance(v, int)}
+LOGGED_EVENTS = (BehaviourEvent.MINE_DELIVERED, BehaviourEvent.ROBOT_FIXED, BehaviourEvent.ENEMY_INTERCEPTED,
+                 BehaviourEvent.KILLED, BehaviourEvent.STUCK)
 
 
 def _quat(yaw: float):
@@ -79,7 +85,7 @@ def _quat(yaw: float):
 class RobotIO:
     """One robot's topics and its latest commands."""
 
-    def __init__(self, node: Node, name: str, index: int, on_answer) -> None:
+    def __init__(self, node: Node, name: str, index: int, on_answer, lockstep: bool) -> None:
         self.name, self.index = name, index
         self.on_answer = on_answer
         ns = f"/{name}/"
@@ -95,10 +101,13 @@ class RobotIO:
         self.marker: MarkerRequest | None = None
         self.role = NO_ROLE
         self.answered = -1
-        node.create_subscription(Twist, ns + "cmd_vel", self._cmd, 10)
-        node.create_subscription(Bool, ns + "electromagnet", self._magnet, 10)
-        node.create_subscription(MarkerRequest, ns + "marker_request", self._marker, 10)
-        node.create_subscription(Role, ns + "role", self._role, 10)
+        self.answer: BehaviourState | None = None     # lockstep: the answer to `answered`
+        self.event_counts: dict[str, int] = {}
+        if not lockstep:        # lockstep takes all of these from the iteration's answer
+            node.create_subscription(Twist, ns + "cmd_vel", self._cmd, 10)
+            node.create_subscription(Bool, ns + "electromagnet", self._magnet, 10)
+            node.create_subscription(MarkerRequest, ns + "marker_request", self._marker, 10)
+            node.create_subscription(Role, ns + "role", self._role, 10)
         node.create_subscription(BehaviourState, ns + "behaviour_state", self._answer, 10)
         self.logger = node.get_logger()
 
@@ -124,8 +133,23 @@ class RobotIO:
     def _answer(self, m: BehaviourState) -> None:
         k = int(round((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9) / DT))
         if k > self.answered:
+            self.answer = m
             self.on_answer(self, k)
         self.answered = max(self.answered, k)
+
+    def take_answer(self, fresh: bool) -> None:
+        """Lockstep: the commands of this iteration are the answer's (zero when it is missing)."""
+        m = self.answer if fresh else None
+        self.cmd = (m.cmd.linear.x, m.cmd.angular.z) if m is not None else (0.0, 0.0)
+        if not all(math.isfinite(v) for v in self.cmd):
+            self.logger.warning(f"{self.name}/behaviour_state cmd with NaN: stopped", throttle_duration_sec=5)
+            self.cmd = (0.0, 0.0)
+        self.marker = None
+        if m is not None:
+            self.magnet = bool(m.electromagnet)
+            self._role(Role(role=m.role))
+            for req in m.marker_requests[:1]:
+                self._marker(req)
 
 
 class WorldSim(Node):
@@ -174,7 +198,7 @@ class WorldSim(Node):
         self.startup_timeout = typed_param(self, "startup_timeout", float)
         self.out_dir = typed_param(self, "out_dir", str)
         self.stuck_at = self._parse_stuck_at([str(x) for x in typed_param(self, "stuck_at", list) if x])
-        self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer) for i in range(self.n)]
+        self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer, self.mode == "lockstep") for i in range(self.n)]
         self.latencies: list[float] = []    # [s] image published -> behaviour_state of that iteration back
         self.missed = 0                     # realtime: answers that came after the next step
         self.p_status = self.create_publisher(WorldStatus, "/world_status", 10)
@@ -205,7 +229,10 @@ class WorldSim(Node):
         self.trails = TrailRecorder(self.w)
         for io in self.robots:
             io.answered = -1
+            io.event_counts = {}
         self.role_time = np.zeros((self.n, len(ROLES)))
+        self.digest = hashlib.blake2b(digest_size=12)    # of every iteration's world state: one seed, one digest
+        self.timeouts = 0                                # lockstep steps taken without every answer
         self.started = time.monotonic()
         self.waiting = self.mode == "lockstep"     # until every robot has answered once
         self.sent_wall = self.sent_first = -math.inf
@@ -226,7 +253,7 @@ class WorldSim(Node):
         if k == self.iteration and not self.waiting:
             self.latencies.append(time.monotonic() - self.sent_first)
             if self.mode == "lockstep" and self.w.W[0, L.W_DONE] == 0 and all(
-                    r.answered >= k or r is io or self.w.R[0, r.index, R_STATUS] != 0.0 for r in self.robots):
+                    r.answered >= k or r is io for r in self.robots):
                 io.answered = k
                 self._advance(lambda r: r.answered >= k)   # the last answer: step now, not at the next tick
 
@@ -249,7 +276,7 @@ class WorldSim(Node):
             self._advance(lambda io: now - io.cmd_wall <= self.cmd_timeout)
             return
         k = self.iteration
-        live = [io for io in self.robots if self.w.R[0, io.index, R_STATUS] == 0.0]
+        live = self.robots          # dead robots answer too: their nodes' state must stay in step
         if self.waiting and any(io.answered < 0 for io in self.robots):
             if now - self.started > self.startup_timeout:     # start without the missing ones
                 missing = [io.name for io in self.robots if io.answered < 0]
@@ -266,6 +293,7 @@ class WorldSim(Node):
         if all(io.answered >= k for io in live):
             self._advance(lambda io: io.answered >= k)
         elif now - self.sent_first > self.timeout:
+            self.timeouts += 1
             self._advance(lambda io: io.answered >= k)       # the silent ones are stopped
         elif now - self.sent_wall > self.resend:
             self._publish_iteration(only=[io for io in live if io.answered < k])
@@ -277,6 +305,8 @@ class WorldSim(Node):
             self.missed += sum(1 for io in self.robots if self.w.R[0, io.index, R_STATUS] == 0.0 and io.answered < k)
         for io in self.robots:
             i = io.index
+            if self.mode == "lockstep":
+                io.take_answer(fresh(io))
             v, om = io.cmd if fresh(io) else (0.0, 0.0)
             R[i, R_V], R[i, R_W] = v, om
             R[i, R_MAGNET] = 1.0 if io.magnet else 0.0
@@ -294,6 +324,8 @@ class WorldSim(Node):
             self._move_enemy()
         w = self.w
         kernel.world_rules(w.R[0], w.M[0], w.K[0], w.W[0], w.H[0], w.S[0], w.obstacles, w.wp, w.E[0])
+        for a in (w.R[0], w.W[0], w.M[0], w.K[0]):
+            self.digest.update(a.tobytes())
         if self.iteration % 10 == 0:
             self.trails.sample()
         self._publish_iteration()
@@ -334,6 +366,7 @@ class WorldSim(Node):
             st.colour = "blue" if st.alive else "yellow"
             st.holding_mine = bool(r[R_HOLDING] > 0)
             st.iteration = k
+            st.event_count = int(w.E[0, i, list(EVENT_MSG)].sum())
             io.status.publish(st)
             od = Odometry()
             od.header.stamp, od.header.frame_id, od.child_frame_id = stamp, "odom", f"{io.name}/base_link"
@@ -360,10 +393,15 @@ class WorldSim(Node):
     def _publish_events(self, io: RobotIO, stamp, k: int) -> None:
         E = self.w.E[0, io.index]
         for ev, code in EVENT_MSG.items():
+            name = EVENT_NAME.get(code, "")
+            if E[ev] > 0:
+                io.event_counts[name] = io.event_counts.get(name, 0) + int(E[ev])
+                if code in LOGGED_EVENTS:
+                    self.get_logger().info(f"iteration {k}: {io.name} {name}")
             for _ in range(int(E[ev])):
                 m = BehaviourEvent()
                 m.header.stamp = stamp
-                m.event, m.event_name, m.iteration = code, EVENT_NAME.get(code, ""), k
+                m.event, m.event_name, m.iteration = code, name, k
                 io.events.publish(m)
 
     def _publish_world_status(self, stamp) -> None:
@@ -449,8 +487,11 @@ class WorldSim(Node):
                 "latency_ms_p50": round(1e3 * float(np.percentile(self.latencies, 50)), 2) if self.latencies else None,
                 "latency_ms_p99": round(1e3 * float(np.percentile(self.latencies, 99)), 2) if self.latencies else None,
                 "missed_deadlines": self.missed if self.mode == "realtime" else None,
+                "lockstep_timeouts": self.timeouts if self.mode == "lockstep" else None,
+                "state_digest": self.digest.hexdigest(),
                 "role_shares": {io.name: {ROLES[j]: round(float(shares[io.index, j]), 4) for j in range(len(ROLES))}
-                                for io in self.robots}}
+                                for io in self.robots},
+                "events": {io.name: dict(sorted(io.event_counts.items())) for io in self.robots}}
 
     def _finish(self) -> None:
         if self.finished_reported:
