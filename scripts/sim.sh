@@ -4,14 +4,17 @@
 #
 #   scripts/sim.sh [--map lab] [--robots 2] [--policy DIR|FILE_PREFIX|none] [--learning true|false]
 #                  [--mode lockstep|realtime] [--rate 10] [--seed 1] [--enemy scripted|teleop]
-#                  [--out DIR] [--record FILE.mcap] [--time-limit S] [--exit-on-finish]
+#                  [--out DIR] [--record FILE.mcap] [--time-limit S] [--max-iterations N]
+#                  [--exit-on-finish] [--composed]
 #
+# --composed runs each robot's four nodes in one process (roleswitch_robot robot_stack):
+# the same nodes and topics, 1 + N processes instead of 1 + 4N (6 robots on 2 cores).
 # --policy DIR loads DIR/<map>_robot<N>.yaml for robot N when it exists (else a fresh table).
 # Logs go to OUT/logs (default OUT: sim_out).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MAP=lab; ROBOTS=2; POLICY=none; LEARNING=true; MODE=lockstep; RATE=10; SEED=1; ENEMY=scripted
-OUT=sim_out; RECORD=""; TIME_LIMIT=0; EXIT_ON_FINISH=false
+OUT=sim_out; RECORD=""; TIME_LIMIT=0; MAX_ITERATIONS=1000000; EXIT_ON_FINISH=false; COMPOSED=false
 while [ $# -gt 0 ]; do
   case "$1" in
     --map) MAP="$2"; shift 2 ;;
@@ -25,8 +28,10 @@ while [ $# -gt 0 ]; do
     --out) OUT="$2"; shift 2 ;;
     --record) RECORD="$2"; shift 2 ;;
     --time-limit) TIME_LIMIT="$2"; shift 2 ;;
+    --max-iterations) MAX_ITERATIONS="$2"; shift 2 ;;
     --exit-on-finish) EXIT_ON_FINISH=true; shift ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    --composed) COMPOSED=true; shift ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
     *) echo "sim.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -57,7 +62,7 @@ stop_all() {
 trap stop_all INT TERM EXIT
 
 SIM_ARGS=(-p "map:=$MAP" -p "robots:=$ROBOTS" -p "mode:=$MODE" -p "rate_hz:=$RATE" -p "seed:=$SEED"
-          -p "enemy:=$ENEMY" -p "time_limit:=$TIME_LIMIT" -p "exit_on_finish:=$EXIT_ON_FINISH" -p "out_dir:=$OUT")
+          -p "enemy:=$ENEMY" -p "time_limit:=$TIME_LIMIT" -p "max_iterations:=$MAX_ITERATIONS" -p "exit_on_finish:=$EXIT_ON_FINISH" -p "out_dir:=$OUT")
 start world_sim "${RUN[@]}" roleswitch_sim world_sim --ros-args "${SIM_ARGS[@]}"
 SIM_PID="${PIDS[0]}"
 if [ -n "$RECORD" ]; then
@@ -66,10 +71,15 @@ fi
 for i in $(seq 1 "$ROBOTS"); do
   NS="/robot$i"
   COMMON=(--ros-args -r "__ns:=$NS" --params-file "$PARAMS" -p "seed:=$SEED" -p "robot_index:=$i")
+  [ "$MODE" = lockstep ] && COMMON+=(-p "lockstep:=true")   # decide on one iteration's inputs: reproducible
   RS=("${COMMON[@]}" -p "learning:=$LEARNING")
   if [ "$POLICY" != none ]; then
     if [ -d "$POLICY" ]; then f="$POLICY/${MAP}_robot$i.yaml"; else f="${POLICY}_robot$i.yaml"; fi
     if [ -f "$f" ]; then RS+=(-p "policy:=$f"); else echo "sim.sh: no policy $f for robot$i: fresh table" >&2; fi
+  fi
+  if [ "$COMPOSED" = true ]; then
+    start "robot${i}" "${RUN[@]}" roleswitch_robot robot_stack "${RS[@]}"
+    continue
   fi
   start "robot${i}_blob_detector" "${RUN[@]}" roleswitch_robot blob_detector "${COMMON[@]}"
   start "robot${i}_trigger_node" "${RUN[@]}" roleswitch_robot trigger_node "${COMMON[@]}"

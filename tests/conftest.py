@@ -73,12 +73,16 @@ class Processes:
 
     def stop(self, proc: subprocess.Popen, timeout: float = 5.0) -> int:
         if proc.poll() is None:
+            t0 = time.monotonic()
             os.killpg(proc.pid, signal.SIGINT)
             try:
                 proc.wait(timeout)
             except subprocess.TimeoutExpired:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait()
+                print(f"Processes.stop: {' '.join(map(str, proc.args[2:4]))} ignored SIGINT for {timeout} s: killed")
+            if time.monotonic() - t0 > 1.0:
+                print(f"Processes.stop: {' '.join(map(str, proc.args[2:4]))} took {time.monotonic() - t0:.1f} s")
         return proc.returncode
 
     def stop_all(self) -> None:

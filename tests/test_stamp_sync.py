@@ -19,7 +19,7 @@ def test_fires_once_per_stamp_when_all_inputs_and_counted_events_are_in_any_orde
               ("events", msg(3, event=1)), ("blobs", msg(3))]
     for order in itertools.permutations(inputs):
         got = []
-        s = StampSync(("pose", "status", "blobs"), lambda key, b: got.append((key, b)), with_events=True)
+        s = StampSync(("pose", "status", "blobs"), lambda key, b, got=got: got.append((key, b)), with_events=True)
         for name, m in order:
             s.put(name, m)
         assert len(got) == 1

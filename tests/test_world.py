@@ -232,12 +232,18 @@ def _snapshot(w: Worlds, b: int):
 
 
 def test_one_seed_one_run_bit_for_bit_and_independent_of_batch_size():
+    import numba
     spec = load_map("map1")
     a = Worlds(spec, parse_team("qlearn"), 3, seed=11)
     b = Worlds(spec, parse_team("qlearn"), 3, seed=11)
     c = Worlds(spec, parse_team("qlearn"), 1, seed=11, world_ids=[2])
-    for w in (a, b, c):
-        w.step(3000)
+    threads = numba.get_num_threads()
+    try:
+        for w, n in ((a, threads), (b, 1), (c, threads)):      # b on one thread, a and c on every thread
+            numba.set_num_threads(n)
+            w.step(3000)
+    finally:
+        numba.set_num_threads(threads)
     for x, y in zip(_snapshot(a, 2), _snapshot(b, 2)):
         assert np.array_equal(x, y)
     for x, y in zip(_snapshot(a, 2), _snapshot(c, 0)):

@@ -26,6 +26,7 @@ setup(
             "trigger_node = roleswitch_robot.nodes.trigger_node:main",
             "role_selector = roleswitch_robot.nodes.role_selector:main",
             "behaviour = roleswitch_robot.nodes.behaviour:main",
+            "robot_stack = roleswitch_robot.nodes.robot_stack:main",
         ],
     },
 )

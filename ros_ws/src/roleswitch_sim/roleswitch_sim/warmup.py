@@ -1,7 +1,11 @@
 """Compile (or load from the on-disk cache) every core function the ROS nodes call, so a
 node started afterwards answers at once instead of compiling for a minute first.
 
-    python -m roleswitch_sim.warmup
+    python -m roleswitch_sim.warmup          # the node kernels
+    python -m roleswitch_sim.warmup --all    # and the fast engine, in a second process at the same time
+
+numba compiles on one core: on a fresh machine `--all` takes the engine's compile time
+(~5 min here) instead of the sum (~6.5 min). scripts/test.sh runs it before pytest.
 """
 from __future__ import annotations
 
@@ -44,8 +48,52 @@ def warm() -> float:
     return time.perf_counter() - t0
 
 
-def main() -> int:
-    print(f"warmup: node kernels ready in {warm():.1f} s")
+def warm_engine() -> float:
+    """The fast engine's step (Worlds.step) and the core's robot_step entry point."""
+    t0 = time.perf_counter()
+    from roleswitch_robot.core.teams import homogeneous_team
+
+    from .world.maps import load_map
+    from .world.state import Worlds
+    Worlds(load_map("lab"), homogeneous_team(2), 1, 1).step(2)
+    return time.perf_counter() - t0
+
+
+def warm_robot_step() -> float:
+    t0 = time.perf_counter()
+    from roleswitch_robot.core import rng
+    from roleswitch_robot.core.layout import VISITED_CELLS, new_robot_row
+    from roleswitch_robot.core.params import RobotParams
+    from roleswitch_robot.core.percept import percept_from_blobs
+    from roleswitch_robot.core.robot import robot_step
+    from roleswitch_robot.core.teams import QLEARN
+    params = RobotParams().array()
+    r = new_robot_row(1.0, 1.0, 0.0, 0, QLEARN)
+    robot_step(r, percept_from_blobs([], [], params), np.zeros((48, 3)),
+               np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16), params, rng.stream_states(1, [1]), 0)
+    return time.perf_counter() - t0
+
+
+def main(argv: list[str] | None = None) -> int:
+    import subprocess
+    import sys
+    argv = sys.argv[1:] if argv is None else argv
+    if argv not in ([], ["--all"], ["--engine"]):
+        print("usage: python -m roleswitch_sim.warmup [--all | --engine]", file=sys.stderr)
+        return 2
+    if argv == ["--engine"]:
+        print(f"warmup: engine ready in {warm_engine():.1f} s", flush=True)
+        return 0
+    engine = subprocess.Popen([sys.executable, "-m", "roleswitch_sim.warmup", "--engine"]) if argv else None
+    try:
+        print(f"warmup: node kernels ready in {warm():.1f} s", flush=True)
+        if engine is not None:
+            print(f"warmup: robot_step ready in {warm_robot_step():.1f} s", flush=True)
+            return engine.wait()
+    finally:
+        if engine is not None and engine.poll() is None:
+            engine.terminate()
+            engine.wait()
     return 0
 
 

@@ -60,6 +60,7 @@ from ..core.robot import begin_step, behave, update_memory
 from ..core.roles import FORAGER, MECHANIC, ROLES
 from ..core.teams import FIXED
 from .convert import MessageError, apply_reward_event, blobs_to_tuples, cloud_to_echoes, iteration_of
+from .role_selector import LEARNER_FIELDS
 from .spin import param_descriptor, run_node, typed_param
 from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 
@@ -69,8 +70,11 @@ class Behaviour(Node):
         super().__init__("behaviour")
         d = param_descriptor
         defaults = RobotParams()
-        for f in dataclasses.fields(RobotParams):
-            self.declare_parameter(f.name, float(getattr(defaults, f.name)), d(description=f"core parameter {f.name}"))
+        # the learner's parameters are role_selector's (`learning` is a bool there: in one
+        # process, robot_stack, both nodes get every -p)
+        fields = [f.name for f in dataclasses.fields(RobotParams) if f.name not in LEARNER_FIELDS]
+        for name in fields:
+            self.declare_parameter(name, float(getattr(defaults, name)), d(description=f"core parameter {name}"))
         self.declare_parameter("robot_radius", 0.25, d(description="[m] for sonar ranges from the rim"))
         self.declare_parameter("sonar_max_range", 5.0, d(description="[m] echoes at or beyond this are no echo"))
         self.declare_parameter("cmd_rate", 10.0, d(description="[Hz] cmd_vel is republished this often"))
@@ -80,7 +84,7 @@ class Behaviour(Node):
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
         self.declare_parameter("lockstep", False, d(description="simulation: decide on the inputs stamped with the "
                                                                 "same iteration (reproducible runs)"))
-        self.params = defaults.replace(**{f.name: typed_param(self, f.name, float) for f in dataclasses.fields(RobotParams)}).array()
+        self.params = defaults.replace(**{name: typed_param(self, name, float) for name in fields}).array()
         self.dt = typed_param(self, "dt", float)
         self.radius, self.sonar_max = typed_param(self, "robot_radius", float), typed_param(self, "sonar_max_range", float)
         self.timeout = typed_param(self, "perception_timeout", float)

@@ -42,6 +42,8 @@ from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 CONTROLLERS = {"fixed": FIXED, "handcoded": HANDCODED, "qlearn": QLEARN}
 Q_PARAMS = ("learning_rate", "learning_rate_decay", "exploration_rate", "exploration_decay", "discount",
             "action_timeout", "reward_mine", "reward_fix")
+# RobotParams fields that are this node's alone (behaviour leaves them out: `learning` is a bool here)
+LEARNER_FIELDS = (*Q_PARAMS, "learning", "q_init_low", "q_init_high")
 
 
 def trigger_bits(msg: Triggers) -> int:

@@ -1,29 +1,39 @@
 """The Jazzy start/stop idiom shared by every roleswitch node."""
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 
 def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> None:
     """Init rclpy, build the node, spin until Ctrl-C / external shutdown, clean up."""
+    run_nodes([make_node], args)
+
+
+def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = None) -> None:
+    """run_node for several nodes in one process and one executor (`--ros-args` such as
+    `-r __ns:=/robot1` and `--params-file` reach every one of them)."""
     rclpy.init(args=args)
-    node = None
+    nodes: list[Node] = []
+    executor = SingleThreadedExecutor()
     try:
-        node = make_node()
-        rclpy.spin(node)
+        for make in makers:
+            nodes.append(make())
+            executor.add_node(nodes[-1])
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
+        for node in reversed(nodes):
             on_shutdown = getattr(node, "on_shutdown", None)
             if on_shutdown is not None:
                 on_shutdown()
             node.destroy_node()
+        executor.shutdown()
         rclpy.try_shutdown()
 
 

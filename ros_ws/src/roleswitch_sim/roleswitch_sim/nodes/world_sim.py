@@ -11,8 +11,9 @@ marker_request; `lockstep` advances as soon as every robot, dead or alive, has a
 the current iteration (its behaviour_state carries the iteration's stamp and the whole
 answer: command, magnet, role, marker request), or after `lockstep_timeout` s,
 re-sending the iteration's sensors every `resend` s meanwhile. With the robot nodes'
-`lockstep` on, a seed then gives one run, bit for bit.
-Like a Pioneer driver, a robot whose commands go silent (no answer in lockstep, no
+`lockstep` on, a seed then gives one run, bit for bit. Both modes start once every robot
+has answered iteration 0 (or after `startup_timeout` s), so node start-up is not counted
+as missed deadlines. Like a Pioneer driver, a robot whose commands go silent (no answer in lockstep, no
 cmd_vel for `cmd_vel_timeout` s in real time) is stopped. Stamps are sim time
 (iteration * 0.1 s), also on /clock.
 """
@@ -28,6 +29,7 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import Pose2D, Twist
 from nav_msgs.msg import Odometry
+from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
@@ -85,12 +87,23 @@ def _quat(yaw: float):
 class RobotIO:
     """One robot's topics and its latest commands."""
 
-    def __init__(self, node: Node, name: str, index: int, on_answer, lockstep: bool) -> None:
+    def __init__(self, node: Node, name: str, index: int, on_answer, lockstep: bool, own_camera: bool) -> None:
         self.name, self.index = name, index
         self.on_answer = on_answer
         ns = f"/{name}/"
-        self.image = node.create_publisher(Image, ns + "camera/image_raw", qos_profile_sensor_data)
-        self.info = node.create_publisher(CameraInfo, ns + "camera/camera_info", qos_profile_sensor_data)
+        # A 320x240 frame is 230 kB and Fast DDS gives each participant one 512 kB
+        # shared-memory segment: 6 robots' frames from one participant overflow it and
+        # recycle buffers still in use, which delays even small reliable messages. So each
+        # robot's camera is its own node on its own participant (an rclpy Context), like
+        # a camera driver per robot.
+        self.camera_ctx: Context | None = None
+        self.camera_node = node
+        if own_camera:
+            self.camera_ctx = Context()
+            rclpy.init(args=[], context=self.camera_ctx)
+            self.camera_node = Node("world_sim_camera", namespace=f"/{name}", context=self.camera_ctx)
+        self.image = self.camera_node.create_publisher(Image, ns + "camera/image_raw", qos_profile_sensor_data)
+        self.info = self.camera_node.create_publisher(CameraInfo, ns + "camera/camera_info", qos_profile_sensor_data)
         self.pose = node.create_publisher(Odometry, ns + "pose", 10)
         self.sonar = node.create_publisher(PointCloud2, ns + "sonar/cloud", qos_profile_sensor_data)
         self.status = node.create_publisher(RobotStatus, ns + "status", 10)
@@ -137,6 +150,12 @@ class RobotIO:
             self.on_answer(self, k)
         self.answered = max(self.answered, k)
 
+    def close(self) -> None:
+        if self.camera_ctx is not None:
+            self.camera_node.destroy_node()
+            rclpy.try_shutdown(context=self.camera_ctx)
+            self.camera_ctx = None
+
     def take_answer(self, fresh: bool) -> None:
         """Lockstep: the commands of this iteration are the answer's (zero when it is missing)."""
         m = self.answer if fresh else None
@@ -169,9 +188,10 @@ class WorldSim(Node):
             ("palette", "", "palette YAML ('' = installed default)"),
             ("max_iterations", 1_000_000, "hard cap of the run"), ("time_limit", 0.0, "[s] wall; 0 = none"),
             ("exit_on_finish", False, "shut down when the run ends"),
-            ("startup_timeout", 60.0, "[s] lockstep: wait this long for every robot's first answer"),
+            ("startup_timeout", 60.0, "[s] wait this long for every robot's first answer before running"),
             ("stuck_at", [""], "scripted hazards, e.g. ['robot2:300']: robot2 gets stuck at iteration 300"),
             ("out_dir", "", "write summary.json and run.png here when the run ends ('' = no files)"),
+            ("camera_participants", True, "publish each robot's camera from its own DDS participant"),
         ):
             self.declare_parameter(name, default, d(description=text))
         try:
@@ -198,7 +218,8 @@ class WorldSim(Node):
         self.startup_timeout = typed_param(self, "startup_timeout", float)
         self.out_dir = typed_param(self, "out_dir", str)
         self.stuck_at = self._parse_stuck_at([str(x) for x in typed_param(self, "stuck_at", list) if x])
-        self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer, self.mode == "lockstep") for i in range(self.n)]
+        self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer, self.mode == "lockstep",
+                               typed_param(self, "camera_participants", bool)) for i in range(self.n)]
         self.latencies: list[float] = []    # [s] image published -> behaviour_state of that iteration back
         self.missed = 0                     # realtime: answers that came after the next step
         self.p_status = self.create_publisher(WorldStatus, "/world_status", 10)
@@ -234,7 +255,7 @@ class WorldSim(Node):
         self.digest = hashlib.blake2b(digest_size=12)    # of every iteration's world state: one seed, one digest
         self.timeouts = 0                                # lockstep steps taken without every answer
         self.started = time.monotonic()
-        self.waiting = self.mode == "lockstep"     # until every robot has answered once
+        self.waiting = True     # until every robot has answered once (startup_timeout)
         self.sent_wall = self.sent_first = -math.inf
         self._publish_iteration()
 
@@ -272,9 +293,6 @@ class WorldSim(Node):
             self._finish()
             return
         now = time.monotonic()
-        if self.mode == "realtime":
-            self._advance(lambda io: now - io.cmd_wall <= self.cmd_timeout)
-            return
         k = self.iteration
         live = self.robots          # dead robots answer too: their nodes' state must stay in step
         if self.waiting and any(io.answered < 0 for io in self.robots):
@@ -290,10 +308,16 @@ class WorldSim(Node):
             self.waiting = False
             self.started = now
             self.get_logger().info("every robot answered: running")
+        if self.mode == "realtime":
+            self._advance(lambda io: now - io.cmd_wall <= self.cmd_timeout)
+            return
         if all(io.answered >= k for io in live):
             self._advance(lambda io: io.answered >= k)
         elif now - self.sent_first > self.timeout:
             self.timeouts += 1
+            silent = ", ".join(io.name for io in live if io.answered < k)
+            self.get_logger().warning(f"iteration {k}: no answer from {silent} in {self.timeout} s: "
+                                      "stepped without it (the run may not repeat)", throttle_duration_sec=2)
             self._advance(lambda io: io.answered >= k)       # the silent ones are stopped
         elif now - self.sent_wall > self.resend:
             self._publish_iteration(only=[io for io in live if io.answered < k])
@@ -492,6 +516,10 @@ class WorldSim(Node):
                 "role_shares": {io.name: {ROLES[j]: round(float(shares[io.index, j]), 4) for j in range(len(ROLES))}
                                 for io in self.robots},
                 "events": {io.name: dict(sorted(io.event_counts.items())) for io in self.robots}}
+
+    def on_shutdown(self) -> None:
+        for io in self.robots:
+            io.close()
 
     def _finish(self) -> None:
         if self.finished_reported:
