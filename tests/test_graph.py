@@ -34,13 +34,18 @@ def lab_variant(tmp_path, **enemy) -> str:
     return str(p)
 
 
-def start_graph(processes, tmp_path, n=2, world=None, robot=None, selector=None, per_robot=None):
+def start_graph(processes, tmp_path, n=2, world=None, robot=None, selector=None, per_robot=None, composed=False):
     world = {"map": "lab", "robots": n, "mode": "lockstep", "lockstep_timeout": 0.2, "seed": 3,
              "image_noise": 2.0} | (world or {})
     procs = {"world_sim": processes.run("roleswitch_sim", "world_sim", params=world, log=tmp_path / "world_sim.log")}
     for i in range(1, n + 1):
         common = {"robot_index": i, "seed": 3, "mine_range": 6.0, "use_markers": 0.0,
                   "lockstep": world["mode"] == "lockstep"} | (robot or {})
+        if composed:        # the four nodes in one process (robot_stack): every -p reaches each
+            params = common | {"controller": "handcoded"} | (selector or {})
+            procs[(i, "robot_stack")] = processes.run("roleswitch_robot", "robot_stack", namespace=f"/robot{i}",
+                                                      params=params, log=tmp_path / f"robot{i}_robot_stack.log")
+            continue
         for name in ROBOT_NODES:
             params = dict(common)
             if name == "role_selector":
@@ -116,13 +121,13 @@ def test_two_robots_deliver_a_mine_end_to_end_and_namespaces_never_cross(process
     assert frames == {1: {"robot1/camera"}, 2: {"robot2/camera"}}
 
 
-def _run_to_the_end(processes, tmp_path, name: str, world: dict, timeout: float = 180) -> dict:
+def _run_to_the_end(processes, tmp_path, name: str, world: dict, timeout: float = 180, composed=False) -> dict:
     """One whole lockstep run (world_sim exits at max_iterations); its summary.json."""
     import json
     out = tmp_path / name
     out.mkdir()
     procs = start_graph(processes, out, world={"exit_on_finish": True, "out_dir": str(out),
-                                               "lockstep_timeout": 5.0} | world)
+                                               "lockstep_timeout": 5.0} | world, composed=composed)
     try:
         procs["world_sim"].wait(timeout)
     except Exception:  # noqa: BLE001 - report with the logs below
@@ -134,7 +139,8 @@ def _run_to_the_end(processes, tmp_path, name: str, world: dict, timeout: float 
 
 
 def test_a_scripted_enemy_attack_is_intercepted_by_a_soldier_and_a_run_is_reproducible(processes, tmp_path):
-    """(b) and lockstep reproducibility: the same seed twice gives the same world, bit for bit."""
+    """(b) and lockstep reproducibility: the same seed twice — once with a process per node,
+    once with a process per robot (robot_stack) — gives the same world, bit for bit."""
     world = {"map": lab_variant(tmp_path, first_wait=100, wait=300), "max_iterations": ATTACK_ITERATIONS}
     first = _run_to_the_end(processes, tmp_path, "run1", world)
     assert first["intercepts"] >= 1 and first["mines_delivered"] >= 1, first
@@ -143,11 +149,11 @@ def test_a_scripted_enemy_attack_is_intercepted_by_a_soldier_and_a_run_is_reprod
     who = [r for r, counts in first["events"].items() if counts.get("ENEMY_INTERCEPTED")]
     assert who, first
     assert first["role_shares"][who[0]]["FORAGER"] > 0 and first["role_shares"][who[0]]["SOLDIER"] > 0, first
-    second = _run_to_the_end(processes, tmp_path, "run2", world)
+    second = _run_to_the_end(processes, tmp_path, "run2", world, composed=True)
     same = ("iterations", "mines_delivered", "intercepts", "deaths", "repairs", "role_shares", "state_digest")
     assert {k: second[k] for k in same} == {k: first[k] for k in same}, (first, second, log[-2000:])
     print(f"intercept run: {first['intercepts']} intercepts in {first['iterations']} iterations, "
-          f"{first['iterations_per_s']} it/s, digest {first['state_digest']} twice")
+          f"{first['iterations_per_s']} it/s, digest {first['state_digest']} in both")
 
 
 def test_a_dead_robot_is_repaired_by_a_mechanic(processes, rclpy_context, tmp_path):
