@@ -1,6 +1,7 @@
 """The Jazzy start/stop idiom shared by every roleswitch node."""
 from __future__ import annotations
 
+import gc
 from collections.abc import Callable, Sequence
 
 import rclpy
@@ -24,6 +25,10 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
         for make in makers:
             nodes.append(make())
             executor.add_node(nodes[-1])
+        # what start-up built (modules, kernels, tables) lives for the whole run: keep it out
+        # of the collector's scans, which otherwise stall a callback now and then
+        gc.collect()
+        gc.freeze()
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -221,7 +221,8 @@ class WorldSim(Node):
         self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer, self.mode == "lockstep",
                                typed_param(self, "camera_participants", bool)) for i in range(self.n)]
         self.latencies: list[float] = []    # [s] image published -> behaviour_state of that iteration back
-        self.missed = 0                     # realtime: answers that came after the next step
+        self.missed = 0                     # realtime: answers not there at the next step
+        self.late = 0                       # ... of which came later (the rest never came: lost frames)
         self.p_status = self.create_publisher(WorldStatus, "/world_status", 10)
         self.p_clock = self.create_publisher(Clock, "/clock", 10)
         self.p_markers = self.create_publisher(MarkerArray, "/world_markers", 1)
@@ -271,6 +272,8 @@ class WorldSim(Node):
         return out
 
     def _on_answer(self, io: RobotIO, k: int) -> None:
+        if k < self.iteration and not self.waiting and self.mode == "realtime":
+            self.late += 1              # a missed deadline that did come (not a lost frame)
         if k == self.iteration and not self.waiting:
             self.latencies.append(time.monotonic() - self.sent_first)
             if self.mode == "lockstep" and self.w.W[0, L.W_DONE] == 0 and all(
@@ -378,7 +381,18 @@ class WorldSim(Node):
             self._publish_world_status(stamp)
         sonar = w.sonar(0)
         info = self.camera.camera_info()
-        for io in (self.robots if only is None else only):
+        targets = self.robots if only is None else only
+        # every robot's frame first: vision is each robot's longest path, and its process can
+        # start on it while this one publishes the small messages
+        for io in targets:
+            ci = CameraInfo()       # before its image: the detector reads its intrinsics from it
+            ci.header.stamp, ci.header.frame_id = stamp, f"{io.name}/camera"
+            ci.width, ci.height, ci.distortion_model = info["width"], info["height"], info["distortion_model"]
+            ci.d, ci.k, ci.r, ci.p = info["d"], info["k"], info["r"], info["p"]
+            io.info.publish(ci)
+            io.image.publish(bgr_to_image(render_robot_view(self.renderer, w, 0, io.index), stamp,
+                                          f"{io.name}/camera"))
+        for io in targets:
             i = io.index
             r = w.R[0, i]
             if first:
@@ -402,13 +416,6 @@ class WorldSim(Node):
             io.pose.publish(od)
             io.sonar.publish(sonar_to_cloud(sonar[i], kernel.SONAR_ANGLES, float(w.wp[L.WP_ROBOT_RADIUS]), stamp,
                                             f"{io.name}/base_link"))
-            ci = CameraInfo()
-            ci.header.stamp, ci.header.frame_id = stamp, f"{io.name}/camera"
-            ci.width, ci.height, ci.distortion_model = info["width"], info["height"], info["distortion_model"]
-            ci.d, ci.k, ci.r, ci.p = info["d"], info["k"], info["r"], info["p"]
-            io.info.publish(ci)
-            img = render_robot_view(self.renderer, w, 0, i)
-            io.image.publish(bgr_to_image(img, stamp, f"{io.name}/camera"))
         now = time.monotonic()
         self.sent_wall = now
         if first:
@@ -511,6 +518,7 @@ class WorldSim(Node):
                 "latency_ms_p50": round(1e3 * float(np.percentile(self.latencies, 50)), 2) if self.latencies else None,
                 "latency_ms_p99": round(1e3 * float(np.percentile(self.latencies, 99)), 2) if self.latencies else None,
                 "missed_deadlines": self.missed if self.mode == "realtime" else None,
+                "late_answers": self.late if self.mode == "realtime" else None,
                 "lockstep_timeouts": self.timeouts if self.mode == "lockstep" else None,
                 "state_digest": self.digest.hexdigest(),
                 "role_shares": {io.name: {ROLES[j]: round(float(shares[io.index, j]), 4) for j in range(len(ROLES))}
