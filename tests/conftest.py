@@ -35,6 +35,12 @@ os.environ.setdefault("PYTHONUNBUFFERED", "1")
 
 RS_RUN = ROOT / "scripts" / "rs-run"
 
+# A shell that starts pytest in the background (`make test &`, some CI runners) hands it
+# SIGINT ignored, and children inherit that: nodes would then ignore the tests' Ctrl-C and
+# bash could not trap it in sim.sh. A terminal's Ctrl-C is what the tests mean, so restore it.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
 
 def ros_available() -> bool:
     try:
