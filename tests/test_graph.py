@@ -281,6 +281,7 @@ def test_sim_sh_records_mcap_and_ctrl_c_stops_exactly_its_processes(tmp_path):
     proc = subprocess.Popen(["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--out",
                              str(out), "--record", str(out / "rec.mcap")],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    pids: list[int] = []
     try:
         line = proc.stdout.readline()
         pids = [int(p) for p in re.search(r"PIDs ([\d ]+)\)", line).group(1).split()]
@@ -295,6 +296,12 @@ def test_sim_sh_records_mcap_and_ctrl_c_stops_exactly_its_processes(tmp_path):
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            for pid in pids:            # each node is its own process group (setsid)
+                try:
+                    os.killpg(pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
     assert proc.returncode is not None and "stopped" in rest
     for pid in pids:
         assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z", pid
