@@ -1,9 +1,10 @@
 """world_sim: the world core as a ROS 2 node — what each robot's hardware would give.
 
 Per robot namespace (/robot1, /robot2, ...): publishes camera/image_raw + camera/camera_info
-(rendered), pose (nav_msgs/Odometry), sonar/cloud (16 Pioneer sonars), status and events;
-subscribes cmd_vel, electromagnet, marker_request, and role (the world needs to know who is
-a SOLDIER or a MECHANIC). Global: world_status, /clock, world_markers (RViz MarkerArray),
+(rendered, from a `world_sim_camera` node per robot), pose (nav_msgs/Odometry), sonar/cloud
+(16 Pioneer sonars), status and events; subscribes behaviour_state and, in real time,
+cmd_vel, electromagnet, marker_request and role (the world needs to know who is a SOLDIER
+or a MECHANIC). Global: world_status, /clock, world_markers (RViz MarkerArray),
 services reset and set_dead_pole, and /enemy/cmd_vel when `enemy:=teleop`.
 
 Modes: `realtime` steps at `rate_hz` on the latest cmd_vel / electromagnet / role /
@@ -13,8 +14,8 @@ answer: command, magnet, role, marker request), or after `lockstep_timeout` s,
 re-sending the iteration's sensors every `resend` s meanwhile. With the robot nodes'
 `lockstep` on, a seed then gives one run, bit for bit. Both modes start once every robot
 has answered iteration 0 (or after `startup_timeout` s), so node start-up is not counted
-as missed deadlines. Like a Pioneer driver, a robot whose commands go silent (no answer in lockstep, no
-cmd_vel for `cmd_vel_timeout` s in real time) is stopped. Stamps are sim time
+as missed deadlines. Like a Pioneer driver, a robot whose commands go silent (no answer in
+lockstep, no cmd_vel for `cmd_vel_timeout` s in real time) is stopped. Stamps are sim time
 (iteration * 0.1 s), also on /clock.
 """
 from __future__ import annotations
