@@ -95,8 +95,8 @@ def _dump_logs(tmp_path) -> str:
 
 
 def test_two_robots_deliver_a_mine_end_to_end_and_namespaces_never_cross(processes, rclpy_context, tmp_path):
-    start_graph(processes, tmp_path)
     obs = Observer(rclpy_context)
+    start_graph(processes, tmp_path)
     ok = obs.until(lambda: obs.get("mines_delivered") >= 1, 240)
     assert ok, f"no mine delivered by iteration {obs.get('iteration')}\n" + _dump_logs(tmp_path)
     # (d) every /robotN topic is published and subscribed only by /robotN nodes, world_sim and us
@@ -158,9 +158,9 @@ def test_a_scripted_enemy_attack_is_intercepted_by_a_soldier_and_a_run_is_reprod
 
 def test_a_dead_robot_is_repaired_by_a_mechanic(processes, rclpy_context, tmp_path):
     # robot2 (just ahead of robot1 at the start) gets stuck early; the enemy stays away
+    obs = Observer(rclpy_context)     # first: the run's early events must not go by unseen
     start_graph(processes, tmp_path, world={"stuck_at": "['robot2:20']",
                                             "map": lab_variant(tmp_path, first_wait=100000)})
-    obs = Observer(rclpy_context)
     ok = obs.until(lambda: obs.get("repairs") >= 1, 240)
     assert ok, f"no repair by iteration {obs.get('iteration')}\n" + _dump_logs(tmp_path)
     obs.until(lambda: "REPAIRED" in obs.events[2], 10)
@@ -170,8 +170,8 @@ def test_a_dead_robot_is_repaired_by_a_mechanic(processes, rclpy_context, tmp_pa
 
 
 def test_killing_one_behaviour_stops_that_robot_and_a_restart_resumes(processes, rclpy_context, tmp_path):
-    procs = start_graph(processes, tmp_path)
     obs = Observer(rclpy_context)
+    procs = start_graph(processes, tmp_path)
     assert obs.until(lambda: obs.get("iteration") >= 100 and obs.poses[1] and abs(obs.poses[1][-1][1]) > 0.05, 120), \
         _dump_logs(tmp_path)
     victim = procs[(1, "behaviour")]
