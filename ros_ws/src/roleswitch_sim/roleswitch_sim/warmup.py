@@ -13,6 +13,9 @@ import time
 
 import numpy as np
 
+from roleswitch_robot.core.roles import N_ROLES
+from roleswitch_robot.core.states import N_STATES
+
 
 def warm() -> float:
     t0 = time.perf_counter()
@@ -32,7 +35,7 @@ def warm() -> float:
     params = RobotParams().array()
     states = rng.stream_states(1, [1])
     r = new_robot_row(1.0, 1.0, 0.0, 0, QLEARN)
-    q = np.zeros((48, 3))
+    q = np.zeros((N_STATES, N_ROLES))
     ql.init_q(q, params, states, 0)
     ql.start_trial(r, 0, params)
     p = percept_from_blobs([(1, 0.1, 5.0, -1.0), (2, 0.0, 3.0, -1.0)], [(0.2, 0.5)], params)
@@ -69,7 +72,7 @@ def warm_robot_step() -> float:
     from roleswitch_robot.core.teams import QLEARN
     params = RobotParams().array()
     r = new_robot_row(1.0, 1.0, 0.0, 0, QLEARN)
-    robot_step(r, percept_from_blobs([], [], params), np.zeros((48, 3)),
+    robot_step(r, percept_from_blobs([], [], params), np.zeros((N_STATES, N_ROLES)),
                np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16), params, rng.stream_states(1, [1]), 0)
     return time.perf_counter() - t0
 

@@ -58,7 +58,7 @@ from roleswitch_robot.core.layout import (
 )
 from roleswitch_robot.core.roles import NO_ROLE, ROLES
 from roleswitch_robot.core.teams import homogeneous_team
-from roleswitch_robot.nodes.convert import bgr_to_image, sonar_to_cloud, stamp_of
+from roleswitch_robot.nodes.convert import bgr_to_image, iteration_of, sonar_to_cloud, stamp_of
 from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
 from roleswitch_robot.vision import Camera, load_palette
 
@@ -141,11 +141,14 @@ class RobotIO:
         self.marker = m
 
     def _role(self, m: Role) -> None:
-        if m.role < len(ROLES) or m.role == Role.NONE:
-            self.role = m.role
+        self._set_role(m.role)
+
+    def _set_role(self, role: int) -> None:
+        if role < len(ROLES) or role == Role.NONE:
+            self.role = role
 
     def _answer(self, m: BehaviourState) -> None:
-        k = int(round((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9) / DT))
+        k = iteration_of(m.header.stamp, DT)
         if k > self.answered:
             self.answer = m
             self.on_answer(self, k)
@@ -167,7 +170,7 @@ class RobotIO:
         self.marker = None
         if m is not None:
             self.magnet = bool(m.electromagnet)
-            self._role(Role(role=m.role))
+            self._set_role(m.role)
             for req in m.marker_requests[:1]:
                 self._marker(req)
 
