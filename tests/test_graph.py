@@ -169,6 +169,56 @@ def test_a_dead_robot_is_repaired_by_a_mechanic(processes, rclpy_context, tmp_pa
     assert obs.get("robot_states")[1] == 0       # robot2 alive again
 
 
+def test_real_time_mode_runs_on_drivers_topics(processes, rclpy_context, tmp_path):
+    """Real time (composed robots): the world follows cmd_vel and learns each robot's role
+    from its answers; cmd_vel flows at cmd_rate without doubling up on the decisions; the
+    electromagnet is latched for a driver that starts late; a driver offering incompatible
+    QoS on a hardware topic is still reported."""
+    from geometry_msgs.msg import Twist
+    from nav_msgs.msg import Odometry
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Bool
+
+    from roleswitch_msgs.msg import Role, WorldStatus
+    from roleswitch_robot.nodes.convert import MAGNET_QOS
+    obs = Observer(rclpy_context)
+    seen_world_roles = {1: set(), 2: set()}
+    published_roles = {1: set(), 2: set()}
+    cmd_times = []
+
+    def on_status(m):
+        obs.status = m
+        for i in (1, 2):
+            seen_world_roles[i].add(m.robot_roles[i - 1])
+    obs.node.create_subscription(WorldStatus, "/world_status", on_status, 10)
+    for i in (1, 2):
+        obs.node.create_subscription(Role, f"/robot{i}/role", lambda m, i=i: published_roles[i].add(m.role), 50)
+    obs.node.create_subscription(Twist, "/robot1/cmd_vel", lambda m: cmd_times.append(time.monotonic()), 50)
+    start_graph(processes, tmp_path, world={"mode": "realtime", "rate_hz": 10.0,
+                                            "map": lab_variant(tmp_path, first_wait=30, wait=100000)},
+                composed=True)
+    # a robot that saw the enemy becomes a SOLDIER (when depends on the cameras: real time
+    # does not repeat), and the world knows it
+    assert obs.until(lambda: any(Role.SOLDIER in published_roles[i] for i in (1, 2)), 120), \
+        (published_roles, _dump_logs(tmp_path))
+    assert obs.until(lambda: all(published_roles[i] <= seen_world_roles[i] | {Role.NONE} for i in (1, 2)), 5), \
+        (published_roles, seen_world_roles)
+    # cmd_vel: one stream at ~cmd_rate (10 Hz), decisions and watchdog together
+    t_end = cmd_times[-1]
+    rate = sum(1 for t in cmd_times if t > t_end - 3.0) / 3.0
+    assert 7.0 <= rate <= 15.0, rate
+    # a late-joining electromagnet driver gets the current state at once
+    got = []
+    obs.node.create_subscription(Bool, "/robot1/electromagnet", lambda m: got.append(m.data), MAGNET_QOS)
+    assert obs.until(lambda: got, 5), "electromagnet state not latched"
+    # a driver publishing best-effort odometry does not match behaviour's reliable pose: warned
+    bad = obs.node.create_publisher(Odometry, "/robot2/pose",
+                                    QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    log = tmp_path / "robot2_robot_stack.log"
+    assert obs.until(lambda: "incompatible QoS" in log.read_text(), 10), log.read_text()[-2000:]
+    obs.node.destroy_publisher(bad)
+
+
 def test_killing_one_behaviour_stops_that_robot_and_a_restart_resumes(processes, rclpy_context, tmp_path):
     obs = Observer(rclpy_context)
     procs = start_graph(processes, tmp_path)

@@ -59,15 +59,17 @@ from ..core.percept import add_blob, add_obstacle, new_percept
 from ..core.robot import begin_step, behave, update_memory
 from ..core.roles import FORAGER, MECHANIC, ROLES
 from ..core.teams import FIXED
-from .convert import MessageError, apply_reward_event, blobs_to_tuples, cloud_to_echoes, iteration_of
+from .convert import MAGNET_QOS, MessageError, apply_reward_event, blobs_to_tuples, cloud_to_echoes, iteration_of
 from .role_selector import LEARNER_FIELDS
 from .spin import param_descriptor, run_node, typed_param
 from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 
 
 class Behaviour(Node):
-    def __init__(self) -> None:
-        super().__init__("behaviour")
+    driver_topics = ("cmd_vel", "electromagnet", "pose", "sonar/cloud")   # a Pioneer driver's (p2os2 / RosAria)
+
+    def __init__(self, **node_options) -> None:
+        super().__init__("behaviour", **node_options)
         d = param_descriptor
         defaults = RobotParams()
         # the learner's parameters are role_selector's (`learning` is a bool there: in one
@@ -98,11 +100,14 @@ class Behaviour(Node):
         self.last_blobs_wall = -math.inf
         self.done_stamp: tuple[int, int] | None = None
         self.cmd = Twist()
+        self.cmd_wall = -math.inf           # when cmd_vel was last published
+        self.magnet_sent: bool | None = None
         self.last_state: BehaviourState | None = None
         self.sync = StampSync(("blobs", "role", "pose", "sonar", STATUS), self._iteration_ready,
                               with_events=not self.self_report, on_repeat=self._answer_again) if typed_param(self, "lockstep", bool) else None
         self.p_cmd = self.create_publisher(Twist, "cmd_vel", 10)
-        self.p_magnet = self.create_publisher(Bool, "electromagnet", 10)
+        # the magnet is a relay: published when it changes, latched for a driver that (re)starts
+        self.p_magnet = self.create_publisher(Bool, "electromagnet", MAGNET_QOS)
         self.p_marker = self.create_publisher(MarkerRequest, "marker_request", 10)
         self.p_state = self.create_publisher(BehaviourState, "behaviour_state", 10)
         self.p_event = self.create_publisher(BehaviourEvent, "events", 10) if self.self_report else None
@@ -114,7 +119,8 @@ class Behaviour(Node):
             if name == EVENTS and self.self_report:
                 continue
             self.create_subscription(msg_type, topic, direct if self.sync is None else self._gather(name), qos)
-        self.create_timer(1.0 / typed_param(self, "cmd_rate", float), self._watchdog)
+        self.cmd_period = 1.0 / typed_param(self, "cmd_rate", float)
+        self.create_timer(self.cmd_period, self._watchdog)
 
     # ------------------------------------------------------------------ inputs
     def _gather(self, name: str):
@@ -211,8 +217,8 @@ class Behaviour(Node):
 
     def _publish_commands(self, role_msg: Role) -> None:
         r = self.r
-        self.p_cmd.publish(self.cmd)
-        self.p_magnet.publish(Bool(data=bool(r[R_MAGNET] > 0.0)))
+        self._send_cmd()
+        self._send_magnet(bool(r[R_MAGNET] > 0.0))
         s = BehaviourState()
         s.header = role_msg.header       # the answer to this iteration (lockstep)
         if r[R_MARKER_CMD] in (MARKER_PLACE, MARKER_REMOVE):
@@ -238,16 +244,30 @@ class Behaviour(Node):
         if name == STATUS and self.last_state is not None and stamp_key(self.last_state) == key:
             self.p_state.publish(self.last_state)
 
-    def _watchdog(self) -> None:
-        if time.monotonic() - self.last_blobs_wall > self.timeout:
-            self.cmd = Twist()          # perception stale: stand still
+    def _send_cmd(self) -> None:
         self.p_cmd.publish(self.cmd)
+        self.cmd_wall = time.monotonic()
+
+    def _send_magnet(self, on: bool) -> None:
+        if on != self.magnet_sent:
+            self.p_magnet.publish(Bool(data=on))
+            self.magnet_sent = on
+
+    def _watchdog(self) -> None:
+        """Keep cmd_vel flowing at cmd_rate when decisions don't (a Pioneer driver stops
+        when it goes silent), and zero it when perception is stale."""
+        now = time.monotonic()
+        if now - self.last_blobs_wall > self.timeout:
+            self.cmd = Twist()          # perception stale: stand still
+        elif now - self.cmd_wall < 0.9 * self.cmd_period:
+            return                      # a decision has just sent it
+        self._send_cmd()
 
     def on_shutdown(self) -> None:
         self.cmd = Twist()
         try:
             self.p_cmd.publish(self.cmd)
-            self.p_magnet.publish(Bool(data=False))
+            self._send_magnet(False)
         except Exception:  # noqa: BLE001 - the context may already be gone at shutdown
             pass
 

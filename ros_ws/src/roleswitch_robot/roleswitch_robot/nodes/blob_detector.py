@@ -20,8 +20,10 @@ from .spin import param_descriptor, run_node, typed_param
 
 
 class BlobDetector(Node):
-    def __init__(self) -> None:
-        super().__init__("blob_detector")
+    driver_topics = ("camera/image_raw", "camera/camera_info")   # from a camera driver on a robot
+
+    def __init__(self, **node_options) -> None:
+        super().__init__("blob_detector", **node_options)
         d = param_descriptor
         self.declare_parameter("palette", "", d(description="palette YAML ('' = installed default)"))
         self.declare_parameter("mount_height", Camera().mount_height, d(description="[m] lens above the floor"))

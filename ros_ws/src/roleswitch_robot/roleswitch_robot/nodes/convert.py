@@ -9,11 +9,15 @@ import math
 
 import numpy as np
 from builtin_interfaces.msg import Time
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image, PointCloud2, PointField
 
 from ..core.percept import KIND_NAMES
 
 SONAR_FIELDS = ("x", "y", "z")
+# electromagnet: sent when it changes, so reliable and latched (a driver that starts late
+# still gets the current state); a volatile subscriber matches it too
+MAGNET_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class MessageError(ValueError):

@@ -51,8 +51,8 @@ def trigger_bits(msg: Triggers) -> int:
 
 
 class RoleSelector(Node):
-    def __init__(self) -> None:
-        super().__init__("role_selector")
+    def __init__(self, **node_options) -> None:
+        super().__init__("role_selector", **node_options)
         d = param_descriptor
         defaults = RobotParams()
         self.declare_parameter("controller", "qlearn", d(description="qlearn | handcoded | fixed"))

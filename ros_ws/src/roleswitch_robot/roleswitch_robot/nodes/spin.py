@@ -24,6 +24,7 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
     try:
         for make in makers:
             nodes.append(make())
+            drop_qos_event_handlers(nodes[-1])
             executor.add_node(nodes[-1])
         # what start-up built (modules, kernels, tables) lives for the whole run: keep it out
         # of the collector's scans, which otherwise stall a callback now and then
@@ -40,6 +41,23 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
+
+
+def drop_qos_event_handlers(node: Node) -> None:
+    """Remove the default QoS-event handlers (incompatible QoS / type warnings) of every
+    publisher and subscription except those on the node's `driver_topics` — the topics
+    that meet other people's drivers (camera, sonar, odometry, cmd_vel), where such a
+    warning tells a user why nothing arrives. Each handler is a waitable that the rclpy
+    executor re-adds to its wait set at every wake-up; on the topics between our own nodes
+    they cost a third of a robot's CPU and can never fire."""
+    keep = {node.resolve_topic_name(t) for t in getattr(node, "driver_topics", ())}
+    for entity in (*node.publishers, *node.subscriptions):
+        if entity.topic_name in keep:
+            continue
+        for handler in entity.event_handlers:
+            node.remove_waitable(handler)
+            handler.destroy()
+        entity.event_handlers = []
 
 
 def param_descriptor(description: str = "") -> ParameterDescriptor:

@@ -17,8 +17,8 @@ from .spin import param_descriptor, run_node, typed_param
 
 
 class TriggerNode(Node):
-    def __init__(self) -> None:
-        super().__init__("trigger_node")
+    def __init__(self, **node_options) -> None:
+        super().__init__("trigger_node", **node_options)
         defaults = RobotParams()
         self.declare_parameter("detect_range", defaults.detect_range,
                                param_descriptor(description="[m] Detect_Enemy / Detect_Dead range"))

@@ -2,13 +2,13 @@
 
 Per robot namespace (/robot1, /robot2, ...): publishes camera/image_raw + camera/camera_info
 (rendered, from a `world_sim_camera` node per robot), pose (nav_msgs/Odometry), sonar/cloud
-(16 Pioneer sonars), status and events; subscribes behaviour_state and, in real time,
-cmd_vel, electromagnet, marker_request and role (the world needs to know who is a SOLDIER
-or a MECHANIC). Global: world_status, /clock, world_markers (RViz MarkerArray),
+(16 Pioneer sonars), status and events; subscribes behaviour_state (the iteration's answer,
+with the robot's role: the world needs to know who is a SOLDIER or a MECHANIC) and, in
+real time, cmd_vel, electromagnet and marker_request, as a robot's drivers would. Global: world_status, /clock, world_markers (RViz MarkerArray),
 services reset and set_dead_pole, and /enemy/cmd_vel when `enemy:=teleop`.
 
-Modes: `realtime` steps at `rate_hz` on the latest cmd_vel / electromagnet / role /
-marker_request; `lockstep` advances as soon as every robot, dead or alive, has answered
+Modes: `realtime` steps at `rate_hz` on the latest cmd_vel / electromagnet /
+marker_request / role; `lockstep` advances as soon as every robot, dead or alive, has answered
 the current iteration (its behaviour_state carries the iteration's stamp and the whole
 answer: command, magnet, role, marker request), or after `lockstep_timeout` s,
 re-sending the iteration's sensors every `resend` s meanwhile. With the robot nodes'
@@ -58,7 +58,7 @@ from roleswitch_robot.core.layout import (
 )
 from roleswitch_robot.core.roles import NO_ROLE, ROLES
 from roleswitch_robot.core.teams import homogeneous_team
-from roleswitch_robot.nodes.convert import bgr_to_image, iteration_of, sonar_to_cloud, stamp_of
+from roleswitch_robot.nodes.convert import MAGNET_QOS, bgr_to_image, iteration_of, sonar_to_cloud, stamp_of
 from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
 from roleswitch_robot.vision import Camera, load_palette
 
@@ -117,11 +117,11 @@ class RobotIO:
         self.answered = -1
         self.answer: BehaviourState | None = None     # lockstep: the answer to `answered`
         self.event_counts: dict[str, int] = {}
+        self.lockstep = lockstep
         if not lockstep:        # lockstep takes all of these from the iteration's answer
             node.create_subscription(Twist, ns + "cmd_vel", self._cmd, 10)
-            node.create_subscription(Bool, ns + "electromagnet", self._magnet, 10)
+            node.create_subscription(Bool, ns + "electromagnet", self._magnet, MAGNET_QOS)
             node.create_subscription(MarkerRequest, ns + "marker_request", self._marker, 10)
-            node.create_subscription(Role, ns + "role", self._role, 10)
         node.create_subscription(BehaviourState, ns + "behaviour_state", self._answer, 10)
         self.logger = node.get_logger()
 
@@ -140,9 +140,6 @@ class RobotIO:
             return
         self.marker = m
 
-    def _role(self, m: Role) -> None:
-        self._set_role(m.role)
-
     def _set_role(self, role: int) -> None:
         if role < len(ROLES) or role == Role.NONE:
             self.role = role
@@ -151,6 +148,8 @@ class RobotIO:
         k = iteration_of(m.header.stamp, DT)
         if k > self.answered:
             self.answer = m
+            if not self.lockstep:
+                self._set_role(m.role)      # who is a SOLDIER or MECHANIC: the world's rules need it
             self.on_answer(self, k)
         self.answered = max(self.answered, k)
 
@@ -176,6 +175,7 @@ class RobotIO:
 
 
 class WorldSim(Node):
+    driver_topics = ("/enemy/cmd_vel", "/world_markers")     # a teleop node's, RViz's
     def __init__(self) -> None:
         super().__init__("world_sim")
         d = param_descriptor
