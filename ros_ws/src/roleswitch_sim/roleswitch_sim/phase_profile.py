@@ -9,13 +9,15 @@ and reports ns per robot-step and its share.
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from pathlib import Path
 
 import numpy as np
 
 from roleswitch_robot.core.jit import njit, set_cache_scope
-from roleswitch_robot.core.percept import add_blob, add_obstacle, clear_percept
+from roleswitch_robot.core.layout import R_TH
+from roleswitch_robot.core.percept import clear_percept, fold_blob, fold_obstacle
 from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.teams import parse_team
 
@@ -28,17 +30,17 @@ set_cache_scope(_WORLD / "kernel.py", _WORLD / "layout.py", __file__)   # these 
 
 
 @njit
-def _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, bk, bb, br, bi, ob, od) -> int:
+def _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, order, xs, bk, bx, by, br, bi, ox, oy, od) -> int:
     """Every robot's percept, as world_iteration builds it."""
     c = 0
     for i in range(R.shape[0]):
         clear_percept(P[i])
-        nb = kernel.sense_blobs(i, R, M, K, Wb, sight, wp, bk, bb, br, bi)
+        nb = kernel.sense_blobs(i, R, M, K, Wb, sight, wp, order, xs, bk, bx, by, br, bi)
         for j in range(nb):
-            add_blob(P[i], bk[j], bb[j], br[j], bi[j], params[i])
-        no = kernel.sense_obstacles(i, R, obstacles, wp, ob, od)
+            fold_blob(P[i], bk[j], bx[j], by[j], br[j], np.nan, bi[j], params[i])
+        no = kernel.sense_obstacles(i, R, obstacles, wp, math.cos(R[i, R_TH]), math.sin(R[i, R_TH]), ox, oy, od)
         for j in range(no):
-            add_obstacle(P[i], ob[j], od[j], params[i])
+            fold_obstacle(P[i], ox[j], oy[j], od[j], params[i])
         c += nb
     return c
 
@@ -47,17 +49,19 @@ def _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, bk, bb, br, bi, ob
 def _buffers(R, M, K, obstacles):
     n = R.shape[0]
     nbuf = n + K.shape[0] + M.shape[0] + 4
-    return (np.empty(nbuf, np.int64), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf),
-            np.empty(n + obstacles.shape[0] + 4), np.empty(n + obstacles.shape[0] + 4))
+    nob = n + obstacles.shape[0] + 4
+    return (np.empty(nbuf, np.int64), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf),
+            np.empty(nob), np.empty(nob), np.empty(nob))
 
 
 @njit
 def _sense(R, P, M, K, Wb, obstacles, wp, params, reps):
     sight = kernel.line_of_sight_table(obstacles)
-    bk, bb, br, bi, ob, od = _buffers(R, M, K, obstacles)
+    order, xs = kernel.mine_index(M)
+    bk, bx, by, br, bi, ox, oy, od = _buffers(R, M, K, obstacles)
     c = 0
     for _ in range(reps):
-        c += _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, bk, bb, br, bi, ob, od)
+        c += _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, order, xs, bk, bx, by, br, bi, ox, oy, od)
     return c
 
 
@@ -89,10 +93,11 @@ def _physics(R, M, K, Wb, H, E, S, obstacles, wp, reps):
 def _world_alone(R, P, M, K, Wb, H, E, S, obstacles, wp, params, reps):
     """Sensing + world rules with the robots' last commands frozen: the world's own cost."""
     sight = kernel.line_of_sight_table(obstacles)
-    bk, bb, br, bi, ob, od = _buffers(R, M, K, obstacles)
+    order, xs = kernel.mine_index(M)
+    bk, bx, by, br, bi, ox, oy, od = _buffers(R, M, K, obstacles)
     R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
     for rep in range(reps):
-        _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, bk, bb, br, bi, ob, od)
+        _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, order, xs, bk, bx, by, br, bi, ox, oy, od)
         kernel.world_rules(R, M, K, Wb, H, S, obstacles, wp, E)
         if rep % 200 == 199:          # back to the mid-run state now and then
             R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0

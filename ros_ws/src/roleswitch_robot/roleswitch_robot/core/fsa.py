@@ -3,8 +3,6 @@ COLLECT_OBJECT), one iteration at a time; every movement sums in AVOID_OBSTACLES
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from . import schemas as ms
@@ -104,7 +102,7 @@ def _drive(r: np.ndarray, p: np.ndarray, params: np.ndarray, gx: float, gy: floa
     gd = 1e9
     vx = vy = 0.0
     if has_goal:
-        gd = math.hypot(gx, gy)
+        gd = ms.norm(gx, gy)
         if dock_reach > 0.0:
             avoid_w *= max(0.0, min(1.0, (gd - dock_reach) / params[P_SPHERE_OF_INFLUENCE]))
         mx, my = ms.move_to(gx, gy)
@@ -145,7 +143,7 @@ def _herding(r, p, params, visited, states, k) -> None:
     has = False
     if n > 0.0:
         gx, gy = p[RB_SX] / n, p[RB_SY] / n
-        has = math.hypot(gx, gy) > params[P_HERD_DISTANCE]
+        has = ms.norm(gx, gy) > params[P_HERD_DISTANCE]
     _drive(r, p, params, gx, gy, params[P_HERD_GAIN], params[P_HERD_WANDER_GAIN], 0.0, 0.0,
            visited, states, k, has)
 
@@ -227,7 +225,7 @@ def forager_step(r, p, params, visited, states, k) -> None:
         state = PICKUP
     if state == MOVE_TO_GOAL and r[R_BASE_KNOWN] > 0.0:
         bx, by = ms.point_in_robot_frame(r, r[R_BASE_X], r[R_BASE_Y])
-        if math.hypot(bx, by) < params[P_BASE_DROP_RADIUS]:
+        if ms.norm(bx, by) < params[P_BASE_DROP_RADIUS]:
             state = DROP
 
     r[R_FSA] = state

@@ -55,11 +55,12 @@ def clear_percept(p: np.ndarray) -> None:
 
 
 @njit
-def _nearest(p: np.ndarray, count: int, rng_i: int, brg_i: int, rng: float, brg: float) -> bool:
+def _nearest(p: np.ndarray, count: int, rng_i: int, brg_i: int, rng: float, fx: float, fy: float,
+             bearing: float) -> bool:
     p[count] += 1.0
     if rng < p[rng_i]:
         p[rng_i] = rng
-        p[brg_i] = brg
+        p[brg_i] = bearing if bearing == bearing else math.atan2(fy, fx)
         return True
     return False
 
@@ -69,35 +70,45 @@ def add_blob(p: np.ndarray, kind: int, bearing: float, rng: float, obj_id: float
     """Fold one perceived object into the percept (objects out of their range are ignored)."""
     if not (math.isfinite(bearing) and math.isfinite(rng)) or rng < 0.0:
         return
+    fold_blob(p, kind, rng * math.cos(bearing), rng * math.sin(bearing), rng, bearing, obj_id, params)
+
+
+@njit
+def fold_blob(p: np.ndarray, kind: int, fx: float, fy: float, rng: float, bearing: float, obj_id: float,
+              params: np.ndarray) -> None:
+    """add_blob for an object at (fx, fy) in the robot frame (x ahead, y to the left), `rng`
+    away. `bearing` is its angle, or NaN when the caller has not computed it: then atan2
+    runs only where the percept keeps a bearing (the nearest of a kind), which spares the
+    fast engine's geometric sensor most of them."""
     detect = params[P_DETECT_RANGE]
     if kind == KIND_ENEMY:
         if rng <= detect:
-            if _nearest(p, EN_COUNT, EN_RANGE, EN_BEARING, rng, bearing):
+            if _nearest(p, EN_COUNT, EN_RANGE, EN_BEARING, rng, fx, fy, bearing):
                 p[EN_ID] = obj_id
             d = max(rng, _MIN_D)
             p[EN_SUM] += 10000.0 / (d * d)
     elif kind == KIND_ROBOT_DEAD:
         if rng <= detect:
-            if _nearest(p, DD_COUNT, DD_RANGE, DD_BEARING, rng, bearing):
+            if _nearest(p, DD_COUNT, DD_RANGE, DD_BEARING, rng, fx, fy, bearing):
                 p[DD_ID] = obj_id
             d = max(rng, _MIN_D)
             p[DD_SUM] += 10000.0 / (d * d)
     elif kind == KIND_MINE:
         if rng <= params[P_MINE_RANGE]:
-            if _nearest(p, MI_COUNT, MI_RANGE, MI_BEARING, rng, bearing):
+            if _nearest(p, MI_COUNT, MI_RANGE, MI_BEARING, rng, fx, fy, bearing):
                 p[MI_ID] = obj_id
     elif kind == KIND_MARKER:
         if rng <= detect:
-            if _nearest(p, MK_COUNT, MK_RANGE, MK_BEARING, rng, bearing):
+            if _nearest(p, MK_COUNT, MK_RANGE, MK_BEARING, rng, fx, fy, bearing):
                 p[MK_ID] = obj_id
     elif kind == KIND_BASE:
         if rng <= detect:
-            _nearest(p, BA_COUNT, BA_RANGE, BA_BEARING, rng, bearing)
+            _nearest(p, BA_COUNT, BA_RANGE, BA_BEARING, rng, fx, fy, bearing)
     elif kind == KIND_ROBOT_ALIVE:
         if rng <= detect:
             p[RB_COUNT] += 1.0
-            p[RB_SX] += rng * math.cos(bearing)
-            p[RB_SY] += rng * math.sin(bearing)
+            p[RB_SX] += fx
+            p[RB_SY] += fy
 
 
 @njit
@@ -106,6 +117,12 @@ def add_obstacle(p: np.ndarray, bearing: float, surface_distance: float, params:
     to the safety distance, where it is 1 (then saturates), pointing away from the echo."""
     if not (math.isfinite(bearing) and math.isfinite(surface_distance)):
         return
+    fold_obstacle(p, math.cos(bearing), math.sin(bearing), surface_distance, params)
+
+
+@njit
+def fold_obstacle(p: np.ndarray, ux: float, uy: float, surface_distance: float, params: np.ndarray) -> None:
+    """add_obstacle for an echo in the direction of the unit vector (ux, uy), robot frame."""
     soi = params[P_SPHERE_OF_INFLUENCE]
     safe = params[P_AVOID_SAFETY]
     if surface_distance < p[OB_NEAREST]:
@@ -113,8 +130,8 @@ def add_obstacle(p: np.ndarray, bearing: float, surface_distance: float, params:
     if surface_distance >= soi:
         return
     mag = 1.0 if surface_distance <= safe else (soi - surface_distance) / (soi - safe)
-    p[OB_VX] -= mag * math.cos(bearing)
-    p[OB_VY] -= mag * math.sin(bearing)
+    p[OB_VX] -= mag * ux
+    p[OB_VY] -= mag * uy
 
 
 def percept_from_blobs(blobs, obstacles, params: np.ndarray) -> np.ndarray:

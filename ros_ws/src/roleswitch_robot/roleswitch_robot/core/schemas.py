@@ -14,7 +14,17 @@ from .params import P_DT, P_MAX_SPEED, P_MAX_TURN, P_PAST_CELL, P_TURN_GAIN, P_W
 from .percept import OB_VX, OB_VY
 
 _SLOW_RADIUS = 0.5  # [m] MOVE_TO's pull fades linearly inside this distance (stops overshoot)
-_NEIGHBOURS = ((1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1))
+_SQRT2 = math.sqrt(2.0)
+# the 8 neighbour cells: (di, dj, length of (di, dj))
+_NEIGHBOURS = ((1, 0, 1.0), (1, 1, _SQRT2), (0, 1, 1.0), (-1, 1, _SQRT2), (-1, 0, 1.0), (-1, -1, _SQRT2),
+               (0, -1, 1.0), (1, -1, _SQRT2))
+
+
+@njit
+def norm(x: float, y: float) -> float:
+    """Length of (x, y): sqrt, not math.hypot, which guards against overflows that cannot
+    happen at arena scale and was the fast engine's most expensive call after sin/cos."""
+    return math.sqrt(x * x + y * y)
 
 
 @njit
@@ -51,7 +61,7 @@ def avoid_obstacles(p: np.ndarray) -> tuple[float, float]:
 @njit
 def move_to(dx: float, dy: float) -> tuple[float, float]:
     """Unit pull towards a point (dx, dy) in the robot frame, fading inside _SLOW_RADIUS."""
-    d = math.hypot(dx, dy)
+    d = norm(dx, dy)
     if d < 1e-9:
         return 0.0, 0.0
     mag = min(1.0, d / _SLOW_RADIUS)
@@ -89,11 +99,10 @@ def avoid_past(r: np.ndarray, visited: np.ndarray, params: np.ndarray) -> tuple[
     i, j = past_cell(r[R_X], r[R_Y], params, n)
     vx = vy = 0.0
     total = 1.0
-    for di, dj in _NEIGHBOURS:
+    for di, dj, length in _NEIGHBOURS:
         c = float(visited[(i + di) % n, (j + dj) % n])
-        norm = math.hypot(di, dj)
-        vx -= c * di / norm
-        vy -= c * dj / norm
+        vx -= c * di / length
+        vy -= c * dj / length
         total += c
     return to_robot_frame(r, vx / total, vy / total)
 
@@ -128,7 +137,7 @@ def intercept_point(ex: float, ey: float, evx: float, evy: float, rx: float, ry:
 def to_command(vx: float, vy: float, goal_distance: float, params: np.ndarray) -> tuple[float, float]:
     """Differential-drive command from a robot-frame vector: turn towards it, drive in
     proportion to its length and to how well we face it, never past the goal in one step."""
-    mag = math.hypot(vx, vy)
+    mag = norm(vx, vy)
     if mag < 1e-9:
         return 0.0, 0.0
     err = math.atan2(vy, vx)

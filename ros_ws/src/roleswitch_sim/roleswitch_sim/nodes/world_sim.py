@@ -261,6 +261,7 @@ class WorldSim(Node):
         self.timeouts = 0                                # lockstep steps taken without every answer
         self.started = time.monotonic()
         self.waiting = True     # until every robot has answered once (startup_timeout)
+        self.waiting_logged = 0.0
         self.sent_wall = self.sent_first = -math.inf
         self._publish_iteration()
 
@@ -308,8 +309,14 @@ class WorldSim(Node):
                 self.get_logger().warning(f"no answer from {', '.join(missing)} after "
                                           f"{self.startup_timeout:.0f} s: starting without them")
                 self.waiting = False
-            elif now - self.sent_wall > self.resend:
-                self._publish_iteration(only=[io for io in live if io.answered < k])
+            else:
+                if now - self.started > self.waiting_logged + 10.0:    # say who keeps the run from starting
+                    self.waiting_logged = now - self.started
+                    missing = [io.name for io in self.robots if io.answered < 0]
+                    self.get_logger().info(f"waiting for the first answer of {', '.join(missing)} "
+                                           f"({self.waiting_logged:.0f} s of {self.startup_timeout:.0f} s)")
+                if now - self.sent_wall > self.resend:
+                    self._publish_iteration(only=[io for io in live if io.answered < k])
             return
         if self.waiting:
             self.waiting = False

@@ -33,11 +33,13 @@ TRIGGERS = ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")
 
 
 def geometric_blobs(w: Worlds, b: int, i: int) -> list[tuple[int, float, float, float]]:
+    """Robot i's geometric blob list in world b: (kind, bearing [rad], range [m], id)."""
     n = w.N + w.K.shape[1] + w.M.shape[1] + 4
-    k, br, r, ids = np.empty(n, np.int64), np.empty(n), np.empty(n), np.empty(n)
+    k, fx, fy, r, ids = np.empty(n, np.int64), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    order, xs = kernel.mine_index(w.M[b])
     c = kernel.sense_blobs(i, w.R[b], w.M[b], w.K[b], w.W[b], kernel.line_of_sight_table(w.obstacles), w.wp,
-                           k, br, r, ids)
-    return list(zip(k[:c].tolist(), br[:c].tolist(), r[:c].tolist(), ids[:c].tolist()))
+                           order, xs, k, fx, fy, r, ids)
+    return list(zip(k[:c].tolist(), np.arctan2(fy[:c], fx[:c]).tolist(), r[:c].tolist(), ids[:c].tolist()))
 
 
 def agreement(map_name: str, team: str, size: int, iterations: int, every: int, camera: Camera, seed: int,

@@ -42,9 +42,10 @@ from roleswitch_robot.core.percept import (
     KIND_MINE,
     KIND_ROBOT_ALIVE,
     KIND_ROBOT_DEAD,
-    add_blob,
     add_obstacle,
     clear_percept,
+    fold_blob,
+    fold_obstacle,
 )
 from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.roles import MECHANIC, SOLDIER
@@ -140,6 +141,14 @@ ALIVE, KILLED, STUCK = 0.0, 1.0, 2.0
 
 @njit
 def wrap_angle(a: float) -> float:
+    """a in [-pi, pi). A heading changes by a small step per iteration, so one add or
+    subtract almost always does; the float modulo (a libm call) only for the rest."""
+    if -math.pi <= a < math.pi:
+        return a
+    if math.pi <= a < 3.0 * math.pi:
+        return a - 2.0 * math.pi
+    if -3.0 * math.pi <= a < -math.pi:
+        return a + 2.0 * math.pi
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
@@ -220,87 +229,114 @@ def sonar_ranges(i: int, R: np.ndarray, obstacles: np.ndarray, wp: np.ndarray, o
 
 
 @njit
-def _emit(kinds, bearings, ranges, ids, n, kind, rx, ry, th, ox, oy, oid, max_range, fov, sight) -> int:
+def _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, ox, oy, oid, max_range, cos_half_fov,
+          sight) -> int:
+    """Append the object at (ox, oy) when robot (rx, ry, heading cos c / sin s) sees it:
+    within max_range, inside the field of view (cos_half_fov < -1: all round), not hidden."""
     dx, dy = ox - rx, oy - ry
     d = math.sqrt(dx * dx + dy * dy)
     if d > max_range or n >= kinds.shape[0]:
         return n
-    b = wrap_angle(math.atan2(dy, dx) - th)
-    if abs(b) > 0.5 * fov:
+    fx, fy = dx * c + dy * s, dy * c - dx * s      # in the robot frame: no atan2 needed
+    if fx < d * cos_half_fov:
         return n
     if occluded(rx, ry, ox, oy, sight):
         return n
     kinds[n] = kind
-    bearings[n] = b
+    fxs[n] = fx
+    fys[n] = fy
     ranges[n] = d
     ids[n] = oid
     return n + 1
 
 
 @njit
-def sense_blobs(i, R, M, K, Wb, sight, wp, kinds, bearings, ranges, ids) -> int:
+def mine_index(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mines sorted by x (order, x): sensing scans only the slice within mine range of a
+    robot instead of every mine (map 2 has 146). Ground mines move only when dropped, so
+    the index is rebuilt after a drop; picked and delivered ones are skipped by state."""
+    order = np.argsort(M[:, M_X], kind="mergesort")
+    return order, M[order, M_X].copy()
+
+
+@njit
+def sense_blobs(i, R, M, K, Wb, sight, wp, mine_order, mine_xs, kinds, fxs, fys, ranges, ids) -> int:
     """Robot i's geometric blob list (what MissionLab's DETECT_OBJECT gave): every object
-    within its sensing range and field of view and not hidden by an obstacle. Returns the count."""
-    rx, ry, th = R[i, R_X], R[i, R_Y], R[i, R_TH]
+    within its sensing range and field of view and not hidden by an obstacle, as kind,
+    position in the robot frame (x ahead, y left; bearing = atan2(y, x)), range and id.
+    `mine_order, mine_xs` = mine_index(M). Returns the count."""
+    return _sense_blobs(i, R, M, K, Wb, sight, wp, math.cos(R[i, R_TH]), math.sin(R[i, R_TH]), mine_order, mine_xs,
+                        kinds, fxs, fys, ranges, ids)
+
+
+@njit
+def _sense_blobs(i, R, M, K, Wb, sight, wp, c, s, mine_order, mine_xs, kinds, fxs, fys, ranges, ids) -> int:
+    rx, ry = R[i, R_X], R[i, R_Y]
     sense, fov = wp[WP_SENSE], wp[WP_FOV]
+    cf = math.cos(0.5 * fov) if fov < 2.0 * math.pi else -2.0
     n = 0
     if Wb[W_EN_MODE] != ENEMY_WAIT:
-        n = _emit(kinds, bearings, ranges, ids, n, KIND_ENEMY, rx, ry, th, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY,
-                  sense, fov, sight)
-    n = _emit(kinds, bearings, ranges, ids, n, KIND_BASE, rx, ry, th, wp[WP_BASE_X], wp[WP_BASE_Y], ID_BASE,
-              sense, fov, sight)
+        n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_ENEMY, rx, ry, c, s, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY,
+                  sense, cf, sight)
+    n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_BASE, rx, ry, c, s, wp[WP_BASE_X], wp[WP_BASE_Y], ID_BASE,
+              sense, cf, sight)
     if Wb[W_DEAD_POLE] > 0.0:
-        n = _emit(kinds, bearings, ranges, ids, n, KIND_ROBOT_DEAD, rx, ry, th, Wb[W_POLE_X], Wb[W_POLE_Y],
-                  ID_DEAD_POLE, sense, fov, sight)
+        n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_ROBOT_DEAD, rx, ry, c, s, Wb[W_POLE_X], Wb[W_POLE_Y],
+                  ID_DEAD_POLE, sense, cf, sight)
     for j in range(R.shape[0]):
         if j == i:
             continue
         kind = KIND_ROBOT_ALIVE if R[j, R_STATUS] == ALIVE else KIND_ROBOT_DEAD
-        n = _emit(kinds, bearings, ranges, ids, n, kind, rx, ry, th, R[j, R_X], R[j, R_Y], j + 1,
-                  sense, fov, sight)
+        n = _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, R[j, R_X], R[j, R_Y], j + 1,
+                  sense, cf, sight)
     for k in range(K.shape[0]):
         if K[k, K_ACTIVE] > 0.0:
-            n = _emit(kinds, bearings, ranges, ids, n, KIND_MARKER, rx, ry, th, K[k, K_X], K[k, K_Y],
-                      ID_MARKER0 + k, sense, fov, sight)
+            n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_MARKER, rx, ry, c, s, K[k, K_X], K[k, K_Y],
+                      ID_MARKER0 + k, sense, cf, sight)
     ms = wp[WP_MINE_SENSE]
-    for m in range(M.shape[0]):
-        if M[m, M_STATE] == MINE_GROUND:
-            if abs(M[m, M_X] - rx) <= ms and abs(M[m, M_Y] - ry) <= ms:
-                n = _emit(kinds, bearings, ranges, ids, n, KIND_MINE, rx, ry, th, M[m, M_X], M[m, M_Y],
-                          ID_MINE0 + m, ms, fov, sight)
+    for q in range(np.searchsorted(mine_xs, rx - ms), mine_xs.shape[0]):
+        if mine_xs[q] > rx + ms:
+            break
+        m = mine_order[q]
+        if M[m, M_STATE] == MINE_GROUND and abs(M[m, M_Y] - ry) <= ms:
+            n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_MINE, rx, ry, c, s, M[m, M_X], M[m, M_Y],
+                      ID_MINE0 + m, ms, cf, sight)
     return n
 
 
 @njit
-def sense_obstacles(i, R, obstacles, wp, ob_bearing, ob_dist) -> int:
-    """Obstacle echoes of robot i: nearest point of each wall, obstacle and other robot
-    within sonar range, as (bearing, distance from the robot's surface)."""
-    rx, ry, th = R[i, R_X], R[i, R_Y], R[i, R_TH]
+def sense_obstacles(i, R, obstacles, wp, c, s, ob_ux, ob_uy, ob_dist) -> int:
+    """Obstacle echoes of robot i (heading cos c, sin s): nearest point of each wall,
+    obstacle and other robot within sonar range, as the unit vector towards it (robot
+    frame) and the distance from the robot's surface."""
+    rx, ry = R[i, R_X], R[i, R_Y]
     rad = wp[WP_ROBOT_RADIUS]
     reach = wp[WP_SONAR_RANGE]
     n = 0
-    # walls: (distance to the wall, direction of the wall's normal)
-    for wd, wa in ((rx, math.pi), (wp[WP_WIDTH] - rx, 0.0), (ry, -0.5 * math.pi), (wp[WP_HEIGHT] - ry, 0.5 * math.pi)):
+    # walls: (distance to the wall, its outward normal in the world frame)
+    for wd, nx, ny in ((rx, -1.0, 0.0), (wp[WP_WIDTH] - rx, 1.0, 0.0), (ry, 0.0, -1.0), (wp[WP_HEIGHT] - ry, 0.0, 1.0)):
         if wd - rad <= reach and n < ob_dist.shape[0]:
-            ob_bearing[n] = wrap_angle(wa - th)
+            ob_ux[n], ob_uy[n] = nx * c + ny * s, ny * c - nx * s
             ob_dist[n] = wd - rad
             n += 1
     for o in range(obstacles.shape[0]):
         dx, dy = obstacles[o, 0] - rx, obstacles[o, 1] - ry
         if abs(dx) > reach + 2.0 or abs(dy) > reach + 2.0:
             continue
-        d = math.sqrt(dx * dx + dy * dy) - obstacles[o, 2] - rad
-        if d <= reach and n < ob_dist.shape[0]:
-            ob_bearing[n] = wrap_angle(math.atan2(dy, dx) - th)
+        dc = math.sqrt(dx * dx + dy * dy)
+        d = dc - obstacles[o, 2] - rad
+        if d <= reach and n < ob_dist.shape[0] and dc > 0.0:
+            ob_ux[n], ob_uy[n] = (dx * c + dy * s) / dc, (dy * c - dx * s) / dc
             ob_dist[n] = d
             n += 1
     for j in range(R.shape[0]):
         if j == i:
             continue
         dx, dy = R[j, R_X] - rx, R[j, R_Y] - ry
-        d = math.sqrt(dx * dx + dy * dy) - 2.0 * rad
-        if d <= reach and n < ob_dist.shape[0]:
-            ob_bearing[n] = wrap_angle(math.atan2(dy, dx) - th)
+        dc = math.sqrt(dx * dx + dy * dy)
+        d = dc - 2.0 * rad
+        if d <= reach and n < ob_dist.shape[0] and dc > 0.0:
+            ob_ux[n], ob_uy[n] = (dx * c + dy * s) / dc, (dy * c - dx * s) / dc
             ob_dist[n] = d
             n += 1
     return n
@@ -337,7 +373,8 @@ def _drop_mine(i, R, M, wp, Wb, E) -> bool:
             M[m, M_X] = R[i, R_X]
             M[m, M_Y] = R[i, R_Y]
             M[m, M_CARRIER] = -1.0
-            if math.hypot(R[i, R_X] - wp[WP_BASE_X], R[i, R_Y] - wp[WP_BASE_Y]) <= wp[WP_BASE_R]:
+            bx, by = R[i, R_X] - wp[WP_BASE_X], R[i, R_Y] - wp[WP_BASE_Y]
+            if bx * bx + by * by <= wp[WP_BASE_R] * wp[WP_BASE_R]:
                 M[m, M_STATE] = MINE_DELIVERED
                 Wb[W_DELIVERED] += 1.0
                 E[i, EV_DELIVERED] += 1.0
@@ -376,6 +413,8 @@ def _move_and_collide(R, obstacles, wp) -> None:
     for i in range(n):
         for j in range(i + 1, n):
             dx, dy = R[j, R_X] - R[i, R_X], R[j, R_Y] - R[i, R_Y]
+            if dx * dx + dy * dy >= 4.0 * rad * rad:      # not touching: no sqrt
+                continue
             d = math.sqrt(dx * dx + dy * dy)
             over = 2.0 * rad - d
             if over > 0.0:
@@ -391,6 +430,9 @@ def _move_and_collide(R, obstacles, wp) -> None:
     for i in range(n):
         for o in range(obstacles.shape[0]):
             dx, dy = R[i, R_X] - obstacles[o, 0], R[i, R_Y] - obstacles[o, 1]
+            reach = obstacles[o, 2] + rad
+            if dx * dx + dy * dy >= reach * reach:      # not touching: no sqrt
+                continue
             d = math.sqrt(dx * dx + dy * dy)
             over = obstacles[o, 2] + rad - d
             if over > 0.0 and d > 1e-9:
@@ -497,12 +539,12 @@ def _enemy(R, M, wp, Wb, E, states) -> None:
                 _relocate_enemy(Wb, wp, states)
                 return
     if mode == ENEMY_HUNT:
-        best, best_d = -1, np.inf
+        best, best_d2 = -1, np.inf
         for i in range(R.shape[0]):
             if R[i, R_STATUS] == ALIVE:
-                d = math.hypot(R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y])
-                if d < best_d:
-                    best, best_d = i, d
+                dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
+                if dx * dx + dy * dy < best_d2:
+                    best, best_d2 = i, dx * dx + dy * dy
         Wb[W_EN_TARGET] = best
         if best < 0:
             return
@@ -592,8 +634,8 @@ def _hazards_and_repairs(R, M, H, wp, Wb, E, states) -> None:
 
 
 @njit
-def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, params, buf_k, buf_b, buf_r,
-                    buf_i, ob_b, ob_d, sonar) -> None:
+def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, params, mine_order, mine_xs,
+                    buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d, sonar) -> None:
     """One iteration of one world (arrays are that world's slices); E gets its events."""
     n = R.shape[0]
     it = Wb[W_ITER]
@@ -602,18 +644,20 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, pa
         R[i, R_ITER] = it
         clear_percept(P[i])
         if R[i, R_STATUS] == ALIVE:
-            nb = sense_blobs(i, R, M, K, Wb, sight, wp, buf_k, buf_b, buf_r, buf_i)
+            c, s = math.cos(R[i, R_TH]), math.sin(R[i, R_TH])     # once for both senses
+            nb = _sense_blobs(i, R, M, K, Wb, sight, wp, c, s, mine_order, mine_xs, buf_k, buf_x, buf_y, buf_r,
+                              buf_i)
             for j in range(nb):
-                add_blob(P[i], buf_k[j], buf_b[j], buf_r[j], buf_i[j], params[i])
+                fold_blob(P[i], buf_k[j], buf_x[j], buf_y[j], buf_r[j], np.nan, buf_i[j], params[i])
             if wp[WP_SONAR_PERCEPT] > 0.0:
                 sonar_ranges(i, R, obstacles, wp, sonar)
                 for j in range(sonar.shape[0]):
                     if sonar[j] < wp[WP_SONAR_RANGE]:
                         add_obstacle(P[i], SONAR_ANGLES[j], sonar[j], params[i])
             else:
-                no = sense_obstacles(i, R, obstacles, wp, ob_b, ob_d)
+                no = sense_obstacles(i, R, obstacles, wp, c, s, ob_x, ob_y, ob_d)
                 for j in range(no):
-                    add_obstacle(P[i], ob_b[j], ob_d[j], params[i])
+                    fold_obstacle(P[i], ob_x[j], ob_y[j], ob_d[j], params[i])
     frozen = wp[WP_FROZEN_COMMANDS] > 0.0
     for i in range(n):
         if not frozen:
@@ -664,14 +708,21 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
     nbuf = R.shape[1] + K.shape[1] + M.shape[1] + 4
     for b in numba.prange(B):
         buf_k = np.empty(nbuf, np.int64)
-        buf_b = np.empty(nbuf)
+        buf_x = np.empty(nbuf)
+        buf_y = np.empty(nbuf)
         buf_r = np.empty(nbuf)
         buf_i = np.empty(nbuf)
-        ob_b = np.empty(R.shape[1] + obstacles.shape[0] + 4)
-        ob_d = np.empty(R.shape[1] + obstacles.shape[0] + 4)
+        nob = R.shape[1] + obstacles.shape[0] + 4
+        ob_x, ob_y, ob_d = np.empty(nob), np.empty(nob), np.empty(nob)
         sonar = np.empty(SONAR_ANGLES.shape[0])
+        mine_order, mine_xs = mine_index(M[b])
         for _ in range(n_steps):
             if W[b, W_DONE] > 0.0:
                 break
             world_iteration(R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b], obstacles, sight, wp,
-                            params[b], buf_k, buf_b, buf_r, buf_i, ob_b, ob_d, sonar)
+                            params[b], mine_order, mine_xs, buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d,
+                            sonar)
+            for i in range(R.shape[1]):
+                if E[b, i, EV_DROPPED] > 0.0:       # a mine lies somewhere new
+                    mine_order, mine_xs = mine_index(M[b])
+                    break
