@@ -2,7 +2,7 @@
 # Node-graph performance (docs/PERFORMANCE.md): lockstep iterations/s with 2 and 6 robots,
 # image -> behaviour answer latency p50/p99, and 6 robots in real time at 10 Hz (missed
 # deadlines = answers that arrived after the next step), with a process per node and
-# --composed (a process per robot).
+# --composed (a process per robot); and the CPU each process used in the middle of the run.
 #
 #   scripts/graph_bench.sh [--seconds 30] [--out graph_bench_out]
 set -euo pipefail
@@ -18,16 +18,46 @@ done
 # shellcheck source=/dev/null
 source "$ROOT/scripts/env.sh"
 python -m roleswitch_sim.warmup
+ticks() {  # ticks PID...: CPU clock ticks (user + system) of each live PID, "pid:ticks" words
+  local pid
+  for pid in "$@"; do
+    [ -r "/proc/$pid/stat" ] && echo -n "$pid:$(awk '{print $14 + $15}' "/proc/$pid/stat") "
+  done
+}
 run() {  # run NAME ARGS...
   local name="$1"; shift
-  bash "$ROOT/scripts/sim.sh" --out "$OUT/$name" --time-limit "$SECONDS_RUN" --exit-on-finish "$@" >/dev/null
-  python - "$name" "$OUT/$name/summary.json" <<'PY'
+  mkdir -p "$OUT/$name"
+  bash "$ROOT/scripts/sim.sh" --out "$OUT/$name" --time-limit "$SECONDS_RUN" --exit-on-finish "$@" \
+    >"$OUT/$name/sim.out" &
+  local sim=$! pids="" t0 t1 a b
+  for _ in $(seq 200); do
+    pids=$(sed -n 's/.*(PIDs \(.*\)); logs.*/\1/p' "$OUT/$name/sim.out")
+    [ -n "$pids" ] && break
+    sleep 0.1
+  done
+  # CPU of the graph's processes (world_sim first) over the middle of the run: past the
+  # nodes' start-up, before the end
+  sleep 15
+  # shellcheck disable=SC2086
+  a=$(ticks $pids); t0=$(date +%s.%N)
+  sleep $((SECONDS_RUN > 30 ? SECONDS_RUN - 15 : 10))
+  # shellcheck disable=SC2086
+  b=$(ticks $pids); t1=$(date +%s.%N)
+  wait "$sim"
+  python - "$name" "$OUT/$name/summary.json" "$a" "$b" "$t0" "$t1" "$(getconf CLK_TCK)" "${pids%% *}" <<'PY'
 import json, sys
-s = json.loads(open(sys.argv[2]).read())
+name, path, a, b, t0, t1, hz, world = sys.argv[1:]
+s = json.loads(open(path).read())
 missed = s["missed_deadlines"]
 share = "" if missed is None else f" of {s['robots'] * s['iterations']} ({100 * missed / max(1, s['robots'] * s['iterations']):.1f} %)"
-print(f"{sys.argv[1]:<26} {s['robots']} robots  {s['iterations_per_s']:8.1f} it/s  latency p50 "
+print(f"{name:<26} {s['robots']} robots  {s['iterations_per_s']:8.1f} it/s  latency p50 "
       f"{s['latency_ms_p50']} ms  p99 {s['latency_ms_p99']} ms  missed deadlines {missed}{share}")
+before = dict(w.split(":") for w in a.split())
+after = dict(w.split(":") for w in b.split())
+pct = {p: 100 * (float(after[p]) - float(before[p])) / float(hz) / (float(t1) - float(t0)) for p in after if p in before}
+rest = [v for p, v in pct.items() if p != world]
+print(f"{'':<26} CPU: world_sim {pct.get(world, float('nan')):.0f} %, {len(rest)} robot processes "
+      f"{sum(rest):.0f} % ({sum(rest) / max(1, len(rest)):.1f} % each), all {sum(pct.values()):.0f} % of 200 %")
 PY
 }
 echo "# map1 (6 robots) / lab (2 robots), $SECONDS_RUN s each"

@@ -37,7 +37,7 @@ def _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, order, xs, bk, bx,
         clear_percept(P[i])
         nb = kernel.sense_blobs(i, R, M, K, Wb, sight, wp, order, xs, bk, bx, by, br, bi)
         for j in range(nb):
-            fold_blob(P[i], bk[j], bx[j], by[j], br[j], np.nan, bi[j], params[i])
+            fold_blob(P[i], bk[j], bx[j], by[j], br[j], bi[j], params[i])
         no = kernel.sense_obstacles(i, R, obstacles, wp, math.cos(R[i, R_TH]), math.sin(R[i, R_TH]), ox, oy, od)
         for j in range(no):
             fold_obstacle(P[i], ox[j], oy[j], od[j], params[i])

@@ -52,17 +52,19 @@ from .params import (
     P_WANDER_GAIN,
 )
 from .percept import (
-    DD_BEARING,
     DD_COUNT,
-    DD_RANGE,
+    DD_X,
+    DD_Y,
     EN_COUNT,
-    MI_BEARING,
     MI_COUNT,
     MI_RANGE,
-    MK_BEARING,
+    MI_X,
+    MI_Y,
     MK_COUNT,
     MK_ID,
     MK_RANGE,
+    MK_X,
+    MK_Y,
     RB_COUNT,
     RB_SX,
     RB_SY,
@@ -170,7 +172,7 @@ def mechanic_step(r, p, params, visited, states, k) -> None:
     happens on contact (the world's repair)."""
     if p[DD_COUNT] > 0.0:
         r[R_FSA] = MOVE_TO_DEAD
-        gx, gy = ms.blob_xy(p[DD_RANGE], p[DD_BEARING])
+        gx, gy = p[DD_X], p[DD_Y]
         _goto(r, p, params, gx, gy, params[P_FIX_REACH], visited, states, k)
     else:
         r[R_FSA] = HERDING
@@ -207,7 +209,8 @@ def forager_step(r, p, params, visited, states, k) -> None:
             state = MOVE_TO_MINE          # no markers (the real robots): COLLECT_OBJECT at once
         elif mine_seen:
             # FIND_OBJECT found a mine: drop a marker next to it, then leave FIND_OBJECT
-            mx, my = ms.blob_xy(p[MI_RANGE] - params[P_MARKER_OFFSET], p[MI_BEARING])
+            f = (p[MI_RANGE] - params[P_MARKER_OFFSET]) / max(p[MI_RANGE], 1e-9)   # short of the mine
+            mx, my = f * p[MI_X], f * p[MI_Y]
             r[R_MARKER_CMD] = MARKER_PLACE
             r[R_MARKER_X], r[R_MARKER_Y] = ms.to_odom_point(r, mx, my)
             state = MOVE_TO_MARKER
@@ -236,10 +239,10 @@ def forager_step(r, p, params, visited, states, k) -> None:
         if r[R_MARKER_CMD] == MARKER_PLACE:
             gx, gy = ms.point_in_robot_frame(r, r[R_MARKER_X], r[R_MARKER_Y])
         else:
-            gx, gy = ms.blob_xy(p[MK_RANGE], p[MK_BEARING])
+            gx, gy = p[MK_X], p[MK_Y]
         _goto(r, p, params, gx, gy, 0.0, visited, states, k)
     elif state == MOVE_TO_MINE:
-        gx, gy = ms.blob_xy(p[MI_RANGE], p[MI_BEARING])
+        gx, gy = p[MI_X], p[MI_Y]
         _goto(r, p, params, gx, gy, params[P_PICKUP_REACH], visited, states, k)
     elif state == PICKUP:
         r[R_MAGNET] = 1.0

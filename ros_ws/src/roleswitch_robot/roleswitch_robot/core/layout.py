@@ -36,7 +36,9 @@ R_ITER = 38                              # iteration counter seen by the robot
 R_ROLE_T0, R_ROLE_T1, R_ROLE_T2 = 39, 40, 41    # iterations spent alive in each role
 R_DELIVERED, R_FIXES = 42, 43            # totals
 R_GOAL_X, R_GOAL_Y = 44, 45              # current MOVE_TO goal (for logs and pictures)
-N_ROBOT = 46
+R_COS_TH, R_SIN_TH = 46, 47              # cos, sin of R_TH, set by robot.begin_step: the schemas rotate
+                                         # by the heading several times an iteration
+N_ROBOT = 48
 
 VISITED_CELLS = 32   # the AVOID_PAST map of a robot: 32 x 32 cells of past_cell (2 m), wrapping (schemas.py)
 
@@ -46,6 +48,7 @@ REASONS = ("start", "event", "triggers", "timeout")
 def new_robot_row(x: float, y: float, theta: float, role: int, controller: int) -> np.ndarray:
     r = np.zeros(N_ROBOT)
     r[R_X], r[R_Y], r[R_TH] = x, y, theta
+    r[R_COS_TH], r[R_SIN_TH] = np.cos(theta), np.sin(theta)
     r[R_ROLE] = role
     r[R_CONTROLLER] = controller
     r[R_QL_PREV_S] = r[R_QL_PREV_A] = -1.0

@@ -4,7 +4,9 @@ The input is a blob list — (kind, bearing [rad, CCW from the heading], range [
 every object seen — and obstacle echoes (bearing, distance to the robot's surface). In the
 fast engine the world computes them geometrically; on a robot they come from the barcode
 detector and the sonars. Either way `add_blob` / `add_obstacle` fold them into the same
-row, so everything downstream is one code path.
+row, so everything downstream is one code path. The nearest object of a kind is kept as
+its position in the robot frame (x ahead, y left), which is what the motor schemas use;
+the engine's sensor hands that position over directly (`fold_blob`), with no angle.
 """
 from __future__ import annotations
 
@@ -25,15 +27,16 @@ KIND_ROBOT_ALIVE = 5
 KIND_ROBOT_DEAD = 6
 KIND_NAMES = ("UNKNOWN", "ENEMY", "BASE", "MINE", "MARKER", "ROBOT_ALIVE", "ROBOT_DEAD")
 
-# Percept row layout. *_RANGE holds the nearest object's range (inf when none).
-EN_COUNT, EN_RANGE, EN_BEARING, EN_SUM, EN_ID = 0, 1, 2, 3, 4
-DD_COUNT, DD_RANGE, DD_BEARING, DD_SUM, DD_ID = 5, 6, 7, 8, 9
-MI_COUNT, MI_RANGE, MI_BEARING, MI_ID = 10, 11, 12, 13
-MK_COUNT, MK_RANGE, MK_BEARING, MK_ID = 14, 15, 16, 17
-BA_COUNT, BA_RANGE, BA_BEARING = 18, 19, 20
-RB_COUNT, RB_SX, RB_SY = 21, 22, 23          # live robots seen: count and sum of relative (x, y)
-OB_VX, OB_VY, OB_NEAREST = 24, 25, 26        # AVOID_OBSTACLES vector (robot frame), nearest surface distance
-N_PERCEPT = 27
+# Percept row layout. *_RANGE holds the nearest object's range (inf when none), *_X, *_Y
+# its position in the robot frame.
+EN_COUNT, EN_RANGE, EN_X, EN_Y, EN_SUM, EN_ID = 0, 1, 2, 3, 4, 5
+DD_COUNT, DD_RANGE, DD_X, DD_Y, DD_SUM, DD_ID = 6, 7, 8, 9, 10, 11
+MI_COUNT, MI_RANGE, MI_X, MI_Y, MI_ID = 12, 13, 14, 15, 16
+MK_COUNT, MK_RANGE, MK_X, MK_Y, MK_ID = 17, 18, 19, 20, 21
+BA_COUNT, BA_RANGE, BA_X, BA_Y = 22, 23, 24, 25
+RB_COUNT, RB_SX, RB_SY = 26, 27, 28          # live robots seen: count and sum of relative (x, y)
+OB_VX, OB_VY, OB_NEAREST = 29, 30, 31        # AVOID_OBSTACLES vector (robot frame), nearest surface distance
+N_PERCEPT = 32
 
 # 10000 / d^2 is what the paper sums; d is clamped so one object at d ~ 0 stays finite.
 _MIN_D = 0.01
@@ -55,12 +58,12 @@ def clear_percept(p: np.ndarray) -> None:
 
 
 @njit
-def _nearest(p: np.ndarray, count: int, rng_i: int, brg_i: int, rng: float, fx: float, fy: float,
-             bearing: float) -> bool:
+def _nearest(p: np.ndarray, count: int, rng_i: int, x_i: int, rng: float, fx: float, fy: float) -> bool:
     p[count] += 1.0
     if rng < p[rng_i]:
         p[rng_i] = rng
-        p[brg_i] = bearing if bearing == bearing else math.atan2(fy, fx)
+        p[x_i] = fx
+        p[x_i + 1] = fy
         return True
     return False
 
@@ -70,40 +73,37 @@ def add_blob(p: np.ndarray, kind: int, bearing: float, rng: float, obj_id: float
     """Fold one perceived object into the percept (objects out of their range are ignored)."""
     if not (math.isfinite(bearing) and math.isfinite(rng)) or rng < 0.0:
         return
-    fold_blob(p, kind, rng * math.cos(bearing), rng * math.sin(bearing), rng, bearing, obj_id, params)
+    fold_blob(p, kind, rng * math.cos(bearing), rng * math.sin(bearing), rng, obj_id, params)
 
 
 @njit
-def fold_blob(p: np.ndarray, kind: int, fx: float, fy: float, rng: float, bearing: float, obj_id: float,
-              params: np.ndarray) -> None:
+def fold_blob(p: np.ndarray, kind: int, fx: float, fy: float, rng: float, obj_id: float, params: np.ndarray) -> None:
     """add_blob for an object at (fx, fy) in the robot frame (x ahead, y to the left), `rng`
-    away. `bearing` is its angle, or NaN when the caller has not computed it: then atan2
-    runs only where the percept keeps a bearing (the nearest of a kind), which spares the
-    fast engine's geometric sensor most of them."""
+    away."""
     detect = params[P_DETECT_RANGE]
     if kind == KIND_ENEMY:
         if rng <= detect:
-            if _nearest(p, EN_COUNT, EN_RANGE, EN_BEARING, rng, fx, fy, bearing):
+            if _nearest(p, EN_COUNT, EN_RANGE, EN_X, rng, fx, fy):
                 p[EN_ID] = obj_id
             d = max(rng, _MIN_D)
             p[EN_SUM] += 10000.0 / (d * d)
     elif kind == KIND_ROBOT_DEAD:
         if rng <= detect:
-            if _nearest(p, DD_COUNT, DD_RANGE, DD_BEARING, rng, fx, fy, bearing):
+            if _nearest(p, DD_COUNT, DD_RANGE, DD_X, rng, fx, fy):
                 p[DD_ID] = obj_id
             d = max(rng, _MIN_D)
             p[DD_SUM] += 10000.0 / (d * d)
     elif kind == KIND_MINE:
         if rng <= params[P_MINE_RANGE]:
-            if _nearest(p, MI_COUNT, MI_RANGE, MI_BEARING, rng, fx, fy, bearing):
+            if _nearest(p, MI_COUNT, MI_RANGE, MI_X, rng, fx, fy):
                 p[MI_ID] = obj_id
     elif kind == KIND_MARKER:
         if rng <= detect:
-            if _nearest(p, MK_COUNT, MK_RANGE, MK_BEARING, rng, fx, fy, bearing):
+            if _nearest(p, MK_COUNT, MK_RANGE, MK_X, rng, fx, fy):
                 p[MK_ID] = obj_id
     elif kind == KIND_BASE:
         if rng <= detect:
-            _nearest(p, BA_COUNT, BA_RANGE, BA_BEARING, rng, fx, fy, bearing)
+            _nearest(p, BA_COUNT, BA_RANGE, BA_X, rng, fx, fy)
     elif kind == KIND_ROBOT_ALIVE:
         if rng <= detect:
             p[RB_COUNT] += 1.0

@@ -7,6 +7,8 @@ stream. Outputs (in the row): R_V, R_W, R_MAGNET, R_MARKER_CMD/X/Y/ID, R_ROLE, R
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import qlearner as ql
@@ -18,6 +20,7 @@ from .layout import (
     R_BASE_X,
     R_BASE_Y,
     R_CONTROLLER,
+    R_COS_TH,
     R_DELIVERED,
     R_ENEMY_T,
     R_ENEMY_VX,
@@ -36,12 +39,14 @@ from .layout import (
     R_QL_TIMER,
     R_ROLE,
     R_ROLE_T0,
+    R_SIN_TH,
     R_STATUS,
+    R_TH,
     R_V,
     R_W,
 )
 from .params import P_REWARD_FIX, P_REWARD_MINE
-from .percept import BA_BEARING, BA_COUNT, BA_RANGE, EN_BEARING, EN_COUNT, EN_RANGE
+from .percept import BA_COUNT, BA_X, BA_Y, EN_COUNT, EN_X, EN_Y
 from .roles import MECHANIC
 from .states import state_index
 from .teams import FIXED, HANDCODED, handcoded_role
@@ -56,11 +61,9 @@ def update_memory(r: np.ndarray, p: np.ndarray) -> None:
     """Last-known base location (refreshed whenever the base is seen) and enemy track."""
     if p[BA_COUNT] > 0.0:
         r[R_BASE_KNOWN] = 1.0
-        bx, by = ms.blob_xy(p[BA_RANGE], p[BA_BEARING])
-        r[R_BASE_X], r[R_BASE_Y] = ms.to_odom_point(r, bx, by)
+        r[R_BASE_X], r[R_BASE_Y] = ms.to_odom_point(r, p[BA_X], p[BA_Y])
     if p[EN_COUNT] > 0.0:
-        ex, ey = ms.blob_xy(p[EN_RANGE], p[EN_BEARING])
-        wx, wy = ms.to_odom_point(r, ex, ey)
+        wx, wy = ms.to_odom_point(r, p[EN_X], p[EN_Y])
         gap = r[R_ITER] - r[R_ENEMY_T]
         if 0.0 < gap <= _TRACK_GAP:
             vx, vy = (wx - r[R_ENEMY_X]) / gap, (wy - r[R_ENEMY_Y]) / gap
@@ -109,7 +112,9 @@ def select_role(r: np.ndarray, p: np.ndarray, q: np.ndarray, params: np.ndarray,
 
 @njit
 def begin_step(r: np.ndarray) -> bool:
-    """Totals and the dead/repaired bookkeeping; False when the robot is dead (it STOPs)."""
+    """Totals and the dead/repaired bookkeeping; False when the robot is dead (it STOPs).
+    Also caches the heading's cos / sin for the schemas (the pose is fixed for the step)."""
+    r[R_COS_TH], r[R_SIN_TH] = math.cos(r[R_TH]), math.sin(r[R_TH])
     r[R_DELIVERED] += r[R_EV_DELIVERED]
     r[R_FIXES] += r[R_EV_FIXED]
     if r[R_STATUS] != 0.0:

@@ -9,15 +9,15 @@ import numpy as np
 
 from . import rng as _rng
 from .jit import njit
-from .layout import R_TH, R_WANDER_DIR, R_WANDER_T, R_X, R_Y
+from .layout import R_COS_TH, R_SIN_TH, R_WANDER_DIR, R_WANDER_T, R_X, R_Y
 from .params import P_DT, P_MAX_SPEED, P_MAX_TURN, P_PAST_CELL, P_TURN_GAIN, P_WANDER_PERSISTENCE
 from .percept import OB_VX, OB_VY
 
 _SLOW_RADIUS = 0.5  # [m] MOVE_TO's pull fades linearly inside this distance (stops overshoot)
-_SQRT2 = math.sqrt(2.0)
-# the 8 neighbour cells: (di, dj, length of (di, dj))
-_NEIGHBOURS = ((1, 0, 1.0), (1, 1, _SQRT2), (0, 1, 1.0), (-1, 1, _SQRT2), (-1, 0, 1.0), (-1, -1, _SQRT2),
-               (0, -1, 1.0), (1, -1, _SQRT2))
+_H = 1.0 / math.sqrt(2.0)
+# the 8 neighbour cells: (di, dj) and the unit vector towards each
+_NEIGHBOURS = ((1, 0, 1.0, 0.0), (1, 1, _H, _H), (0, 1, 0.0, 1.0), (-1, 1, -_H, _H), (-1, 0, -1.0, 0.0),
+               (-1, -1, -_H, -_H), (0, -1, 0.0, -1.0), (1, -1, _H, -_H))
 
 
 @njit
@@ -30,21 +30,15 @@ def norm(x: float, y: float) -> float:
 @njit
 def to_robot_frame(r: np.ndarray, wx: float, wy: float) -> tuple[float, float]:
     """A vector in the odom frame, rotated into the robot frame."""
-    c, s = math.cos(r[R_TH]), math.sin(r[R_TH])
+    c, s = r[R_COS_TH], r[R_SIN_TH]
     return c * wx + s * wy, -s * wx + c * wy
 
 
 @njit
 def to_odom_point(r: np.ndarray, x: float, y: float) -> tuple[float, float]:
     """A point in the robot frame, in the odom frame."""
-    c, s = math.cos(r[R_TH]), math.sin(r[R_TH])
+    c, s = r[R_COS_TH], r[R_SIN_TH]
     return r[R_X] + c * x - s * y, r[R_Y] + s * x + c * y
-
-
-@njit
-def blob_xy(rng: float, bearing: float) -> tuple[float, float]:
-    """Robot-frame (x, y) of an object seen at (range, bearing)."""
-    return rng * math.cos(bearing), rng * math.sin(bearing)
 
 
 @njit
@@ -99,10 +93,10 @@ def avoid_past(r: np.ndarray, visited: np.ndarray, params: np.ndarray) -> tuple[
     i, j = past_cell(r[R_X], r[R_Y], params, n)
     vx = vy = 0.0
     total = 1.0
-    for di, dj, length in _NEIGHBOURS:
+    for di, dj, ux, uy in _NEIGHBOURS:
         c = float(visited[(i + di) % n, (j + dj) % n])
-        vx -= c * di / length
-        vy -= c * dj / length
+        vx -= c * ux
+        vy -= c * uy
         total += c
     return to_robot_frame(r, vx / total, vy / total)
 

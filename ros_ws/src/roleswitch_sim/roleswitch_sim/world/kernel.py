@@ -265,12 +265,22 @@ def sense_blobs(i, R, M, K, Wb, sight, wp, mine_order, mine_xs, kinds, fxs, fys,
     within its sensing range and field of view and not hidden by an obstacle, as kind,
     position in the robot frame (x ahead, y left; bearing = atan2(y, x)), range and id.
     `mine_order, mine_xs` = mine_index(M). Returns the count."""
-    return _sense_blobs(i, R, M, K, Wb, sight, wp, math.cos(R[i, R_TH]), math.sin(R[i, R_TH]), mine_order, mine_xs,
-                        kinds, fxs, fys, ranges, ids)
+    return _sense_blobs(i, R, M, K, markers_in_use(K), Wb, sight, wp, math.cos(R[i, R_TH]), math.sin(R[i, R_TH]),
+                        mine_order, mine_xs, kinds, fxs, fys, ranges, ids)
 
 
 @njit
-def _sense_blobs(i, R, M, K, Wb, sight, wp, c, s, mine_order, mine_xs, kinds, fxs, fys, ranges, ids) -> int:
+def markers_in_use(K: np.ndarray) -> int:
+    """1 + the highest active marker slot: sensing scans only those (of MAX_MARKERS)."""
+    hi = 0
+    for k in range(K.shape[0]):
+        if K[k, K_ACTIVE] > 0.0:
+            hi = k + 1
+    return hi
+
+
+@njit
+def _sense_blobs(i, R, M, K, k_hi, Wb, sight, wp, c, s, mine_order, mine_xs, kinds, fxs, fys, ranges, ids) -> int:
     rx, ry = R[i, R_X], R[i, R_Y]
     sense, fov = wp[WP_SENSE], wp[WP_FOV]
     cf = math.cos(0.5 * fov) if fov < 2.0 * math.pi else -2.0
@@ -289,7 +299,7 @@ def _sense_blobs(i, R, M, K, Wb, sight, wp, c, s, mine_order, mine_xs, kinds, fx
         kind = KIND_ROBOT_ALIVE if R[j, R_STATUS] == ALIVE else KIND_ROBOT_DEAD
         n = _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, R[j, R_X], R[j, R_Y], j + 1,
                   sense, cf, sight)
-    for k in range(K.shape[0]):
+    for k in range(k_hi):
         if K[k, K_ACTIVE] > 0.0:
             n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_MARKER, rx, ry, c, s, K[k, K_X], K[k, K_Y],
                       ID_MARKER0 + k, sense, cf, sight)
@@ -639,32 +649,36 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, pa
     """One iteration of one world (arrays are that world's slices); E gets its events."""
     n = R.shape[0]
     it = Wb[W_ITER]
-    # sense, then decide (robots consume last iteration's event flags)
+    frozen = wp[WP_FROZEN_COMMANDS] > 0.0
+    k_hi = markers_in_use(K)
+    # each robot senses, then decides (consuming last iteration's event flags). Deciding
+    # changes no position or status, so robot i+1 senses the same world as robot i. The
+    # rows are sliced once per robot: every slice is a reference-count update on the
+    # arrays shared by all threads.
     for i in range(n):
-        R[i, R_ITER] = it
-        clear_percept(P[i])
-        if R[i, R_STATUS] == ALIVE:
-            c, s = math.cos(R[i, R_TH]), math.sin(R[i, R_TH])     # once for both senses
-            nb = _sense_blobs(i, R, M, K, Wb, sight, wp, c, s, mine_order, mine_xs, buf_k, buf_x, buf_y, buf_r,
-                              buf_i)
+        ri, pi, prm = R[i], P[i], params[i]
+        ri[R_ITER] = it
+        clear_percept(pi)
+        if ri[R_STATUS] == ALIVE:
+            c, s = math.cos(ri[R_TH]), math.sin(ri[R_TH])     # once for both senses
+            nb = _sense_blobs(i, R, M, K, k_hi, Wb, sight, wp, c, s, mine_order, mine_xs, buf_k, buf_x, buf_y,
+                              buf_r, buf_i)
             for j in range(nb):
-                fold_blob(P[i], buf_k[j], buf_x[j], buf_y[j], buf_r[j], np.nan, buf_i[j], params[i])
+                fold_blob(pi, buf_k[j], buf_x[j], buf_y[j], buf_r[j], buf_i[j], prm)
             if wp[WP_SONAR_PERCEPT] > 0.0:
                 sonar_ranges(i, R, obstacles, wp, sonar)
                 for j in range(sonar.shape[0]):
                     if sonar[j] < wp[WP_SONAR_RANGE]:
-                        add_obstacle(P[i], SONAR_ANGLES[j], sonar[j], params[i])
+                        add_obstacle(pi, SONAR_ANGLES[j], sonar[j], prm)
             else:
                 no = sense_obstacles(i, R, obstacles, wp, c, s, ob_x, ob_y, ob_d)
                 for j in range(no):
-                    fold_obstacle(P[i], ob_x[j], ob_y[j], ob_d[j], params[i])
-    frozen = wp[WP_FROZEN_COMMANDS] > 0.0
-    for i in range(n):
+                    fold_obstacle(pi, ob_x[j], ob_y[j], ob_d[j], prm)
         if not frozen:
-            robot_step(R[i], P[i], Q[i], V[i], params[i], states, 1 + i)
-        R[i, R_EV_DELIVERED] = 0.0
-        R[i, R_EV_FIXED] = 0.0
-        R[i, R_EV_REPAIRED] = 0.0
+            robot_step(ri, pi, Q[i], V[i], prm, states, 1 + i)
+        ri[R_EV_DELIVERED] = 0.0
+        ri[R_EV_FIXED] = 0.0
+        ri[R_EV_REPAIRED] = 0.0
     world_rules(R, M, K, Wb, H, states, obstacles, wp, E)
 
 
@@ -715,14 +729,15 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
         nob = R.shape[1] + obstacles.shape[0] + 4
         ob_x, ob_y, ob_d = np.empty(nob), np.empty(nob), np.empty(nob)
         sonar = np.empty(SONAR_ANGLES.shape[0])
-        mine_order, mine_xs = mine_index(M[b])
+        # this world's slices, taken once (see world_iteration)
+        Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, pb = R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b], params[b]
+        mine_order, mine_xs = mine_index(Mb)
         for _ in range(n_steps):
-            if W[b, W_DONE] > 0.0:
+            if Wb[W_DONE] > 0.0:
                 break
-            world_iteration(R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b], obstacles, sight, wp,
-                            params[b], mine_order, mine_xs, buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d,
-                            sonar)
-            for i in range(R.shape[1]):
-                if E[b, i, EV_DROPPED] > 0.0:       # a mine lies somewhere new
-                    mine_order, mine_xs = mine_index(M[b])
+            world_iteration(Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, obstacles, sight, wp, pb, mine_order, mine_xs,
+                            buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d, sonar)
+            for i in range(Rb.shape[0]):
+                if Eb[i, EV_DROPPED] > 0.0:       # a mine lies somewhere new
+                    mine_order, mine_xs = mine_index(Mb)
                     break
