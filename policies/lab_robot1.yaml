@@ -30,5 +30,5 @@ q:
   DE1-II1-DD1-ID0/MECHANIC: [1.4845013443465551, 1.2301752926957747, 1.400734661716831]
   DE1-II1-DD1-ID1/MECHANIC: [1.5004764350261366, 1.7380839325121547, 7.727033516513225]
 provenance: {map: lab, team_size: 2, robot_index: 1, seed: 2003, trials: 6, learning_rate: 0.1, exploration_rate: 0.1, exploration_decay: 1.0,
-  discount: 0.8, reward_fn: R4, code_version: 89b15da, command: experiments policy --maps lab --training-trials 5 --seed 2003,
+  discount: 0.8, reward_fn: R4, code_version: 77d496c, command: experiments policy --maps lab --training-trials 5 --seed 2003,
   evaluated_iterations: 4021}

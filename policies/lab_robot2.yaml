@@ -30,5 +30,5 @@ q:
   DE1-II1-DD1-ID0/MECHANIC: [1.8606762739156184, 1.6076194519821176, 1.1612645685549918]
   DE1-II1-DD1-ID1/MECHANIC: [2.0415412668002237, 1.064044836223196, 1.1800523583642413]
 provenance: {map: lab, team_size: 2, robot_index: 2, seed: 2003, trials: 6, learning_rate: 0.1, exploration_rate: 0.1, exploration_decay: 1.0,
-  discount: 0.8, reward_fn: R4, code_version: 89b15da, command: experiments policy --maps lab --training-trials 5 --seed 2003,
+  discount: 0.8, reward_fn: R4, code_version: 77d496c, command: experiments policy --maps lab --training-trials 5 --seed 2003,
   evaluated_iterations: 4021}

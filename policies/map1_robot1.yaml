@@ -30,5 +30,5 @@ q:
   DE1-II1-DD1-ID0/MECHANIC: [1.1433360704110647, 1.9544791024352401, 1.2569846825569724]
   DE1-II1-DD1-ID1/MECHANIC: [1.2077948769150835, 1.4109660423196426, 4.4297504836057175]
 provenance: {map: map1, team_size: 2, robot_index: 1, seed: 2003, trials: 6, learning_rate: 0.3, exploration_rate: 0.1, exploration_decay: 0.98,
-  discount: 0.8, reward_fn: R4, code_version: 89b15da, command: experiments policy --maps map1 --training-trials 5 --seed
+  discount: 0.8, reward_fn: R4, code_version: 77d496c, command: experiments policy --maps map1 --training-trials 5 --seed
     2003, evaluated_iterations: 1000000}

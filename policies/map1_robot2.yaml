@@ -30,5 +30,5 @@ q:
   DE1-II1-DD1-ID0/MECHANIC: [1.6088419405733003, 1.478724631393113, 1.3067588575030435]
   DE1-II1-DD1-ID1/MECHANIC: [1.4997334007190326, 1.1706474892363052, 1.3950436335303755]
 provenance: {map: map1, team_size: 2, robot_index: 2, seed: 2003, trials: 6, learning_rate: 0.3, exploration_rate: 0.1, exploration_decay: 0.98,
-  discount: 0.8, reward_fn: R4, code_version: 89b15da, command: experiments policy --maps map1 --training-trials 5 --seed
+  discount: 0.8, reward_fn: R4, code_version: 77d496c, command: experiments policy --maps map1 --training-trials 5 --seed
     2003, evaluated_iterations: 1000000}

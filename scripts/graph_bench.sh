@@ -21,7 +21,7 @@ python -m roleswitch_sim.warmup
 ticks() {  # ticks PID...: CPU clock ticks (user + system) of each live PID, "pid:ticks" words
   local pid
   for pid in "$@"; do
-    [ -r "/proc/$pid/stat" ] && echo -n "$pid:$(awk '{print $14 + $15}' "/proc/$pid/stat") "
+    if [ -r "/proc/$pid/stat" ]; then echo -n "$pid:$(awk '{print $14 + $15}' "/proc/$pid/stat" 2>/dev/null) "; fi
   done
 }
 run() {  # run NAME ARGS...
@@ -29,20 +29,24 @@ run() {  # run NAME ARGS...
   mkdir -p "$OUT/$name"
   bash "$ROOT/scripts/sim.sh" --out "$OUT/$name" --time-limit "$SECONDS_RUN" --exit-on-finish "$@" \
     >"$OUT/$name/sim.out" &
-  local sim=$! pids="" t0 t1 a b
+  local sim=$! pids="" t0 t1 a b c
   for _ in $(seq 200); do
     pids=$(sed -n 's/.*(PIDs \(.*\)); logs.*/\1/p' "$OUT/$name/sim.out")
     [ -n "$pids" ] && break
     sleep 0.1
   done
-  # CPU of the graph's processes (world_sim first) over the middle of the run: past the
-  # nodes' start-up, before the end
+  # CPU of the graph's processes (world_sim first) from 15 s in (past the nodes' start-up)
+  # to the last second at which all of them still ran
   sleep 15
   # shellcheck disable=SC2086
-  a=$(ticks $pids); t0=$(date +%s.%N)
-  sleep $((SECONDS_RUN > 30 ? SECONDS_RUN - 15 : 10))
-  # shellcheck disable=SC2086
-  b=$(ticks $pids); t1=$(date +%s.%N)
+  a=$(ticks $pids); t0=$(date +%s.%N); b=$a; t1=$t0
+  while kill -0 "$sim" 2>/dev/null; do
+    sleep 1
+    # shellcheck disable=SC2086
+    c=$(ticks $pids)
+    [ "$(wc -w <<<"$c")" = "$(wc -w <<<"$a")" ] || break     # one has ended: the run is over
+    b=$c; t1=$(date +%s.%N)
+  done
   wait "$sim"
   python - "$name" "$OUT/$name/summary.json" "$a" "$b" "$t0" "$t1" "$(getconf CLK_TCK)" "${pids%% *}" <<'PY'
 import json, sys
@@ -52,9 +56,10 @@ missed = s["missed_deadlines"]
 share = "" if missed is None else f" of {s['robots'] * s['iterations']} ({100 * missed / max(1, s['robots'] * s['iterations']):.1f} %)"
 print(f"{name:<26} {s['robots']} robots  {s['iterations_per_s']:8.1f} it/s  latency p50 "
       f"{s['latency_ms_p50']} ms  p99 {s['latency_ms_p99']} ms  missed deadlines {missed}{share}")
-before = dict(w.split(":") for w in a.split())
-after = dict(w.split(":") for w in b.split())
-pct = {p: 100 * (float(after[p]) - float(before[p])) / float(hz) / (float(t1) - float(t0)) for p in after if p in before}
+before = dict(w.split(":") for w in a.split() if not w.endswith(":"))    # "pid:" = it ended meanwhile
+after = dict(w.split(":") for w in b.split() if not w.endswith(":"))
+span = max(1e-9, float(t1) - float(t0))
+pct = {p: 100 * (float(after[p]) - float(before[p])) / float(hz) / span for p in after if p in before}
 rest = [v for p, v in pct.items() if p != world]
 print(f"{'':<26} CPU: world_sim {pct.get(world, float('nan')):.0f} %, {len(rest)} robot processes "
       f"{sum(rest):.0f} % ({sum(rest) / max(1, len(rest)):.1f} % each), all {sum(pct.values()):.0f} % of 200 %")

@@ -174,7 +174,11 @@ class Behaviour(Node):
             self.pending_role = msg     # the role of blobs not here yet: decide when they come
             return
         if stamp_key(msg) == self.done_stamp:
-            return      # a repeated iteration (the world re-sent it): answer once
+            # a repeated iteration: the world re-sent it because it has no answer (the first
+            # can be lost before its subscription matched ours), so answer again, unchanged
+            if self.last_state is not None and stamp_key(self.last_state) == self.done_stamp:
+                self.p_state.publish(self.last_state)
+            return
         self.done_stamp = stamp_key(msg)
         self._decide(msg, b)
 

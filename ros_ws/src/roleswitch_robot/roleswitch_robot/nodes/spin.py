@@ -33,6 +33,10 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        if rclpy.ok():
+            raise
+        # else: a callback (a timer's publish) ran into the context going down: that is shutdown
     finally:
         for node in reversed(nodes):
             on_shutdown = getattr(node, "on_shutdown", None)
