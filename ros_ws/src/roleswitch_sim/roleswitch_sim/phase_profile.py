@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from roleswitch_robot.core.jit import njit, set_cache_scope
-from roleswitch_robot.core.layout import R_TH
+from roleswitch_robot.core.layout import R_TH, R_X, R_Y
 from roleswitch_robot.core.percept import clear_percept, fold_blob, fold_obstacle
 from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.teams import parse_team
@@ -33,12 +33,17 @@ set_cache_scope(_WORLD / "kernel.py", _WORLD / "layout.py", __file__)   # these 
 def _sense_once(R, P, M, K, Wb, obstacles, sight, wp, params, order, xs, bk, bx, by, br, bi, ox, oy, od) -> int:
     """Every robot's percept, as world_iteration builds it."""
     c = 0
+    k_hi, reach = kernel.markers_in_use(K), kernel.near_reach(wp)
+    near = np.empty((4, obstacles.shape[0]))
     for i in range(R.shape[0]):
         clear_percept(P[i])
-        nb = kernel.sense_blobs(i, R, M, K, Wb, sight, wp, order, xs, bk, bx, by, br, bi)
+        cs, sn = math.cos(R[i, R_TH]), math.sin(R[i, R_TH])
+        m_near = kernel.near_obstacles(R[i, R_X], R[i, R_Y], obstacles, reach, near)
+        nb = kernel._sense_blobs(i, R, M, K, k_hi, Wb, sight, near, m_near, reach, wp, cs, sn, order, xs,
+                                 bk, bx, by, br, bi)
         for j in range(nb):
             fold_blob(P[i], bk[j], bx[j], by[j], br[j], bi[j], params[i])
-        no = kernel.sense_obstacles(i, R, obstacles, wp, math.cos(R[i, R_TH]), math.sin(R[i, R_TH]), ox, oy, od)
+        no = kernel.sense_obstacles(i, R, near, m_near, wp, cs, sn, ox, oy, od)
         for j in range(no):
             fold_obstacle(P[i], ox[j], oy[j], od[j], params[i])
         c += nb

@@ -37,8 +37,7 @@ def geometric_blobs(w: Worlds, b: int, i: int) -> list[tuple[int, float, float, 
     n = w.N + w.K.shape[1] + w.M.shape[1] + 4
     k, fx, fy, r, ids = np.empty(n, np.int64), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     order, xs = kernel.mine_index(w.M[b])
-    c = kernel.sense_blobs(i, w.R[b], w.M[b], w.K[b], w.W[b], kernel.line_of_sight_table(w.obstacles), w.wp,
-                           order, xs, k, fx, fy, r, ids)
+    c = kernel.sense_blobs(i, w.R[b], w.M[b], w.K[b], w.W[b], w.obstacles, w.wp, order, xs, k, fx, fy, r, ids)
     return list(zip(k[:c].tolist(), np.arctan2(fy[:c], fx[:c]).tolist(), r[:c].tolist(), ids[:c].tolist()))
 
 

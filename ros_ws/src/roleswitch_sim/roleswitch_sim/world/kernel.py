@@ -156,6 +156,29 @@ SONAR_ANGLES = np.radians(np.array(SONAR_ANGLES_DEG))
 
 
 @njit
+def near_obstacles(rx: float, ry: float, obstacles: np.ndarray, reach: float, near: np.ndarray) -> int:
+    """The obstacles whose rim is within reach (+1 cm) of (rx, ry), in their order, into
+    near[:, :count] as rows x, y, radius^2, radius. No line of sight shorter than reach
+    can be cut by another obstacle, nor can another obstacle echo within it, so tests
+    against this table give exactly the answers of the whole one."""
+    n = 0
+    for o in range(obstacles.shape[0]):
+        dx, dy = obstacles[o, 0] - rx, obstacles[o, 1] - ry
+        lim = reach + obstacles[o, 2] + 0.01
+        if dx * dx + dy * dy <= lim * lim:
+            near[0, n], near[1, n] = obstacles[o, 0], obstacles[o, 1]
+            near[2, n], near[3, n] = obstacles[o, 2] * obstacles[o, 2], obstacles[o, 2]
+            n += 1
+    return n
+
+
+@njit
+def near_reach(wp: np.ndarray) -> float:
+    """How far near_obstacles must reach: the mine range and the sonar's echoes."""
+    return max(wp[WP_MINE_SENSE], wp[WP_SONAR_RANGE] + wp[WP_ROBOT_RADIUS])
+
+
+@njit
 def line_of_sight_table(obstacles: np.ndarray) -> np.ndarray:
     """Obstacles as rows x, y, radius^2 (3 x n, contiguous): the form `occluded` scans."""
     t = np.empty((3, obstacles.shape[0]))
@@ -165,16 +188,17 @@ def line_of_sight_table(obstacles: np.ndarray) -> np.ndarray:
 
 
 @njit
-def occluded(ax: float, ay: float, bx: float, by: float, sight: np.ndarray) -> bool:
-    """Does any obstacle cylinder cut the segment a-b (the line of sight)? `sight` is
-    line_of_sight_table(obstacles); the loop has no early exit so that it vectorises
-    (3-4x faster on map 6 than testing one obstacle at a time)."""
+def occluded(ax: float, ay: float, bx: float, by: float, sight: np.ndarray, m: int) -> bool:
+    """Does any of the first m obstacle cylinders of `sight` cut the segment a-b (the line
+    of sight)? `sight` is line_of_sight_table(obstacles) or near_obstacles' table; the loop
+    has no early exit so that it vectorises (3-4x faster on map 6 than testing one obstacle
+    at a time)."""
     dx, dy = bx - ax, by - ay
     L2 = dx * dx + dy * dy
     inv = 0.0 if L2 == 0.0 else 1.0 / L2
     xs, ys, r2 = sight[0], sight[1], sight[2]
     hits = 0
-    for o in range(xs.shape[0]):
+    for o in range(m):
         cx, cy = xs[o] - ax, ys[o] - ay
         t = max(0.0, min(1.0, (cx * dx + cy * dy) * inv))
         px, py = t * dx - cx, t * dy - cy
@@ -230,7 +254,7 @@ def sonar_ranges(i: int, R: np.ndarray, obstacles: np.ndarray, wp: np.ndarray, o
 
 @njit
 def _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, ox, oy, oid, max_range, cos_half_fov,
-          sight) -> int:
+          sight, near, m_near, reach) -> int:
     """Append the object at (ox, oy) when robot (rx, ry, heading cos c / sin s) sees it:
     within max_range, inside the field of view (cos_half_fov < -1: all round), not hidden."""
     dx, dy = ox - rx, oy - ry
@@ -240,7 +264,7 @@ def _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, ox, oy, oid, max_
     fx, fy = dx * c + dy * s, dy * c - dx * s      # in the robot frame: no atan2 needed
     if fx < d * cos_half_fov:
         return n
-    if occluded(rx, ry, ox, oy, sight):
+    if occluded(rx, ry, ox, oy, near, m_near) if d <= reach else occluded(rx, ry, ox, oy, sight, sight.shape[1]):
         return n
     kinds[n] = kind
     fxs[n] = fx
@@ -260,13 +284,16 @@ def mine_index(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit
-def sense_blobs(i, R, M, K, Wb, sight, wp, mine_order, mine_xs, kinds, fxs, fys, ranges, ids) -> int:
+def sense_blobs(i, R, M, K, Wb, obstacles, wp, mine_order, mine_xs, kinds, fxs, fys, ranges, ids) -> int:
     """Robot i's geometric blob list (what MissionLab's DETECT_OBJECT gave): every object
     within its sensing range and field of view and not hidden by an obstacle, as kind,
     position in the robot frame (x ahead, y left; bearing = atan2(y, x)), range and id.
     `mine_order, mine_xs` = mine_index(M). Returns the count."""
-    return _sense_blobs(i, R, M, K, markers_in_use(K), Wb, sight, wp, math.cos(R[i, R_TH]), math.sin(R[i, R_TH]),
-                        mine_order, mine_xs, kinds, fxs, fys, ranges, ids)
+    reach = near_reach(wp)
+    near = np.empty((4, obstacles.shape[0]))
+    m_near = near_obstacles(R[i, R_X], R[i, R_Y], obstacles, reach, near)
+    return _sense_blobs(i, R, M, K, markers_in_use(K), Wb, line_of_sight_table(obstacles), near, m_near, reach, wp,
+                        math.cos(R[i, R_TH]), math.sin(R[i, R_TH]), mine_order, mine_xs, kinds, fxs, fys, ranges, ids)
 
 
 @njit
@@ -280,29 +307,30 @@ def markers_in_use(K: np.ndarray) -> int:
 
 
 @njit
-def _sense_blobs(i, R, M, K, k_hi, Wb, sight, wp, c, s, mine_order, mine_xs, kinds, fxs, fys, ranges, ids) -> int:
+def _sense_blobs(i, R, M, K, k_hi, Wb, sight, near, m_near, reach, wp, c, s, mine_order, mine_xs, kinds, fxs, fys,
+                 ranges, ids) -> int:
     rx, ry = R[i, R_X], R[i, R_Y]
     sense, fov = wp[WP_SENSE], wp[WP_FOV]
     cf = math.cos(0.5 * fov) if fov < 2.0 * math.pi else -2.0
     n = 0
     if Wb[W_EN_MODE] != ENEMY_WAIT:
         n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_ENEMY, rx, ry, c, s, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY,
-                  sense, cf, sight)
+                  sense, cf, sight, near, m_near, reach)
     n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_BASE, rx, ry, c, s, wp[WP_BASE_X], wp[WP_BASE_Y], ID_BASE,
-              sense, cf, sight)
+              sense, cf, sight, near, m_near, reach)
     if Wb[W_DEAD_POLE] > 0.0:
         n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_ROBOT_DEAD, rx, ry, c, s, Wb[W_POLE_X], Wb[W_POLE_Y],
-                  ID_DEAD_POLE, sense, cf, sight)
+                  ID_DEAD_POLE, sense, cf, sight, near, m_near, reach)
     for j in range(R.shape[0]):
         if j == i:
             continue
         kind = KIND_ROBOT_ALIVE if R[j, R_STATUS] == ALIVE else KIND_ROBOT_DEAD
         n = _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, R[j, R_X], R[j, R_Y], j + 1,
-                  sense, cf, sight)
+                  sense, cf, sight, near, m_near, reach)
     for k in range(k_hi):
         if K[k, K_ACTIVE] > 0.0:
             n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_MARKER, rx, ry, c, s, K[k, K_X], K[k, K_Y],
-                      ID_MARKER0 + k, sense, cf, sight)
+                      ID_MARKER0 + k, sense, cf, sight, near, m_near, reach)
     ms = wp[WP_MINE_SENSE]
     for q in range(np.searchsorted(mine_xs, rx - ms), mine_xs.shape[0]):
         if mine_xs[q] > rx + ms:
@@ -310,15 +338,15 @@ def _sense_blobs(i, R, M, K, k_hi, Wb, sight, wp, c, s, mine_order, mine_xs, kin
         m = mine_order[q]
         if M[m, M_STATE] == MINE_GROUND and abs(M[m, M_Y] - ry) <= ms:
             n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_MINE, rx, ry, c, s, M[m, M_X], M[m, M_Y],
-                      ID_MINE0 + m, ms, cf, sight)
+                      ID_MINE0 + m, ms, cf, sight, near, m_near, reach)
     return n
 
 
 @njit
-def sense_obstacles(i, R, obstacles, wp, c, s, ob_ux, ob_uy, ob_dist) -> int:
+def sense_obstacles(i, R, near, m_near, wp, c, s, ob_ux, ob_uy, ob_dist) -> int:
     """Obstacle echoes of robot i (heading cos c, sin s): nearest point of each wall,
-    obstacle and other robot within sonar range, as the unit vector towards it (robot
-    frame) and the distance from the robot's surface."""
+    obstacle (of near_obstacles' table, m_near rows) and other robot within sonar range,
+    as the unit vector towards it (robot frame) and the distance from the robot's surface."""
     rx, ry = R[i, R_X], R[i, R_Y]
     rad = wp[WP_ROBOT_RADIUS]
     reach = wp[WP_SONAR_RANGE]
@@ -329,12 +357,10 @@ def sense_obstacles(i, R, obstacles, wp, c, s, ob_ux, ob_uy, ob_dist) -> int:
             ob_ux[n], ob_uy[n] = nx * c + ny * s, ny * c - nx * s
             ob_dist[n] = wd - rad
             n += 1
-    for o in range(obstacles.shape[0]):
-        dx, dy = obstacles[o, 0] - rx, obstacles[o, 1] - ry
-        if abs(dx) > reach + 2.0 or abs(dy) > reach + 2.0:
-            continue
+    for o in range(m_near):
+        dx, dy = near[0, o] - rx, near[1, o] - ry
         dc = math.sqrt(dx * dx + dy * dy)
-        d = dc - obstacles[o, 2] - rad
+        d = dc - near[3, o] - rad
         if d <= reach and n < ob_dist.shape[0] and dc > 0.0:
             ob_ux[n], ob_uy[n] = (dx * c + dy * s) / dc, (dy * c - dx * s) / dc
             ob_dist[n] = d
@@ -644,13 +670,14 @@ def _hazards_and_repairs(R, M, H, wp, Wb, E, states) -> None:
 
 
 @njit
-def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, params, mine_order, mine_xs,
+def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, near, wp, params, mine_order, mine_xs,
                     buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d, sonar) -> None:
     """One iteration of one world (arrays are that world's slices); E gets its events."""
     n = R.shape[0]
     it = Wb[W_ITER]
     frozen = wp[WP_FROZEN_COMMANDS] > 0.0
     k_hi = markers_in_use(K)
+    reach = near_reach(wp)
     # each robot senses, then decides (consuming last iteration's event flags). Deciding
     # changes no position or status, so robot i+1 senses the same world as robot i. The
     # rows are sliced once per robot: every slice is a reference-count update on the
@@ -661,7 +688,9 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, pa
         clear_percept(pi)
         if ri[R_STATUS] == ALIVE:
             c, s = math.cos(ri[R_TH]), math.sin(ri[R_TH])     # once for both senses
-            nb = _sense_blobs(i, R, M, K, k_hi, Wb, sight, wp, c, s, mine_order, mine_xs, buf_k, buf_x, buf_y,
+            m_near = near_obstacles(ri[R_X], ri[R_Y], obstacles, reach, near)
+            nb = _sense_blobs(i, R, M, K, k_hi, Wb, sight, near, m_near, reach, wp, c, s, mine_order, mine_xs,
+                              buf_k, buf_x, buf_y,
                               buf_r, buf_i)
             for j in range(nb):
                 fold_blob(pi, buf_k[j], buf_x[j], buf_y[j], buf_r[j], buf_i[j], prm)
@@ -671,7 +700,7 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, wp, pa
                     if sonar[j] < wp[WP_SONAR_RANGE]:
                         add_obstacle(pi, SONAR_ANGLES[j], sonar[j], prm)
             else:
-                no = sense_obstacles(i, R, obstacles, wp, c, s, ob_x, ob_y, ob_d)
+                no = sense_obstacles(i, R, near, m_near, wp, c, s, ob_x, ob_y, ob_d)
                 for j in range(no):
                     fold_obstacle(pi, ob_x[j], ob_y[j], ob_d[j], prm)
         if not frozen:
@@ -729,13 +758,14 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
         nob = R.shape[1] + obstacles.shape[0] + 4
         ob_x, ob_y, ob_d = np.empty(nob), np.empty(nob), np.empty(nob)
         sonar = np.empty(SONAR_ANGLES.shape[0])
+        near = np.empty((4, obstacles.shape[0]))       # a robot's near_obstacles
         # this world's slices, taken once (see world_iteration)
         Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, pb = R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b], params[b]
         mine_order, mine_xs = mine_index(Mb)
         for _ in range(n_steps):
             if Wb[W_DONE] > 0.0:
                 break
-            world_iteration(Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, obstacles, sight, wp, pb, mine_order, mine_xs,
+            world_iteration(Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, obstacles, sight, near, wp, pb, mine_order, mine_xs,
                             buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d, sonar)
             for i in range(Rb.shape[0]):
                 if Eb[i, EV_DROPPED] > 0.0:       # a mine lies somewhere new
