@@ -53,7 +53,7 @@ def drop_qos_event_handlers(node: Node) -> None:
     that meet other people's drivers (camera, sonar, odometry, cmd_vel), where such a
     warning tells a user why nothing arrives. Each handler is a waitable that the rclpy
     executor re-adds to its wait set at every wake-up; on the topics between our own nodes
-    they cost a third of a robot's CPU and can never fire."""
+    (both ends' QoS are ours) they cost CPU and can never fire."""
     keep = {node.resolve_topic_name(t) for t in getattr(node, "driver_topics", ())}
     for entity in (*node.publishers, *node.subscriptions):
         if entity.topic_name in keep:

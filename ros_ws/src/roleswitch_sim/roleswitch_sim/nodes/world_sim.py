@@ -4,11 +4,12 @@ Per robot namespace (/robot1, /robot2, ...): publishes camera/image_raw + camera
 (rendered, from a `world_sim_camera` node per robot), pose (nav_msgs/Odometry), sonar/cloud
 (16 Pioneer sonars), status and events; subscribes behaviour_state (the iteration's answer,
 with the robot's role: the world needs to know who is a SOLDIER or a MECHANIC) and, in
-real time, cmd_vel, electromagnet and marker_request, as a robot's drivers would. Global: world_status, /clock, world_markers (RViz MarkerArray),
+real time, cmd_vel, electromagnet and marker_request, as a robot's drivers would.
+Global: world_status, /clock, world_markers (RViz MarkerArray),
 services reset and set_dead_pole, and /enemy/cmd_vel when `enemy:=teleop`.
 
 Modes: `realtime` steps at `rate_hz` on the latest cmd_vel / electromagnet /
-marker_request / role; `lockstep` advances as soon as every robot, dead or alive, has answered
+marker_request and the role of the latest answer; `lockstep` advances as soon as every robot, dead or alive, has answered
 the current iteration (its behaviour_state carries the iteration's stamp and the whole
 answer: command, magnet, role, marker request), or after `lockstep_timeout` s,
 re-sending the iteration's sensors every `resend` s meanwhile. With the robot nodes'
