@@ -35,7 +35,9 @@ def lab_variant(tmp_path, **enemy) -> str:
 
 
 def start_graph(processes, tmp_path, n=2, world=None, robot=None, selector=None, per_robot=None, composed=False):
-    world = {"map": "lab", "robots": n, "mode": "lockstep", "lockstep_timeout": 0.2, "seed": 3,
+    # a step taken without every answer changes the run: the seeded runs below must not need one
+    # (a loaded machine can take > 0.2 s for a first answer); the kill test asks for a short one
+    world = {"map": "lab", "robots": n, "mode": "lockstep", "lockstep_timeout": 5.0, "seed": 3,
              "image_noise": 2.0} | (world or {})
     procs = {"world_sim": processes.run("roleswitch_sim", "world_sim", params=world, log=tmp_path / "world_sim.log")}
     for i in range(1, n + 1):
@@ -126,8 +128,8 @@ def _run_to_the_end(processes, tmp_path, name: str, world: dict, timeout: float 
     import json
     out = tmp_path / name
     out.mkdir()
-    procs = start_graph(processes, out, world={"exit_on_finish": True, "out_dir": str(out),
-                                               "lockstep_timeout": 5.0} | world, composed=composed)
+    procs = start_graph(processes, out, world={"exit_on_finish": True, "out_dir": str(out)} | world,
+                        composed=composed)
     try:
         procs["world_sim"].wait(timeout)
     except Exception:  # noqa: BLE001 - report with the logs below
@@ -221,7 +223,7 @@ def test_real_time_mode_runs_on_drivers_topics(processes, rclpy_context, tmp_pat
 
 def test_killing_one_behaviour_stops_that_robot_and_a_restart_resumes(processes, rclpy_context, tmp_path):
     obs = Observer(rclpy_context)
-    procs = start_graph(processes, tmp_path)
+    procs = start_graph(processes, tmp_path, world={"lockstep_timeout": 0.2})   # steps on without robot1
     assert obs.until(lambda: obs.get("iteration") >= 100 and obs.poses[1] and abs(obs.poses[1][-1][1]) > 0.05, 120), \
         _dump_logs(tmp_path)
     victim = procs[(1, "behaviour")]
