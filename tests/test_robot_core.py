@@ -416,3 +416,35 @@ def test_reward_functions_of_table_3_and_the_default():
     assert (r5.reward_fix, r5.reward_mine) == (10.0, 50.0)
     with pytest.raises(ValueError, match="unknown reward function 'R9'"):
         pm.with_reward_fn(d, "R9")
+
+
+def test_visited_map_cells_wrap_like_a_modulo():
+    """past_cell and avoid_past's neighbours wrap without integer division: the same cells."""
+    from roleswitch_robot.core.layout import R_TH, R_X, R_Y, VISITED_CELLS
+    from roleswitch_robot.core.params import P_PAST_CELL, RobotParams
+    from roleswitch_robot.core.schemas import _wrap, avoid_past, past_cell
+    params = RobotParams().array()
+    cell, n = params[P_PAST_CELL], VISITED_CELLS
+    for x in np.linspace(-3 * n * cell, 3 * n * cell, 997):
+        i, j = past_cell(x, -x, params, n)
+        assert (i, j) == (int(math.floor(x / cell)) % n, int(math.floor(-x / cell)) % n)
+    for i in range(-n, 2 * n):
+        assert _wrap(i, n) == i % n
+    # the push away from visited cells is the same at an edge cell as in the middle
+    rng = np.random.default_rng(1)
+    visited = rng.integers(0, 50, (n, n)).astype(np.uint16)
+    r = new_robot_row(0.5 * cell, 0.5 * cell, 0.0, FORAGER, 0)       # cell (0, 0): neighbours wrap
+    shifted = np.roll(np.roll(visited, 5, axis=0), 7, axis=1)         # the same map, cell (5, 7)
+    r2 = new_robot_row(5.5 * cell, 7.5 * cell, 0.0, FORAGER, 0)
+    assert avoid_past(r, visited, params) == avoid_past(r2, shifted, params)
+    assert r[R_TH] == r2[R_TH] and r[R_X] != r2[R_X] and r[R_Y] != r2[R_Y]
+
+
+def test_the_heading_cache_follows_the_heading():
+    from roleswitch_robot.core.layout import R_COS_TH, R_SIN_TH, R_TH
+    from roleswitch_robot.core.robot import cache_heading
+    r = new_robot_row(1.0, 2.0, 0.3, FORAGER, 0)
+    assert cache_heading(r) == (math.cos(0.3), math.sin(0.3))
+    r[R_TH] = -2.0                      # a pose update (the world's kinematics, a pose topic)
+    assert cache_heading(r) == (math.cos(-2.0), math.sin(-2.0))
+    assert (r[R_COS_TH], r[R_SIN_TH]) == (math.cos(-2.0), math.sin(-2.0))

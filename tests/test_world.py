@@ -384,3 +384,62 @@ def test_sonar_driven_robots_still_clear_a_map():
     w = Worlds(MAP3, parse_team("homogeneous"), 1, seed=2026, sonar_percept=True)
     run_to_end(w)
     assert results(w)[0]["cleared"]
+
+
+def test_a_line_of_sight_tests_only_the_obstacles_that_can_cut_it_with_the_same_answer():
+    """far_occluded looks at one axis-sorted slice of the obstacles; it must agree with a
+    test against all of them, also for segments grazing an obstacle and leaving the arena."""
+    rng = np.random.default_rng(3)
+    for map_name in ("map6", "map3"):
+        w = Worlds(load_map(map_name), parse_team("homogeneous"), 1, seed=1)
+        obs = w.obstacles
+        every = kernel.obstacle_rows(obs, np.arange(obs.shape[0]))
+        sight = kernel.line_of_sight_table(obs, w.wp)
+        W, H = w.wp[WP_WIDTH], w.wp[WP_HEIGHT]
+        hidden = 0
+        for k in range(20000):
+            ax, ay = rng.uniform(-2, W + 2), rng.uniform(-2, H + 2)
+            if k % 3 == 0 and obs.shape[0]:      # aim at an obstacle's rim: grazing lines of sight
+                o = obs[rng.integers(obs.shape[0])]
+                a = rng.uniform(0, 2 * np.pi)
+                bx, by = o[0] + o[2] * np.cos(a) * (1 + rng.normal(0, 1e-9)), o[1] + o[2] * np.sin(a)
+            else:
+                bx, by = ax + rng.normal(0, 15), ay + rng.normal(0, 15)
+            want = kernel.occluded(ax, ay, bx, by, every, 0, every.shape[1])
+            assert kernel.far_occluded(ax, ay, bx, by, sight) == want, (map_name, ax, ay, bx, by)
+            hidden += want
+        assert (hidden > 1000) == (obs.shape[0] > 0), hidden
+
+
+def test_a_near_table_kept_while_a_robot_moves_little_holds_every_obstacle_near_it():
+    """near_table is rebuilt only after NEAR_SLACK of motion; in between it must still hold
+    (in obstacle order) every obstacle a fresh near_obstacles() would give."""
+    w = Worlds(load_map("map6"), parse_team("homogeneous"), 1, seed=1)
+    obs, reach = w.obstacles, kernel.near_reach(w.wp)
+    near = kernel.new_near_tables(1, obs)
+    fresh = np.empty((4, obs.shape[0]))
+    rng = np.random.default_rng(5)
+    x, y, rebuilt = 20.0, 20.0, 0
+    for _ in range(3000):
+        x, y = x + rng.normal(0, 0.05), y + rng.normal(0, 0.05)
+        before = near[2].copy()
+        stop = kernel.near_table(0, x, y, obs, reach, near)
+        rebuilt += not np.array_equal(before, near[2], equal_nan=True)
+        m = kernel.near_obstacles(x, y, obs, reach, fresh, 0)
+        kept = [tuple(c) for c in near[0][:, :stop].T]
+        need = [tuple(c) for c in fresh[:, :m].T]
+        assert set(need) <= set(kept) and [c for c in kept if c in need] == need
+    assert 10 < rebuilt < 1000, rebuilt
+
+
+def test_sensing_and_collisions_with_kept_near_tables_match_the_whole_obstacle_table():
+    """One world stepped in one call (near tables kept across iterations) and the same world
+    stepped one iteration per call (tables rebuilt every time) end in the same state."""
+    spec = load_map("map6")
+    a = Worlds(spec, parse_team("homogeneous"), 1, seed=4)
+    b = Worlds(spec, parse_team("homogeneous"), 1, seed=4)
+    a.step(600)
+    for _ in range(600):
+        b.step(1)
+    for x, y in zip(_snapshot(a, 0), _snapshot(b, 0)):
+        assert np.array_equal(x, y)

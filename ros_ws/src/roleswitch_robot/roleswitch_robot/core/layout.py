@@ -38,7 +38,10 @@ R_DELIVERED, R_FIXES = 42, 43            # totals
 R_GOAL_X, R_GOAL_Y = 44, 45              # current MOVE_TO goal (for logs and pictures)
 R_COS_TH, R_SIN_TH = 46, 47              # cos, sin of R_TH, set by robot.begin_step: the schemas rotate
                                          # by the heading several times an iteration
-N_ROBOT = 48
+R_COS_FOR = 48                           # the R_TH that R_COS_TH / R_SIN_TH belong to (the world's
+                                         # sensing has often computed them already)
+R_WANDER_COS, R_WANDER_SIN = 49, 50      # cos, sin of R_WANDER_DIR, set when it is drawn
+N_ROBOT = 51
 
 VISITED_CELLS = 32   # the AVOID_PAST map of a robot: 32 x 32 cells of past_cell (2 m), wrapping (schemas.py)
 
@@ -49,6 +52,8 @@ def new_robot_row(x: float, y: float, theta: float, role: int, controller: int) 
     r = np.zeros(N_ROBOT)
     r[R_X], r[R_Y], r[R_TH] = x, y, theta
     r[R_COS_TH], r[R_SIN_TH] = np.cos(theta), np.sin(theta)
+    r[R_COS_FOR] = theta
+    r[R_WANDER_COS] = 1.0
     r[R_ROLE] = role
     r[R_CONTROLLER] = controller
     r[R_QL_PREV_S] = r[R_QL_PREV_A] = -1.0

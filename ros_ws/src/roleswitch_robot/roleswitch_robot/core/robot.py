@@ -20,6 +20,7 @@ from .layout import (
     R_BASE_X,
     R_BASE_Y,
     R_CONTROLLER,
+    R_COS_FOR,
     R_COS_TH,
     R_DELIVERED,
     R_ENEMY_T,
@@ -111,10 +112,20 @@ def select_role(r: np.ndarray, p: np.ndarray, q: np.ndarray, params: np.ndarray,
 
 
 @njit
+def cache_heading(r: np.ndarray) -> tuple[float, float]:
+    """cos and sin of the heading, kept in the row for the schemas (the pose is fixed for
+    the step); computed only when the heading changed since they last were."""
+    if r[R_COS_FOR] != r[R_TH]:
+        r[R_COS_TH], r[R_SIN_TH] = math.cos(r[R_TH]), math.sin(r[R_TH])
+        r[R_COS_FOR] = r[R_TH]
+    return r[R_COS_TH], r[R_SIN_TH]
+
+
+@njit
 def begin_step(r: np.ndarray) -> bool:
     """Totals and the dead/repaired bookkeeping; False when the robot is dead (it STOPs).
-    Also caches the heading's cos / sin for the schemas (the pose is fixed for the step)."""
-    r[R_COS_TH], r[R_SIN_TH] = math.cos(r[R_TH]), math.sin(r[R_TH])
+    Also caches the heading's cos / sin for the schemas."""
+    cache_heading(r)
     r[R_DELIVERED] += r[R_EV_DELIVERED]
     r[R_FIXES] += r[R_EV_FIXED]
     if r[R_STATUS] != 0.0:

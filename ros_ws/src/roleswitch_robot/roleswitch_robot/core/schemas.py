@@ -9,7 +9,7 @@ import numpy as np
 
 from . import rng as _rng
 from .jit import njit
-from .layout import R_COS_TH, R_SIN_TH, R_WANDER_DIR, R_WANDER_T, R_X, R_Y
+from .layout import R_COS_TH, R_SIN_TH, R_WANDER_COS, R_WANDER_DIR, R_WANDER_SIN, R_WANDER_T, R_X, R_Y
 from .params import P_DT, P_MAX_SPEED, P_MAX_TURN, P_PAST_CELL, P_TURN_GAIN, P_WANDER_PERSISTENCE
 from .percept import OB_VX, OB_VY
 
@@ -67,16 +67,31 @@ def wander(r: np.ndarray, params: np.ndarray, states: np.ndarray, k: int) -> tup
     """A random heading (odom frame) kept for wander_persistence iterations."""
     if r[R_WANDER_T] <= 0.0:
         r[R_WANDER_DIR] = 2.0 * math.pi * _rng.uniform(states, k) - math.pi
+        r[R_WANDER_COS], r[R_WANDER_SIN] = math.cos(r[R_WANDER_DIR]), math.sin(r[R_WANDER_DIR])
         r[R_WANDER_T] = params[P_WANDER_PERSISTENCE]
     r[R_WANDER_T] -= 1.0
-    return to_robot_frame(r, math.cos(r[R_WANDER_DIR]), math.sin(r[R_WANDER_DIR]))
+    return to_robot_frame(r, r[R_WANDER_COS], r[R_WANDER_SIN])
+
+
+@njit
+def _wrap(i: int, size: int) -> int:
+    """i % size for i in [-size, 2 size): a compare instead of an integer division (which
+    cost more than the rest of avoid_past together)."""
+    if i < 0:
+        return i + size
+    if i >= size:
+        return i - size
+    return i
 
 
 @njit
 def past_cell(x: float, y: float, params: np.ndarray, size: int) -> tuple[int, int]:
     """Cell of the visited map; the map wraps (a torus), so no origin is needed."""
     cell = params[P_PAST_CELL]
-    return int(math.floor(x / cell)) % size, int(math.floor(y / cell)) % size
+    i, j = int(math.floor(x / cell)), int(math.floor(y / cell))
+    if not (0 <= i < size and 0 <= j < size):
+        i, j = i % size, j % size
+    return i, j
 
 
 @njit
@@ -94,7 +109,7 @@ def avoid_past(r: np.ndarray, visited: np.ndarray, params: np.ndarray) -> tuple[
     vx = vy = 0.0
     total = 1.0
     for di, dj, ux, uy in _NEIGHBOURS:
-        c = float(visited[(i + di) % n, (j + dj) % n])
+        c = float(visited[_wrap(i + di, n), _wrap(j + dj, n)])
         vx -= c * ux
         vy -= c * uy
         total += c

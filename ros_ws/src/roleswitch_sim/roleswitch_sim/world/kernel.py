@@ -47,7 +47,7 @@ from roleswitch_robot.core.percept import (
     fold_blob,
     fold_obstacle,
 )
-from roleswitch_robot.core.robot import robot_step
+from roleswitch_robot.core.robot import cache_heading, robot_step
 from roleswitch_robot.core.roles import MECHANIC, SOLDIER
 
 from .layout import (
@@ -155,13 +155,31 @@ def wrap_angle(a: float) -> float:
 SONAR_ANGLES = np.radians(np.array(SONAR_ANGLES_DEG))
 
 
+NEAR_SLACK = 0.5   # [m] a robot's near-obstacle table reaches this much further than it must, so it
+                   # is rebuilt only after the robot moved that far (10 iterations at cruise speed)
+LOS_BUCKETS = 64   # per axis, to find the slice of an axis-sorted obstacle table a line of sight spans
+
+
 @njit
-def near_obstacles(rx: float, ry: float, obstacles: np.ndarray, reach: float, near: np.ndarray) -> int:
+def obstacle_rows(obstacles: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """Obstacles as rows x, y, radius^2, radius (4 x n, contiguous) in `order`: the form
+    the line-of-sight, echo and collision loops scan."""
+    t = np.empty((4, order.shape[0]))
+    for k in range(order.shape[0]):
+        o = order[k]
+        t[0, k], t[1, k] = obstacles[o, 0], obstacles[o, 1]
+        t[2, k], t[3, k] = obstacles[o, 2] * obstacles[o, 2], obstacles[o, 2]
+    return t
+
+
+@njit
+def near_obstacles(rx: float, ry: float, obstacles: np.ndarray, reach: float, near: np.ndarray, start: int) -> int:
     """The obstacles whose rim is within reach (+1 cm) of (rx, ry), in their order, into
-    near[:, :count] as rows x, y, radius^2, radius. No line of sight shorter than reach
-    can be cut by another obstacle, nor can another obstacle echo within it, so tests
-    against this table give exactly the answers of the whole one."""
-    n = 0
+    near[:, start:start + count] as obstacle_rows. No line of sight shorter than reach can
+    be cut by another obstacle, nor can another obstacle echo or touch within it, so tests
+    against this table (or any superset of it in the same order) give exactly the answers
+    of the whole one."""
+    n = start
     for o in range(obstacles.shape[0]):
         dx, dy = obstacles[o, 0] - rx, obstacles[o, 1] - ry
         lim = reach + obstacles[o, 2] + 0.01
@@ -169,7 +187,29 @@ def near_obstacles(rx: float, ry: float, obstacles: np.ndarray, reach: float, ne
             near[0, n], near[1, n] = obstacles[o, 0], obstacles[o, 1]
             near[2, n], near[3, n] = obstacles[o, 2] * obstacles[o, 2], obstacles[o, 2]
             n += 1
-    return n
+    return n - start
+
+
+@njit
+def new_near_tables(n_robots: int, obstacles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every robot's near-obstacle table, not built yet: (rows, count, built_at). Robot i's
+    table is rows[:, i*O : i*O + count[i]] (O obstacles), built around built_at[i]."""
+    return (np.empty((4, n_robots * obstacles.shape[0])), np.zeros(n_robots, np.int64),
+            np.full((n_robots, 2), np.nan))
+
+
+@njit
+def near_table(i: int, rx: float, ry: float, obstacles: np.ndarray, reach: float,
+               near: tuple[np.ndarray, np.ndarray, np.ndarray]) -> int:
+    """Robot i's near-obstacle table (of new_near_tables), whose columns end at the returned
+    stop: built for reach + NEAR_SLACK and rebuilt only once the robot is NEAR_SLACK from
+    where it was, so it always holds every obstacle near_obstacles(rx, ry, reach) would."""
+    rows, count, at = near
+    dx, dy = rx - at[i, 0], ry - at[i, 1]
+    if not dx * dx + dy * dy <= NEAR_SLACK * NEAR_SLACK:       # NaN (never built) rebuilds too
+        count[i] = near_obstacles(rx, ry, obstacles, reach + NEAR_SLACK, rows, i * obstacles.shape[0])
+        at[i, 0], at[i, 1] = rx, ry
+    return i * obstacles.shape[0] + count[i]
 
 
 @njit
@@ -179,31 +219,64 @@ def near_reach(wp: np.ndarray) -> float:
 
 
 @njit
-def line_of_sight_table(obstacles: np.ndarray) -> np.ndarray:
-    """Obstacles as rows x, y, radius^2 (3 x n, contiguous): the form `occluded` scans."""
-    t = np.empty((3, obstacles.shape[0]))
-    for o in range(obstacles.shape[0]):
-        t[0, o], t[1, o], t[2, o] = obstacles[o, 0], obstacles[o, 1], obstacles[o, 2] * obstacles[o, 2]
-    return t
+def _bucket(v: float, per_metre: float) -> int:
+    return max(0, min(LOS_BUCKETS - 1, int(math.floor(v * per_metre))))
 
 
 @njit
-def occluded(ax: float, ay: float, bx: float, by: float, sight: np.ndarray, m: int) -> bool:
-    """Does any of the first m obstacle cylinders of `sight` cut the segment a-b (the line
-    of sight)? `sight` is line_of_sight_table(obstacles) or near_obstacles' table; the loop
-    has no early exit so that it vectorises (3-4x faster on map 6 than testing one obstacle
-    at a time)."""
+def line_of_sight_table(obstacles: np.ndarray, wp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The obstacles twice as obstacle_rows, sorted by x (columns 0..n-1) and by y (n..2n-1),
+    with, per axis, the first column of each of LOS_BUCKETS slices of the arena (`first`)
+    and `meta` = (buckets per metre in x, in y, pad = largest radius + 1 um). Only an
+    obstacle whose centre lies within a segment's extent padded by its radius can cut it,
+    so `far_occluded` tests just that slice of one table."""
+    n = obstacles.shape[0]
+    meta = np.empty(3)
+    meta[0] = LOS_BUCKETS / max(wp[WP_WIDTH], 1e-9)
+    meta[1] = LOS_BUCKETS / max(wp[WP_HEIGHT], 1e-9)
+    meta[2] = (obstacles[:, 2].max() if n > 0 else 0.0) + 1e-6
+    rows = np.empty((4, 2 * n))
+    first = np.empty((2, LOS_BUCKETS + 1), np.int64)
+    for axis in range(2):
+        order = np.argsort(obstacles[:, axis], kind="mergesort")
+        rows[:, axis * n:(axis + 1) * n] = obstacle_rows(obstacles, order)
+        k = 0
+        for b in range(LOS_BUCKETS + 1):
+            while k < n and _bucket(obstacles[order[k], axis], meta[axis]) < b:
+                k += 1
+            first[axis, b] = axis * n + k
+    return rows, first, meta
+
+
+@njit
+def occluded(ax: float, ay: float, bx: float, by: float, rows: np.ndarray, start: int, stop: int) -> bool:
+    """Does any obstacle cylinder in columns start..stop-1 of `rows` (obstacle_rows) cut the
+    segment a-b (the line of sight)? The loop has no early exit so that it vectorises
+    (3-4x faster on map 6 than testing one obstacle at a time)."""
     dx, dy = bx - ax, by - ay
     L2 = dx * dx + dy * dy
     inv = 0.0 if L2 == 0.0 else 1.0 / L2
-    xs, ys, r2 = sight[0], sight[1], sight[2]
+    xs, ys, r2 = rows[0], rows[1], rows[2]
     hits = 0
-    for o in range(m):
+    for o in range(start, stop):
         cx, cy = xs[o] - ax, ys[o] - ay
         t = max(0.0, min(1.0, (cx * dx + cy * dy) * inv))
         px, py = t * dx - cx, t * dy - cy
         hits += (px * px + py * py) < r2[o]
     return hits > 0
+
+
+@njit
+def far_occluded(ax: float, ay: float, bx: float, by: float,
+                 sight: tuple[np.ndarray, np.ndarray, np.ndarray]) -> bool:
+    """occluded() against every obstacle of line_of_sight_table, testing only the slice
+    along the axis in which the segment a-b is narrower: the others cannot reach it."""
+    rows, first, meta = sight
+    axis = 0 if abs(bx - ax) <= abs(by - ay) else 1
+    lo, hi = (min(ax, bx), max(ax, bx)) if axis == 0 else (min(ay, by), max(ay, by))
+    start = first[axis, _bucket(lo - meta[2], meta[axis])]
+    stop = first[axis, _bucket(hi + meta[2], meta[axis]) + 1]
+    return occluded(ax, ay, bx, by, rows, start, stop)
 
 
 @njit
@@ -254,7 +327,7 @@ def sonar_ranges(i: int, R: np.ndarray, obstacles: np.ndarray, wp: np.ndarray, o
 
 @njit
 def _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, ox, oy, oid, max_range, cos_half_fov,
-          sight, near, m_near, reach) -> int:
+          sight, near, n0, n1, reach) -> int:
     """Append the object at (ox, oy) when robot (rx, ry, heading cos c / sin s) sees it:
     within max_range, inside the field of view (cos_half_fov < -1: all round), not hidden."""
     dx, dy = ox - rx, oy - ry
@@ -264,7 +337,7 @@ def _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, ox, oy, oid, max_
     fx, fy = dx * c + dy * s, dy * c - dx * s      # in the robot frame: no atan2 needed
     if fx < d * cos_half_fov:
         return n
-    if occluded(rx, ry, ox, oy, near, m_near) if d <= reach else occluded(rx, ry, ox, oy, sight, sight.shape[1]):
+    if occluded(rx, ry, ox, oy, near, n0, n1) if d <= reach else far_occluded(rx, ry, ox, oy, sight):
         return n
     kinds[n] = kind
     fxs[n] = fx
@@ -291,8 +364,8 @@ def sense_blobs(i, R, M, K, Wb, obstacles, wp, mine_order, mine_xs, kinds, fxs, 
     `mine_order, mine_xs` = mine_index(M). Returns the count."""
     reach = near_reach(wp)
     near = np.empty((4, obstacles.shape[0]))
-    m_near = near_obstacles(R[i, R_X], R[i, R_Y], obstacles, reach, near)
-    return _sense_blobs(i, R, M, K, markers_in_use(K), Wb, line_of_sight_table(obstacles), near, m_near, reach, wp,
+    m_near = near_obstacles(R[i, R_X], R[i, R_Y], obstacles, reach, near, 0)
+    return _sense_blobs(i, R, M, K, markers_in_use(K), Wb, line_of_sight_table(obstacles, wp), near, 0, m_near, reach, wp,
                         math.cos(R[i, R_TH]), math.sin(R[i, R_TH]), mine_order, mine_xs, kinds, fxs, fys, ranges, ids)
 
 
@@ -307,7 +380,7 @@ def markers_in_use(K: np.ndarray) -> int:
 
 
 @njit
-def _sense_blobs(i, R, M, K, k_hi, Wb, sight, near, m_near, reach, wp, c, s, mine_order, mine_xs, kinds, fxs, fys,
+def _sense_blobs(i, R, M, K, k_hi, Wb, sight, near, n0, n1, reach, wp, c, s, mine_order, mine_xs, kinds, fxs, fys,
                  ranges, ids) -> int:
     rx, ry = R[i, R_X], R[i, R_Y]
     sense, fov = wp[WP_SENSE], wp[WP_FOV]
@@ -315,22 +388,22 @@ def _sense_blobs(i, R, M, K, k_hi, Wb, sight, near, m_near, reach, wp, c, s, min
     n = 0
     if Wb[W_EN_MODE] != ENEMY_WAIT:
         n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_ENEMY, rx, ry, c, s, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY,
-                  sense, cf, sight, near, m_near, reach)
+                  sense, cf, sight, near, n0, n1, reach)
     n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_BASE, rx, ry, c, s, wp[WP_BASE_X], wp[WP_BASE_Y], ID_BASE,
-              sense, cf, sight, near, m_near, reach)
+              sense, cf, sight, near, n0, n1, reach)
     if Wb[W_DEAD_POLE] > 0.0:
         n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_ROBOT_DEAD, rx, ry, c, s, Wb[W_POLE_X], Wb[W_POLE_Y],
-                  ID_DEAD_POLE, sense, cf, sight, near, m_near, reach)
+                  ID_DEAD_POLE, sense, cf, sight, near, n0, n1, reach)
     for j in range(R.shape[0]):
         if j == i:
             continue
         kind = KIND_ROBOT_ALIVE if R[j, R_STATUS] == ALIVE else KIND_ROBOT_DEAD
         n = _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, R[j, R_X], R[j, R_Y], j + 1,
-                  sense, cf, sight, near, m_near, reach)
+                  sense, cf, sight, near, n0, n1, reach)
     for k in range(k_hi):
         if K[k, K_ACTIVE] > 0.0:
             n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_MARKER, rx, ry, c, s, K[k, K_X], K[k, K_Y],
-                      ID_MARKER0 + k, sense, cf, sight, near, m_near, reach)
+                      ID_MARKER0 + k, sense, cf, sight, near, n0, n1, reach)
     ms = wp[WP_MINE_SENSE]
     for q in range(np.searchsorted(mine_xs, rx - ms), mine_xs.shape[0]):
         if mine_xs[q] > rx + ms:
@@ -338,14 +411,14 @@ def _sense_blobs(i, R, M, K, k_hi, Wb, sight, near, m_near, reach, wp, c, s, min
         m = mine_order[q]
         if M[m, M_STATE] == MINE_GROUND and abs(M[m, M_Y] - ry) <= ms:
             n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_MINE, rx, ry, c, s, M[m, M_X], M[m, M_Y],
-                      ID_MINE0 + m, ms, cf, sight, near, m_near, reach)
+                      ID_MINE0 + m, ms, cf, sight, near, n0, n1, reach)
     return n
 
 
 @njit
-def sense_obstacles(i, R, near, m_near, wp, c, s, ob_ux, ob_uy, ob_dist) -> int:
+def sense_obstacles(i, R, near, n0, n1, wp, c, s, ob_ux, ob_uy, ob_dist) -> int:
     """Obstacle echoes of robot i (heading cos c, sin s): nearest point of each wall,
-    obstacle (of near_obstacles' table, m_near rows) and other robot within sonar range,
+    obstacle (of a near table, columns n0..n1-1) and other robot within sonar range,
     as the unit vector towards it (robot frame) and the distance from the robot's surface."""
     rx, ry = R[i, R_X], R[i, R_Y]
     rad = wp[WP_ROBOT_RADIUS]
@@ -357,7 +430,7 @@ def sense_obstacles(i, R, near, m_near, wp, c, s, ob_ux, ob_uy, ob_dist) -> int:
             ob_ux[n], ob_uy[n] = nx * c + ny * s, ny * c - nx * s
             ob_dist[n] = wd - rad
             n += 1
-    for o in range(m_near):
+    for o in range(n0, n1):
         dx, dy = near[0, o] - rx, near[1, o] - ry
         dc = math.sqrt(dx * dx + dy * dy)
         d = dc - near[3, o] - rad
@@ -433,7 +506,9 @@ def _die(i, status, R, M, wp, Wb, E) -> None:
 
 
 @njit
-def _move_and_collide(R, obstacles, wp) -> None:
+def _move_and_collide(R, wp, obstacles, near) -> None:
+    """Kinematics, then robots pushed apart and out of obstacles (those of each robot's
+    near table: the others cannot touch it)."""
     n = R.shape[0]
     dt, rad = wp[WP_DT], wp[WP_ROBOT_RADIUS]
     for i in range(n):
@@ -463,14 +538,16 @@ def _move_and_collide(R, obstacles, wp) -> None:
                 R[i, R_Y] -= si * over * dy / d
                 R[j, R_X] += sj * over * dx / d
                 R[j, R_Y] += sj * over * dy / d
+    rows, sensed = near[0], near_reach(wp)
     for i in range(n):
-        for o in range(obstacles.shape[0]):
-            dx, dy = R[i, R_X] - obstacles[o, 0], R[i, R_Y] - obstacles[o, 1]
-            reach = obstacles[o, 2] + rad
+        stop = near_table(i, R[i, R_X], R[i, R_Y], obstacles, sensed, near)
+        for o in range(i * obstacles.shape[0], stop):
+            dx, dy = R[i, R_X] - rows[0, o], R[i, R_Y] - rows[1, o]
+            reach = rows[3, o] + rad
             if dx * dx + dy * dy >= reach * reach:      # not touching: no sqrt
                 continue
             d = math.sqrt(dx * dx + dy * dy)
-            over = obstacles[o, 2] + rad - d
+            over = rows[3, o] + rad - d
             if over > 0.0 and d > 1e-9:
                 R[i, R_X] += over * dx / d
                 R[i, R_Y] += over * dy / d
@@ -672,7 +749,10 @@ def _hazards_and_repairs(R, M, H, wp, Wb, E, states) -> None:
 @njit
 def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, near, wp, params, mine_order, mine_xs,
                     buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d, sonar) -> None:
-    """One iteration of one world (arrays are that world's slices); E gets its events."""
+    """One iteration of one world (arrays are that world's slices); E gets its events.
+    `sight` = line_of_sight_table(obstacles, wp), `near` = new_near_tables (kept between
+    iterations). 30 arguments at most: CPython passes more as *args, which numba cannot
+    inline."""
     n = R.shape[0]
     it = Wb[W_ITER]
     frozen = wp[WP_FROZEN_COMMANDS] > 0.0
@@ -687,11 +767,11 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, near, 
         ri[R_ITER] = it
         clear_percept(pi)
         if ri[R_STATUS] == ALIVE:
-            c, s = math.cos(ri[R_TH]), math.sin(ri[R_TH])     # once for both senses
-            m_near = near_obstacles(ri[R_X], ri[R_Y], obstacles, reach, near)
-            nb = _sense_blobs(i, R, M, K, k_hi, Wb, sight, near, m_near, reach, wp, c, s, mine_order, mine_xs,
-                              buf_k, buf_x, buf_y,
-                              buf_r, buf_i)
+            c, s = cache_heading(ri)        # for both senses and the robot's schemas
+            n0 = i * obstacles.shape[0]
+            n1 = near_table(i, ri[R_X], ri[R_Y], obstacles, reach, near)
+            nb = _sense_blobs(i, R, M, K, k_hi, Wb, sight, near[0], n0, n1, reach, wp, c, s, mine_order, mine_xs,
+                              buf_k, buf_x, buf_y, buf_r, buf_i)
             for j in range(nb):
                 fold_blob(pi, buf_k[j], buf_x[j], buf_y[j], buf_r[j], buf_i[j], prm)
             if wp[WP_SONAR_PERCEPT] > 0.0:
@@ -700,7 +780,7 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, near, 
                     if sonar[j] < wp[WP_SONAR_RANGE]:
                         add_obstacle(pi, SONAR_ANGLES[j], sonar[j], prm)
             else:
-                no = sense_obstacles(i, R, near, m_near, wp, c, s, ob_x, ob_y, ob_d)
+                no = sense_obstacles(i, R, near[0], n0, n1, wp, c, s, ob_x, ob_y, ob_d)
                 for j in range(no):
                     fold_obstacle(pi, ob_x[j], ob_y[j], ob_d[j], prm)
         if not frozen:
@@ -708,7 +788,7 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, near, 
         ri[R_EV_DELIVERED] = 0.0
         ri[R_EV_FIXED] = 0.0
         ri[R_EV_REPAIRED] = 0.0
-    world_rules(R, M, K, Wb, H, states, obstacles, wp, E)
+    _world_rules(R, M, K, Wb, H, states, obstacles, wp, E, near)
 
 
 @njit
@@ -716,10 +796,15 @@ def world_rules(R, M, K, Wb, H, states, obstacles, wp, E) -> None:
     """The world's half of an iteration, after the robots chose their commands (R_V, R_W,
     R_MAGNET, R_MARKER_*): motion, electromagnets, markers, enemy, hazards, repairs, the
     end of the run. The world_sim node calls it with commands from cmd_vel topics."""
+    _world_rules(R, M, K, Wb, H, states, obstacles, wp, E, new_near_tables(R.shape[0], obstacles))
+
+
+@njit
+def _world_rules(R, M, K, Wb, H, states, obstacles, wp, E, near) -> None:
     n = R.shape[0]
     it = Wb[W_ITER]
     E[:] = 0.0
-    _move_and_collide(R, obstacles, wp)
+    _move_and_collide(R, wp, obstacles, near)
     _electromagnets(R, M, wp, Wb, E)
     _markers(R, K, wp, Wb, E)
     _enemy(R, M, wp, Wb, E, states)
@@ -747,7 +832,7 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
     """Advance every unfinished world by up to n_steps iterations (one world per thread).
     E holds the events of each world's last iteration."""
     B = R.shape[0]
-    sight = line_of_sight_table(obstacles)
+    sight = line_of_sight_table(obstacles, wp)
     nbuf = R.shape[1] + K.shape[1] + M.shape[1] + 4
     for b in numba.prange(B):
         buf_k = np.empty(nbuf, np.int64)
@@ -758,7 +843,7 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
         nob = R.shape[1] + obstacles.shape[0] + 4
         ob_x, ob_y, ob_d = np.empty(nob), np.empty(nob), np.empty(nob)
         sonar = np.empty(SONAR_ANGLES.shape[0])
-        near = np.empty((4, obstacles.shape[0]))       # a robot's near_obstacles
+        near = new_near_tables(R.shape[1], obstacles)
         # this world's slices, taken once (see world_iteration)
         Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, pb = R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b], params[b]
         mine_order, mine_xs = mine_index(Mb)
