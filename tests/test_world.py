@@ -394,7 +394,7 @@ def test_a_line_of_sight_tests_only_the_obstacles_that_can_cut_it_with_the_same_
         w = Worlds(load_map(map_name), parse_team("homogeneous"), 1, seed=1)
         obs = w.obstacles
         every = kernel.obstacle_rows(obs, np.arange(obs.shape[0]))
-        sight = kernel.line_of_sight_table(obs, w.wp)
+        sight, index = kernel.line_of_sight_table(obs, w.wp)
         W, H = w.wp[WP_WIDTH], w.wp[WP_HEIGHT]
         hidden = 0
         for k in range(20000):
@@ -406,7 +406,7 @@ def test_a_line_of_sight_tests_only_the_obstacles_that_can_cut_it_with_the_same_
             else:
                 bx, by = ax + rng.normal(0, 15), ay + rng.normal(0, 15)
             want = kernel.occluded(ax, ay, bx, by, every, 0, every.shape[1])
-            assert kernel.far_occluded(ax, ay, bx, by, sight) == want, (map_name, ax, ay, bx, by)
+            assert kernel.far_occluded(ax, ay, bx, by, sight, index) == want, (map_name, ax, ay, bx, by)
             hidden += want
         assert (hidden > 1000) == (obs.shape[0] > 0), hidden
 
@@ -416,17 +416,17 @@ def test_a_near_table_kept_while_a_robot_moves_little_holds_every_obstacle_near_
     (in obstacle order) every obstacle a fresh near_obstacles() would give."""
     w = Worlds(load_map("map6"), parse_team("homogeneous"), 1, seed=1)
     obs, reach = w.obstacles, kernel.near_reach(w.wp)
-    near = kernel.new_near_tables(1, obs)
+    near, near_at = kernel.new_near_tables(1, obs)
     fresh = np.empty((4, obs.shape[0]))
     rng = np.random.default_rng(5)
     x, y, rebuilt = 20.0, 20.0, 0
     for _ in range(3000):
         x, y = x + rng.normal(0, 0.05), y + rng.normal(0, 0.05)
-        before = near[2].copy()
-        stop = kernel.near_table(0, x, y, obs, reach, near)
-        rebuilt += not np.array_equal(before, near[2], equal_nan=True)
+        before = near_at.copy()
+        stop = kernel.near_table(0, x, y, obs, reach, near, near_at)
+        rebuilt += not np.array_equal(before, near_at, equal_nan=True)
         m = kernel.near_obstacles(x, y, obs, reach, fresh, 0)
-        kept = [tuple(c) for c in near[0][:, :stop].T]
+        kept = [tuple(c) for c in near[:, :stop].T]
         need = [tuple(c) for c in fresh[:, :m].T]
         assert set(need) <= set(kept) and [c for c in kept if c in need] == need
     assert 10 < rebuilt < 1000, rebuilt

@@ -30,7 +30,8 @@ set_cache_scope(_WORLD / "kernel.py", _WORLD / "layout.py", __file__)   # these 
 
 
 @njit
-def _sense_once(R, P, M, K, Wb, obstacles, sight, near, wp, params, order, xs, bk, bx, by, br, bi, ox, oy, od) -> int:
+def _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, bk, bx, by, br, bi,
+                ox, oy, od) -> int:
     """Every robot's percept, as world_iteration builds it."""
     c = 0
     k_hi, reach = kernel.markers_in_use(K), kernel.near_reach(wp)
@@ -38,12 +39,12 @@ def _sense_once(R, P, M, K, Wb, obstacles, sight, near, wp, params, order, xs, b
         clear_percept(P[i])
         cs, sn = math.cos(R[i, R_TH]), math.sin(R[i, R_TH])
         n0 = i * obstacles.shape[0]
-        n1 = kernel.near_table(i, R[i, R_X], R[i, R_Y], obstacles, reach, near)
-        nb = kernel._sense_blobs(i, R, M, K, k_hi, Wb, sight, near[0], n0, n1, reach, wp, cs, sn, order, xs,
+        n1 = kernel.near_table(i, R[i, R_X], R[i, R_Y], obstacles, reach, near, near_at)
+        nb = kernel._sense_blobs(i, R, M, K, k_hi, Wb, sight, index, near, n0, n1, reach, wp, cs, sn, order, xs,
                                  bk, bx, by, br, bi)
         for j in range(nb):
             fold_blob(P[i], bk[j], bx[j], by[j], br[j], bi[j], params[i])
-        no = kernel.sense_obstacles(i, R, near[0], n0, n1, wp, cs, sn, ox, oy, od)
+        no = kernel.sense_obstacles(i, R, near, n0, n1, wp, cs, sn, ox, oy, od)
         for j in range(no):
             fold_obstacle(P[i], ox[j], oy[j], od[j], params[i])
         c += nb
@@ -61,13 +62,14 @@ def _buffers(R, M, K, obstacles):
 
 @njit
 def _sense(R, P, M, K, Wb, obstacles, wp, params, reps):
-    sight = kernel.line_of_sight_table(obstacles, wp)
-    near = kernel.new_near_tables(R.shape[0], obstacles)
+    sight, index = kernel.line_of_sight_table(obstacles, wp)
+    near, near_at = kernel.new_near_tables(R.shape[0], obstacles)
     order, xs = kernel.mine_index(M)
     bk, bx, by, br, bi, ox, oy, od = _buffers(R, M, K, obstacles)
     c = 0
     for _ in range(reps):
-        c += _sense_once(R, P, M, K, Wb, obstacles, sight, near, wp, params, order, xs, bk, bx, by, br, bi, ox, oy, od)
+        c += _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, bk, bx, by, br, bi,
+                         ox, oy, od)
     return c
 
 
@@ -85,9 +87,9 @@ def _decide(R, P, Q, V, params, S, reps):
 @njit
 def _physics(R, M, K, Wb, H, E, S, obstacles, wp, reps):
     R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
-    near = kernel.new_near_tables(R.shape[0], obstacles)
+    near, near_at = kernel.new_near_tables(R.shape[0], obstacles)
     for _ in range(reps):
-        kernel._move_and_collide(R, wp, obstacles, near)
+        kernel._move_and_collide(R, wp, obstacles, near, near_at)
         kernel._electromagnets(R, M, wp, Wb, E)
         kernel._markers(R, K, wp, Wb, E)
         kernel._enemy(R, M, wp, Wb, E, S)
@@ -99,14 +101,15 @@ def _physics(R, M, K, Wb, H, E, S, obstacles, wp, reps):
 @njit
 def _world_alone(R, P, M, K, Wb, H, E, S, obstacles, wp, params, reps):
     """Sensing + world rules with the robots' last commands frozen: the world's own cost."""
-    sight = kernel.line_of_sight_table(obstacles, wp)
-    near = kernel.new_near_tables(R.shape[0], obstacles)
+    sight, index = kernel.line_of_sight_table(obstacles, wp)
+    near, near_at = kernel.new_near_tables(R.shape[0], obstacles)
     order, xs = kernel.mine_index(M)
     bk, bx, by, br, bi, ox, oy, od = _buffers(R, M, K, obstacles)
     R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
     for rep in range(reps):
-        _sense_once(R, P, M, K, Wb, obstacles, sight, near, wp, params, order, xs, bk, bx, by, br, bi, ox, oy, od)
-        kernel._world_rules(R, M, K, Wb, H, S, obstacles, wp, E, near)
+        _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, bk, bx, by, br, bi,
+                         ox, oy, od)
+        kernel._world_rules(R, M, K, Wb, H, S, obstacles, wp, E, near, near_at)
         if rep % 200 == 199:          # back to the mid-run state now and then
             R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0
     R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0

@@ -191,25 +191,25 @@ def near_obstacles(rx: float, ry: float, obstacles: np.ndarray, reach: float, ne
 
 
 @njit
-def new_near_tables(n_robots: int, obstacles: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every robot's near-obstacle table, not built yet: (rows, count, built_at). Robot i's
-    table is rows[:, i*O : i*O + count[i]] (O obstacles), built around built_at[i]."""
-    return (np.empty((4, n_robots * obstacles.shape[0])), np.zeros(n_robots, np.int64),
-            np.full((n_robots, 2), np.nan))
+def new_near_tables(n_robots: int, obstacles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every robot's near-obstacle table, not built yet: (near, near_at). Robot i's table
+    is near[:, i*O : i*O + count] (O obstacles), built around near_at[i] = (x, y, count).
+    (Arrays, not a tuple of them, go down the hot path: unpacking a tuple costs reference
+    count updates, which measured slower than the whole table scan they spare.)"""
+    return np.empty((4, n_robots * obstacles.shape[0])), np.full((n_robots, 3), np.nan)
 
 
 @njit
-def near_table(i: int, rx: float, ry: float, obstacles: np.ndarray, reach: float,
-               near: tuple[np.ndarray, np.ndarray, np.ndarray]) -> int:
+def near_table(i: int, rx: float, ry: float, obstacles: np.ndarray, reach: float, near: np.ndarray,
+               near_at: np.ndarray) -> int:
     """Robot i's near-obstacle table (of new_near_tables), whose columns end at the returned
     stop: built for reach + NEAR_SLACK and rebuilt only once the robot is NEAR_SLACK from
     where it was, so it always holds every obstacle near_obstacles(rx, ry, reach) would."""
-    rows, count, at = near
-    dx, dy = rx - at[i, 0], ry - at[i, 1]
+    dx, dy = rx - near_at[i, 0], ry - near_at[i, 1]
     if not dx * dx + dy * dy <= NEAR_SLACK * NEAR_SLACK:       # NaN (never built) rebuilds too
-        count[i] = near_obstacles(rx, ry, obstacles, reach + NEAR_SLACK, rows, i * obstacles.shape[0])
-        at[i, 0], at[i, 1] = rx, ry
-    return i * obstacles.shape[0] + count[i]
+        near_at[i, 2] = near_obstacles(rx, ry, obstacles, reach + NEAR_SLACK, near, i * obstacles.shape[0])
+        near_at[i, 0], near_at[i, 1] = rx, ry
+    return i * obstacles.shape[0] + int(near_at[i, 2])
 
 
 @njit
@@ -224,28 +224,27 @@ def _bucket(v: float, per_metre: float) -> int:
 
 
 @njit
-def line_of_sight_table(obstacles: np.ndarray, wp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The obstacles twice as obstacle_rows, sorted by x (columns 0..n-1) and by y (n..2n-1),
-    with, per axis, the first column of each of LOS_BUCKETS slices of the arena (`first`)
-    and `meta` = (buckets per metre in x, in y, pad = largest radius + 1 um). Only an
-    obstacle whose centre lies within a segment's extent padded by its radius can cut it,
-    so `far_occluded` tests just that slice of one table."""
+def line_of_sight_table(obstacles: np.ndarray, wp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(sight, index): the obstacles twice as obstacle_rows, sorted by x (columns 0..n-1)
+    and by y (n..2n-1); index[axis, b] is the first column of the arena's slice b of
+    LOS_BUCKETS along that axis, index[2, :3] = (buckets per metre in x, in y, pad = the
+    largest radius + 1 um). Only an obstacle whose centre lies within a segment's extent
+    padded by its radius can cut it, so `far_occluded` tests just that slice of one table."""
     n = obstacles.shape[0]
-    meta = np.empty(3)
-    meta[0] = LOS_BUCKETS / max(wp[WP_WIDTH], 1e-9)
-    meta[1] = LOS_BUCKETS / max(wp[WP_HEIGHT], 1e-9)
-    meta[2] = (obstacles[:, 2].max() if n > 0 else 0.0) + 1e-6
-    rows = np.empty((4, 2 * n))
-    first = np.empty((2, LOS_BUCKETS + 1), np.int64)
+    index = np.zeros((3, LOS_BUCKETS + 1))
+    index[2, 0] = LOS_BUCKETS / max(wp[WP_WIDTH], 1e-9)
+    index[2, 1] = LOS_BUCKETS / max(wp[WP_HEIGHT], 1e-9)
+    index[2, 2] = (obstacles[:, 2].max() if n > 0 else 0.0) + 1e-6
+    sight = np.empty((4, 2 * n))
     for axis in range(2):
         order = np.argsort(obstacles[:, axis], kind="mergesort")
-        rows[:, axis * n:(axis + 1) * n] = obstacle_rows(obstacles, order)
+        sight[:, axis * n:(axis + 1) * n] = obstacle_rows(obstacles, order)
         k = 0
         for b in range(LOS_BUCKETS + 1):
-            while k < n and _bucket(obstacles[order[k], axis], meta[axis]) < b:
+            while k < n and _bucket(obstacles[order[k], axis], index[2, axis]) < b:
                 k += 1
-            first[axis, b] = axis * n + k
-    return rows, first, meta
+            index[axis, b] = axis * n + k
+    return sight, index
 
 
 @njit
@@ -267,16 +266,15 @@ def occluded(ax: float, ay: float, bx: float, by: float, rows: np.ndarray, start
 
 
 @njit
-def far_occluded(ax: float, ay: float, bx: float, by: float,
-                 sight: tuple[np.ndarray, np.ndarray, np.ndarray]) -> bool:
+def far_occluded(ax: float, ay: float, bx: float, by: float, sight: np.ndarray, index: np.ndarray) -> bool:
     """occluded() against every obstacle of line_of_sight_table, testing only the slice
     along the axis in which the segment a-b is narrower: the others cannot reach it."""
-    rows, first, meta = sight
     axis = 0 if abs(bx - ax) <= abs(by - ay) else 1
     lo, hi = (min(ax, bx), max(ax, bx)) if axis == 0 else (min(ay, by), max(ay, by))
-    start = first[axis, _bucket(lo - meta[2], meta[axis])]
-    stop = first[axis, _bucket(hi + meta[2], meta[axis]) + 1]
-    return occluded(ax, ay, bx, by, rows, start, stop)
+    per_metre, pad = index[2, axis], index[2, 2]
+    start = int(index[axis, _bucket(lo - pad, per_metre)])
+    stop = int(index[axis, _bucket(hi + pad, per_metre) + 1])
+    return occluded(ax, ay, bx, by, sight, start, stop)
 
 
 @njit
@@ -327,7 +325,7 @@ def sonar_ranges(i: int, R: np.ndarray, obstacles: np.ndarray, wp: np.ndarray, o
 
 @njit
 def _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, ox, oy, oid, max_range, cos_half_fov,
-          sight, near, n0, n1, reach) -> int:
+          sight, index, near, n0, n1, reach) -> int:
     """Append the object at (ox, oy) when robot (rx, ry, heading cos c / sin s) sees it:
     within max_range, inside the field of view (cos_half_fov < -1: all round), not hidden."""
     dx, dy = ox - rx, oy - ry
@@ -337,7 +335,7 @@ def _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, ox, oy, oid, max_
     fx, fy = dx * c + dy * s, dy * c - dx * s      # in the robot frame: no atan2 needed
     if fx < d * cos_half_fov:
         return n
-    if occluded(rx, ry, ox, oy, near, n0, n1) if d <= reach else far_occluded(rx, ry, ox, oy, sight):
+    if occluded(rx, ry, ox, oy, near, n0, n1) if d <= reach else far_occluded(rx, ry, ox, oy, sight, index):
         return n
     kinds[n] = kind
     fxs[n] = fx
@@ -365,7 +363,8 @@ def sense_blobs(i, R, M, K, Wb, obstacles, wp, mine_order, mine_xs, kinds, fxs, 
     reach = near_reach(wp)
     near = np.empty((4, obstacles.shape[0]))
     m_near = near_obstacles(R[i, R_X], R[i, R_Y], obstacles, reach, near, 0)
-    return _sense_blobs(i, R, M, K, markers_in_use(K), Wb, line_of_sight_table(obstacles, wp), near, 0, m_near, reach, wp,
+    sight, index = line_of_sight_table(obstacles, wp)
+    return _sense_blobs(i, R, M, K, markers_in_use(K), Wb, sight, index, near, 0, m_near, reach, wp,
                         math.cos(R[i, R_TH]), math.sin(R[i, R_TH]), mine_order, mine_xs, kinds, fxs, fys, ranges, ids)
 
 
@@ -380,30 +379,30 @@ def markers_in_use(K: np.ndarray) -> int:
 
 
 @njit
-def _sense_blobs(i, R, M, K, k_hi, Wb, sight, near, n0, n1, reach, wp, c, s, mine_order, mine_xs, kinds, fxs, fys,
-                 ranges, ids) -> int:
+def _sense_blobs(i, R, M, K, k_hi, Wb, sight, index, near, n0, n1, reach, wp, c, s, mine_order, mine_xs, kinds, fxs,
+                 fys, ranges, ids) -> int:
     rx, ry = R[i, R_X], R[i, R_Y]
     sense, fov = wp[WP_SENSE], wp[WP_FOV]
     cf = math.cos(0.5 * fov) if fov < 2.0 * math.pi else -2.0
     n = 0
     if Wb[W_EN_MODE] != ENEMY_WAIT:
         n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_ENEMY, rx, ry, c, s, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY,
-                  sense, cf, sight, near, n0, n1, reach)
+                  sense, cf, sight, index, near, n0, n1, reach)
     n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_BASE, rx, ry, c, s, wp[WP_BASE_X], wp[WP_BASE_Y], ID_BASE,
-              sense, cf, sight, near, n0, n1, reach)
+              sense, cf, sight, index, near, n0, n1, reach)
     if Wb[W_DEAD_POLE] > 0.0:
         n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_ROBOT_DEAD, rx, ry, c, s, Wb[W_POLE_X], Wb[W_POLE_Y],
-                  ID_DEAD_POLE, sense, cf, sight, near, n0, n1, reach)
+                  ID_DEAD_POLE, sense, cf, sight, index, near, n0, n1, reach)
     for j in range(R.shape[0]):
         if j == i:
             continue
         kind = KIND_ROBOT_ALIVE if R[j, R_STATUS] == ALIVE else KIND_ROBOT_DEAD
         n = _emit(kinds, fxs, fys, ranges, ids, n, kind, rx, ry, c, s, R[j, R_X], R[j, R_Y], j + 1,
-                  sense, cf, sight, near, n0, n1, reach)
+                  sense, cf, sight, index, near, n0, n1, reach)
     for k in range(k_hi):
         if K[k, K_ACTIVE] > 0.0:
             n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_MARKER, rx, ry, c, s, K[k, K_X], K[k, K_Y],
-                      ID_MARKER0 + k, sense, cf, sight, near, n0, n1, reach)
+                      ID_MARKER0 + k, sense, cf, sight, index, near, n0, n1, reach)
     ms = wp[WP_MINE_SENSE]
     for q in range(np.searchsorted(mine_xs, rx - ms), mine_xs.shape[0]):
         if mine_xs[q] > rx + ms:
@@ -411,7 +410,7 @@ def _sense_blobs(i, R, M, K, k_hi, Wb, sight, near, n0, n1, reach, wp, c, s, min
         m = mine_order[q]
         if M[m, M_STATE] == MINE_GROUND and abs(M[m, M_Y] - ry) <= ms:
             n = _emit(kinds, fxs, fys, ranges, ids, n, KIND_MINE, rx, ry, c, s, M[m, M_X], M[m, M_Y],
-                      ID_MINE0 + m, ms, cf, sight, near, n0, n1, reach)
+                      ID_MINE0 + m, ms, cf, sight, index, near, n0, n1, reach)
     return n
 
 
@@ -506,7 +505,7 @@ def _die(i, status, R, M, wp, Wb, E) -> None:
 
 
 @njit
-def _move_and_collide(R, wp, obstacles, near) -> None:
+def _move_and_collide(R, wp, obstacles, near, near_at) -> None:
     """Kinematics, then robots pushed apart and out of obstacles (those of each robot's
     near table: the others cannot touch it)."""
     n = R.shape[0]
@@ -538,16 +537,16 @@ def _move_and_collide(R, wp, obstacles, near) -> None:
                 R[i, R_Y] -= si * over * dy / d
                 R[j, R_X] += sj * over * dx / d
                 R[j, R_Y] += sj * over * dy / d
-    rows, sensed = near[0], near_reach(wp)
+    sensed = near_reach(wp)
     for i in range(n):
-        stop = near_table(i, R[i, R_X], R[i, R_Y], obstacles, sensed, near)
+        stop = near_table(i, R[i, R_X], R[i, R_Y], obstacles, sensed, near, near_at)
         for o in range(i * obstacles.shape[0], stop):
-            dx, dy = R[i, R_X] - rows[0, o], R[i, R_Y] - rows[1, o]
-            reach = rows[3, o] + rad
+            dx, dy = R[i, R_X] - near[0, o], R[i, R_Y] - near[1, o]
+            reach = near[3, o] + rad
             if dx * dx + dy * dy >= reach * reach:      # not touching: no sqrt
                 continue
             d = math.sqrt(dx * dx + dy * dy)
-            over = rows[3, o] + rad - d
+            over = near[3, o] + rad - d
             if over > 0.0 and d > 1e-9:
                 R[i, R_X] += over * dx / d
                 R[i, R_Y] += over * dy / d
@@ -747,12 +746,12 @@ def _hazards_and_repairs(R, M, H, wp, Wb, E, states) -> None:
 
 
 @njit
-def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, near, wp, params, mine_order, mine_xs,
-                    buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d, sonar) -> None:
+def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, index, near, near_at, wp, params,
+                    mine_order, mine_xs, buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d, sonar) -> None:
     """One iteration of one world (arrays are that world's slices); E gets its events.
-    `sight` = line_of_sight_table(obstacles, wp), `near` = new_near_tables (kept between
-    iterations). 30 arguments at most: CPython passes more as *args, which numba cannot
-    inline."""
+    (sight, index) = line_of_sight_table(obstacles, wp), (near, near_at) = new_near_tables,
+    kept between iterations. 30 arguments at most: CPython passes more as *args, which
+    numba cannot inline."""
     n = R.shape[0]
     it = Wb[W_ITER]
     frozen = wp[WP_FROZEN_COMMANDS] > 0.0
@@ -769,8 +768,8 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, near, 
         if ri[R_STATUS] == ALIVE:
             c, s = cache_heading(ri)        # for both senses and the robot's schemas
             n0 = i * obstacles.shape[0]
-            n1 = near_table(i, ri[R_X], ri[R_Y], obstacles, reach, near)
-            nb = _sense_blobs(i, R, M, K, k_hi, Wb, sight, near[0], n0, n1, reach, wp, c, s, mine_order, mine_xs,
+            n1 = near_table(i, ri[R_X], ri[R_Y], obstacles, reach, near, near_at)
+            nb = _sense_blobs(i, R, M, K, k_hi, Wb, sight, index, near, n0, n1, reach, wp, c, s, mine_order, mine_xs,
                               buf_k, buf_x, buf_y, buf_r, buf_i)
             for j in range(nb):
                 fold_blob(pi, buf_k[j], buf_x[j], buf_y[j], buf_r[j], buf_i[j], prm)
@@ -780,7 +779,7 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, near, 
                     if sonar[j] < wp[WP_SONAR_RANGE]:
                         add_obstacle(pi, SONAR_ANGLES[j], sonar[j], prm)
             else:
-                no = sense_obstacles(i, R, near[0], n0, n1, wp, c, s, ob_x, ob_y, ob_d)
+                no = sense_obstacles(i, R, near, n0, n1, wp, c, s, ob_x, ob_y, ob_d)
                 for j in range(no):
                     fold_obstacle(pi, ob_x[j], ob_y[j], ob_d[j], prm)
         if not frozen:
@@ -788,7 +787,7 @@ def world_iteration(R, P, Q, V, M, K, Wb, H, E, states, obstacles, sight, near, 
         ri[R_EV_DELIVERED] = 0.0
         ri[R_EV_FIXED] = 0.0
         ri[R_EV_REPAIRED] = 0.0
-    _world_rules(R, M, K, Wb, H, states, obstacles, wp, E, near)
+    _world_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at)
 
 
 @njit
@@ -796,15 +795,16 @@ def world_rules(R, M, K, Wb, H, states, obstacles, wp, E) -> None:
     """The world's half of an iteration, after the robots chose their commands (R_V, R_W,
     R_MAGNET, R_MARKER_*): motion, electromagnets, markers, enemy, hazards, repairs, the
     end of the run. The world_sim node calls it with commands from cmd_vel topics."""
-    _world_rules(R, M, K, Wb, H, states, obstacles, wp, E, new_near_tables(R.shape[0], obstacles))
+    near, near_at = new_near_tables(R.shape[0], obstacles)
+    _world_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at)
 
 
 @njit
-def _world_rules(R, M, K, Wb, H, states, obstacles, wp, E, near) -> None:
+def _world_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at) -> None:
     n = R.shape[0]
     it = Wb[W_ITER]
     E[:] = 0.0
-    _move_and_collide(R, wp, obstacles, near)
+    _move_and_collide(R, wp, obstacles, near, near_at)
     _electromagnets(R, M, wp, Wb, E)
     _markers(R, K, wp, Wb, E)
     _enemy(R, M, wp, Wb, E, states)
@@ -832,7 +832,7 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
     """Advance every unfinished world by up to n_steps iterations (one world per thread).
     E holds the events of each world's last iteration."""
     B = R.shape[0]
-    sight = line_of_sight_table(obstacles, wp)
+    sight, index = line_of_sight_table(obstacles, wp)
     nbuf = R.shape[1] + K.shape[1] + M.shape[1] + 4
     for b in numba.prange(B):
         buf_k = np.empty(nbuf, np.int64)
@@ -843,15 +843,15 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
         nob = R.shape[1] + obstacles.shape[0] + 4
         ob_x, ob_y, ob_d = np.empty(nob), np.empty(nob), np.empty(nob)
         sonar = np.empty(SONAR_ANGLES.shape[0])
-        near = new_near_tables(R.shape[1], obstacles)
+        near, near_at = new_near_tables(R.shape[1], obstacles)
         # this world's slices, taken once (see world_iteration)
         Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, pb = R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b], params[b]
         mine_order, mine_xs = mine_index(Mb)
         for _ in range(n_steps):
             if Wb[W_DONE] > 0.0:
                 break
-            world_iteration(Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, obstacles, sight, near, wp, pb, mine_order, mine_xs,
-                            buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d, sonar)
+            world_iteration(Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, obstacles, sight, index, near, near_at, wp, pb,
+                            mine_order, mine_xs, buf_k, buf_x, buf_y, buf_r, buf_i, ob_x, ob_y, ob_d, sonar)
             for i in range(Rb.shape[0]):
                 if Eb[i, EV_DROPPED] > 0.0:       # a mine lies somewhere new
                     mine_order, mine_xs = mine_index(Mb)
