@@ -257,7 +257,7 @@ def occluded(ax: float, ay: float, bx: float, by: float, rows: np.ndarray, start
     inv = 0.0 if L2 == 0.0 else 1.0 / L2
     xs, ys, r2 = rows[0], rows[1], rows[2]
     hits = 0
-    for o in range(start, stop):
+    for o in range(np.uint64(start), np.uint64(stop)):     # unsigned: no negative-index wrap, so it vectorises
         cx, cy = xs[o] - ax, ys[o] - ay
         t = max(0.0, min(1.0, (cx * dx + cy * dy) * inv))
         px, py = t * dx - cx, t * dy - cy
@@ -429,7 +429,7 @@ def sense_obstacles(i, R, near, n0, n1, wp, c, s, ob_ux, ob_uy, ob_dist) -> int:
             ob_ux[n], ob_uy[n] = nx * c + ny * s, ny * c - nx * s
             ob_dist[n] = wd - rad
             n += 1
-    for o in range(n0, n1):
+    for o in range(np.uint64(n0), np.uint64(n1)):
         dx, dy = near[0, o] - rx, near[1, o] - ry
         dc = math.sqrt(dx * dx + dy * dy)
         d = dc - near[3, o] - rad
@@ -540,7 +540,7 @@ def _move_and_collide(R, wp, obstacles, near, near_at) -> None:
     sensed = near_reach(wp)
     for i in range(n):
         stop = near_table(i, R[i, R_X], R[i, R_Y], obstacles, sensed, near, near_at)
-        for o in range(i * obstacles.shape[0], stop):
+        for o in range(np.uint64(i * obstacles.shape[0]), np.uint64(stop)):
             dx, dy = R[i, R_X] - near[0, o], R[i, R_Y] - near[1, o]
             reach = near[3, o] + rad
             if dx * dx + dy * dy >= reach * reach:      # not touching: no sqrt
