@@ -9,16 +9,15 @@ and reports ns per robot-step and its share.
 from __future__ import annotations
 
 import argparse
-import math
 import time
 from pathlib import Path
 
 import numpy as np
 
 from roleswitch_robot.core.jit import njit, set_cache_scope
-from roleswitch_robot.core.layout import R_TH, R_X, R_Y
+from roleswitch_robot.core.layout import R_X, R_Y
 from roleswitch_robot.core.percept import clear_percept, fold_blob, fold_obstacle
-from roleswitch_robot.core.robot import robot_step
+from roleswitch_robot.core.robot import cache_heading, robot_step
 from roleswitch_robot.core.teams import parse_team
 
 from .world import kernel
@@ -37,7 +36,7 @@ def _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, para
     k_hi, reach = kernel.markers_in_use(K), kernel.near_reach(wp)
     for i in range(R.shape[0]):
         clear_percept(P[i])
-        cs, sn = math.cos(R[i, R_TH]), math.sin(R[i, R_TH])
+        cs, sn = cache_heading(R[i])
         n0 = i * obstacles.shape[0]
         n1 = kernel.near_table(i, R[i, R_X], R[i, R_Y], obstacles, reach, near, near_at)
         nb = kernel._sense_blobs(i, R, M, K, k_hi, Wb, sight, index, near, n0, n1, reach, wp, cs, sn, order, xs,
