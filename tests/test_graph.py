@@ -67,6 +67,7 @@ class Observer:
         from rclpy.node import Node
 
         from roleswitch_msgs.msg import BehaviourEvent, Role, WorldStatus
+        from roleswitch_robot.nodes.convert import EVENTS_QOS
         self.node = Node("observer", context=ctx)
         self.ex = SingleThreadedExecutor(context=ctx)
         self.ex.add_node(self.node)
@@ -78,7 +79,7 @@ class Observer:
         for i in range(1, n + 1):
             self.node.create_subscription(Role, f"/robot{i}/role", lambda m, i=i: self.roles[i].append(m.role_name), 50)
             self.node.create_subscription(BehaviourEvent, f"/robot{i}/events",
-                                          lambda m, i=i: self.events[i].append(m.event_name), 50)
+                                          lambda m, i=i: self.events[i].append(m.event_name), EVENTS_QOS)
             self.node.create_subscription(Odometry, f"/robot{i}/pose", lambda m, i=i: self.poses[i].append(
                 (time.monotonic(), m.twist.twist.linear.x, m.pose.pose.position.x, m.pose.pose.position.y)), 50)
 

@@ -26,9 +26,10 @@ from roleswitch_robot.core.layout import (
 )
 from roleswitch_robot.core.percept import KIND_BASE, KIND_MARKER, KIND_MINE, KIND_ROBOT_DEAD
 from roleswitch_robot.core.roles import FORAGER, MECHANIC, SOLDIER
+from roleswitch_robot.core.status import KILLED, STUCK
 from roleswitch_robot.core.teams import fixed_team, parse_team
 from roleswitch_sim.vision.agreement import geometric_blobs
-from roleswitch_sim.world import kernel
+from roleswitch_sim.world import geometry, rules
 from roleswitch_sim.world.layout import (
     ENEMY_HUNT,
     ENEMY_RETREAT,
@@ -101,10 +102,10 @@ def test_kill_at_0_1_m():
         step = w.wp[WP_EN_SPEED] * w.wp[WP_DT]
         R[0, R_X], R[0, R_Y] = 10.0, 10.0
         Wb[W_EN_X], Wb[W_EN_Y], Wb[W_EN_MODE] = 10.0 + gap + step, 10.0, ENEMY_HUNT
-        kernel._enemy(R, w.M[0], w.wp, Wb, w.E[0], w.S[0])
-        assert (R[0, R_STATUS] == kernel.KILLED) == killed, gap
+        rules.enemy(R, w.M[0], w.wp, Wb, w.E[0], w.S[0])
+        assert (R[0, R_STATUS] == KILLED) == killed, gap
         assert (Wb[W_EN_MODE] == ENEMY_RETREAT) == killed and Wb[W_KILLS] == int(killed)
-        assert w.events() == ([("robot_killed", 0)] if killed else [])
+        assert w.events() == ([("KILLED", 0)] if killed else [])
 
 
 def test_soldier_intercept_relocates_the_enemy_to_the_edge():
@@ -112,9 +113,9 @@ def test_soldier_intercept_relocates_the_enemy_to_the_edge():
     R, Wb = w.R[0], w.W[0]
     R[0, R_X], R[0, R_Y] = 20.0, 20.0
     Wb[W_EN_X], Wb[W_EN_Y], Wb[W_EN_MODE] = 20.9, 20.0, ENEMY_HUNT
-    kernel._enemy(R, w.M[0], w.wp, Wb, w.E[0], w.S[0])
+    rules.enemy(R, w.M[0], w.wp, Wb, w.E[0], w.S[0])
     assert Wb[W_INTERCEPTS] == 1 and Wb[W_EN_MODE] == ENEMY_WAIT and Wb[W_EN_TIMER] == MAP3.enemy_wait
-    assert w.events() == [("enemy_intercepted", 0)]
+    assert w.events() == [("ENEMY_INTERCEPTED", 0)]
     x, y = Wb[W_EN_X], Wb[W_EN_Y]
     assert min(x, y, w.wp[WP_WIDTH] - x, w.wp[WP_HEIGHT] - y) == pytest.approx(0.0, abs=1e-9)
     assert R[0, R_STATUS] == 0
@@ -122,7 +123,7 @@ def test_soldier_intercept_relocates_the_enemy_to_the_edge():
     w = worlds("1/0/0")
     w.R[0, 0, R_X], w.R[0, 0, R_Y] = 20.0, 20.0
     w.W[0, W_EN_X], w.W[0, W_EN_Y], w.W[0, W_EN_MODE] = 20.5, 20.0, ENEMY_HUNT
-    kernel._enemy(w.R[0], w.M[0], w.wp, w.W[0], w.E[0], w.S[0])
+    rules.enemy(w.R[0], w.M[0], w.wp, w.W[0], w.E[0], w.S[0])
     assert w.W[0, W_INTERCEPTS] == 0
 
 
@@ -131,7 +132,7 @@ def test_hazard_interval_is_respected():
     w = worlds("homogeneous", n=4, spec=spec)
     assert ((w.H >= 1) & (w.H <= 50)).all()
     s = _rng.stream_states(9, [0])
-    d = np.array([kernel.hazard_delay(s, 0, w.wp) for _ in range(20000)])
+    d = np.array([rules.hazard_delay(s, 0, w.wp) for _ in range(20000)])
     assert d.min() == 1 and d.max() == 50 and abs(d.mean() - 25.5) < 0.5
     # in a run: no robot stays alive longer than the interval after its (re)start
     w.step(50)
@@ -144,14 +145,15 @@ def test_repair_by_contact_with_a_mechanic_only():
         w = worlds("0/0/2")
         R, H = w.R[0], w.H[0]
         H[:] = 1e9
-        R[0, R_STATUS] = kernel.STUCK
+        R[0, R_STATUS] = STUCK
         R[1, R_ROLE] = role
         R[0, R_X], R[0, R_Y], R[1, R_X], R[1, R_Y] = 10.0, 10.0, 10.0 + dist, 10.0
-        kernel._hazards_and_repairs(R, w.M[0], H, w.wp, w.W[0], w.E[0], w.S[0])
+        rules.hazards(R, w.M[0], H, w.wp, w.W[0], w.E[0])
+        rules.repairs(R, H, w.wp, w.W[0], w.E[0], w.S[0])
         assert (R[0, R_STATUS] == 0) == repaired, (role, dist)
         assert R[0, R_EV_REPAIRED] == float(repaired) and R[1, R_EV_FIXED] == float(repaired)
         assert w.W[0, W_REPAIRS] == int(repaired)
-        assert sorted(w.events()) == ([("robot_fixed_other", 1), ("robot_repaired", 0)] if repaired else [])
+        assert sorted(w.events()) == ([("REPAIRED", 0), ("ROBOT_FIXED", 1)] if repaired else [])
         if repaired:
             assert 0 < H[0] <= MAP3.hazard_max_interval
 
@@ -163,11 +165,11 @@ def test_mine_delivery_is_counted_only_at_the_base():
         R[0, R_X], R[0, R_Y] = x, MAP3.base_y
         M[0, M_STATE], M[0, M_CARRIER] = MINE_CARRIED, 0
         R[0, R_HOLDING], R[0, R_MAGNET] = 1.0, 0.0
-        kernel._electromagnets(R, M, w.wp, w.W[0], w.E[0])
+        rules.electromagnets(R, M, w.wp, w.W[0], w.E[0])
         assert (M[0, M_STATE] == MINE_DELIVERED) == delivered
         assert w.W[0, W_DELIVERED] == int(delivered) and R[0, R_EV_DELIVERED] == float(delivered)
         assert R[0, R_HOLDING] == 0 and (M[0, M_X], M[0, M_Y]) == (x, MAP3.base_y)
-        assert w.events() == [("mine_delivered" if delivered else "mine_dropped", 0)]
+        assert w.events() == [("MINE_DELIVERED" if delivered else "MINE_DROPPED", 0)]
 
 
 def test_pickup_and_a_dead_carrier_leaves_its_mine():
@@ -175,12 +177,12 @@ def test_pickup_and_a_dead_carrier_leaves_its_mine():
     R, M = w.R[0], w.M[0]
     R[0, R_X], R[0, R_Y] = M[3, M_X] + 0.3, M[3, M_Y]
     R[0, R_MAGNET] = 1.0
-    kernel._electromagnets(R, M, w.wp, w.W[0], w.E[0])
+    rules.electromagnets(R, M, w.wp, w.W[0], w.E[0])
     assert R[0, R_HOLDING] == 1 and M[3, M_STATE] == MINE_CARRIED
     R[0, R_X] += 5.0
-    kernel._die(0, kernel.KILLED, R, M, w.wp, w.W[0], w.E[0])
+    rules.die(0, KILLED, R, M, w.wp, w.W[0], w.E[0])
     assert M[3, M_STATE] == 0 and M[3, M_X] == R[0, R_X] and R[0, R_HOLDING] == 0
-    assert sorted(w.events()) == [("mine_dropped", 0), ("mine_picked", 0), ("robot_killed", 0)]
+    assert sorted(w.events()) == [("KILLED", 0), ("MINE_DROPPED", 0), ("MINE_PICKED", 0)]
 
 
 def test_all_dead_scores_one_million():
@@ -219,7 +221,7 @@ def test_obstacles_occlude_poles_and_mines():
 
 def test_dead_robot_is_seen_as_dead():
     w = worlds("0/0/2")
-    w.R[0, 1, R_STATUS] = kernel.STUCK
+    w.R[0, 1, R_STATUS] = STUCK
     kinds = {b[3]: b[0] for b in _blob_kinds(w, 0)}
     assert kinds[2] == KIND_ROBOT_DEAD
 
@@ -311,7 +313,7 @@ def test_fixed_team_keeps_roles_for_a_whole_run():
 def test_top_down_picture_is_a_png_of_the_arena(tmp_path):
     from roleswitch_sim.world.picture import TrailRecorder, draw_world
     w = Worlds(load_map("map6"), parse_team("2/2/2"), 1, seed=3)
-    w.R[0, 1, R_STATUS] = kernel.STUCK
+    w.R[0, 1, R_STATUS] = STUCK
     tr = TrailRecorder(w)
     for _ in range(5):
         w.step(20)
@@ -335,13 +337,13 @@ def test_events_of_each_iteration_add_up_to_the_world_counters():
             assert 0 <= i < w.N
             seen[name] += 1
     W = w.W[0]
-    assert seen["mine_picked"] == W[W_PICKED] > 0
-    assert seen["mine_delivered"] == W[W_DELIVERED] > 0
-    assert seen["robot_killed"] == W[W_KILLS] and seen["robot_stuck"] == W[W_STUCK] > 0
-    assert seen["robot_killed"] + seen["robot_stuck"] == W[W_DEATHS]
-    assert seen["robot_repaired"] == W[W_REPAIRS] == seen["robot_fixed_other"] > 0
-    assert seen["enemy_intercepted"] == W[W_INTERCEPTS]
-    assert seen["marker_placed"] == W[W_MARKERS_PLACED] and seen["marker_removed"] == W[W_MARKERS_REMOVED]
+    assert seen["MINE_PICKED"] == W[W_PICKED] > 0
+    assert seen["MINE_DELIVERED"] == W[W_DELIVERED] > 0
+    assert seen["KILLED"] == W[W_KILLS] and seen["STUCK"] == W[W_STUCK] > 0
+    assert seen["KILLED"] + seen["STUCK"] == W[W_DEATHS]
+    assert seen["REPAIRED"] == W[W_REPAIRS] == seen["ROBOT_FIXED"] > 0
+    assert seen["ENEMY_INTERCEPTED"] == W[W_INTERCEPTS]
+    assert seen["MARKER_PLACED"] == W[W_MARKERS_PLACED] and seen["MARKER_REMOVED"] == W[W_MARKERS_REMOVED]
     assert W[W_INTERCEPTS] + W[W_KILLS] > 0
 
 
@@ -350,11 +352,11 @@ def test_marker_place_and_remove_events():
     R, K = w.R[0], w.K[0]
     R[0, R_X], R[0, R_Y] = 10.0, 10.0
     R[0, R_MARKER_CMD], R[0, R_MARKER_X], R[0, R_MARKER_Y] = 1.0, 10.5, 10.0
-    kernel._markers(R, K, w.wp, w.W[0], w.E[0])
-    assert w.events() == [("marker_placed", 0)] and K[0, K_ACTIVE] == 1.0
+    rules.markers(R, K, w.wp, w.W[0], w.E[0])
+    assert w.events() == [("MARKER_PLACED", 0)] and K[0, K_ACTIVE] == 1.0
     R[0, R_MARKER_CMD], R[0, R_MARKER_ID] = 2.0, -1.0
-    kernel._markers(R, K, w.wp, w.W[0], w.E[0])
-    assert sorted(w.events()) == [("marker_placed", 0), ("marker_removed", 0)] and K[0, K_ACTIVE] == 0.0
+    rules.markers(R, K, w.wp, w.W[0], w.E[0])
+    assert sorted(w.events()) == [("MARKER_PLACED", 0), ("MARKER_REMOVED", 0)] and K[0, K_ACTIVE] == 0.0
 
 
 def test_sonar_ranges_see_walls_obstacles_and_robots_along_16_pioneer_directions():
@@ -393,8 +395,8 @@ def test_a_line_of_sight_tests_only_the_obstacles_that_can_cut_it_with_the_same_
     for map_name in ("map6", "map3"):
         w = Worlds(load_map(map_name), parse_team("homogeneous"), 1, seed=1)
         obs = w.obstacles
-        every = kernel.obstacle_rows(obs, np.arange(obs.shape[0]))
-        sight, index = kernel.line_of_sight_table(obs, w.wp)
+        every = geometry.obstacle_rows(obs, np.arange(obs.shape[0]))
+        sight, index = geometry.line_of_sight_table(obs, w.wp)
         W, H = w.wp[WP_WIDTH], w.wp[WP_HEIGHT]
         hidden = 0
         for k in range(20000):
@@ -405,8 +407,8 @@ def test_a_line_of_sight_tests_only_the_obstacles_that_can_cut_it_with_the_same_
                 bx, by = o[0] + o[2] * np.cos(a) * (1 + rng.normal(0, 1e-9)), o[1] + o[2] * np.sin(a)
             else:
                 bx, by = ax + rng.normal(0, 15), ay + rng.normal(0, 15)
-            want = kernel.occluded(ax, ay, bx, by, every, 0, every.shape[1])
-            assert kernel.far_occluded(ax, ay, bx, by, sight, index) == want, (map_name, ax, ay, bx, by)
+            want = geometry.occluded(ax, ay, bx, by, every, 0, every.shape[1])
+            assert geometry.far_occluded(ax, ay, bx, by, sight, index) == want, (map_name, ax, ay, bx, by)
             hidden += want
         assert (hidden > 1000) == (obs.shape[0] > 0), hidden
 
@@ -415,17 +417,17 @@ def test_a_near_table_kept_while_a_robot_moves_little_holds_every_obstacle_near_
     """near_table is rebuilt only after NEAR_SLACK of motion; in between it must still hold
     (in obstacle order) every obstacle a fresh near_obstacles() would give."""
     w = Worlds(load_map("map6"), parse_team("homogeneous"), 1, seed=1)
-    obs, reach = w.obstacles, kernel.near_reach(w.wp)
-    near, near_at = kernel.new_near_tables(1, obs)
+    obs, reach = w.obstacles, geometry.near_reach(w.wp)
+    near, near_at = geometry.new_near_tables(1, obs)
     fresh = np.empty((4, obs.shape[0]))
     rng = np.random.default_rng(5)
     x, y, rebuilt = 20.0, 20.0, 0
     for _ in range(3000):
         x, y = x + rng.normal(0, 0.05), y + rng.normal(0, 0.05)
         before = near_at.copy()
-        stop = kernel.near_table(0, x, y, obs, reach, near, near_at)
+        stop = geometry.near_table(0, x, y, obs, reach, near, near_at)
         rebuilt += not np.array_equal(before, near_at, equal_nan=True)
-        m = kernel.near_obstacles(x, y, obs, reach, fresh, 0)
+        m = geometry.near_obstacles(x, y, obs, reach, fresh, 0)
         kept = [tuple(c) for c in near[:, :stop].T]
         need = [tuple(c) for c in fresh[:, :m].T]
         assert set(need) <= set(kept) and [c for c in kept if c in need] == need

@@ -32,11 +32,11 @@ def measure(map_name: str, team: str, batch: int, iterations: int, repeats: int,
         if world_only:               # robots drive on with the commands they had after 500 iterations
             w.step(500)
             w.wp[WP_FROZEN_COMMANDS] = 1.0
-        before = float(w.W[:, 0].sum())
+        before = float(w.iteration.sum())
         t0 = time.perf_counter()
         w.step(iterations)
         dt = time.perf_counter() - t0
-        rates.append((float(w.W[:, 0].sum()) - before) * w.N / dt)
+        rates.append((float(w.iteration.sum()) - before) * w.N / dt)
     return statistics.median(rates)
 
 

@@ -10,65 +10,40 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
-import numpy as np
-
-from roleswitch_robot.core.jit import njit, set_cache_scope
-from roleswitch_robot.core.layout import R_X, R_Y
-from roleswitch_robot.core.percept import clear_percept, fold_blob, fold_obstacle
-from roleswitch_robot.core.robot import cache_heading, robot_step
+from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.teams import parse_team
 
-from .world import kernel
+from .world import geometry, rules, sensing
+from .world.jit import COMPILED, njit, set_cache_scope
 from .world.maps import load_map
 from .world.state import Worlds
 
-_WORLD = Path(__file__).resolve().parent / "world"
-set_cache_scope(_WORLD / "kernel.py", _WORLD / "layout.py", __file__)   # these call world/kernel.py
+set_cache_scope(*COMPILED, __file__)   # these loops call the world's compiled modules
 
 
 @njit
-def _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, bk, bx, by, br, bi,
-                ox, oy, od) -> int:
-    """Every robot's percept, as world_iteration builds it."""
+def _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes,
+                sonar) -> int:
+    """Every robot's percept, with the engine's own function (sensing.perceive)."""
     c = 0
-    k_hi, reach = kernel.markers_in_use(K), kernel.near_reach(wp)
+    k_hi, reach = sensing.markers_in_use(K), geometry.near_reach(wp)
     for i in range(R.shape[0]):
-        clear_percept(P[i])
-        cs, sn = cache_heading(R[i])
-        n0 = i * obstacles.shape[0]
-        n1 = kernel.near_table(i, R[i, R_X], R[i, R_Y], obstacles, reach, near, near_at)
-        nb = kernel._sense_blobs(i, R, M, K, k_hi, Wb, sight, index, near, n0, n1, reach, wp, cs, sn, order, xs,
-                                 bk, bx, by, br, bi)
-        for j in range(nb):
-            fold_blob(P[i], bk[j], bx[j], by[j], br[j], bi[j], params[i])
-        no = kernel.sense_obstacles(i, R, near, n0, n1, wp, cs, sn, ox, oy, od)
-        for j in range(no):
-            fold_obstacle(P[i], ox[j], oy[j], od[j], params[i])
-        c += nb
+        c += sensing.perceive(i, R[i], P[i], params[i], R, M, K, k_hi, Wb, obstacles, sight, index, near, near_at,
+                              reach, wp, order, xs, blobs, echoes, sonar)
     return c
 
 
 @njit
-def _buffers(R, M, K, obstacles):
-    n = R.shape[0]
-    nbuf = n + K.shape[0] + M.shape[0] + 4
-    nob = n + obstacles.shape[0] + 4
-    return (np.empty(nbuf, np.int64), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf), np.empty(nbuf),
-            np.empty(nob), np.empty(nob), np.empty(nob))
-
-
-@njit
 def _sense(R, P, M, K, Wb, obstacles, wp, params, reps):
-    sight, index = kernel.line_of_sight_table(obstacles, wp)
-    near, near_at = kernel.new_near_tables(R.shape[0], obstacles)
-    order, xs = kernel.mine_index(M)
-    bk, bx, by, br, bi, ox, oy, od = _buffers(R, M, K, obstacles)
+    sight, index = geometry.line_of_sight_table(obstacles, wp)
+    near, near_at = geometry.new_near_tables(R.shape[0], obstacles)
+    order, xs = sensing.mine_index(M)
+    blobs, echoes, sonar = sensing.new_scratch(R.shape[0], K.shape[0], M.shape[0], obstacles.shape[0])
     c = 0
     for _ in range(reps):
-        c += _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, bk, bx, by, br, bi,
-                         ox, oy, od)
+        c += _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes,
+                         sonar)
     return c
 
 
@@ -85,14 +60,16 @@ def _decide(R, P, Q, V, params, S, reps):
 
 @njit
 def _physics(R, M, K, Wb, H, E, S, obstacles, wp, reps):
+    """The scenario rules but termination, as apply_rules runs them."""
     R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
-    near, near_at = kernel.new_near_tables(R.shape[0], obstacles)
+    near, near_at = geometry.new_near_tables(R.shape[0], obstacles)
     for _ in range(reps):
-        kernel._move_and_collide(R, wp, obstacles, near, near_at)
-        kernel._electromagnets(R, M, wp, Wb, E)
-        kernel._markers(R, K, wp, Wb, E)
-        kernel._enemy(R, M, wp, Wb, E, S)
-        kernel._hazards_and_repairs(R, M, H, wp, Wb, E, S)
+        rules.motion_and_collisions(R, wp, obstacles, near, near_at)
+        rules.electromagnets(R, M, wp, Wb, E)
+        rules.markers(R, K, wp, Wb, E)
+        rules.enemy(R, M, wp, Wb, E, S)
+        rules.hazards(R, M, H, wp, Wb, E)
+        rules.repairs(R, H, wp, Wb, E, S)
         R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0
     return 0
 
@@ -100,15 +77,15 @@ def _physics(R, M, K, Wb, H, E, S, obstacles, wp, reps):
 @njit
 def _world_alone(R, P, M, K, Wb, H, E, S, obstacles, wp, params, reps):
     """Sensing + world rules with the robots' last commands frozen: the world's own cost."""
-    sight, index = kernel.line_of_sight_table(obstacles, wp)
-    near, near_at = kernel.new_near_tables(R.shape[0], obstacles)
-    order, xs = kernel.mine_index(M)
-    bk, bx, by, br, bi, ox, oy, od = _buffers(R, M, K, obstacles)
+    sight, index = geometry.line_of_sight_table(obstacles, wp)
+    near, near_at = geometry.new_near_tables(R.shape[0], obstacles)
+    order, xs = sensing.mine_index(M)
+    blobs, echoes, sonar = sensing.new_scratch(R.shape[0], K.shape[0], M.shape[0], obstacles.shape[0])
     R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
     for rep in range(reps):
-        _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, bk, bx, by, br, bi,
-                         ox, oy, od)
-        kernel._world_rules(R, M, K, Wb, H, S, obstacles, wp, E, near, near_at)
+        _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes,
+                    sonar)
+        rules.apply_rules(R, M, K, Wb, H, S, obstacles, wp, E, near, near_at)
         if rep % 200 == 199:          # back to the mid-run state now and then
             R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0
     R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0

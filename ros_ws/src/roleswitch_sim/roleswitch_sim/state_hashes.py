@@ -5,7 +5,9 @@ the kernel kept every answer bit for bit (run it before and after, compare the l
         [--teams homogeneous,qlearn,3/1/2] [--worlds 8] [--iterations 20000] [--seed 11]
 
 One line per map and team: the first 16 hex digits of a SHA-256 over every state array
-(robot rows up to R_GOAL_Y: the cached cos/sin fields after it may be added or moved).
+(robot rows up to R_GOAL_Y: the cached cos/sin fields after it may be added or moved;
+world rows up to N_W_HASHED: the teleop enemy's heading, added later, is never touched
+by the engine).
 """
 from __future__ import annotations
 
@@ -13,9 +15,12 @@ import argparse
 import hashlib
 import sys
 
+import numpy as np
+
 from roleswitch_robot.core.layout import R_GOAL_Y
 from roleswitch_robot.core.teams import parse_team
 
+from .world.layout import N_W_HASHED
 from .world.maps import load_map
 from .world.state import Worlds
 
@@ -26,7 +31,11 @@ def state_hash(w: Worlds) -> str:
     h = hashlib.sha256()
     for name in STATE_ARRAYS:
         a = getattr(w, name)
-        h.update((a[:, :, :R_GOAL_Y + 1] if name == "R" else a).tobytes())
+        if name == "R":
+            a = a[:, :, :R_GOAL_Y + 1]
+        elif name == "W":
+            a = a[:, :N_W_HASHED]
+        h.update(np.ascontiguousarray(a).tobytes())
     return h.hexdigest()[:16]
 
 
@@ -42,8 +51,8 @@ def main(argv: list[str] | None = None) -> int:
         for team in a.teams.split(","):
             w = Worlds(load_map(map_name), parse_team(team, 6), a.worlds, seed=a.seed)
             w.step(a.iterations)
-            print(f"{map_name:<6} {team:<12} {state_hash(w)}  (iterations {int(w.W[:, 0].min())}-"
-                  f"{int(w.W[:, 0].max())})", flush=True)
+            print(f"{map_name:<6} {team:<12} {state_hash(w)}  (iterations {w.iteration.min()}-"
+                  f"{w.iteration.max()})", flush=True)
     return 0
 
 

@@ -1,11 +1,12 @@
 """Compile (or load from the on-disk cache) every core function the ROS nodes call, so a
-node started afterwards answers at once instead of compiling for a minute first.
+node started afterwards answers at once instead of compiling first.
 
     python -m roleswitch_sim.warmup          # the node kernels
     python -m roleswitch_sim.warmup --all    # and the fast engine, in a second process at the same time
 
-numba compiles on one core: on a fresh machine `--all` takes the engine's compile time
-(~5 min here) instead of the sum (~6.5 min). scripts/test.sh runs it before pytest.
+numba compiles on one core, so `--all` compiles both at once on two cores. Times on a
+cold cache here are in docs/PERFORMANCE.md (compile time). scripts/test.sh runs it
+before pytest.
 """
 from __future__ import annotations
 
@@ -15,6 +16,9 @@ import numpy as np
 
 from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.states import N_STATES
+
+COLD_ENGINE_SECONDS = 120     # about what the engine takes to compile on a cold cache here (PERFORMANCE.md)
+COLD_NODES_SECONDS = 60       # the node kernels
 
 
 def warm() -> float:
@@ -28,7 +32,6 @@ def warm() -> float:
     from roleswitch_robot.core.teams import QLEARN, homogeneous_team
     from roleswitch_robot.core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
 
-    from .world import kernel
     from .world.maps import load_map
     from .world.state import Worlds
 
@@ -47,7 +50,7 @@ def warm() -> float:
         behave(r, p, 0, params, visited, states, 0)
     w = Worlds(load_map("lab"), homogeneous_team(2), 1, 1)
     w.sonar(0)
-    kernel.world_rules(w.R[0], w.M[0], w.K[0], w.W[0], w.H[0], w.S[0], w.obstacles, w.wp, w.E[0])
+    w.apply_rules(0)
     return time.perf_counter() - t0
 
 
@@ -89,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     engine = subprocess.Popen([sys.executable, "-m", "roleswitch_sim.warmup", "--engine"]) if argv else None
     try:
+        print(f"warmup: loading or compiling the node kernels (cold cache: ~{COLD_NODES_SECONDS} s)"
+              + (f" and the engine (~{COLD_ENGINE_SECONDS} s, in a second process)" if engine else ""), flush=True)
         print(f"warmup: node kernels ready in {warm():.1f} s", flush=True)
         if engine is not None:
             print(f"warmup: robot_step ready in {warm_robot_step():.1f} s", flush=True)

@@ -8,6 +8,9 @@ import numpy as np
 from . import schemas as ms
 from .jit import njit
 from .layout import (
+    MARKER_NONE,
+    MARKER_PLACE,
+    MARKER_REMOVE,
     R_BASE_KNOWN,
     R_BASE_X,
     R_BASE_Y,
@@ -84,7 +87,6 @@ DROP = 8             # COLLECT_OBJECT / DROP_IN_BASKET
 STOPPED = 9          # dead: STOP
 FSA_NAMES = ("HERDING", "INTERCEPT", "MOVE_TO_DEAD", "EXPLORE", "MOVE_TO_MARKER", "MOVE_TO_MINE",
              "PICKUP", "MOVE_TO_GOAL", "DROP", "STOPPED")
-MARKER_NONE, MARKER_PLACE, MARKER_REMOVE = 0, 1, 2
 
 
 @njit
@@ -126,32 +128,30 @@ def _drive(r: np.ndarray, p: np.ndarray, params: np.ndarray, gx: float, gy: floa
     r[R_W] = w
 
 
-@njit
-def _explore(r, p, params, visited, states, k) -> None:
-    _drive(r, p, params, 0.0, 0.0, 0.0, params[P_WANDER_GAIN], params[P_AVOID_PAST_GAIN], 0.0,
-           visited, states, k, False)
+# What an FSA state asks of the motor schemas this iteration (its "drive"): each role's
+# step returns (drive, gx, gy, dock_reach) and role_step runs the one weighted sum. (One
+# call site of _drive instead of one per state: every call site is a copy of the whole
+# schema sum in the compiled engine.)
+NO_DRIVE = 0       # the state set the command itself (PICKUP, DROP: stand still)
+DRIVE_EXPLORE = 1  # AVOID_OBSTACLES + WANDER + AVOID_PAST
+DRIVE_GOTO = 2     # AVOID_OBSTACLES + MOVE_TO(goal), the avoidance of the goal fading within dock_reach
+DRIVE_HERD = 3     # AVOID_OBSTACLES + WANDER + MOVE_TO(centre of the robots seen)
 
 
 @njit
-def _goto(r, p, params, gx, gy, dock_reach, visited, states, k) -> None:
-    _drive(r, p, params, gx, gy, params[P_MOVE_TO_GAIN], 0.0, 0.0, dock_reach, visited, states, k, True)
-
-
-@njit
-def _herding(r, p, params, visited, states, k) -> None:
-    """HERDING: AVOID_OBSTACLES + WANDER + MOVE_TO(centre of the robots seen)."""
+def _herd_goal(p: np.ndarray, params: np.ndarray) -> tuple[float, float, bool]:
+    """HERDING's goal: the centre of the robots seen, when it is further than herd_distance."""
     n = p[RB_COUNT]
     gx = gy = 0.0
     has = False
     if n > 0.0:
         gx, gy = p[RB_SX] / n, p[RB_SY] / n
         has = ms.norm(gx, gy) > params[P_HERD_DISTANCE]
-    _drive(r, p, params, gx, gy, params[P_HERD_GAIN], params[P_HERD_WANDER_GAIN], 0.0, 0.0,
-           visited, states, k, has)
+    return gx, gy, has
 
 
 @njit
-def soldier_step(r, p, params, visited, states, k) -> None:
+def soldier_step(r, p, params) -> tuple[int, float, float, float]:
     """No enemy seen -> HERDING; enemy seen (or freshly tracked) -> INTERCEPT."""
     tracked = r[R_ITER] - r[R_ENEMY_T] <= params[P_ENEMY_TRACK_TIMEOUT]
     if p[EN_COUNT] > 0.0 or tracked:
@@ -160,27 +160,24 @@ def soldier_step(r, p, params, visited, states, k) -> None:
         ix, iy = ms.intercept_point(r[R_ENEMY_X], r[R_ENEMY_Y], r[R_ENEMY_VX], r[R_ENEMY_VY],
                                     r[R_X], r[R_Y], speed)
         gx, gy = ms.point_in_robot_frame(r, ix, iy)
-        _goto(r, p, params, gx, gy, 0.0, visited, states, k)
-    else:
-        r[R_FSA] = HERDING
-        _herding(r, p, params, visited, states, k)
+        return DRIVE_GOTO, gx, gy, 0.0
+    r[R_FSA] = HERDING
+    return DRIVE_HERD, 0.0, 0.0, 0.0
 
 
 @njit
-def mechanic_step(r, p, params, visited, states, k) -> None:
+def mechanic_step(r, p, params) -> tuple[int, float, float, float]:
     """No stuck robot seen -> HERDING; one seen -> MOVE_TO_OBJECT(dead robot); the fix
     happens on contact (the world's repair)."""
     if p[DD_COUNT] > 0.0:
         r[R_FSA] = MOVE_TO_DEAD
-        gx, gy = p[DD_X], p[DD_Y]
-        _goto(r, p, params, gx, gy, params[P_FIX_REACH], visited, states, k)
-    else:
-        r[R_FSA] = HERDING
-        _herding(r, p, params, visited, states, k)
+        return DRIVE_GOTO, p[DD_X], p[DD_Y], params[P_FIX_REACH]
+    r[R_FSA] = HERDING
+    return DRIVE_HERD, 0.0, 0.0, 0.0
 
 
 @njit
-def forager_step(r, p, params, visited, states, k) -> None:
+def forager_step(r, p, params) -> tuple[int, float, float, float]:
     """FORAGER: FIND_OBJECT (EXPLORE; a mine seen -> drop a marker next to it), MOVE_TO
     the marker (near it: mine seen -> COLLECT_OBJECT, else remove the marker), and
     COLLECT_OBJECT: MOVE_TO(mine) -> PICKUP -> MOVE_TO_GOAL(last known base) -> DROP."""
@@ -234,40 +231,51 @@ def forager_step(r, p, params, visited, states, k) -> None:
     r[R_FSA] = state
     if state == EXPLORE:
         r[R_MAGNET] = 0.0
-        _explore(r, p, params, visited, states, k)
-    elif state == MOVE_TO_MARKER:
+        return DRIVE_EXPLORE, 0.0, 0.0, 0.0
+    if state == MOVE_TO_MARKER:
         if r[R_MARKER_CMD] == MARKER_PLACE:
             gx, gy = ms.point_in_robot_frame(r, r[R_MARKER_X], r[R_MARKER_Y])
         else:
             gx, gy = p[MK_X], p[MK_Y]
-        _goto(r, p, params, gx, gy, 0.0, visited, states, k)
-    elif state == MOVE_TO_MINE:
-        gx, gy = p[MI_X], p[MI_Y]
-        _goto(r, p, params, gx, gy, params[P_PICKUP_REACH], visited, states, k)
-    elif state == PICKUP:
+        return DRIVE_GOTO, gx, gy, 0.0
+    if state == MOVE_TO_MINE:
+        return DRIVE_GOTO, p[MI_X], p[MI_Y], params[P_PICKUP_REACH]
+    if state == PICKUP:
         r[R_MAGNET] = 1.0
         r[R_V] = 0.0
         r[R_W] = 0.0
-    elif state == MOVE_TO_GOAL:
+        return NO_DRIVE, 0.0, 0.0, 0.0
+    if state == MOVE_TO_GOAL:
         if r[R_BASE_KNOWN] > 0.0:
             gx, gy = ms.point_in_robot_frame(r, r[R_BASE_X], r[R_BASE_Y])
-            _goto(r, p, params, gx, gy, params[P_BASE_DROP_RADIUS], visited, states, k)
-        else:
-            _explore(r, p, params, visited, states, k)   # base never seen yet: look for it
-    elif state == DROP:
-        r[R_MAGNET] = 0.0
-        r[R_V] = 0.0
-        r[R_W] = 0.0
+            return DRIVE_GOTO, gx, gy, params[P_BASE_DROP_RADIUS]
+        return DRIVE_EXPLORE, 0.0, 0.0, 0.0      # base never seen yet: look for it
+    # DROP
+    r[R_MAGNET] = 0.0
+    r[R_V] = 0.0
+    r[R_W] = 0.0
+    return NO_DRIVE, 0.0, 0.0, 0.0
 
 
 @njit
 def role_step(r, p, params, visited, states, k) -> None:
+    """One iteration of the robot's role FSA, then the motor schemas its state asks for."""
     role = int(r[R_ROLE])
     if role == SOLDIER:
-        soldier_step(r, p, params, visited, states, k)
+        drive, gx, gy, dock_reach = soldier_step(r, p, params)
     elif role == MECHANIC:
-        mechanic_step(r, p, params, visited, states, k)
+        drive, gx, gy, dock_reach = mechanic_step(r, p, params)
     else:
-        forager_step(r, p, params, visited, states, k)
+        drive, gx, gy, dock_reach = forager_step(r, p, params)
     if role != FORAGER:
         r[R_MARKER_CMD] = MARKER_NONE
+    if drive == NO_DRIVE:
+        return
+    if drive == DRIVE_GOTO:
+        goal_gain, wander_gain, past_gain, has_goal = params[P_MOVE_TO_GAIN], 0.0, 0.0, True
+    elif drive == DRIVE_EXPLORE:
+        goal_gain, wander_gain, past_gain, has_goal = 0.0, params[P_WANDER_GAIN], params[P_AVOID_PAST_GAIN], False
+    else:
+        gx, gy, has_goal = _herd_goal(p, params)
+        goal_gain, wander_gain, past_gain = params[P_HERD_GAIN], params[P_HERD_WANDER_GAIN], 0.0
+    _drive(r, p, params, gx, gy, goal_gain, wander_gain, past_gain, dock_reach, visited, states, k, has_goal)

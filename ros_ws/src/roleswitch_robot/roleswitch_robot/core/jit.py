@@ -35,6 +35,15 @@ def set_cache_scope(*sources: str | Path) -> None:
 set_cache_scope()
 
 # fastmath stays off: it would let the compiler reorder float sums and break bit-for-bit
-# reproducibility. inline="always" lets LLVM see through the many small array-taking
-# helpers (it removes their reference counting), which measured ~1.5x faster.
+# reproducibility.
+#
+# Two decorators. numba's own inlining (inline="always") copies a function's IR into
+# every caller before typing: it lets LLVM optimise across the many small array-taking
+# helpers and spares each call its reference counting (calls measured 4x slower overall).
+# But inlining everything made the engine one function that took ~7 min and ~5.6 GB to
+# compile (docs/PERFORMANCE.md, compile time). So:
+# - `njit`: inlined into its callers: the small helpers (the default);
+# - `njit_once`: compiled once and called: the few big blocks, each run once per robot or
+#   per world and iteration, whose copies made the compile time.
 njit = numba.njit(cache=True, nogil=True, inline="always")
+njit_once = numba.njit(cache=True, nogil=True)

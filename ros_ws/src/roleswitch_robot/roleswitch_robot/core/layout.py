@@ -14,7 +14,7 @@ R_ROLE = 6                               # FORAGER/SOLDIER/MECHANIC
 R_FSA = 7                                # role FSA state (fsa.py)
 R_HOLDING = 8                            # 1 while a mine is on the electromagnet (world's truth)
 R_MAGNET = 9                             # electromagnet command
-R_MARKER_CMD = 10                        # 0 none, 1 place, 2 remove (this iteration)
+R_MARKER_CMD = 10                        # MARKER_NONE / MARKER_PLACE / MARKER_REMOVE (this iteration)
 R_MARKER_X, R_MARKER_Y = 11, 12          # [m] where to place
 R_MARKER_ID = 13                         # marker to remove (-1 = nearest)
 R_BASE_KNOWN, R_BASE_X, R_BASE_Y = 14, 15, 16   # last known base location
@@ -42,6 +42,9 @@ R_COS_FOR = 48                           # the R_TH that R_COS_TH / R_SIN_TH bel
                                          # sensing has often computed them already)
 R_WANDER_COS, R_WANDER_SIN = 49, 50      # cos, sin of R_WANDER_DIR, set when it is drawn
 N_ROBOT = 51
+
+# R_MARKER_CMD values: the marker command of this iteration
+MARKER_NONE, MARKER_PLACE, MARKER_REMOVE = 0.0, 1.0, 2.0
 
 VISITED_CELLS = 32   # the AVOID_PAST map of a robot: 32 x 32 cells of past_cell (2 m), wrapping (schemas.py)
 

@@ -59,7 +59,15 @@ from ..core.percept import add_blob, add_obstacle, new_percept
 from ..core.robot import begin_step, behave, update_memory
 from ..core.roles import FORAGER, MECHANIC, ROLES
 from ..core.teams import FIXED
-from .convert import MAGNET_QOS, MessageError, apply_reward_event, blobs_to_tuples, cloud_to_echoes, iteration_of
+from .convert import (
+    EVENTS_QOS,
+    MAGNET_QOS,
+    MessageError,
+    apply_reward_event,
+    blobs_to_tuples,
+    cloud_to_echoes,
+    iteration_of,
+)
 from .role_selector import LEARNER_FIELDS
 from .spin import param_descriptor, run_node, typed_param
 from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
@@ -110,7 +118,7 @@ class Behaviour(Node):
         self.p_magnet = self.create_publisher(Bool, "electromagnet", MAGNET_QOS)
         self.p_marker = self.create_publisher(MarkerRequest, "marker_request", 10)
         self.p_state = self.create_publisher(BehaviourState, "behaviour_state", 10)
-        self.p_event = self.create_publisher(BehaviourEvent, "events", 10) if self.self_report else None
+        self.p_event = self.create_publisher(BehaviourEvent, "events", EVENTS_QOS) if self.self_report else None
         for msg_type, topic, name, direct, qos in (
                 (Blobs, "blobs", "blobs", self._blobs, 10), (Role, "role", "role", self._role, 10),
                 (PointCloud2, "sonar/cloud", "sonar", self._sonar, qos_profile_sensor_data),

@@ -18,6 +18,13 @@ SONAR_FIELDS = ("x", "y", "z")
 # electromagnet: sent when it changes, so reliable and latched (a driver that starts late
 # still gets the current state); a volatile subscriber matches it too
 MAGNET_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# events: rare and each one matters (a reward, a repair), so the publisher keeps the last
+# EVENTS_HISTORY for a subscriber that matches late (a logger, a test's observer started
+# while discovery is still going on). Robot nodes subscribe volatile: they count the events
+# of the current iteration and must not be handed old ones again.
+EVENTS_HISTORY = 100
+EVENTS_QOS = QoSProfile(depth=EVENTS_HISTORY, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class MessageError(ValueError):

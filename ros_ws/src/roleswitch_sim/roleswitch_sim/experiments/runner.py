@@ -89,6 +89,27 @@ def _single_threaded_run(task: Task) -> list[dict]:
     return run_task(task)
 
 
+_ENGINE_READY = False
+
+
+def ensure_engine(say: Callable[[str], None] = print) -> None:
+    """Load the compiled engine in this process, compiling it first on a cold cache (once
+    per process), and say so: a cold compile takes minutes and shows no progress."""
+    global _ENGINE_READY
+    if _ENGINE_READY:
+        return
+    from ..warmup import COLD_ENGINE_SECONDS, warm_engine
+    say(f"engine: loading from the numba cache, or compiling it (a cold cache: ~{COLD_ENGINE_SECONDS} s, "
+        "once per machine)")
+    say(f"engine: ready in {warm_engine():.1f} s")
+    _ENGINE_READY = True
+
+
+def _warm_worker() -> float:
+    from ..warmup import warm_engine
+    return warm_engine()
+
+
 def _cost(task: Task) -> float:
     """A rough cost, to start the long tasks first (better load balance)."""
     from ..world.maps import load_map
@@ -113,12 +134,16 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
     if scheduler:
         from distributed import Client, as_completed
         with Client(scheduler, timeout="30s") as client:
+            # one worker compiles first; the others then load its cache when they share
+            # NUMBA_CACHE_DIR (README: Dask), instead of every worker compiling at once
+            client.submit(_warm_worker, pure=False).result()
             futures = {client.submit(_single_threaded_run, t, pure=False): t for t in todo}
             for fut in as_completed(futures):
                 store.add(futures[fut], fut.result())
                 if progress:
                     progress(futures[fut].trials)
         return len(todo)
+    ensure_engine()     # compile once, here: the spawned workers then load the cache, never compile at once
     if workers <= 1:
         for t in todo:
             store.add(t, run_task(t))

@@ -79,7 +79,6 @@ class Task:
 def run_task(task: Task, return_worlds: bool = False) -> Any:
     """Train (learning teams) and evaluate one task; one dict per evaluated run.
     With return_worlds, also return the Worlds (for policies and pictures)."""
-    from ..world.layout import W_CLEARED, W_DEATHS, W_DELIVERED, W_INTERCEPTS, W_REPAIRS, W_RESULT
     from ..world.maps import load_map
     from ..world.run import run_to_end
     from ..world.state import Worlds
@@ -97,7 +96,7 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
     wall = time.perf_counter() - t0
     rows = []
     for b in range(worlds.B):
-        w = worlds.W[b]
+        c = worlds.counters(b)
         rows.append({
             "experiment": task.experiment, "map": task.map, "team": task.team, "team_size": task.team_size,
             "reward_fn": task.reward_fn if task.learning else None,
@@ -106,9 +105,9 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
             "exploration_decay": task.exploration_decay if task.learning else None,
             "training_trials": training, "tag": task.tag or None,
             "seed": task.seed, "trial": b,
-            "iterations": int(w[W_RESULT]), "cleared": bool(w[W_CLEARED] > 0),
-            "mines_delivered": int(w[W_DELIVERED]), "mines_total": spec.mines_total,
-            "deaths": int(w[W_DEATHS]), "repairs": int(w[W_REPAIRS]), "intercepts": int(w[W_INTERCEPTS]),
+            "iterations": c["result"], "cleared": c["cleared"],
+            "mines_delivered": c["mines_delivered"], "mines_total": spec.mines_total,
+            "deaths": c["deaths"], "repairs": c["repairs"], "intercepts": c["intercepts"],
             "wall_s": round(wall / worlds.B, 4),
         })
     return (rows, worlds) if return_worlds else rows

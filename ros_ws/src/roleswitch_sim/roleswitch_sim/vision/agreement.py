@@ -17,15 +17,13 @@ import sys
 
 import numpy as np
 
-from roleswitch_robot.core.layout import R_STATUS
 from roleswitch_robot.core.percept import percept_from_blobs
 from roleswitch_robot.core.teams import parse_team
 from roleswitch_robot.core.triggers import trigger_bits_of
 from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
 
-from ..world import kernel
-from ..world.layout import W_DONE, W_ITER
 from ..world.maps import load_map
+from ..world.sensing import B_ID, B_KIND, B_RANGE, B_X, B_Y, new_scratch, sense_blobs
 from ..world.state import Worlds
 from .render import Effects, Renderer, render_robot_view
 
@@ -34,11 +32,10 @@ TRIGGERS = ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")
 
 def geometric_blobs(w: Worlds, b: int, i: int) -> list[tuple[int, float, float, float]]:
     """Robot i's geometric blob list in world b: (kind, bearing [rad], range [m], id)."""
-    n = w.N + w.K.shape[1] + w.M.shape[1] + 4
-    k, fx, fy, r, ids = np.empty(n, np.int64), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    order, xs = kernel.mine_index(w.M[b])
-    c = kernel.sense_blobs(i, w.R[b], w.M[b], w.K[b], w.W[b], w.obstacles, w.wp, order, xs, k, fx, fy, r, ids)
-    return list(zip(k[:c].tolist(), np.arctan2(fy[:c], fx[:c]).tolist(), r[:c].tolist(), ids[:c].tolist()))
+    blobs, _, _ = new_scratch(w.N, w.K.shape[1], w.M.shape[1], w.obstacles.shape[0])
+    c = sense_blobs(i, w.R[b], w.M[b], w.K[b], w.W[b], w.obstacles, w.wp, blobs)
+    k, fx, fy, r, ids = (blobs[row, :c] for row in (B_KIND, B_X, B_Y, B_RANGE, B_ID))
+    return list(zip(k.astype(int).tolist(), np.arctan2(fy, fx).tolist(), r.tolist(), ids.tolist()))
 
 
 def agreement(map_name: str, team: str, size: int, iterations: int, every: int, camera: Camera, seed: int,
@@ -54,7 +51,7 @@ def agreement(map_name: str, team: str, size: int, iterations: int, every: int, 
         w = Worlds(load_map(map_name), parse_team(team, size), 1, seed=seed, world_ids=[run], fov=camera.hfov,
                    max_iterations=iterations)
         a, t = _sample_run(w, every, ren, det, camera, wrong)
-        agree, total, done = agree + a, total + t, done + int(w.W[0, W_ITER])
+        agree, total, done = agree + a, total + t, done + int(w.iteration[0])
     return {"map": map_name, "samples": total, "agree": agree, "rate": agree / max(1, total),
             "disagreements": dict(wrong), "iterations": done}
 
@@ -63,10 +60,11 @@ def _sample_run(w: Worlds, every: int, ren: Renderer, det: BarcodeDetector, came
                 wrong: collections.Counter) -> tuple[int, int]:
     agree = total = 0
     b = 0
-    while w.W[b, W_DONE] == 0:
+    while not w.done[b]:
         w.step(every)
+        alive = w.alive(b)
         for i in range(w.N):
-            if w.R[b, i, R_STATUS] != 0:
+            if not alive[i]:
                 continue
             params = w.params[b, i]
             geo = trigger_bits_of(percept_from_blobs(geometric_blobs(w, b, i), [], params), params)

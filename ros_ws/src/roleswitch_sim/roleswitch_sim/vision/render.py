@@ -126,32 +126,29 @@ def world_poles(worlds, b: int, i: int) -> list[Pole]:
     """The poles of world b as robot i's camera could see them (all but its own): the
     enemy while it is out, the base, the operator's dead-robot pole, the other robots
     (alive or dead), active markers and mines on the ground."""
-    from roleswitch_robot.core.layout import R_STATUS, R_X, R_Y
-
-    from ..world import layout as L
-    W, wp = worlds.W[b], worlds.wp
-    out = [Pole("BASE", wp[L.WP_BASE_X], wp[L.WP_BASE_Y])]
-    if W[L.W_EN_MODE] != L.ENEMY_WAIT:
-        out.append(Pole("ENEMY", W[L.W_EN_X], W[L.W_EN_Y]))
-    if W[L.W_DEAD_POLE] > 0:
-        out.append(Pole("ROBOT_DEAD", W[L.W_POLE_X], W[L.W_POLE_Y]))
+    from ..world.layout import M_STATE, M_X, M_Y, MINE_GROUND
+    spec = worlds.spec
+    out = [Pole("BASE", spec.base_x, spec.base_y)]
+    if worlds.enemy_active(b):
+        out.append(Pole("ENEMY", *worlds.enemy_pose(b)))
+    pole, px, py = worlds.dead_pole(b)
+    if pole:
+        out.append(Pole("ROBOT_DEAD", px, py))
+    poses, alive = worlds.robot_poses(b), worlds.alive(b)
     for j in range(worlds.N):
         if j != i:
-            r = worlds.R[b, j]
-            out.append(Pole("ROBOT_ALIVE" if r[R_STATUS] == 0 else "ROBOT_DEAD", r[R_X], r[R_Y]))
-    for k in np.flatnonzero(worlds.K[b, :, L.K_ACTIVE] > 0):
-        out.append(Pole("MARKER", worlds.K[b, k, L.K_X], worlds.K[b, k, L.K_Y]))
-    for m in np.flatnonzero(worlds.M[b, :, L.M_STATE] == L.MINE_GROUND):
-        out.append(Pole("MINE", worlds.M[b, m, L.M_X], worlds.M[b, m, L.M_Y]))
+            out.append(Pole("ROBOT_ALIVE" if alive[j] else "ROBOT_DEAD", poses[j, 0], poses[j, 1]))
+    for _, x, y in worlds.active_markers(b):
+        out.append(Pole("MARKER", x, y))
+    mines = worlds.mines(b)
+    for m in np.flatnonzero(mines[:, M_STATE] == MINE_GROUND):
+        out.append(Pole("MINE", mines[m, M_X], mines[m, M_Y]))
     return out
 
 
 def render_robot_view(renderer: Renderer, worlds, b: int, i: int) -> np.ndarray:
     """Robot i's camera image in world b; its noise is fixed by (iteration, i), so a
     re-sent frame is the same image and a lockstep run does not depend on re-sends."""
-    from roleswitch_robot.core.layout import R_TH, R_X, R_Y
-
-    from ..world.layout import W_ITER
-    r = worlds.R[b, i]
-    return renderer.render(r[R_X], r[R_Y], r[R_TH], world_poles(worlds, b, i), worlds.obstacles,
-                           frame=(int(worlds.W[b, W_ITER]), i))
+    x, y, th = worlds.robot_poses(b)[i]
+    return renderer.render(x, y, th, world_poles(worlds, b, i), worlds.obstacles,
+                           frame=(int(worlds.iteration[b]), i))

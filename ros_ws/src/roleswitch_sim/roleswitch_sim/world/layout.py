@@ -24,7 +24,9 @@ W_EN_TARGET = 19      # robot being hunted (-1 none)
 W_DEAD_POLE = 20      # 1 while the operator's dead-robot pole stands (lab)
 W_TRIAL = 21
 W_POLE_X, W_POLE_Y = 22, 23   # where the dead-robot pole stands
-N_W = 24
+W_EN_HEADING = 24     # [rad] the teleop enemy's heading (a human drives it: Worlds.move_teleop_enemy)
+N_W = 25
+N_W_HASHED = 24       # state_hashes covers W[:, :N_W_HASHED], the slots that existed when it was written
 
 ENEMY_WAIT, ENEMY_HUNT, ENEMY_RETREAT = 0, 1, 2
 ENEMY_MODE_NAMES = ("WAIT", "HUNT", "RETREAT")
@@ -67,20 +69,22 @@ WP_EN_TELEOP = 26          # 1: a human drives the enemy (world_sim, /enemy/cmd_
 WP_FROZEN_COMMANDS = 27    # 1: robots keep their last commands (no robot_step): the world's own cost (bench)
 N_WP = 28
 
-# Events of the last iteration E[b, i, EV_*]: how many times each happened to/by robot i.
-EV_PICKED = 0          # i picked a mine up with its electromagnet
-EV_DELIVERED = 1       # i dropped a mine inside the base
-EV_KILLED = 2          # the enemy killed i
-EV_STUCK = 3           # a terrain hazard stopped i
-EV_REPAIRED = 4        # i was repaired (by a MECHANIC's contact)
-EV_FIXED = 5           # i, a MECHANIC, repaired a robot (or bumped the operator's dead-robot pole)
-EV_INTERCEPTED = 6     # i, a SOLDIER, intercepted the enemy
-EV_MARKER_PLACED = 7   # i placed a marker
-EV_MARKER_REMOVED = 8  # i removed a marker
-EV_DROPPED = 9         # i let go of a mine outside the base (or died holding it)
-N_EV = 10
-EVENT_NAMES = ("mine_picked", "mine_delivered", "robot_killed", "robot_stuck", "robot_repaired",
-               "robot_fixed_other", "enemy_intercepted", "marker_placed", "marker_removed", "mine_dropped")
+# Events of the last iteration E[b, i, EV_*]: how many times each happened to/by robot i
+# (the vocabulary is the core's: roleswitch_robot.core.events).
+from roleswitch_robot.core.events import (  # noqa: E402,F401  (re-exported for the world's modules)
+    EV_DELIVERED,
+    EV_DROPPED,
+    EV_FIXED,
+    EV_INTERCEPTED,
+    EV_KILLED,
+    EV_MARKER_PLACED,
+    EV_MARKER_REMOVED,
+    EV_PICKED,
+    EV_REPAIRED,
+    EV_STUCK,
+    EVENT_NAMES,
+    N_EV,
+)
 
 # The 16 sonar directions of a Pioneer2-DXE [deg, CCW from the heading]: front ring, then rear ring.
 SONAR_ANGLES_DEG = (90.0, 50.0, 30.0, 10.0, -10.0, -30.0, -50.0, -90.0,

@@ -1,7 +1,26 @@
-"""Create and reset the arrays of B worlds of one map and one team (`Worlds`).
+"""B worlds of one map and one team as arrays (`Worlds`): create, reset, step, read out.
 
 World k of a run with seed S draws from the random streams (S, k, 0..N): its run is the
 same whether it is stepped alone or in a batch of any size.
+
+Glossary of the arrays (B worlds, N robots; the index constants name every column):
+
+    R  (B, N, N_ROBOT)   robot rows: pose, command, status, role, FSA, memories, Q-learner
+                         bookkeeping (roleswitch_robot.core.layout, R_*)
+    P  (B, N, N_PERCEPT) each robot's percept of this iteration (core.percept)
+    Q  (B, N, 48, 3)     Q-tables over the 48 (triggers, role) states x 3 roles
+    V  (B, N, 32, 32)    AVOID_PAST visited-cell counts (uint16)
+    M  (B, mines, 4)     mines: x, y, state (ground / carried / delivered), carrier (M_*)
+    K  (B, MAX_MARKERS, 3) markers: x, y, active (K_*)
+    W  (B, N_W)          per-world scalars: iteration, done, result, counters, enemy, pole (W_*)
+    H  (B, N)            the iteration of each robot's next terrain hazard
+    E  (B, N, N_EV)      events of each world's last iteration (core.events, EV_*)
+    S  (B, N + 1, 2)     random stream states: 0 the world's, 1 + i robot i's (core.rng)
+    wp (N_WP,)           world parameters of the map (WP_*); obstacles (n, 3): x, y, radius
+    params (B, N, N_PARAMS) each robot's parameters (core.params, P_*)
+
+Outside the engine read them through the named accessors below (`done`, `iteration`,
+`robot_status(b)`, `enemy_pose(b)`...), not by column.
 """
 from __future__ import annotations
 
@@ -13,14 +32,36 @@ import numpy as np
 from roleswitch_robot.core import qlearner as ql
 from roleswitch_robot.core import rng as _rng
 from roleswitch_robot.core.fsa import initial_state
-from roleswitch_robot.core.layout import N_ROBOT, R_FSA, VISITED_CELLS, new_robot_row
+from roleswitch_robot.core.layout import (
+    MARKER_NONE,
+    N_ROBOT,
+    R_FSA,
+    R_HOLDING,
+    R_MAGNET,
+    R_MARKER_CMD,
+    R_MARKER_ID,
+    R_MARKER_X,
+    R_MARKER_Y,
+    R_ROLE,
+    R_ROLE_T0,
+    R_STATUS,
+    R_TH,
+    R_V,
+    R_W,
+    R_X,
+    R_Y,
+    VISITED_CELLS,
+    new_robot_row,
+)
 from roleswitch_robot.core.params import N_PARAMS, RobotParams
 from roleswitch_robot.core.percept import N_PERCEPT
 from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.states import N_STATES
+from roleswitch_robot.core.status import ALIVE
 from roleswitch_robot.core.teams import Team
 
-from . import kernel
+from .driver import step_worlds
+from .geometry import new_near_tables
 from .layout import (
     ENEMY_WAIT,
     EVENT_NAMES,
@@ -36,16 +77,30 @@ from .layout import (
     N_EV,
     N_SONAR,
     N_W,
+    N_W_HASHED,
     N_WP,
+    W_CLEARED,
     W_DEAD_POLE,
+    W_DEATHS,
+    W_DELIVERED,
     W_DONE,
+    W_EN_HEADING,
     W_EN_MODE,
     W_EN_TARGET,
     W_EN_TIMER,
     W_EN_X,
     W_EN_Y,
+    W_INTERCEPTS,
+    W_ITER,
+    W_KILLS,
+    W_MARKERS_PLACED,
+    W_MARKERS_REMOVED,
+    W_PICKED,
     W_POLE_X,
     W_POLE_Y,
+    W_REPAIRS,
+    W_RESULT,
+    W_STUCK,
     W_TRIAL,
     WP_BASE_R,
     WP_BASE_X,
@@ -54,6 +109,7 @@ from .layout import (
     WP_DT,
     WP_EN_FIRST_WAIT,
     WP_EN_SPEED,
+    WP_EN_TELEOP,
     WP_EN_WAIT,
     WP_FIX_RADIUS,
     WP_FOV,
@@ -75,6 +131,8 @@ from .layout import (
     WP_WIDTH,
 )
 from .maps import MapSpec
+from .rules import hazard_delay, world_rules
+from .sensing import SONAR_ANGLES, sonar_ranges
 
 MAX_ITERATIONS = 1_000_000  # the paper's cap, also the score of a run in which every robot died
 ROBOT_RADIUS = 0.25         # [m]
@@ -125,13 +183,14 @@ class Worlds:
 
     fov: the blob sensor's field of view [rad] (2*pi = all round, as MissionLab's);
     sonar_percept: robots avoid obstacles from the 16 sonar ranges, as the real robot's
-    `behaviour` node does, instead of from every object's nearest point (the default, faster).
+    `behaviour` node does, instead of from every object's nearest point (the default, faster);
+    teleop_enemy: a human drives the enemy (move_teleop_enemy) instead of its script.
     """
 
     def __init__(self, spec: MapSpec, team: Team, n_worlds: int, seed: int,
                  params: RobotParams | Sequence[RobotParams] = RobotParams(),
                  world_ids: Sequence[int] | None = None, max_iterations: int = MAX_ITERATIONS,
-                 fov: float = 2 * math.pi, sonar_percept: bool = False) -> None:
+                 fov: float = 2 * math.pi, sonar_percept: bool = False, teleop_enemy: bool = False) -> None:
         if n_worlds < 1:
             raise ValueError(f"n_worlds must be >= 1, got {n_worlds}")
         self.spec, self.team, self.seed = spec, team, seed
@@ -147,6 +206,7 @@ class Worlds:
         for b, p in enumerate(plist):
             self.params[b, :, :] = p.array()
         self.wp = world_params(spec, max_iterations, fov, sonar_percept)
+        self.wp[WP_EN_TELEOP] = 1.0 if teleop_enemy else 0.0
         self.obstacles = np.array([[o.x, o.y, o.radius] for o in spec.obstacles], dtype=np.float64).reshape(-1, 3)
         self.n_mines = spec.mines_total
         self.R = np.zeros((B, N, N_ROBOT))
@@ -184,7 +244,7 @@ class Worlds:
                 self.R[b, i] = new_robot_row(starts[i, 0], starts[i, 1], spec.start_heading, roles[i], ctrl[i])
                 self.R[b, i, R_FSA] = initial_state(int(roles[i]))
                 ql.start_trial(self.R[b, i], self.trial, self.params[b, i])
-                self.H[b, i] = kernel.hazard_delay(S, 0, self.wp)
+                self.H[b, i] = hazard_delay(S, 0, self.wp)
             m = 0
             k = 0
             for patch in spec.patches:
@@ -208,23 +268,165 @@ class Worlds:
 
     def step(self, n: int = 1) -> None:
         """Advance every unfinished world by up to n iterations."""
-        done_before = self.W[:, W_DONE] > 0.0
-        kernel.step_worlds(self.R, self.P, self.Q, self.V, self.M, self.K, self.W, self.H, self.E, self.S,
-                           self.obstacles, self.wp, self.params, n)
+        done_before = self.done
+        step_worlds(self.R, self.P, self.Q, self.V, self.M, self.K, self.W, self.H, self.E, self.S,
+                    self.obstacles, self.wp, self.params, n)
         self.E[done_before] = 0.0     # a finished world had no events in this call
+
+    def apply_rules(self, b: int = 0) -> None:
+        """World b's half of one iteration on the commands already in its robot rows
+        (set_command): what the world_sim node does with its robots' topics."""
+        world_rules(self.R[b], self.M[b], self.K[b], self.W[b], self.H[b], self.S[b], self.obstacles, self.wp,
+                    self.E[b])
+
+    # ------------------------------------------------------------------ named read-outs
+    @property
+    def done(self) -> np.ndarray:
+        """(B,) bool: the world's run has ended (cleared, every robot dead, or the cap)."""
+        return self.W[:, W_DONE] > 0.0
+
+    @property
+    def iteration(self) -> np.ndarray:
+        """(B,) int: iterations done."""
+        return self.W[:, W_ITER].astype(np.int64)
+
+    @property
+    def result(self) -> np.ndarray:
+        """(B,) int: the paper's metric (iterations to clear; the dead score or the cap)."""
+        return self.W[:, W_RESULT].astype(np.int64)
+
+    @property
+    def cleared(self) -> np.ndarray:
+        return self.W[:, W_CLEARED] > 0.0
+
+    def counters(self, b: int = 0) -> dict[str, int]:
+        """World b's running totals."""
+        w = self.W[b]
+        return {"iterations": int(w[W_ITER]), "result": int(w[W_RESULT]), "cleared": bool(w[W_CLEARED] > 0),
+                "mines_delivered": int(w[W_DELIVERED]), "mines_picked": int(w[W_PICKED]),
+                "deaths": int(w[W_DEATHS]), "kills": int(w[W_KILLS]), "stuck": int(w[W_STUCK]),
+                "repairs": int(w[W_REPAIRS]), "intercepts": int(w[W_INTERCEPTS]),
+                "markers_placed": int(w[W_MARKERS_PLACED]), "markers_removed": int(w[W_MARKERS_REMOVED])}
+
+    def role_time(self, b: int = 0) -> np.ndarray:
+        """(N, 3) iterations each robot of world b spent alive in each role."""
+        return self.R[b, :, R_ROLE_T0:R_ROLE_T0 + N_ROLES].copy()
+
+    def robot_status(self, b: int = 0) -> np.ndarray:
+        """(N,) each robot's status (core.status: ALIVE, KILLED, STUCK)."""
+        return self.R[b, :, R_STATUS].copy()
+
+    def alive(self, b: int = 0) -> np.ndarray:
+        return self.R[b, :, R_STATUS] == ALIVE
+
+    def robot_poses(self, b: int = 0) -> np.ndarray:
+        """(N, 3) x, y [m], heading [rad] of world b's robots."""
+        return self.R[b][:, [R_X, R_Y, R_TH]].copy()
+
+    def robot_commands(self, b: int = 0) -> np.ndarray:
+        """(N, 2) each robot's command of its last decision: v [m/s], omega [rad/s]."""
+        return self.R[b][:, [R_V, R_W]].copy()
+
+    def holding(self, b: int = 0) -> np.ndarray:
+        """(N,) bool: the robot's electromagnet holds a mine."""
+        return self.R[b, :, R_HOLDING] > 0.0
+
+    @property
+    def robot_radius(self) -> float:
+        return float(self.wp[WP_ROBOT_RADIUS])
+
+    def robot_roles(self, b: int = 0) -> np.ndarray:
+        return self.R[b, :, R_ROLE].astype(np.int64)
+
+    def enemy_pose(self, b: int = 0) -> tuple[float, float]:
+        return float(self.W[b, W_EN_X]), float(self.W[b, W_EN_Y])
+
+    def enemy_mode(self, b: int = 0) -> int:
+        """layout.ENEMY_WAIT (hidden at the edge), ENEMY_HUNT or ENEMY_RETREAT."""
+        return int(self.W[b, W_EN_MODE])
+
+    def enemy_active(self, b: int = 0) -> bool:
+        return self.enemy_mode(b) != ENEMY_WAIT
+
+    def mines_left(self, b: int = 0) -> int:
+        return self.n_mines - int(self.W[b, W_DELIVERED])
+
+    def mines(self, b: int = 0) -> np.ndarray:
+        """(mines, 4) x, y, state, carrier of world b's mines (layout M_*)."""
+        return self.M[b].copy()
+
+    def active_markers(self, b: int = 0) -> list[tuple[int, float, float]]:
+        """(slot, x, y) of world b's markers that stand."""
+        K = self.K[b]
+        return [(int(k), float(K[k, K_X]), float(K[k, K_Y])) for k in np.flatnonzero(K[:, K_ACTIVE] > 0.0)]
+
+    def dead_pole(self, b: int = 0) -> tuple[bool, float, float]:
+        """Whether the operator's dead-robot pole stands, and where."""
+        w = self.W[b]
+        return bool(w[W_DEAD_POLE] > 0.0), float(w[W_POLE_X]), float(w[W_POLE_Y])
+
+    def state_rows(self, b: int = 0) -> tuple[np.ndarray, ...]:
+        """World b's state as digested per iteration by world_sim (robots, world scalars
+        up to N_W_HASHED, mines, markers): equal rows, equal world."""
+        return self.R[b], self.W[b, :N_W_HASHED], self.M[b], self.K[b]
+
+    # ------------------------------------------------------------------ named writes
+    def set_dead_pole(self, b: int, present: bool, x: float, y: float) -> None:
+        self.W[b, W_DEAD_POLE] = 1.0 if present else 0.0
+        self.W[b, W_POLE_X], self.W[b, W_POLE_Y] = x, y
+
+    def set_command(self, b: int, i: int, v: float, omega: float, magnet: bool, role: int | None = None,
+                    marker: tuple[float, float, float, float] | None = None) -> None:
+        """Robot i's commands for world b's next apply_rules, as its drivers would take
+        them: velocity, electromagnet, the role it runs (None: unchanged) and a marker
+        request (command MARKER_PLACE / MARKER_REMOVE, x, y, marker id or -1 = nearest)."""
+        r = self.R[b, i]
+        r[R_V], r[R_W] = v, omega
+        r[R_MAGNET] = 1.0 if magnet else 0.0
+        if role is not None:
+            r[R_ROLE] = role
+        r[R_MARKER_CMD] = MARKER_NONE
+        if marker is not None:
+            r[R_MARKER_CMD], r[R_MARKER_X], r[R_MARKER_Y], r[R_MARKER_ID] = marker
+
+    def end_run(self, b: int = 0) -> None:
+        """Stop world b where it is (a wall-clock limit): its result is the iterations done."""
+        self.W[b, W_DONE] = 1.0
+        self.W[b, W_RESULT] = self.W[b, W_ITER]
+
+    def move_teleop_enemy(self, b: int, v: float, omega: float, dt: float) -> None:
+        """A human drives the enemy (unicycle, heading in W_EN_HEADING), kept in the arena;
+        a hidden (waiting) enemy does not move."""
+        w = self.W[b]
+        if w[W_EN_MODE] == ENEMY_WAIT:
+            return
+        th = w[W_EN_HEADING]
+        w[W_EN_X] = min(max(w[W_EN_X] + v * math.cos(th) * dt, 0.0), self.spec.width)
+        w[W_EN_Y] = min(max(w[W_EN_Y] + v * math.sin(th) * dt, 0.0), self.spec.height)
+        w[W_EN_HEADING] = th + omega * dt
 
     def events(self, b: int = 0) -> list[tuple[str, int]]:
         """World b's events of its last iteration, as (event name, robot index) pairs
-        (layout.EVENT_NAMES); step one iteration at a time to see every event."""
+        (core.events.EVENT_NAMES); step one iteration at a time to see every event."""
         out = []
         for i in range(self.N):
             for e in range(N_EV):
                 out.extend([(EVENT_NAMES[e], i)] * int(self.E[b, i, e]))
         return out
 
+    def event_counts(self, b: int, i: int) -> np.ndarray:
+        """(N_EV,) how many of each event robot i had in world b's last iteration."""
+        return self.E[b, i].astype(np.int64)
+
     def sonar(self, b: int = 0) -> np.ndarray:
-        """(N, 16) sonar ranges [m from the rim] of world b's robots (layout.SONAR_ANGLES_DEG)."""
+        """(N, 16) sonar ranges [m from the rim] of world b's robots (sensing.SONAR_ANGLES)."""
         out = np.empty((self.N, N_SONAR))
         for i in range(self.N):
-            kernel.sonar_ranges(i, self.R[b], self.obstacles, self.wp, out[i])
+            sonar_ranges(i, self.R[b], self.obstacles, self.wp, out[i])
         return out
+
+    sonar_angles = SONAR_ANGLES
+
+    def near_tables(self) -> tuple[np.ndarray, np.ndarray]:
+        """Fresh near-obstacle tables for one world's robots (geometry.new_near_tables)."""
+        return new_near_tables(self.N, self.obstacles)

@@ -1,0 +1,64 @@
+"""What a world_sim run measures (no ROS here): answer latency, missed deadlines, time in
+each role, and a digest of every iteration's world state (one seed, one digest), turned
+into the run's summary.json."""
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+
+from roleswitch_robot.core.roles import ROLES
+
+from .world.state import Worlds
+
+
+class RunMetrics:
+    def __init__(self, n_robots: int) -> None:
+        self.latencies: list[float] = []    # [s] an iteration's sensors sent -> a robot's answer to it
+        self.missed = 0                     # realtime: answers not there at the next step
+        self.late = 0                       # ... of which came later (the rest never came: lost frames)
+        self.role_time = np.zeros((n_robots, len(ROLES)))
+        self.digest = hashlib.blake2b(digest_size=12)
+
+    def answer(self, k: int, current: int, latency: float, realtime: bool) -> None:
+        """A robot answered iteration k while the world is at `current` (running, not
+        starting up), `latency` s after that iteration's sensors were first sent."""
+        if k < current and realtime:
+            self.late += 1
+        if k == current:
+            self.latencies.append(latency)
+
+    def stepped(self, worlds: Worlds, b: int, missed: int, roles: list[int]) -> None:
+        """World b took a step: `missed` live robots had no fresh answer; roles[i] is the
+        role robot i ran (or NO_ROLE); the new state goes into the digest."""
+        self.missed += missed
+        alive = worlds.alive(b)
+        for i, role in enumerate(roles):
+            if role < len(ROLES) and alive[i]:
+                self.role_time[i, role] += 1
+        for a in worlds.state_rows(b):
+            self.digest.update(a.tobytes())
+
+    def role_shares(self) -> np.ndarray:
+        return self.role_time / np.maximum(1, self.role_time.sum(axis=1, keepdims=True))
+
+    def summary(self, worlds: Worlds, b: int, names: list[str], mode: str, seed: int, wall_s: float,
+                lockstep_timeouts: int, events: dict[str, dict[str, int]]) -> dict:
+        c = worlds.counters(b)
+        shares = self.role_shares()
+        lat = self.latencies
+        realtime = mode == "realtime"
+        return {"map": worlds.spec.name, "robots": worlds.N, "mode": mode, "seed": seed,
+                "iterations": c["iterations"], "cleared": c["cleared"],
+                "mines_delivered": c["mines_delivered"], "mines_total": int(worlds.n_mines),
+                "intercepts": c["intercepts"], "repairs": c["repairs"], "deaths": c["deaths"],
+                "wall_s": round(wall_s, 2), "iterations_per_s": round(c["iterations"] / max(1e-9, wall_s), 2),
+                "latency_ms_p50": round(1e3 * float(np.percentile(lat, 50)), 2) if lat else None,
+                "latency_ms_p99": round(1e3 * float(np.percentile(lat, 99)), 2) if lat else None,
+                "missed_deadlines": self.missed if realtime else None,
+                "late_answers": self.late if realtime else None,
+                "lockstep_timeouts": None if realtime else lockstep_timeouts,
+                "state_digest": self.digest.hexdigest(),
+                "role_shares": {name: {ROLES[j]: round(float(shares[i, j]), 4) for j in range(len(ROLES))}
+                                for i, name in enumerate(names)},
+                "events": events}

@@ -1,0 +1,84 @@
+"""The batched driver: B worlds x N robots stepped together, one world per thread.
+
+Per iteration and world: every robot perceives (sensing.perceive) and decides
+(roleswitch_robot.core.robot.robot_step: triggers, role, FSA, motor schemas), then the
+world applies its rules (rules.apply_rules). Deciding changes no position or status, so
+robot i+1 senses the same world as robot i. Each world touches only its own rows and its
+own random streams, so a world's run does not depend on the batch it is stepped in, nor
+on thread scheduling. The arrays are those of state.Worlds (its docstring is the glossary).
+
+Why every work array of a world is a slice of one allocated before the parallel loop:
+numba passes the arrays of a parallel loop's body without a reference count, and so all
+their slices; an array allocated inside the body has one, and every call that takes it
+pays two atomic updates (measured: 60 % of the time when world_iteration was a call and
+its scratch was allocated per world). With slices only, the calls below are cheap, which
+is what lets world_iteration, perceive and robot_step be compiled once each instead of
+inlined into one huge function (docs/PERFORMANCE.md, compile time).
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from roleswitch_robot.core.layout import R_EV_DELIVERED, R_EV_FIXED, R_EV_REPAIRED, R_ITER
+from roleswitch_robot.core.robot import robot_step
+
+from .geometry import line_of_sight_table, near_reach
+from .jit import njit
+from .layout import EV_DROPPED, W_DONE, W_ITER, WP_FROZEN_COMMANDS
+from .rules import apply_rules
+from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
+
+
+@njit
+def world_iteration(R, P, Q, V, M, K, Wb, H, E, S, obstacles, sight, index, near, near_at, wp, params,
+                    mine_order, mine_xs, blobs, echoes, sonar) -> None:
+    """One iteration of one world (arrays are that world's slices); E gets its events.
+    (sight, index) = line_of_sight_table(obstacles, wp), (near, near_at) = the robots'
+    near-obstacle tables (geometry.new_near_tables), kept between iterations; blobs,
+    echoes, sonar: sensing's scratch buffers (sensing.new_scratch)."""
+    n = R.shape[0]
+    it = Wb[W_ITER]
+    frozen = wp[WP_FROZEN_COMMANDS] > 0.0
+    k_hi = markers_in_use(K)
+    reach = near_reach(wp)
+    for i in range(n):
+        ri, pi, prm = R[i], P[i], params[i]
+        ri[R_ITER] = it
+        perceive(i, ri, pi, prm, R, M, K, k_hi, Wb, obstacles, sight, index, near, near_at, reach, wp, mine_order,
+                 mine_xs, blobs, echoes, sonar)
+        if not frozen:
+            robot_step(ri, pi, Q[i], V[i], prm, S, 1 + i)     # consumes last iteration's event flags
+        ri[R_EV_DELIVERED] = 0.0
+        ri[R_EV_FIXED] = 0.0
+        ri[R_EV_REPAIRED] = 0.0
+    apply_rules(R, M, K, Wb, H, S, obstacles, wp, E, near, near_at)
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: int) -> None:
+    """Advance every unfinished world by up to n_steps iterations (one world per thread).
+    E holds the events of each world's last iteration."""
+    B, N, n_mines, n_markers, n_obst = R.shape[0], R.shape[1], M.shape[1], K.shape[1], obstacles.shape[0]
+    sight, index = line_of_sight_table(obstacles, wp)
+    # every world's work arrays, allocated here (see the module doc): sensing's scratch, the
+    # robots' near-obstacle tables (geometry.new_near_tables: rebuilt at each call), the mine index
+    blobs = np.empty((B, BLOB_ROWS, N + n_markers + n_mines + 4))
+    echoes = np.empty((B, ECHO_ROWS, N + n_obst + 4))
+    sonar = np.empty((B, SONAR_ANGLES.shape[0]))
+    near = np.empty((B, 4, N * n_obst))
+    near_at = np.full((B, N, 3), np.nan)
+    mine_order = np.empty((B, n_mines), np.int64)
+    mine_xs = np.empty((B, n_mines))
+    for b in numba.prange(B):
+        Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, pb = R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b], params[b]
+        mine_index_into(Mb, mine_order[b], mine_xs[b])
+        for _ in range(n_steps):
+            if Wb[W_DONE] > 0.0:
+                break
+            world_iteration(Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, obstacles, sight, index, near[b], near_at[b], wp,
+                            pb, mine_order[b], mine_xs[b], blobs[b], echoes[b], sonar[b])
+            for i in range(Rb.shape[0]):
+                if Eb[i, EV_DROPPED] > 0.0:       # a mine lies somewhere new
+                    mine_index_into(Mb, mine_order[b], mine_xs[b])
+                    break

@@ -1,0 +1,471 @@
+"""The paper's scenario rules (PAPER §2), one function per rule, applied in this order
+after the robots chose their commands:
+
+    motion_and_collisions  kinematics (clamped to the Pioneer's limits), robots pushed apart
+                           and out of obstacles, kept inside the arena
+    electromagnets         a robot holding a mine lets go (a delivery inside the base) or
+                           grabs the nearest ground mine within reach
+    markers                a forager's place / remove marker command
+    enemy                  the scripted enemy (waits at the edge, hunts the nearest robot,
+                           kills within its kill radius, retreats; a SOLDIER within the
+                           intercept radius makes the world relocate it), or the teleop one
+    hazards                terrain hazards: a robot gets stuck at its hazard time
+    repairs                a MECHANIC's contact repairs a dead robot
+    termination            count the iteration; cleared, all dead or the cap
+
+`apply_rules` runs them for one world; `world_rules` does so with fresh near tables (the
+world_sim node's call). Every rule touches only its world's arrays and draws only from
+the world's random stream (stream 0), so a world's run never depends on its batch.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from roleswitch_robot.core import rng as _rng
+from roleswitch_robot.core.layout import (
+    MARKER_NONE,
+    MARKER_PLACE,
+    MARKER_REMOVE,
+    R_EV_DELIVERED,
+    R_EV_FIXED,
+    R_EV_REPAIRED,
+    R_HOLDING,
+    R_MAGNET,
+    R_MARKER_CMD,
+    R_MARKER_ID,
+    R_MARKER_X,
+    R_MARKER_Y,
+    R_ROLE,
+    R_STATUS,
+    R_TH,
+    R_V,
+    R_W,
+    R_X,
+    R_Y,
+)
+from roleswitch_robot.core.roles import MECHANIC, SOLDIER
+from roleswitch_robot.core.status import ALIVE, KILLED, STUCK
+
+from .geometry import near_reach, near_table, new_near_tables, wrap_angle
+from .jit import njit
+from .layout import (
+    ENEMY_HUNT,
+    ENEMY_RETREAT,
+    ENEMY_WAIT,
+    EV_DELIVERED,
+    EV_DROPPED,
+    EV_FIXED,
+    EV_INTERCEPTED,
+    EV_KILLED,
+    EV_MARKER_PLACED,
+    EV_MARKER_REMOVED,
+    EV_PICKED,
+    EV_REPAIRED,
+    EV_STUCK,
+    ID_MARKER0,
+    K_ACTIVE,
+    K_X,
+    K_Y,
+    M_CARRIER,
+    M_STATE,
+    M_X,
+    M_Y,
+    MINE_CARRIED,
+    MINE_DELIVERED,
+    MINE_GROUND,
+    W_CLEARED,
+    W_DEAD_POLE,
+    W_DEATHS,
+    W_DELIVERED,
+    W_DONE,
+    W_EN_MODE,
+    W_EN_TARGET,
+    W_EN_TIMER,
+    W_EN_TX,
+    W_EN_TY,
+    W_EN_X,
+    W_EN_Y,
+    W_INTERCEPTS,
+    W_ITER,
+    W_KILLS,
+    W_MARKERS_PLACED,
+    W_MARKERS_REMOVED,
+    W_PICKED,
+    W_POLE_X,
+    W_POLE_Y,
+    W_REPAIRS,
+    W_RESULT,
+    W_STUCK,
+    WP_BASE_R,
+    WP_BASE_X,
+    WP_BASE_Y,
+    WP_DEAD_SCORE,
+    WP_DT,
+    WP_EN_SPEED,
+    WP_EN_TELEOP,
+    WP_EN_WAIT,
+    WP_FIX_RADIUS,
+    WP_GRAB,
+    WP_HAZARD_MAX,
+    WP_HEIGHT,
+    WP_INTERCEPT,
+    WP_KILL,
+    WP_MARKER_MERGE,
+    WP_MARKER_REACH,
+    WP_MAX_ITER,
+    WP_MAX_V,
+    WP_MAX_W,
+    WP_ROBOT_RADIUS,
+    WP_WIDTH,
+)
+
+
+@njit
+def random_edge_point(states: np.ndarray, k: int, wp: np.ndarray) -> tuple[float, float]:
+    """A point on the arena's edge, uniform along the perimeter."""
+    w, h = wp[WP_WIDTH], wp[WP_HEIGHT]
+    t = _rng.uniform(states, k) * 2.0 * (w + h)
+    if t < w:
+        return t, 0.0
+    t -= w
+    if t < h:
+        return w, t
+    t -= h
+    if t < w:
+        return w - t, h
+    return 0.0, h - (t - w)
+
+
+@njit
+def hazard_delay(states: np.ndarray, k: int, wp: np.ndarray) -> float:
+    """Iterations until a robot's next terrain hazard: uniform on [1, max_interval]."""
+    return 1.0 + float(_rng.randint(states, k, int(wp[WP_HAZARD_MAX])))
+
+
+@njit
+def drop_mine(i, R, M, wp, Wb, E) -> bool:
+    """Robot i lets go of its mine at its position; True when that is in the base."""
+    R[i, R_HOLDING] = 0.0
+    for m in range(M.shape[0]):
+        if M[m, M_STATE] == MINE_CARRIED and M[m, M_CARRIER] == i:
+            M[m, M_X] = R[i, R_X]
+            M[m, M_Y] = R[i, R_Y]
+            M[m, M_CARRIER] = -1.0
+            bx, by = R[i, R_X] - wp[WP_BASE_X], R[i, R_Y] - wp[WP_BASE_Y]
+            if bx * bx + by * by <= wp[WP_BASE_R] * wp[WP_BASE_R]:
+                M[m, M_STATE] = MINE_DELIVERED
+                Wb[W_DELIVERED] += 1.0
+                E[i, EV_DELIVERED] += 1.0
+                return True
+            M[m, M_STATE] = MINE_GROUND
+            E[i, EV_DROPPED] += 1.0
+            return False
+    return False
+
+
+@njit
+def die(i, status, R, M, wp, Wb, E) -> None:
+    R[i, R_STATUS] = status
+    R[i, R_V] = 0.0
+    R[i, R_W] = 0.0
+    if R[i, R_HOLDING] > 0.0:
+        drop_mine(i, R, M, wp, Wb, E)   # a dead carrier leaves its mine on the ground
+    Wb[W_DEATHS] += 1.0
+    E[i, EV_KILLED if status == KILLED else EV_STUCK] += 1.0
+
+
+@njit
+def motion_and_collisions(R, wp, obstacles, near, near_at) -> None:
+    """Kinematics, then robots pushed apart and out of obstacles (those of each robot's
+    near table: the others cannot touch it)."""
+    n = R.shape[0]
+    dt, rad = wp[WP_DT], wp[WP_ROBOT_RADIUS]
+    for i in range(n):
+        if R[i, R_STATUS] != ALIVE:
+            continue
+        v = max(-wp[WP_MAX_V], min(wp[WP_MAX_V], R[i, R_V]))
+        w = max(-wp[WP_MAX_W], min(wp[WP_MAX_W], R[i, R_W]))
+        mid = R[i, R_TH] + 0.5 * w * dt
+        R[i, R_X] += v * math.cos(mid) * dt
+        R[i, R_Y] += v * math.sin(mid) * dt
+        R[i, R_TH] = wrap_angle(R[i, R_TH] + w * dt)
+    # robots push each other apart (a dead robot does not move)
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx, dy = R[j, R_X] - R[i, R_X], R[j, R_Y] - R[i, R_Y]
+            if dx * dx + dy * dy >= 4.0 * rad * rad:      # not touching: no sqrt
+                continue
+            d = math.sqrt(dx * dx + dy * dy)
+            over = 2.0 * rad - d
+            if over > 0.0:
+                if d < 1e-9:
+                    dx, dy, d = 1.0, 0.0, 1.0
+                ai, aj = R[i, R_STATUS] == ALIVE, R[j, R_STATUS] == ALIVE
+                si = 0.5 if (ai and aj) else (1.0 if ai else 0.0)
+                sj = 0.5 if (ai and aj) else (1.0 if aj else 0.0)
+                R[i, R_X] -= si * over * dx / d
+                R[i, R_Y] -= si * over * dy / d
+                R[j, R_X] += sj * over * dx / d
+                R[j, R_Y] += sj * over * dy / d
+    sensed = near_reach(wp)
+    for i in range(n):
+        stop = near_table(i, R[i, R_X], R[i, R_Y], obstacles, sensed, near, near_at)
+        for o in range(np.uint64(i * obstacles.shape[0]), np.uint64(stop)):
+            dx, dy = R[i, R_X] - near[0, o], R[i, R_Y] - near[1, o]
+            reach = near[3, o] + rad
+            if dx * dx + dy * dy >= reach * reach:      # not touching: no sqrt
+                continue
+            d = math.sqrt(dx * dx + dy * dy)
+            over = near[3, o] + rad - d
+            if over > 0.0 and d > 1e-9:
+                R[i, R_X] += over * dx / d
+                R[i, R_Y] += over * dy / d
+        R[i, R_X] = max(rad, min(wp[WP_WIDTH] - rad, R[i, R_X]))
+        R[i, R_Y] = max(rad, min(wp[WP_HEIGHT] - rad, R[i, R_Y]))
+
+
+@njit
+def electromagnets(R, M, wp, Wb, E) -> None:
+    grab2 = wp[WP_GRAB] * wp[WP_GRAB]
+    for i in range(R.shape[0]):
+        if R[i, R_STATUS] != ALIVE:
+            continue
+        if R[i, R_HOLDING] > 0.0:
+            if R[i, R_MAGNET] <= 0.0 and drop_mine(i, R, M, wp, Wb, E):
+                R[i, R_EV_DELIVERED] += 1.0
+        elif R[i, R_MAGNET] > 0.0:
+            best, best_d2 = -1, grab2
+            for m in range(M.shape[0]):
+                if M[m, M_STATE] == MINE_GROUND:
+                    dx, dy = M[m, M_X] - R[i, R_X], M[m, M_Y] - R[i, R_Y]
+                    d2 = dx * dx + dy * dy
+                    if d2 <= best_d2:
+                        best, best_d2 = m, d2
+            if best >= 0:
+                M[best, M_STATE] = MINE_CARRIED
+                M[best, M_CARRIER] = i
+                R[i, R_HOLDING] = 1.0
+                Wb[W_PICKED] += 1.0
+                E[i, EV_PICKED] += 1.0
+
+
+@njit
+def markers(R, K, wp, Wb, E) -> None:
+    merge2 = wp[WP_MARKER_MERGE] * wp[WP_MARKER_MERGE]
+    reach2 = wp[WP_MARKER_REACH] * wp[WP_MARKER_REACH]
+    for i in range(R.shape[0]):
+        cmd = R[i, R_MARKER_CMD]
+        if R[i, R_STATUS] != ALIVE or cmd == MARKER_NONE:
+            continue
+        if cmd == MARKER_PLACE:
+            x = max(0.0, min(wp[WP_WIDTH], R[i, R_MARKER_X]))
+            y = max(0.0, min(wp[WP_HEIGHT], R[i, R_MARKER_Y]))
+            free = -1
+            near = False
+            for k in range(K.shape[0]):
+                if K[k, K_ACTIVE] > 0.0:
+                    dx, dy = K[k, K_X] - x, K[k, K_Y] - y
+                    if dx * dx + dy * dy < merge2:
+                        near = True
+                        break
+                elif free < 0:
+                    free = k
+            if not near and free >= 0:
+                K[free, K_X], K[free, K_Y], K[free, K_ACTIVE] = x, y, 1.0
+                Wb[W_MARKERS_PLACED] += 1.0
+                E[i, EV_MARKER_PLACED] += 1.0
+        elif cmd == MARKER_REMOVE:
+            want = int(R[i, R_MARKER_ID]) - ID_MARKER0
+            best, best_d2 = -1, reach2
+            for k in range(K.shape[0]):
+                if K[k, K_ACTIVE] > 0.0 and (want < 0 or k == want):
+                    dx, dy = K[k, K_X] - R[i, R_X], K[k, K_Y] - R[i, R_Y]
+                    d2 = dx * dx + dy * dy
+                    if d2 <= best_d2:
+                        best, best_d2 = k, d2
+            if best >= 0:
+                K[best, K_ACTIVE] = 0.0
+                Wb[W_MARKERS_REMOVED] += 1.0
+                E[i, EV_MARKER_REMOVED] += 1.0
+
+
+@njit
+def relocate_enemy(Wb, wp, states) -> None:
+    ex, ey = random_edge_point(states, 0, wp)
+    Wb[W_EN_X], Wb[W_EN_Y] = ex, ey
+    Wb[W_EN_MODE] = ENEMY_WAIT
+    Wb[W_EN_TIMER] = wp[WP_EN_WAIT]
+    Wb[W_EN_TARGET] = -1.0
+
+
+@njit
+def enemy(R, M, wp, Wb, E, states) -> None:
+    mode = Wb[W_EN_MODE]
+    step = wp[WP_EN_SPEED] * wp[WP_DT]
+    if wp[WP_EN_TELEOP] > 0.0:
+        teleop_enemy(R, M, wp, Wb, E, states)
+        return
+    if mode == ENEMY_WAIT:
+        Wb[W_EN_TIMER] -= 1.0
+        if Wb[W_EN_TIMER] <= 0.0:
+            Wb[W_EN_MODE] = ENEMY_HUNT
+        return
+    # a soldier close enough intercepts it: the environment removes and relocates it
+    ic2 = wp[WP_INTERCEPT] * wp[WP_INTERCEPT]
+    for i in range(R.shape[0]):
+        if R[i, R_STATUS] == ALIVE and R[i, R_ROLE] == SOLDIER:
+            dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
+            if dx * dx + dy * dy <= ic2:
+                Wb[W_INTERCEPTS] += 1.0
+                E[i, EV_INTERCEPTED] += 1.0
+                relocate_enemy(Wb, wp, states)
+                return
+    if mode == ENEMY_HUNT:
+        best, best_d2 = -1, np.inf
+        for i in range(R.shape[0]):
+            if R[i, R_STATUS] == ALIVE:
+                dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
+                if dx * dx + dy * dy < best_d2:
+                    best, best_d2 = i, dx * dx + dy * dy
+        Wb[W_EN_TARGET] = best
+        if best < 0:
+            return
+        tx, ty = R[best, R_X], R[best, R_Y]
+    else:
+        tx, ty = Wb[W_EN_TX], Wb[W_EN_TY]
+    dx, dy = tx - Wb[W_EN_X], ty - Wb[W_EN_Y]
+    d = math.sqrt(dx * dx + dy * dy)
+    if d <= step:
+        Wb[W_EN_X], Wb[W_EN_Y] = tx, ty
+        d = 0.0
+    else:
+        Wb[W_EN_X] += step * dx / d
+        Wb[W_EN_Y] += step * dy / d
+        d -= step
+    if mode == ENEMY_HUNT:
+        if d <= wp[WP_KILL]:
+            die(best, KILLED, R, M, wp, Wb, E)
+            Wb[W_KILLS] += 1.0
+            Wb[W_EN_MODE] = ENEMY_RETREAT
+            Wb[W_EN_TX], Wb[W_EN_TY] = random_edge_point(states, 0, wp)
+    elif d <= 0.0:
+        Wb[W_EN_MODE] = ENEMY_WAIT
+        Wb[W_EN_TIMER] = wp[WP_EN_WAIT]
+
+
+@njit
+def teleop_enemy(R, M, wp, Wb, E, states) -> None:
+    """A human drives the enemy (its pose is written from /enemy/cmd_vel): the world only
+    removes it on an intercept and applies its kills; after a kill it stays where it is."""
+    if Wb[W_EN_MODE] == ENEMY_WAIT:
+        Wb[W_EN_TIMER] -= 1.0
+        if Wb[W_EN_TIMER] <= 0.0:
+            Wb[W_EN_MODE] = ENEMY_HUNT
+        return
+    ic2 = wp[WP_INTERCEPT] * wp[WP_INTERCEPT]
+    k2 = wp[WP_KILL] * wp[WP_KILL]
+    for i in range(R.shape[0]):
+        if R[i, R_STATUS] != ALIVE:
+            continue
+        dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
+        d2 = dx * dx + dy * dy
+        if R[i, R_ROLE] == SOLDIER and d2 <= ic2:
+            Wb[W_INTERCEPTS] += 1.0
+            E[i, EV_INTERCEPTED] += 1.0
+            relocate_enemy(Wb, wp, states)
+            return
+        if d2 <= k2:
+            die(i, KILLED, R, M, wp, Wb, E)
+            Wb[W_KILLS] += 1.0
+
+
+@njit
+def hazards(R, M, H, wp, Wb, E) -> None:
+    """Terrain hazards (PAPER §2): a live robot whose hazard time H[i] has come gets stuck."""
+    it = Wb[W_ITER]
+    for i in range(R.shape[0]):
+        if R[i, R_STATUS] == ALIVE and it >= H[i]:
+            die(i, STUCK, R, M, wp, Wb, E)
+            Wb[W_STUCK] += 1.0
+
+
+@njit
+def repairs(R, H, wp, Wb, E, states) -> None:
+    """A live MECHANIC touching a dead robot repairs it (it draws its next hazard time);
+    touching the operator's dead-robot pole counts as a fix and the pole is taken away."""
+    it = Wb[W_ITER]
+    n = R.shape[0]
+    fix2 = wp[WP_FIX_RADIUS] * wp[WP_FIX_RADIUS]
+    for j in range(n):
+        if R[j, R_STATUS] == ALIVE:
+            continue
+        for i in range(n):
+            if i != j and R[i, R_STATUS] == ALIVE and R[i, R_ROLE] == MECHANIC:
+                dx, dy = R[i, R_X] - R[j, R_X], R[i, R_Y] - R[j, R_Y]
+                if dx * dx + dy * dy <= fix2:
+                    R[j, R_STATUS] = ALIVE
+                    R[j, R_EV_REPAIRED] = 1.0
+                    R[i, R_EV_FIXED] += 1.0
+                    E[j, EV_REPAIRED] += 1.0
+                    E[i, EV_FIXED] += 1.0
+                    Wb[W_REPAIRS] += 1.0
+                    H[j] = it + hazard_delay(states, 0, wp)
+                    break
+    if Wb[W_DEAD_POLE] > 0.0:
+        for i in range(n):
+            if R[i, R_STATUS] == ALIVE and R[i, R_ROLE] == MECHANIC:
+                dx, dy = R[i, R_X] - Wb[W_POLE_X], R[i, R_Y] - Wb[W_POLE_Y]
+                if dx * dx + dy * dy <= fix2:
+                    Wb[W_DEAD_POLE] = 0.0     # the operator takes the pole away after the bump
+                    R[i, R_EV_FIXED] += 1.0
+                    E[i, EV_FIXED] += 1.0
+                    Wb[W_REPAIRS] += 1.0
+                    break
+
+
+@njit
+def termination(R, M, wp, Wb) -> None:
+    """The iteration is counted; the run ends when every mine is delivered (the metric is
+    the iteration count), when every robot is dead and no operator's pole stands (scored
+    WP_DEAD_SCORE, the paper's 1,000,000) or at the cap WP_MAX_ITER."""
+    it = Wb[W_ITER] + 1.0
+    Wb[W_ITER] = it
+    total = 0
+    for m in range(M.shape[0]):
+        if M[m, M_STATE] != MINE_DELIVERED:
+            total += 1
+    alive = 0
+    for i in range(R.shape[0]):
+        if R[i, R_STATUS] == ALIVE:
+            alive += 1
+    if total == 0:
+        Wb[W_DONE], Wb[W_CLEARED], Wb[W_RESULT] = 1.0, 1.0, it
+    elif alive == 0 and Wb[W_DEAD_POLE] == 0.0:
+        Wb[W_DONE], Wb[W_RESULT] = 1.0, wp[WP_DEAD_SCORE]
+    elif it >= wp[WP_MAX_ITER]:
+        Wb[W_DONE], Wb[W_RESULT] = 1.0, wp[WP_MAX_ITER]
+
+
+@njit
+def apply_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at) -> None:
+    """The world's half of an iteration, after the robots chose their commands (R_V, R_W,
+    R_MAGNET, R_MARKER_*), rule by rule; E gets the iteration's events. (near, near_at)
+    are the robots' near-obstacle tables (geometry.new_near_tables), kept between calls."""
+    E[:] = 0.0
+    motion_and_collisions(R, wp, obstacles, near, near_at)
+    electromagnets(R, M, wp, Wb, E)
+    markers(R, K, wp, Wb, E)
+    enemy(R, M, wp, Wb, E, states)
+    hazards(R, M, H, wp, Wb, E)
+    repairs(R, H, wp, Wb, E, states)
+    termination(R, M, wp, Wb)
+
+
+@njit
+def world_rules(R, M, K, Wb, H, states, obstacles, wp, E) -> None:
+    """apply_rules for one world with fresh near tables: what the world_sim node calls
+    with the commands of its robots' topics."""
+    near, near_at = new_near_tables(R.shape[0], obstacles)
+    apply_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at)

@@ -1,0 +1,66 @@
+"""One definition of each vocabulary (issue 15): the core's status, roles, marker commands
+and events are the message constants, and every layout table fills its slots exactly."""
+from __future__ import annotations
+
+import pytest
+
+from conftest import requires_ros
+from roleswitch_robot.core import events, layout, params, percept, roles, status
+from roleswitch_sim.world import layout as world_layout
+
+
+def _constants(module, prefix: str, exclude: tuple[str, ...] = ()) -> dict[str, int]:
+    return {k: v for k, v in vars(module).items()
+            if k.startswith(prefix) and k.isupper() and isinstance(v, int) and k not in exclude}
+
+
+@pytest.mark.parametrize("module, prefix, count, exclude", [
+    (layout, "R_", "N_ROBOT", ()),
+    (world_layout, "W_", "N_W", ()),
+    (world_layout, "WP_", "N_WP", ()),
+    (params, "P_", "N_PARAMS", ()),
+    (events, "EV_", "N_EV", ()),
+])
+def test_a_layout_table_has_every_slot_once(module, prefix, count, exclude):
+    slots = _constants(module, prefix, exclude)
+    values = sorted(slots.values())
+    assert values == list(range(getattr(module, count))), \
+        {v: [k for k, x in slots.items() if x == v] for v in set(values) if values.count(v) > 1} or values
+
+
+def test_the_percept_row_has_every_slot_once():
+    names = ("EN_", "DD_", "MI_", "MK_", "BA_", "RB_", "OB_")
+    slots = {k: v for k, v in vars(percept).items() if k.startswith(names) and isinstance(v, int)}
+    assert sorted(slots.values()) == list(range(percept.N_PERCEPT))
+
+
+def test_event_names_follow_the_codes():
+    assert len(events.EVENT_NAMES) == events.N_EV
+    for name, code in _constants(events, "EV_").items():
+        assert events.EVENT_NAMES[code].replace("MINE_", "").replace("ROBOT_", "").replace("ENEMY_", "") \
+            .replace("MARKER_", "") in name.replace("EV_", "").replace("MARKER_", ""), (name, code)
+
+
+def test_the_world_uses_the_core_events():
+    for name in _constants(events, "EV_"):
+        assert getattr(world_layout, name) == getattr(events, name)
+
+
+@requires_ros
+def test_core_vocabularies_are_the_message_constants():
+    from roleswitch_msgs.msg import BehaviourEvent, Blob, MarkerRequest, RobotStatus, Role
+    for name in status.STATUS_NAMES:
+        assert getattr(RobotStatus, name) == getattr(status, name)
+    for i, name in enumerate(roles.ROLES):
+        assert getattr(Role, name) == i == getattr(roles, name)
+    assert Role.NONE == roles.NO_ROLE
+    for code in events.MESSAGE_EVENTS:
+        assert getattr(BehaviourEvent, events.EVENT_NAMES[code]) == code
+    msg_events = {k for k, v in vars(BehaviourEvent).items() if k.isupper() and isinstance(v, int)}
+    assert msg_events == {events.EVENT_NAMES[c] for c in events.MESSAGE_EVENTS}
+    for i, kind in enumerate(percept.KIND_NAMES):
+        assert getattr(Blob, f"KIND_{kind}") == i
+    # MarkerRequest's actions are a message's own numbering; the world's marker command is
+    # layout.MARKER_*: robot_io.marker_command is the one translation
+    assert {MarkerRequest.PLACE, MarkerRequest.REMOVE} == {0, 1}
+    assert (layout.MARKER_NONE, layout.MARKER_PLACE, layout.MARKER_REMOVE) == (0.0, 1.0, 2.0)

@@ -1,0 +1,163 @@
+"""world_sim's parts without a running graph (issue 15): the stepping clock, the run
+metrics, the message builders and the named world API they read."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import requires_ros
+from roleswitch_robot.core.status import ALIVE, STUCK
+from roleswitch_robot.core.teams import homogeneous_team
+from roleswitch_sim.run_metrics import RunMetrics
+from roleswitch_sim.stepping import StepClock
+from roleswitch_sim.world.maps import load_map
+from roleswitch_sim.world.state import Worlds
+
+
+# ---------------------------------------------------------------- the stepping clock
+def test_lockstep_waits_for_every_first_answer_then_steps_when_all_answered():
+    c = StepClock("lockstep", 2, lockstep_timeout=0.5, resend=0.1, startup_timeout=60.0, now=0.0)
+    c.sent(0.0, first=True)
+    d = c.tick(0.05, k=0, answered=[0, -1])
+    assert d.action == "wait" and not d.started
+    d = c.tick(0.2, k=0, answered=[0, -1])
+    assert d.action == "resend" and d.resend_to == [1]
+    assert not c.all_answered([0, 0], 0)          # still starting up: the tick decides
+    d = c.tick(0.3, k=0, answered=[0, 0])
+    assert d.action == "step" and d.fresh == [True, True] and d.started and not d.silent
+    assert c.all_answered([1, 1], 1) and not c.all_answered([1, 0], 1)
+
+
+def test_lockstep_steps_without_a_silent_robot_after_the_timeout_and_counts_it():
+    c = StepClock("lockstep", 3, lockstep_timeout=0.5, resend=0.1, now=0.0)
+    c.tick(0.0, 0, [0, 0, 0])                     # started
+    c.sent(1.0, first=True)
+    assert c.tick(1.05, 1, [1, 0, 1]).action == "wait"
+    d = c.tick(1.2, 1, [1, 0, 1])
+    assert d.action == "resend" and d.resend_to == [1]
+    c.sent(1.2, first=False)
+    d = c.tick(1.51, 1, [1, 0, 1])
+    assert d.action == "step" and d.fresh == [True, False, True] and d.silent == [1] and c.timeouts == 1
+
+
+def test_startup_gives_up_on_a_robot_that_never_answers():
+    c = StepClock("lockstep", 2, startup_timeout=5.0, now=0.0)
+    d = c.tick(11.0, 0, [0, -1])
+    assert d.gave_up == [1] and not c.waiting
+    assert c.tick(11.1, 0, [0, -1]).action in ("wait", "resend", "step")
+
+
+def test_startup_names_who_keeps_the_run_waiting_every_10_s():
+    c = StepClock("lockstep", 2, startup_timeout=60.0, now=0.0)
+    assert c.tick(5.0, 0, [-1, 0]).waiting_for == []
+    assert c.tick(10.5, 0, [-1, 0]).waiting_for == [0]
+    assert c.tick(12.0, 0, [-1, 0]).waiting_for == []
+
+
+def test_realtime_steps_every_tick_and_stops_robots_with_stale_commands():
+    c = StepClock("realtime", 2, cmd_timeout=0.6, now=0.0)
+    d = c.tick(0.1, 0, [0, 0], cmd_age=[0.1, 0.7])
+    assert d.action == "step" and d.fresh == [True, False]
+    assert not c.all_answered([5, 5], 5)          # real time never steps on an answer
+
+
+def test_time_limit_ends_a_running_world_only():
+    c = StepClock("lockstep", 1, time_limit=2.0, startup_timeout=60.0, now=0.0)
+    assert c.tick(3.0, 0, [-1]).action != "time_limit"       # start-up does not count
+    c.tick(3.1, 0, [0])
+    assert c.tick(5.2, 1, [0]).action == "time_limit"
+
+
+def test_a_bad_mode_is_refused_by_name():
+    with pytest.raises(ValueError, match="'telepathy'"):
+        StepClock("telepathy", 2)
+
+
+# ---------------------------------------------------------------- metrics and the named API
+def _lab(n=2, seed=3) -> Worlds:
+    return Worlds(load_map("lab"), homogeneous_team(n), 1, seed=seed)
+
+
+def test_run_metrics_count_roles_of_live_robots_and_digest_the_state():
+    w1, w2 = _lab(), _lab()
+    m1, m2 = RunMetrics(2), RunMetrics(2)
+    for w, m in ((w1, m1), (w2, m2)):
+        for _ in range(5):
+            w.apply_rules(0)
+            m.stepped(w, 0, missed=0, roles=[0, 1])
+    assert m1.digest.hexdigest() == m2.digest.hexdigest()
+    assert m1.role_time.tolist() == [[5, 0, 0], [0, 5, 0]]
+    w1.R[0, 1, 5] = STUCK      # R_STATUS: a dead robot runs no role
+    m1.stepped(w1, 0, missed=1, roles=[0, 1])
+    assert m1.role_time[1, 1] == 5 and m1.missed == 1 and m1.digest.hexdigest() != m2.digest.hexdigest()
+    m1.answer(k=3, current=3, latency=0.01, realtime=False)
+    m1.answer(k=2, current=3, latency=0.02, realtime=True)
+    s = m1.summary(w1, 0, ["robot1", "robot2"], "realtime", 3, 1.0, 0, {})
+    assert s["late_answers"] == 1 and s["latency_ms_p50"] == 10.0 and s["lockstep_timeouts"] is None
+    assert s["role_shares"]["robot1"]["FORAGER"] == 1.0 and s["iterations"] == 6
+
+
+def test_named_read_outs_match_the_state():
+    w = _lab()
+    assert w.done.tolist() == [False] and w.iteration.tolist() == [0]
+    assert (w.robot_status(0) == ALIVE).all() and w.alive(0).all()
+    poses = w.robot_poses(0)
+    assert poses.shape == (2, 3) and np.isfinite(poses).all()
+    pole, x, y = w.dead_pole(0)
+    assert not pole
+    w.set_dead_pole(0, True, 1.0, 2.0)
+    assert w.dead_pole(0) == (True, 1.0, 2.0)
+    w.set_command(0, 1, 0.3, -0.2, True, role=2)
+    assert w.robot_commands(0)[1].tolist() == [0.3, -0.2] and w.robot_roles(0)[1] == 2
+    w.end_run(0)
+    assert w.done[0] and w.result[0] == 0
+    assert w.mines_left(0) == w.n_mines and w.counters(0)["mines_delivered"] == 0
+
+
+def test_the_teleop_enemy_keeps_its_heading_in_its_own_slot():
+    from roleswitch_sim.world.layout import ENEMY_HUNT, W_EN_HEADING, W_EN_MODE, W_EN_TX, W_EN_TY, W_EN_X, W_EN_Y
+    w = Worlds(load_map("lab"), homogeneous_team(2), 1, seed=1, teleop_enemy=True)
+    w.W[0, W_EN_X], w.W[0, W_EN_Y] = 2.0, 1.5
+    w.move_teleop_enemy(0, 0.5, 1.0, 0.1)
+    assert w.enemy_pose(0) == (2.0, 1.5)           # hidden (waiting): a human cannot drive it yet
+    w.W[0, W_EN_MODE] = ENEMY_HUNT
+    retreat = (w.W[0, W_EN_TX], w.W[0, W_EN_TY])
+    w.move_teleop_enemy(0, 0.5, 1.0, 0.1)          # heading 0: along +x
+    w.move_teleop_enemy(0, 0.5, 0.0, 0.1)          # heading 0.1 rad
+    x, y = w.enemy_pose(0)
+    assert x == pytest.approx(2.0 + 0.05 + 0.05 * math.cos(0.1)) and y == pytest.approx(1.5 + 0.05 * math.sin(0.1))
+    assert w.W[0, W_EN_HEADING] == pytest.approx(0.1) and (w.W[0, W_EN_TX], w.W[0, W_EN_TY]) == retreat
+
+
+# ---------------------------------------------------------------- message builders
+@requires_ros
+def test_message_builders_carry_the_world():
+    from visualization_msgs.msg import Marker
+
+    from roleswitch_msgs.msg import BehaviourEvent, Role
+    from roleswitch_robot.core.events import EV_FIXED, EV_PICKED
+    from roleswitch_robot.nodes.convert import stamp_of
+    from roleswitch_sim.nodes import world_messages as msgs
+    w = _lab()
+    stamp = stamp_of(1.0)
+    w.E[0, 1, EV_PICKED] = 1
+    w.E[0, 1, EV_FIXED] = 2
+    ev = msgs.events(w, 0, 1, stamp, 10)
+    assert [(m.event, m.event_name, m.iteration) for m in ev] == \
+        [(BehaviourEvent.MINE_PICKED, "MINE_PICKED", 10)] + [(BehaviourEvent.ROBOT_FIXED, "ROBOT_FIXED", 10)] * 2
+    st = msgs.robot_status(w, 0, 1, stamp, 10)
+    assert st.alive and st.colour == "blue" and st.event_count == 3 and st.iteration == 10
+    w.R[0, 0, 5] = STUCK
+    st = msgs.robot_status(w, 0, 0, stamp, 10)
+    assert not st.alive and st.colour == "yellow" and st.state == 2
+    od = msgs.odometry(w, 0, 1, stamp, "robot2/base_link")
+    x, y, th = w.robot_poses(0)[1]
+    assert (od.pose.pose.position.x, od.pose.pose.position.y) == (x, y)
+    assert 2 * math.atan2(od.pose.pose.orientation.z, od.pose.pose.orientation.w) == pytest.approx(th)
+    ws = msgs.world_status(w, 0, stamp, ["robot1", "robot2"], [Role.SOLDIER, Role.FORAGER])
+    assert ws.robot_roles == [Role.NONE, Role.FORAGER] and ws.mines_left == w.n_mines
+    arr = msgs.world_markers(w, 0)
+    assert arr.markers[0].action == Marker.DELETEALL
+    assert sum(m.ns == "mines" for m in arr.markers) == w.n_mines
