@@ -2,9 +2,10 @@
 
     python -m roleswitch_sim.bench_compare --base REV [--rounds 3] [bench flags...]
 
-Checks REV out into a temporary git worktree, then alternates `bench` runs of the two
-trees (REV first, then this one, `--rounds` times), each with its own numba cache
-(compiled once, before the first round), so both see the same machine load. Prints both
+Checks REV out into a git worktree under .cache/bench-compare/<rev>/ (kept, with its
+numba cache, so a second comparison with the same REV compiles nothing; delete the
+folder to drop it), then alternates `bench` runs of the two trees (REV first, then this
+one, `--rounds` times), each with its own numba cache, so both see the same machine load. Prints both
 tables and, per cell, the median over rounds of this tree's rate divided by REV's: the
 number to quote on a shared, noisy machine. Any other flags go to `bench` unchanged.
 """
@@ -15,7 +16,6 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve()
@@ -54,21 +54,20 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit(f"bench_compare: --base {a.base!r} is not a revision of {ROOT}")
     rev_id = rev.stdout.strip()
     cache_root = ROOT / ".cache" / "bench-compare"
-    with tempfile.TemporaryDirectory(prefix="bench-compare-") as tmp:
-        base_tree = Path(tmp) / rev_id
-        subprocess.run(["git", "worktree", "add", "--detach", "-q", str(base_tree), rev_id], cwd=ROOT, check=True)
-        try:
-            trees = {"base": (base_tree, cache_root / rev_id), "this": (ROOT, cache_root / "this")}
-            print(f"# compiling both engines (cached in {cache_root})", flush=True)
-            for tree, cache in trees.values():
-                _bench(tree, cache, ["--maps", "lab", "--batches", "1", "--iterations", "10", "--repeats", "1"])
-            runs: dict[str, list[dict]] = {"base": [], "this": []}
-            for r in range(a.rounds):
-                for name, (tree, cache) in trees.items():
-                    runs[name].append(_bench(tree, cache, bench_args))
-                    print(f"# round {r + 1}/{a.rounds}: {name} done", flush=True)
-        finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(base_tree)], cwd=ROOT)
+    base_tree = cache_root / rev_id / "tree"
+    if not (base_tree / "ros_ws").is_dir():
+        subprocess.run(["git", "worktree", "prune"], cwd=ROOT)
+        subprocess.run(["git", "worktree", "add", "--detach", "-q", "-f", str(base_tree), rev_id], cwd=ROOT, check=True)
+    trees = {"base": (base_tree, cache_root / rev_id / "numba"), "this": (ROOT, cache_root / "this-numba")}
+    print(f"# loading or compiling both engines (a cold cache compiles for minutes; cached in {cache_root})",
+          flush=True)
+    for tree, cache in trees.values():
+        _bench(tree, cache, ["--maps", "lab", "--batches", "1", "--iterations", "10", "--repeats", "1"])
+    runs: dict[str, list[dict]] = {"base": [], "this": []}
+    for r in range(a.rounds):
+        for name, (tree, cache) in trees.items():
+            runs[name].append(_bench(tree, cache, bench_args))
+            print(f"# round {r + 1}/{a.rounds}: {name} done", flush=True)
     cells = list(runs["this"][0])
     maps = list(dict.fromkeys(m for m, _ in cells))
     batches = list(dict.fromkeys(b for _, b in cells))

@@ -15,14 +15,18 @@ from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.teams import parse_team
 
 from .world import geometry, rules, sensing
-from .world.jit import COMPILED, njit, set_cache_scope
+from .world.jit import COMPILED, njit_once, set_cache_scope
 from .world.maps import load_map
 from .world.state import Worlds
 
 set_cache_scope(*COMPILED, __file__)   # these loops call the world's compiled modules
 
+# The timed loops are compiled as the engine's world_iteration is (njit_once: no reference
+# counting), so a phase costs here what it costs in the engine; their tables and copies
+# are made outside, in Python.
 
-@njit
+
+@njit_once
 def _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes,
                 sonar) -> int:
     """Every robot's percept, with the engine's own function (sensing.perceive)."""
@@ -34,12 +38,9 @@ def _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, para
     return c
 
 
-@njit
-def _sense(R, P, M, K, Wb, obstacles, wp, params, reps):
-    sight, index = geometry.line_of_sight_table(obstacles, wp)
-    near, near_at = geometry.new_near_tables(R.shape[0], obstacles)
-    order, xs = sensing.mine_index(M)
-    blobs, echoes, sonar = sensing.new_scratch(R.shape[0], K.shape[0], M.shape[0], obstacles.shape[0])
+@njit_once
+def _sense(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes, sonar,
+           reps) -> int:
     c = 0
     for _ in range(reps):
         c += _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes,
@@ -47,22 +48,19 @@ def _sense(R, P, M, K, Wb, obstacles, wp, params, reps):
     return c
 
 
-@njit
-def _decide(R, P, Q, V, params, S, reps):
-    n = R.shape[0]
-    R0 = R.copy()
+@njit_once
+def _decide(R, R0, P, Q, V, params, S, reps) -> int:
     for _ in range(reps):
-        for i in range(n):
+        for i in range(R.shape[0]):
             robot_step(R[i], P[i], Q[i], V[i], params[i], S, 1 + i)
         R[:] = R0
     return 0
 
 
-@njit
-def _physics(R, M, K, Wb, H, E, S, obstacles, wp, reps):
-    """The scenario rules but termination, as apply_rules runs them."""
-    R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
-    near, near_at = geometry.new_near_tables(R.shape[0], obstacles)
+@njit_once
+def _physics(R, M, K, Wb, H, E, S, obstacles, wp, near, near_at, saved, reps) -> int:
+    """The scenario rules but termination, in apply_rules' order."""
+    R0, M0, K0, W0, H0 = saved
     for _ in range(reps):
         rules.motion_and_collisions(R, wp, obstacles, near, near_at)
         rules.electromagnets(R, M, wp, Wb, E)
@@ -74,14 +72,11 @@ def _physics(R, M, K, Wb, H, E, S, obstacles, wp, reps):
     return 0
 
 
-@njit
-def _world_alone(R, P, M, K, Wb, H, E, S, obstacles, wp, params, reps):
+@njit_once
+def _world_alone(R, P, M, K, Wb, H, E, S, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs,
+                 echoes, sonar, saved, reps) -> int:
     """Sensing + world rules with the robots' last commands frozen: the world's own cost."""
-    sight, index = geometry.line_of_sight_table(obstacles, wp)
-    near, near_at = geometry.new_near_tables(R.shape[0], obstacles)
-    order, xs = sensing.mine_index(M)
-    blobs, echoes, sonar = sensing.new_scratch(R.shape[0], K.shape[0], M.shape[0], obstacles.shape[0])
-    R0, M0, K0, W0, H0 = R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy()
+    R0, M0, K0, W0, H0 = saved
     for rep in range(reps):
         _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes,
                     sonar)
@@ -101,12 +96,19 @@ def main(argv=None) -> int:
     w = Worlds(load_map(a.map), parse_team("homogeneous", 6), 1, seed=1)
     w.step(a.iterations)
     b = 0
+    R, P, Q, V, M, K, Wb, H, E, S, params = (w.R[b], w.P[b], w.Q[b], w.V[b], w.M[b], w.K[b], w.W[b], w.H[b], w.E[b],
+                                             w.S[b], w.params[b])
+    sight, index = geometry.line_of_sight_table(w.obstacles, w.wp)
+    near, near_at = w.near_tables()
+    order, xs = sensing.mine_index(M)
+    blobs, echoes, sonar = sensing.new_scratch(w.N, K.shape[0], M.shape[0], w.obstacles.shape[0])
+    saved = (R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy())
+    tables = (w.obstacles, sight, index, near, near_at, w.wp, params, order, xs, blobs, echoes, sonar)
     args = {
-        "sense (blobs + echoes + percept)": lambda r: _sense(w.R[b], w.P[b], w.M[b], w.K[b], w.W[b], w.obstacles, w.wp,
-                                                             w.params[b], r),
-        "decide (robot_step)": lambda r: _decide(w.R[b], w.P[b], w.Q[b], w.V[b], w.params[b], w.S[b], r),
+        "sense (blobs + echoes + percept)": lambda r: _sense(R, P, M, K, Wb, *tables, r),
+        "decide (robot_step)": lambda r: _decide(R, saved[0], P, Q, V, params, S, r),
         "world rules (move, magnet, markers, enemy, hazards)": lambda r: _physics(
-            w.R[b], w.M[b], w.K[b], w.W[b], w.H[b], w.E[b], w.S[b], w.obstacles, w.wp, r),
+            R, M, K, Wb, H, E, S, w.obstacles, w.wp, near, near_at, saved, r),
     }
     for f in args.values():
         f(10)
@@ -118,10 +120,9 @@ def main(argv=None) -> int:
         t0 = time.perf_counter()
         f(a.reps)
         rows.append((name, (time.perf_counter() - t0) / a.reps / w.N * 1e9))
-    _world_alone(w.R[b], w.P[b], w.M[b], w.K[b], w.W[b], w.H[b], w.E[b], w.S[b], w.obstacles, w.wp, w.params[b], 10)
+    _world_alone(R, P, M, K, Wb, H, E, S, *tables, saved, 10)
     t0 = time.perf_counter()
-    _world_alone(w.R[b], w.P[b], w.M[b], w.K[b], w.W[b], w.H[b], w.E[b], w.S[b], w.obstacles, w.wp, w.params[b],
-                 a.reps)
+    _world_alone(R, P, M, K, Wb, H, E, S, *tables, saved, a.reps)
     alone = (time.perf_counter() - t0) / a.reps / w.N * 1e9
     total = sum(ns for _, ns in rows)
     print(f"# {a.map}, homogeneous team of 6, state after {a.iterations} iterations, single thread")

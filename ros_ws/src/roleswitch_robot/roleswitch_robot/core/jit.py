@@ -39,11 +39,14 @@ set_cache_scope()
 #
 # Two decorators. numba's own inlining (inline="always") copies a function's IR into
 # every caller before typing: it lets LLVM optimise across the many small array-taking
-# helpers and spares each call its reference counting (calls measured 4x slower overall).
-# But inlining everything made the engine one function that took ~7 min and ~5.6 GB to
-# compile (docs/PERFORMANCE.md, compile time). So:
+# helpers and spares each call its reference counting (with none of it the engine ran 4x
+# slower). Inlined all the way up into the parallel loop, though, the engine was one huge
+# function: ~7 min and ~5.6 GB to compile (docs/PERFORMANCE.md, compile time). So:
 # - `njit`: inlined into its callers: the small helpers (the default);
-# - `njit_once`: compiled once and called: the few big blocks, each run once per robot or
-#   per world and iteration, whose copies made the compile time.
+# - `njit_once`: compiled once and called, for a big block run once per world and
+#   iteration (world_iteration). It is compiled without numba's reference counting
+#   (_nrt=False): it allocates nothing, and the incref/decref of every array slice in
+#   it (free inside a parallel loop's body, where arrays carry no reference count) would
+#   otherwise cost 60 % of its time. numba refuses to compile it if it ever allocates.
 njit = numba.njit(cache=True, nogil=True, inline="always")
-njit_once = numba.njit(cache=True, nogil=True)
+njit_once = numba.njit(cache=True, nogil=True, _nrt=False)

@@ -7,13 +7,11 @@ robot i+1 senses the same world as robot i. Each world touches only its own rows
 own random streams, so a world's run does not depend on the batch it is stepped in, nor
 on thread scheduling. The arrays are those of state.Worlds (its docstring is the glossary).
 
-Why every work array of a world is a slice of one allocated before the parallel loop:
-numba passes the arrays of a parallel loop's body without a reference count, and so all
-their slices; an array allocated inside the body has one, and every call that takes it
-pays two atomic updates (measured: 60 % of the time when world_iteration was a call and
-its scratch was allocated per world). With slices only, the calls below are cheap, which
-is what lets world_iteration, perceive and robot_step be compiled once each instead of
-inlined into one huge function (docs/PERFORMANCE.md, compile time).
+world_iteration is compiled once (jit.njit_once: no reference counting, so it may not
+allocate) and called from the parallel loop, instead of being inlined into it: the
+parallel loop's passes over the whole inlined engine were most of its compile time. So
+every work array of a world (sensing's scratch, the near tables, the mine index) is a
+slice of one allocated before the loop.
 """
 from __future__ import annotations
 
@@ -24,13 +22,13 @@ from roleswitch_robot.core.layout import R_EV_DELIVERED, R_EV_FIXED, R_EV_REPAIR
 from roleswitch_robot.core.robot import robot_step
 
 from .geometry import line_of_sight_table, near_reach
-from .jit import njit
+from .jit import njit_once
 from .layout import EV_DROPPED, W_DONE, W_ITER, WP_FROZEN_COMMANDS
 from .rules import apply_rules
 from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
 
 
-@njit
+@njit_once
 def world_iteration(R, P, Q, V, M, K, Wb, H, E, S, obstacles, sight, index, near, near_at, wp, params,
                     mine_order, mine_xs, blobs, echoes, sonar) -> None:
     """One iteration of one world (arrays are that world's slices); E gets its events.
