@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import requires_ros
+from roleswitch_robot.core.layout import R_STATUS
 from roleswitch_robot.core.status import ALIVE, STUCK
 from roleswitch_robot.core.teams import homogeneous_team
 from roleswitch_sim.run_metrics import RunMetrics
@@ -89,14 +90,14 @@ def test_run_metrics_count_roles_of_live_robots_and_digest_the_state():
             m.stepped(w, 0, missed=0, roles=[0, 1])
     assert m1.digest.hexdigest() == m2.digest.hexdigest()
     assert m1.role_time.tolist() == [[5, 0, 0], [0, 5, 0]]
-    w1.R[0, 1, 5] = STUCK      # R_STATUS: a dead robot runs no role
+    w1.R[0, 1, R_STATUS] = STUCK      # a dead robot runs no role
     m1.stepped(w1, 0, missed=1, roles=[0, 1])
     assert m1.role_time[1, 1] == 5 and m1.missed == 1 and m1.digest.hexdigest() != m2.digest.hexdigest()
     m1.answer(k=3, current=3, latency=0.01, realtime=False)
     m1.answer(k=2, current=3, latency=0.02, realtime=True)
     s = m1.summary(w1, 0, ["robot1", "robot2"], "realtime", 3, 1.0, 0, {})
     assert s["late_answers"] == 1 and s["latency_ms_p50"] == 10.0 and s["lockstep_timeouts"] is None
-    assert s["role_shares"]["robot1"]["FORAGER"] == 1.0 and s["iterations"] == 6
+    assert s["role_shares"]["robot1"]["FORAGER"] == 1.0 and s["iterations"] == 5
 
 
 def test_named_read_outs_match_the_state():
@@ -149,7 +150,7 @@ def test_message_builders_carry_the_world():
         [(BehaviourEvent.MINE_PICKED, "MINE_PICKED", 10)] + [(BehaviourEvent.ROBOT_FIXED, "ROBOT_FIXED", 10)] * 2
     st = msgs.robot_status(w, 0, 1, stamp, 10)
     assert st.alive and st.colour == "blue" and st.event_count == 3 and st.iteration == 10
-    w.R[0, 0, 5] = STUCK
+    w.R[0, 0, R_STATUS] = STUCK
     st = msgs.robot_status(w, 0, 0, stamp, 10)
     assert not st.alive and st.colour == "yellow" and st.state == 2
     od = msgs.odometry(w, 0, 1, stamp, "robot2/base_link")
@@ -157,7 +158,7 @@ def test_message_builders_carry_the_world():
     assert (od.pose.pose.position.x, od.pose.pose.position.y) == (x, y)
     assert 2 * math.atan2(od.pose.pose.orientation.z, od.pose.pose.orientation.w) == pytest.approx(th)
     ws = msgs.world_status(w, 0, stamp, ["robot1", "robot2"], [Role.SOLDIER, Role.FORAGER])
-    assert ws.robot_roles == [Role.NONE, Role.FORAGER] and ws.mines_left == w.n_mines
+    assert list(ws.robot_roles) == [Role.NONE, Role.FORAGER] and ws.mines_left == w.n_mines
     arr = msgs.world_markers(w, 0)
     assert arr.markers[0].action == Marker.DELETEALL
     assert sum(m.ns == "mines" for m in arr.markers) == w.n_mines

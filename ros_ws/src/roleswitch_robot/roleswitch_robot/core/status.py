@@ -10,4 +10,4 @@ COLOURS = ("blue", "yellow", "yellow")   # what the robot shows: yellow while de
 
 
 def is_alive(status: float) -> bool:
-    return status == ALIVE
+    return bool(status == ALIVE)
