@@ -162,3 +162,22 @@ def test_message_builders_carry_the_world():
     arr = msgs.world_markers(w, 0)
     assert arr.markers[0].action == Marker.DELETEALL
     assert sum(m.ns == "mines" for m in arr.markers) == w.n_mines
+
+
+@requires_ros
+@pytest.mark.parametrize("param, value, says", [
+    ("enemy", "telepathy", "parameter enemy must be one of scripted, teleop, got 'telepathy'"),
+    ("mode", "fast", "parameter mode must be one of lockstep, realtime, got 'fast'"),
+    ("stuck_at", "['robot9:10']", "parameter stuck_at: expected 'robotN:ITERATION' with N in 1..2"),
+    ("resend", "-1.0", "parameter resend must be a positive number, got -1.0"),
+])
+def test_world_sim_refuses_a_bad_parameter_in_one_line(param, value, says):
+    import subprocess
+    import sys
+
+    from conftest import RS_RUN
+    out = subprocess.run([sys.executable, str(RS_RUN), "roleswitch_sim", "world_sim", "--ros-args", "-p",
+                          f"{param}:={value}"], capture_output=True, text=True, timeout=60)
+    assert out.returncode != 0
+    assert says in out.stderr + out.stdout, out.stderr[-2000:]
+    assert "Traceback" not in out.stderr

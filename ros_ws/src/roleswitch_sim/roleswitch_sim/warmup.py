@@ -17,8 +17,8 @@ import numpy as np
 from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.states import N_STATES
 
-COLD_ENGINE_SECONDS = 120     # about what the engine takes to compile on a cold cache here (PERFORMANCE.md)
-COLD_NODES_SECONDS = 60       # the node kernels
+COLD_ENGINE_SECONDS = 45      # about what the engine takes to compile on a cold cache here (PERFORMANCE.md)
+COLD_NODES_SECONDS = 25       # the node kernels and robot_step
 
 
 def warm() -> float:

@@ -1,4 +1,4 @@
-"""experiments: regenerate the paper's results (PAPER.md §6-§7) with the fast engine.
+"""experiments: regenerate the paper's results (docs/PAPER.md §6-§7) with the fast engine.
 
     ros2 run roleswitch_sim experiments {teams,tune,tuned,sweep,policy,all}
         [--maps 1,2,...] [--trials N] [--training-trials N] [--seed S] [--out DIR]
@@ -24,7 +24,7 @@ from roleswitch_robot.files import atomic_path
 
 from ..world.maps import MapError, load_map
 from . import grid, report
-from .runner import RunStore, execute, local_pool, task_hash
+from .runner import RunStore, ensure_engine, execute, local_pool, task_hash
 
 SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "policy", "all", "report")
 FULL = {"trials": 5, "training_trials": 5}
@@ -99,6 +99,8 @@ def _run(tasks, store: RunStore, a, desc: str, pool=None) -> None:
         print(f"{desc}: all {len(tasks)} configurations already in {store.path}", flush=True)
     if not todo:
         return
+    if not a.scheduler:
+        ensure_engine()      # before the progress bar: a cold compile says so and takes a while
     update, close = _progress(sum(t.trials for t in todo), desc)
     try:
         execute(todo, store, workers=a.workers, scheduler=a.scheduler, progress=update, pool=pool)

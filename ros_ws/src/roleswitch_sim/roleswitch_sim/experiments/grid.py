@@ -1,4 +1,4 @@
-"""The paper's experiments as lists of tasks (PAPER.md §6-§7), full-sized or --quick.
+"""The paper's experiments as lists of tasks (docs/PAPER.md §6-§7), full-sized or --quick.
 
     teams   Figure 5: het_3_1_2, het_2_2_2, homogeneous, qlearn (untuned) on each map
     tune    Table 2: learning rate x exploration rate x exploration decay, per map
@@ -30,7 +30,7 @@ QUICK_TUNE = ((0.1, 0.3), (0.1, 0.3), (0.1, 0.99))
 SWEEP_REWARDS = ("R1", "R2", "R3", "R4", "R5")
 SWEEP_SIZES = (2, 4, 6, 8, 10, 12)
 QUICK_SWEEP_SIZES = (2, 6)
-# The untuned Q-learning team: MissionLab QLEARN's demo values (PAPER.md §4).
+# The untuned Q-learning team: MissionLab QLEARN's demo values (docs/PAPER.md §4).
 UNTUNED = (0.1, 0.1, 1.0)
 
 

@@ -11,7 +11,7 @@ from roleswitch_robot.core.policy import save_policy
 from roleswitch_robot.core.roles import ROLES
 from roleswitch_robot.core.states import COMMON_STATES, FEASIBLE_STATES
 
-# PAPER.md §6: share of states in which each role is chosen (robot 1 all / common, robot 2 all / common) [%]
+# docs/PAPER.md §6: share of states in which each role is chosen (robot 1 all / common, robot 2 all / common) [%]
 PAPER_SHARES = {
     "FORAGER": (18.5, 25.0, 51.9, 66.7),
     "MECHANIC": (37.0, 41.7, 22.2, 8.3),

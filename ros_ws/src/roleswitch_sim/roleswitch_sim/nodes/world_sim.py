@@ -39,75 +39,28 @@ from roleswitch_robot.core.events import EV_DELIVERED, EV_FIXED, EV_INTERCEPTED,
 from roleswitch_robot.core.teams import homogeneous_team
 from roleswitch_robot.files import atomic_path
 from roleswitch_robot.nodes.convert import bgr_to_image, sonar_to_cloud, stamp_of
-from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
+from roleswitch_robot.nodes.spin import run_node
 from roleswitch_robot.vision import Camera, load_palette
 
 from ..run_metrics import RunMetrics
-from ..stepping import MODES, StepClock
+from ..stepping import StepClock
 from ..vision.render import Effects, Renderer, render_robot_view
-from ..world.maps import MapError, load_map
 from ..world.picture import TrailRecorder, draw_world
 from ..world.state import Worlds
 from . import world_messages as msgs
 from .robot_io import RobotIO
+from .world_sim_params import read_parameters
 
 DT = 0.1     # [s] of sim time per iteration (the stamps, /clock)
 LOGGED_EVENTS = {EVENT_NAMES[e] for e in (EV_DELIVERED, EV_FIXED, EV_INTERCEPTED, EV_KILLED, EV_STUCK)}
-
-PARAMETERS = (   # name, default (its type is the parameter's), description
-    ("map", "lab", "map name or YAML path"), ("robots", 2, "number of robots (/robot1..N)"),
-    ("mode", "lockstep", "lockstep | realtime"), ("rate_hz", 10.0, "[Hz] realtime step rate"),
-    ("lockstep_timeout", 0.5, "[s] step anyway when a robot has not answered"),
-    ("resend", 0.1, "[s] lockstep: re-send the sensors of an unanswered iteration"),
-    ("cmd_vel_timeout", 0.6, "[s] realtime: stop a robot whose cmd_vel went silent (RosAria 0.6 s)"),
-    ("seed", 1, "random seed of the world"), ("enemy", "scripted", "scripted | teleop (/enemy/cmd_vel)"),
-    ("camera_width", 320, "[px]"), ("camera_height", 240, "[px]"),
-    ("camera_hfov", math.degrees(Camera().hfov), "[deg] horizontal field of view"),
-    ("image_noise", 2.0, "[grey levels] sensor noise of rendered images"),
-    ("palette", "", "palette YAML ('' = installed default)"),
-    ("max_iterations", 1_000_000, "hard cap of the run"), ("time_limit", 0.0, "[s] wall; 0 = none"),
-    ("exit_on_finish", False, "shut down when the run ends"),
-    ("startup_timeout", 60.0, "[s] wait this long for every robot's first answer before running"),
-    ("stuck_at", [""], "scripted hazards, e.g. ['robot2:300']: robot2 gets stuck at iteration 300"),
-    ("out_dir", "", "write summary.json and run.png here when the run ends ('' = no files)"),
-    ("camera_participants", True, "publish each robot's camera from its own DDS participant"),
-)
-
-
-def parse_stuck_at(items: list[str], n: int) -> dict[int, int]:
-    """['robot2:300', ...] -> {robot index: iteration of its scripted hazard}."""
-    out = {}
-    for item in items:
-        name, _, it = item.partition(":")
-        idx = int(name[5:]) - 1 if name.startswith("robot") and name[5:].isdigit() else -1
-        if not (0 <= idx < n and it.isdigit()):
-            raise ValueError(f"expected 'robotN:ITERATION' with N in 1..{n}, got {item!r}")
-        out[idx] = int(it)
-    return out
-
 
 class WorldSim(Node):
     driver_topics = ("/enemy/cmd_vel", "/world_markers")     # a teleop node's, RViz's
 
     def __init__(self) -> None:
         super().__init__("world_sim")
-        for name, default, text in PARAMETERS:
-            self.declare_parameter(name, default, param_descriptor(description=text))
-        p = {name: typed_param(self, name, list if isinstance(default, list) else type(default))
-             for name, default, _ in PARAMETERS}
-        try:
-            self.spec = load_map(p["map"])
-        except MapError as e:
-            raise SystemExit(f"world_sim: parameter map: {e}") from None
-        self.n = p["robots"]
-        if not 1 <= self.n <= 50:
-            raise SystemExit(f"world_sim: parameter robots must be in 1..50, got {self.n}")
-        if p["mode"] not in MODES:
-            raise SystemExit(f"world_sim: parameter mode must be lockstep or realtime, got {p['mode']!r}")
-        try:
-            self.stuck_at = parse_stuck_at([str(x) for x in p["stuck_at"] if x], self.n)
-        except ValueError as e:
-            raise SystemExit(f"world_sim: parameter stuck_at: {e}") from None
+        p = read_parameters(self)
+        self.spec, self.n, self.stuck_at = p["map"], p["robots"], p["stuck_at"]
         self.mode, self.seed, self.max_iterations = p["mode"], p["seed"], p["max_iterations"]
         self.teleop = p["enemy"] == "teleop"
         self.exit_on_finish, self.out_dir = p["exit_on_finish"], p["out_dir"]

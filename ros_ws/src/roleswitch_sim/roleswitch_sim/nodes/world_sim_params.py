@@ -1,0 +1,73 @@
+"""world_sim's parameters: declared with descriptors, read once at start-up, checked; a
+bad value stops the node with one line naming the parameter and the value."""
+from __future__ import annotations
+
+import math
+
+from rclpy.node import Node
+
+from roleswitch_robot.nodes.spin import param_descriptor, typed_param
+from roleswitch_robot.vision import Camera
+
+from ..stepping import MODES
+from ..world.maps import MapError, load_map
+
+ENEMIES = ("scripted", "teleop")
+
+PARAMETERS = (   # name, default (its type is the parameter's), description
+    ("map", "lab", "map name or YAML path"), ("robots", 2, "number of robots (/robot1..N)"),
+    ("mode", "lockstep", "lockstep | realtime"), ("rate_hz", 10.0, "[Hz] realtime step rate"),
+    ("lockstep_timeout", 0.5, "[s] step anyway when a robot has not answered"),
+    ("resend", 0.1, "[s] lockstep: re-send the sensors of an unanswered iteration"),
+    ("cmd_vel_timeout", 0.6, "[s] realtime: stop a robot whose cmd_vel went silent (RosAria 0.6 s)"),
+    ("seed", 1, "random seed of the world"), ("enemy", "scripted", "scripted | teleop (/enemy/cmd_vel)"),
+    ("camera_width", 320, "[px]"), ("camera_height", 240, "[px]"),
+    ("camera_hfov", math.degrees(Camera().hfov), "[deg] horizontal field of view"),
+    ("image_noise", 2.0, "[grey levels] sensor noise of rendered images"),
+    ("palette", "", "palette YAML ('' = installed default)"),
+    ("max_iterations", 1_000_000, "hard cap of the run"), ("time_limit", 0.0, "[s] wall; 0 = none"),
+    ("exit_on_finish", False, "shut down when the run ends"),
+    ("startup_timeout", 60.0, "[s] wait this long for every robot's first answer before running"),
+    ("stuck_at", [""], "scripted hazards, e.g. ['robot2:300']: robot2 gets stuck at iteration 300"),
+    ("out_dir", "", "write summary.json and run.png here when the run ends ('' = no files)"),
+    ("camera_participants", True, "publish each robot's camera from its own DDS participant"),
+)
+
+
+def parse_stuck_at(items: list[str], n: int) -> dict[int, int]:
+    """['robot2:300', ...] -> {robot index: iteration of its scripted hazard}."""
+    out = {}
+    for item in items:
+        name, _, it = item.partition(":")
+        idx = int(name[5:]) - 1 if name.startswith("robot") and name[5:].isdigit() else -1
+        if not (0 <= idx < n and it.isdigit()):
+            raise ValueError(f"expected 'robotN:ITERATION' with N in 1..{n}, got {item!r}")
+        out[idx] = int(it)
+    return out
+
+
+def read_parameters(node: Node) -> dict:
+    """Declare and read every parameter; `map` comes back as the loaded MapSpec and
+    `stuck_at` as {robot index: iteration}."""
+    for name, default, text in PARAMETERS:
+        node.declare_parameter(name, default, param_descriptor(description=text))
+    p = {name: typed_param(node, name, list if isinstance(default, list) else type(default))
+         for name, default, _ in PARAMETERS}
+    where = f"{node.get_name()}: parameter"
+    try:
+        p["map"] = load_map(p["map"])
+    except MapError as e:
+        raise SystemExit(f"{where} map: {e}") from None
+    if not 1 <= p["robots"] <= 50:
+        raise SystemExit(f"{where} robots must be in 1..50, got {p['robots']}")
+    for name, allowed in (("mode", MODES), ("enemy", ENEMIES)):
+        if p[name] not in allowed:
+            raise SystemExit(f"{where} {name} must be one of {', '.join(allowed)}, got {p[name]!r}")
+    for name in ("rate_hz", "lockstep_timeout", "resend", "cmd_vel_timeout", "startup_timeout"):
+        if not (math.isfinite(p[name]) and p[name] > 0):
+            raise SystemExit(f"{where} {name} must be a positive number, got {p[name]!r}")
+    try:
+        p["stuck_at"] = parse_stuck_at([str(x) for x in p["stuck_at"] if x], p["robots"])
+    except ValueError as e:
+        raise SystemExit(f"{where} stuck_at: {e}") from None
+    return p
