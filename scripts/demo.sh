@@ -16,11 +16,21 @@ while [ $# -gt 0 ]; do
     *) echo "demo.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
+# A folder of an earlier demo (it holds the marker file) is replaced; any other non-empty
+# folder is a user's and is never deleted.
+MARK=.roleswitch-demo-output
+if [ -e "$OUT" ] && [ ! -d "$OUT" ]; then
+  echo "demo.sh: --out $OUT exists and is not a folder: not touching it" >&2; exit 2
+fi
+if [ -d "$OUT" ] && [ -n "$(ls -A "$OUT")" ] && [ ! -f "$OUT/$MARK" ]; then
+  echo "demo.sh: --out $OUT is a non-empty folder that no demo wrote: not deleting it (choose another --out)" >&2
+  exit 2
+fi
 bash "$ROOT/scripts/setup.sh"
 # shellcheck source=/dev/null
 source "$ROOT/scripts/env.sh"
 python -m roleswitch_sim.warmup
-rm -rf "$OUT"; mkdir -p "$OUT"
+rm -rf "$OUT"; mkdir -p "$OUT"; : > "$OUT/$MARK"
 bash "$ROOT/scripts/sim.sh" --map lab --robots 2 --policy "$ROOT/policies" --learning false --mode lockstep \
   --seed "$SEED" --out "$OUT" --record "$OUT/demo.mcap" --time-limit "$LIMIT" --exit-on-finish
 python - "$OUT" <<'PY'

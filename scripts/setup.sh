@@ -17,9 +17,9 @@ say() { echo "setup: $*"; }
 
 # --- prerequisites: one clear line each, before anything can fail obscurely ---------
 PY=${PYTHON:-python3}
-command -v "$PY" >/dev/null 2>&1 || die "no python3 found: install Python 3.10-3.12 (Debian: apt-get install python3 python3-venv python3-dev)"
-"$PY" -c 'import sys; sys.exit(0 if (3,10) <= sys.version_info[:2] <= (3,12) else 1)' \
-  || die "$("$PY" -V 2>&1) is not supported: the ROS 2 Jazzy wheels exist for Python 3.10-3.12"
+command -v "$PY" >/dev/null 2>&1 || die "no python3 found: install Python 3.11-3.12 (Debian: apt-get install python3 python3-venv python3-dev)"
+"$PY" -c 'import sys; sys.exit(0 if (3,11) <= sys.version_info[:2] <= (3,12) else 1)' \
+  || die "$("$PY" -V 2>&1) is not supported: the ROS 2 Jazzy wheels exist for Python 3.10-3.12 and the pinned numpy and matplotlib need 3.11 or newer"
 "$PY" -c 'import venv, ensurepip' 2>/dev/null || die "python venv support is missing: apt-get install python3-venv"
 command -v cmake >/dev/null 2>&1 || die "cmake not found: apt-get install cmake"
 command -v cc >/dev/null 2>&1 || command -v gcc >/dev/null 2>&1 || die "no C compiler found: apt-get install build-essential"

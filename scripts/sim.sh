@@ -41,10 +41,11 @@ source "$ROOT/scripts/env.sh"
 mkdir -p "$OUT/logs"
 PARAMS="$ROOT/ros_ws/src/roleswitch_robot/roleswitch_robot/config/robot.yaml"
 if command -v ros2 >/dev/null 2>&1; then RUN=(ros2 run); else RUN=("$ROOT/scripts/rs-run"); fi
-PIDS=()
+PIDS=(); NAMES=()
 
-start() {   # start NAME LOG CMD...: one node, in its own process group, PID recorded
-  local log="$OUT/logs/$1.log"; shift
+start() {   # start NAME CMD...: one node, in its own process group, PID and name recorded
+  local log="$OUT/logs/$1.log"
+  NAMES+=("$1"); shift
   setsid "$@" >"$log" 2>&1 &
   PIDS+=("$!")
 }
@@ -59,7 +60,8 @@ stop_all() {
   for pid in "${PIDS[@]}"; do kill -KILL -- "-$pid" 2>/dev/null || true; done
   wait 2>/dev/null || true
 }
-trap stop_all INT TERM EXIT
+trap stop_all EXIT
+trap 'stop_all; echo "sim.sh: stopped (interrupted)"; exit 130' INT TERM   # Ctrl-C: stop exactly what was started
 
 SIM_ARGS=(-p "map:=$MAP" -p "robots:=$ROBOTS" -p "mode:=$MODE" -p "rate_hz:=$RATE" -p "seed:=$SEED"
           -p "enemy:=$ENEMY" -p "time_limit:=$TIME_LIMIT" -p "max_iterations:=$MAX_ITERATIONS" -p "exit_on_finish:=$EXIT_ON_FINISH" -p "out_dir:=$OUT")
@@ -87,7 +89,29 @@ for i in $(seq 1 "$ROBOTS"); do
   start "robot${i}_behaviour" "${RUN[@]}" roleswitch_robot behaviour "${COMMON[@]}"
 done
 echo "sim.sh: map $MAP, $ROBOTS robots, $MODE; ${#PIDS[@]} processes (PIDs ${PIDS[*]}); logs in $OUT/logs"
-# run until world_sim ends (--exit-on-finish / --time-limit) or Ctrl-C
-while kill -0 "$SIM_PID" 2>/dev/null; do sleep 0.5; done
+# run until world_sim ends (--exit-on-finish / --time-limit) or Ctrl-C; say at once when
+# any other process ends on its own (a crashed node), and exit non-zero for either
+FAILED=0
+declare -A ENDED=()
+check_nodes() {
+  local k pid rc
+  for k in "${!PIDS[@]}"; do
+    pid=${PIDS[$k]}
+    [ "$pid" = "$SIM_PID" ] && continue
+    if [ -z "${ENDED[$pid]:-}" ] && ! kill -0 "$pid" 2>/dev/null; then
+      rc=0; wait "$pid" 2>/dev/null || rc=$?
+      ENDED[$pid]=1; FAILED=1
+      echo "sim.sh: ${NAMES[$k]} (PID $pid) ended by itself with exit code $rc; log: $OUT/logs/${NAMES[$k]}.log" >&2
+    fi
+  done
+}
+while kill -0 "$SIM_PID" 2>/dev/null; do check_nodes; sleep 0.5; done
+check_nodes
+SIM_RC=0; wait "$SIM_PID" 2>/dev/null || SIM_RC=$?
 stop_all
+if [ "$SIM_RC" != 0 ]; then
+  echo "sim.sh: world_sim (PID $SIM_PID) exited with code $SIM_RC; log: $OUT/logs/world_sim.log" >&2
+  exit 1
+fi
+[ "$FAILED" = 0 ] || { echo "sim.sh: stopped; a node had ended early (above)" >&2; exit 1; }
 echo "sim.sh: stopped"

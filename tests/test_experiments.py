@@ -162,3 +162,43 @@ def test_dask_local_cluster_gives_the_same_runs_as_the_local_pool(tmp_path):
         assert r.returncode == 0, r.stderr[-3000:]
     assert without_wall(tmp_path / "pool" / "runs.jsonl") == without_wall(tmp_path / "dask" / "runs.jsonl")
     assert len(without_wall(tmp_path / "dask" / "runs.jsonl")) == 4 * 2
+
+
+def _children(pid: int) -> set[int]:
+    try:
+        return {int(c) for c in open(f"/proc/{pid}/task/{pid}/children").read().split()}
+    except OSError:
+        return set()
+
+
+def test_pool_workers_end_when_experiments_is_killed(tmp_path):
+    import os
+    import signal
+    import time
+    parent = subprocess.Popen([sys.executable, str(RS_RUN), "roleswitch_sim", "experiments", "sweep", "--maps", "2",
+                               "--trials", "3", "--workers", "2", "--out", str(tmp_path / "out")],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    workers: set[int] = set()
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and len(workers) < 2:     # rs-run execs python: its children
+            workers = {c for c in _children(parent.pid)
+                       if "spawn_main" in open(f"/proc/{c}/cmdline").read().replace("\0", " ")}
+            time.sleep(0.2)
+        assert len(workers) >= 2, "the pool never started"
+        os.kill(parent.pid, signal.SIGKILL)
+        parent.wait()
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and any(os.path.exists(f"/proc/{w}") for w in workers):
+            time.sleep(0.2)
+        alive = [w for w in workers if os.path.exists(f"/proc/{w}")]
+        assert not alive, f"orphaned workers {alive}"
+    finally:
+        for w in workers:           # whatever is left of what this test started
+            try:
+                os.kill(w, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait()

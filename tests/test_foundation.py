@@ -157,3 +157,13 @@ def test_every_message_type_round_trips_between_namespaces(processes, rclpy_cont
         executor.shutdown()
         node.destroy_node()
     assert rclpy.ok(context=rclpy_context)
+
+
+def test_demo_never_deletes_a_folder_it_did_not_write(tmp_path):
+    mine = tmp_path / "thesis"
+    mine.mkdir()
+    (mine / "chapter1.tex").write_text("precious")
+    out = subprocess.run(["bash", str(ROOT / "scripts" / "demo.sh"), "--out", str(mine)], capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 2 and "not deleting it" in out.stderr, out.stderr
+    assert (mine / "chapter1.tex").read_text() == "precious"

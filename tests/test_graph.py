@@ -280,7 +280,7 @@ def test_policy_transfer_role_selector_decides_as_the_engine(processes, rclpy_co
     w = Worlds(spec, qlearn_team(2), 1, seed=9, params=frozen)
     w.Q[0, 0] = q
     bits, engine_roles = [], []
-    while len(bits) < 1500 and not w.W[0, 1]:
+    while len(bits) < 1500 and not w.done[0]:
         had_event = w.R[0, 0, R_EV_DELIVERED] + w.R[0, 0, R_EV_FIXED] + w.R[0, 0, R_EV_REPAIRED] > 0
         if had_event or w.R[0, 0, R_STATUS] != 0:
             break                               # the trigger-only replay below has no events or deaths
@@ -364,3 +364,39 @@ def test_sim_sh_records_mcap_and_ctrl_c_stops_exactly_its_processes(tmp_path):
     for t in ("/world_status", "/robot1/cmd_vel", "/robot2/pose", "/robot1/blobs", "/robot2/role",
               "/robot1/camera/image_raw", "/robot2/sonar/cloud"):
         assert topics.get(t, 0) > 0, (t, topics)
+
+
+def test_sim_sh_reports_a_dead_node_and_fails_when_world_sim_is_killed(tmp_path):
+    import re
+    import subprocess
+    out = tmp_path / "sim"
+    proc = subprocess.Popen(["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "1", "--composed",
+                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True)
+    pids: list[int] = []
+    try:
+        line = proc.stdout.readline()
+        pids = [int(p) for p in re.search(r"PIDs ([\d ]+)\)", line).group(1).split()]
+        world, robot = pids
+        log = out / "logs" / "world_sim.log"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and "every robot answered" not in (log.read_text() if log.exists() else ""):
+            time.sleep(0.5)
+        os.kill(robot, signal.SIGKILL)                      # a node crashes: said at once
+        said = ""
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and "robot1" not in said:
+            said += proc.stdout.readline()
+        assert f"robot1 (PID {robot}) ended by itself with exit code 137" in said, said
+        os.kill(world, signal.SIGKILL)                      # the world dies: sim.sh fails
+        rest = proc.communicate(timeout=30)[0]
+        assert proc.returncode == 1 and f"world_sim (PID {world}) exited with code 137" in rest, rest
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+        for pid in pids:
+            try:
+                os.killpg(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass

@@ -422,14 +422,14 @@ def test_visited_map_cells_wrap_like_a_modulo():
     """past_cell and avoid_past's neighbours wrap without integer division: the same cells."""
     from roleswitch_robot.core.layout import R_TH, R_X, R_Y, VISITED_CELLS
     from roleswitch_robot.core.params import P_PAST_CELL, RobotParams
-    from roleswitch_robot.core.schemas import _wrap, avoid_past, past_cell
+    from roleswitch_robot.core.schemas import avoid_past, past_cell, wrap_cell
     params = RobotParams().array()
     cell, n = params[P_PAST_CELL], VISITED_CELLS
     for x in np.linspace(-3 * n * cell, 3 * n * cell, 997):
         i, j = past_cell(x, -x, params, n)
         assert (i, j) == (int(math.floor(x / cell)) % n, int(math.floor(-x / cell)) % n)
     for i in range(-n, 2 * n):
-        assert _wrap(i, n) == i % n
+        assert wrap_cell(i, n) == i % n
     # the push away from visited cells is the same at an edge cell as in the middle
     rng = np.random.default_rng(1)
     visited = rng.integers(0, 50, (n, n)).astype(np.uint16)

@@ -67,7 +67,7 @@ from roleswitch_sim.world.layout import (
     WP_SONAR_RANGE,
     WP_WIDTH,
 )
-from roleswitch_sim.world.maps import MAP_NAMES, MapError, load_map, parse_map
+from roleswitch_sim.world.maps import MAP_NAMES, MAPS_DIR, MapError, load_map, parse_map
 from roleswitch_sim.world.run import results, run_to_end
 from roleswitch_sim.world.state import Worlds
 
@@ -455,3 +455,35 @@ def test_state_hashes_tell_runs_apart_and_repeat():
         w.step(300)
         runs.append(state_hash(w))
     assert runs[0] == runs[1] != runs[2]
+
+
+# ---------------------------------------------------------------- bad input, one line each
+def test_a_binary_file_as_a_map_is_refused_by_name(tmp_path):
+    p = tmp_path / "photo.yaml"
+    p.write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(MapError, match=r"photo\.yaml: not a UTF-8 text file"):
+        load_map(p)
+
+
+@pytest.mark.parametrize("what", ["base", "start"])
+def test_an_obstacle_covering_the_base_or_the_start_is_refused(tmp_path, what):
+    doc = yaml.safe_load((MAPS_DIR / "map3.yaml").read_text())
+    doc["obstacles"] = [{"x": doc[what]["x"] + 0.3, "y": doc[what]["y"], "radius": 0.5}]
+    p = tmp_path / "blocked.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    with pytest.raises(MapError, match=rf"blocked\.yaml: field 'obstacles\[0\]': .* covers the {what}"):
+        load_map(p)
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--worlds", "-2"], "--worlds must be >= 1, got -2"),
+    (["--map", "nosuchmap"], "--map: unknown map 'nosuchmap'"),
+    (["--team", "7/7"], "--team: unknown team '7/7'"),
+    (["--size", "0"], "--size must be >= 1, got 0"),
+])
+def test_the_world_cli_answers_bad_input_in_one_line(args, says):
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-m", "roleswitch_sim.world.run", *args], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 2 and says in out.stderr and "Traceback" not in out.stderr, out.stderr

@@ -17,6 +17,15 @@
   <exec_depend>roleswitch_robot</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <!-- numba, mcap, mcap-ros2-support and (optional) dask/distributed come from PyPI: requirements.txt (scripts/setup.sh installs them) -->
 
   <export>
     <build_type>ament_python</build_type>

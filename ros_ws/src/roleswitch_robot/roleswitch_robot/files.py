@@ -31,9 +31,11 @@ def atomic_path(path: str | Path, suffix: str = ".tmp") -> Iterator[Path]:
 def read_yaml(path: str | Path, error: type[Exception]) -> Any:
     """Parse a YAML file; unreadable or malformed files raise `error` naming the file."""
     try:
-        text = Path(path).read_text()
+        text = Path(path).read_text(encoding="utf-8")
     except OSError as e:
         raise error(f"{path}: cannot read: {e.strerror}") from None
+    except UnicodeDecodeError as e:
+        raise error(f"{path}: not a UTF-8 text file (byte {e.start}: {e.reason})") from None
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as e:

@@ -74,7 +74,7 @@ def wander(r: np.ndarray, params: np.ndarray, states: np.ndarray, k: int) -> tup
 
 
 @njit
-def _wrap(i: int, size: int) -> int:
+def wrap_cell(i: int, size: int) -> int:
     """i % size for i in [-size, 2 size): a compare instead of an integer division (which
     cost more than the rest of avoid_past together)."""
     if i < 0:
@@ -109,7 +109,7 @@ def avoid_past(r: np.ndarray, visited: np.ndarray, params: np.ndarray) -> tuple[
     vx = vy = 0.0
     total = 1.0
     for di, dj, ux, uy in _NEIGHBOURS:
-        c = float(visited[_wrap(i + di, n), _wrap(j + dj, n)])
+        c = float(visited[wrap_cell(i + di, n), wrap_cell(j + dj, n)])
         vx -= c * ux
         vy -= c * uy
         total += c

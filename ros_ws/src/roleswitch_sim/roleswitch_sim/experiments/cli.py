@@ -77,7 +77,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--full-tune", action="store_true",
                     help="tune over the full product of Table 2's values (32 cells per map, ~2.5x the tuning time)")
     ap.add_argument("--policies", default=None,
-                    help="where `policy` writes policy files (default: policies/, with --quick OUT/policies)")
+                    help="where `policy` writes policy files (default: OUT/policies; the shipped ones: "
+                         "--policies policies)")
     return ap
 
 
@@ -192,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
                 _run(tasks, store, a, "sweep (Fig. 7)", pool)
             elif cmd == "policy":
                 pmaps = _maps(a.maps, ("lab", "map1")) if a.command == "policy" else ("lab", maps[0])
-                pol_dir = Path(a.policies) if a.policies else (out / "policies" if a.quick else Path("policies"))
+                pol_dir = Path(a.policies) if a.policies else out / "policies"
                 pplan = dataclasses.replace(plan, maps=pmaps)
                 planned |= {task_hash(t) for t in grid.policy_tasks(pplan, pmaps)}
                 policy_text = run_policy(pplan, pmaps, store, out, pol_dir)

@@ -117,11 +117,26 @@ def _cost(task: Task) -> float:
     return (task.training_trials + 1) * task.trials * mines * (12 / max(task.team_size, 1)) ** 0.5
 
 
+def _exit_with_parent(parent_pid: int) -> None:
+    """Pool worker start-up: end this worker when the process that started it is gone (a
+    `kill -9` of `experiments` must not leave workers behind as orphans)."""
+    import threading
+    import time
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(1.0)
+        os._exit(3)
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
 def local_pool(workers: int):
-    """A process pool of single-threaded workers (spawned: no state inherited from the parent)."""
+    """A process pool of single-threaded workers (spawned: no state inherited from the
+    parent), each ending itself within a second when the parent dies."""
     import concurrent.futures as cf
     import multiprocessing as mp
-    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"))
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
+                                  initializer=_exit_with_parent, initargs=(os.getpid(),))
 
 
 def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler: str | None = None,

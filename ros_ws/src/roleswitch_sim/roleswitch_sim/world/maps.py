@@ -17,6 +17,9 @@ MAPS_DIR = Path(__file__).resolve().parent.parent / "maps"
 MAP_NAMES = ("map1", "map2", "map3", "map4", "map5", "map6", "map7", "lab")
 
 
+ROBOT_CLEARANCE = 0.5   # [m] free space an obstacle must leave around the base and the start point
+
+
 class MapError(ValueError):
     """A map file is malformed; the message names the file, the field and the value."""
 
@@ -182,6 +185,12 @@ def parse_map(data: Any, src: str = "<map>") -> MapSpec:
         o = _section(src, f"obstacles[{i}]", raw, _SECTIONS["obstacle"])
         positive(f"obstacles[{i}].radius", o["radius"])
         inside(f"obstacles[{i}]", o["x"], o["y"])
+        # a robot must be able to stand at the start and drive into the base
+        for what, (px, py) in (("base", (sec["base"]["x"], sec["base"]["y"])),
+                               ("start", (sec["start"]["x"], sec["start"]["y"]))):
+            if math.hypot(o["x"] - px, o["y"] - py) < o["radius"] + ROBOT_CLEARANCE:
+                raise _fail(src, f"obstacles[{i}]", f"disk at ({o['x']}, {o['y']}) radius {o['radius']} covers the "
+                            f"{what} at ({px}, {py}) (keep it {ROBOT_CLEARANCE} m clear)")
         obstacles.append(Obstacle(**o))
     return MapSpec(
         name=top["name"], description=top["description"], width=w, height=h,

@@ -46,17 +46,29 @@ def main(argv: list[str] | None = None) -> int:
 
     from roleswitch_robot.core.teams import parse_team
 
-    from .maps import load_map
+    from .maps import MapError, load_map
 
     ap = argparse.ArgumentParser(prog="roleswitch_sim.world.run", description="run B worlds of one map to the end")
-    ap.add_argument("--map", default="map1")
+    ap.add_argument("--map", default="map1", help="a shipped map (map1..map7, lab) or a YAML path")
     ap.add_argument("--team", default="homogeneous", help="3/1/2, 2/2/2, homogeneous, qlearn")
     ap.add_argument("--size", type=int, default=6, help="team size (homogeneous / qlearn)")
     ap.add_argument("--worlds", type=int, default=4)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--png", default=None, help="draw world 0 at the end to this PNG")
     a = ap.parse_args(argv)
-    w = Worlds(load_map(a.map), parse_team(a.team, a.size), a.worlds, seed=a.seed)
+    if a.worlds < 1:
+        ap.error(f"--worlds must be >= 1, got {a.worlds}")
+    if a.size < 1:
+        ap.error(f"--size must be >= 1, got {a.size}")
+    try:
+        spec = load_map(a.map)
+    except MapError as e:
+        ap.error(f"--map: {e}")
+    try:
+        team = parse_team(a.team, a.size)
+    except ValueError as e:
+        ap.error(f"--team: {e}")
+    w = Worlds(spec, team, a.worlds, seed=a.seed)
     t0 = time.perf_counter()
     try:
         from tqdm import tqdm
