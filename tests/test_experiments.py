@@ -202,3 +202,16 @@ def test_pool_workers_end_when_experiments_is_killed(tmp_path):
         if parent.poll() is None:
             parent.kill()
             parent.wait()
+
+
+def test_resuming_after_an_engine_change_reruns_instead_of_mixing(tmp_path, monkeypatch):
+    from roleswitch_sim.experiments import task as task_mod
+    t = Task("teams", "map3", "homogeneous", 2, 1, 2, max_iterations=300)
+    store = RunStore(tmp_path)
+    rows = run_task(t)
+    assert rows[0]["engine_version"] == task_mod.engine_version() and len(rows[0]["engine_version"]) == 12
+    store.add(t, rows)
+    assert RunStore(tmp_path).done(t)
+    seed = t.stream_seed()
+    monkeypatch.setattr(task_mod, "_ENGINE_VERSION", "0123456789ab")     # as if the engine's sources changed
+    assert not RunStore(tmp_path).done(t) and t.stream_seed() == seed    # rerun, on the same worlds

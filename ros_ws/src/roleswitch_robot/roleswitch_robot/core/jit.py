@@ -18,18 +18,24 @@ _CORE_DIR = Path(__file__).resolve().parent
 _BASE = os.environ.get("NUMBA_CACHE_DIR") or str(Path.home() / ".cache" / "roleswitch-numba")
 
 
+def source_hash(*sources: str | Path, pattern: str = "*.py") -> str:
+    """SHA-256 (hex) over the names and bytes of `sources`: files, or folders (their
+    files matching `pattern`, sorted)."""
+    h = hashlib.sha256()
+    for src in sources:
+        src = Path(src).resolve()
+        for p in (sorted(src.glob(pattern)) if src.is_dir() else [src]):
+            h.update(p.name.encode())
+            h.update(p.read_bytes())
+    return h.hexdigest()
+
+
 def set_cache_scope(*sources: str | Path) -> None:
     """Cache the functions decorated from now on under a hash of the core and of
     `sources` (files, or folders of .py files): call it before decorating functions
     that call into those files. Name only files with compiled code, so that editing
     plain Python beside them does not cost a recompile."""
-    h = hashlib.sha256()
-    for src in (_CORE_DIR, *sources):
-        src = Path(src).resolve()
-        for p in (sorted(src.glob("*.py")) if src.is_dir() else [src]):
-            h.update(p.name.encode())
-            h.update(p.read_bytes())
-    numba.config.CACHE_DIR = os.path.join(_BASE, h.hexdigest()[:16])
+    numba.config.CACHE_DIR = os.path.join(_BASE, source_hash(_CORE_DIR, *sources)[:16])
 
 
 set_cache_scope()

@@ -23,7 +23,8 @@ ORDER = ("experiment", "map", "team", "team_size", "reward_fn", "learning_rate",
 
 
 def task_hash(task: Task) -> str:
-    return hashlib.sha256(task.key().encode()).hexdigest()[:16]
+    """The resume key of runs.jsonl rows: the task and the engine's version."""
+    return hashlib.sha256(task.resume_key().encode()).hexdigest()[:16]
 
 
 def _sort_key(row: dict) -> tuple:

@@ -52,6 +52,12 @@ class Task:
         """A stable identity: same configuration, same key (and the same random streams)."""
         return json.dumps(dataclasses.asdict(self), sort_keys=True)
 
+    def resume_key(self) -> str:
+        """key() and the engine's version: a run of older code is not taken as done.
+        (The random streams come from key() alone, so the same seed still means the same
+        worlds.)"""
+        return self.key() + "|" + engine_version()
+
     def stream_seed(self) -> int:
         return int.from_bytes(hashlib.sha256(self.key().encode()).digest()[:8], "little") >> 1
 
@@ -74,6 +80,25 @@ class Task:
                                     ("exploration_decay", self.exploration_decay)) if v is not None}
             p = p.replace(**kw)
         return p
+
+
+_ENGINE_VERSION: str | None = None
+
+
+def engine_version() -> str:
+    """12 hex digits over every source that decides a run's numbers: the robot core, the
+    world package (rules, state, maps) and this module. It goes into every run row and
+    into the resume key, so resuming after an engine change reruns instead of mixing."""
+    global _ENGINE_VERSION
+    if _ENGINE_VERSION is None:
+        from pathlib import Path
+
+        from roleswitch_robot.core import jit as core_jit
+        pkg = Path(__file__).resolve().parents[1]
+        _ENGINE_VERSION = hashlib.sha256((core_jit.source_hash(Path(core_jit.__file__).parent, pkg / "world", __file__)
+                                          + core_jit.source_hash(pkg / "maps", pattern="*.yaml"))
+                                         .encode()).hexdigest()[:12]
+    return _ENGINE_VERSION
 
 
 def run_task(task: Task, return_worlds: bool = False) -> Any:
@@ -108,6 +133,6 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
             "iterations": c["result"], "cleared": c["cleared"],
             "mines_delivered": c["mines_delivered"], "mines_total": spec.mines_total,
             "deaths": c["deaths"], "repairs": c["repairs"], "intercepts": c["intercepts"],
-            "wall_s": round(wall / worlds.B, 4),
+            "engine_version": engine_version(), "wall_s": round(wall / worlds.B, 4),
         })
     return (rows, worlds) if return_worlds else rows
