@@ -75,7 +75,10 @@ if [ $FORCE = 1 ] || [ "$(cat "$VENV/.roleswitch-build" 2>/dev/null)" != "$src_h
     # shellcheck disable=SC1091
     . "$ROOT/scripts/env.sh" --no-workspace
     cd ros_ws
-    colcon build --symlink-install --event-handlers console_cohesion- summary- \
+    # our TFMessage-only tf2_msgs stands in only where no real one is installed
+    skip=()
+    if "$VENV/bin/python" -c 'import tf2_msgs.msg' 2>/dev/null; then skip=(--packages-skip tf2_msgs); fi
+    colcon build --symlink-install --event-handlers console_cohesion- summary- "${skip[@]}" \
       --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$VENV/bin/python" \
       > "$ROOT/ros_ws/build.log" 2>&1 \
       || { tail -n 40 "$ROOT/ros_ws/build.log" >&2; echo "setup: colcon build failed; full log in ros_ws/build.log" >&2; exit 1; }

@@ -122,6 +122,16 @@ def test_two_robots_deliver_a_mine_end_to_end_and_namespaces_never_cross(process
         node.create_subscription(Blobs, f"/robot{i}/blobs", lambda m, i=i: frames[i].add(m.header.frame_id), 10)
     obs.until(lambda: frames[1] and frames[2], 20)
     assert frames == {1: {"robot1/camera"}, 2: {"robot2/camera"}}
+    # every node reports its health on /diagnostics
+    from diagnostic_msgs.msg import DiagnosticArray
+    diag: dict[str, dict] = {}
+    node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: diag.update(
+        {st.name: {kv.key: kv.value for kv in st.values} | {"_level": st.level} for st in m.status}), 20)
+    want = {"/world_sim", "/robot1/behaviour", "/robot2/role_selector"}
+    assert obs.until(lambda: want <= set(diag), 10), diag.keys()
+    assert int(diag["/world_sim"]["iteration"]) > 0 and diag["/world_sim"]["lockstep_timeouts"] == "0"
+    assert float(diag["/robot1/behaviour"]["cmd_vel_hz"]) > 0 and int(diag["/robot1/behaviour"]["decisions"]) > 0
+    assert int(diag["/robot2/role_selector"]["decisions"]) >= 0 and "role" in diag["/robot2/role_selector"]
 
 
 def _run_to_the_end(processes, tmp_path, name: str, world: dict, timeout: float = 180, composed=False) -> dict:
@@ -364,6 +374,20 @@ def test_sim_sh_records_mcap_and_ctrl_c_stops_exactly_its_processes(tmp_path):
     for t in ("/world_status", "/robot1/cmd_vel", "/robot2/pose", "/robot1/blobs", "/robot2/role",
               "/robot1/camera/image_raw", "/robot2/sonar/cloud"):
         assert topics.get(t, 0) > 0, (t, topics)
+    # Foxglove / RViz can place everything: /tf and /tf_static resolve every header's frame
+    parent, frames = {}, set()
+    for m in read_ros2_messages(str(out / "rec.mcap")):
+        if m.channel.topic in ("/tf", "/tf_static"):
+            for t in m.ros_msg.transforms:
+                parent[t.child_frame_id] = t.header.frame_id
+        elif hasattr(m.ros_msg, "header") and m.ros_msg.header.frame_id:
+            frames.add(m.ros_msg.header.frame_id)
+    assert {"robot1/odom", "robot2/base_link", "robot1/camera"} <= frames, frames
+    for f in frames:
+        seen = f
+        while seen in parent and seen != "world":
+            seen = parent[seen]
+        assert seen == "world", (f, parent)
 
 
 def test_sim_sh_reports_a_dead_node_and_fails_when_world_sim_is_killed(tmp_path):

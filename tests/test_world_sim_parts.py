@@ -153,8 +153,9 @@ def test_message_builders_carry_the_world():
     w.R[0, 0, R_STATUS] = STUCK
     st = msgs.robot_status(w, 0, 0, stamp, 10)
     assert not st.alive and st.colour == "yellow" and st.state == 2
-    od = msgs.odometry(w, 0, 1, stamp, "robot2/base_link")
+    od = msgs.odometry(w, 0, 1, stamp, "robot2")
     x, y, th = w.robot_poses(0)[1]
+    assert (od.header.frame_id, od.child_frame_id) == ("robot2/odom", "robot2/base_link")
     assert (od.pose.pose.position.x, od.pose.pose.position.y) == (x, y)
     assert 2 * math.atan2(od.pose.pose.orientation.z, od.pose.pose.orientation.w) == pytest.approx(th)
     ws = msgs.world_status(w, 0, stamp, ["robot1", "robot2"], [Role.SOLDIER, Role.FORAGER])
@@ -181,3 +182,41 @@ def test_world_sim_refuses_a_bad_parameter_in_one_line(param, value, says):
     assert out.returncode != 0
     assert says in out.stderr + out.stdout, out.stderr[-2000:]
     assert "Traceback" not in out.stderr
+
+
+def _rotate(q, v):
+    """v rotated by the (x, y, z, w) quaternion q, by an independent path (the matrix)."""
+    x, y, z, w = q
+    m = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return m @ np.asarray(v, float)
+
+
+@requires_ros
+def test_transforms_link_every_frame_to_the_world_and_the_camera_looks_ahead():
+    from roleswitch_robot.nodes.convert import stamp_of
+    from roleswitch_sim.nodes import world_messages as msgs
+    w = _lab()
+    names = ["robot1", "robot2"]
+    tilt = 0.2
+    static = msgs.static_transforms(names, 0.5, tilt, stamp_of(0.0))
+    dynamic = msgs.robot_transforms(w, 0, names, stamp_of(0.1))
+    parent = {t.child_frame_id: t for t in static.transforms + dynamic.transforms}
+    for n in names:
+        for frame in (msgs.odom_frame(n), msgs.base_frame(n), msgs.camera_frame(n)):
+            f, hops = frame, 0
+            while f in parent and hops < 10:
+                f, hops = parent[f].header.frame_id, hops + 1
+            assert f == msgs.WORLD_FRAME, frame
+    cam = parent["robot1/camera"].transform
+    q = (cam.rotation.x, cam.rotation.y, cam.rotation.z, cam.rotation.w)
+    ahead = _rotate(q, (0, 0, 1))          # the optical axis (z) in base_link: forward, pitched down by tilt
+    assert ahead == pytest.approx([math.cos(tilt), 0.0, -math.sin(tilt)], abs=1e-12)
+    assert _rotate(q, (1, 0, 0)) == pytest.approx([0, -1, 0], abs=1e-12)     # image x: to the robot's right
+    assert cam.translation.z == 0.5
+    x, y, th = w.robot_poses(0)[1]
+    t = parent["robot2/base_link"].transform
+    assert (t.translation.x, t.translation.y) == (x, y)
+    assert _rotate((t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w), (1, 0, 0)) == \
+        pytest.approx([math.cos(th), math.sin(th), 0.0], abs=1e-12)

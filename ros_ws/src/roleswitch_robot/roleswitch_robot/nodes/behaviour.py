@@ -68,6 +68,7 @@ from .convert import (
     cloud_to_echoes,
     iteration_of,
 )
+from .diagnostics import OK, WARN, Rate, publish_diagnostics
 from .role_selector import LEARNER_FIELDS
 from .spin import param_descriptor, run_node, typed_param
 from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
@@ -111,6 +112,7 @@ class Behaviour(Node):
         self.cmd_wall = -math.inf           # when cmd_vel was last published
         self.magnet_sent: bool | None = None
         self.last_state: BehaviourState | None = None
+        self.odom_frame = "odom"      # marker positions are in the robot's odom frame: named by its pose
         self.sync = StampSync(("blobs", "role", "pose", "sonar", STATUS), self._iteration_ready,
                               with_events=not self.self_report, on_repeat=self._answer_again) if typed_param(self, "lockstep", bool) else None
         self.p_cmd = self.create_publisher(Twist, "cmd_vel", 10)
@@ -129,6 +131,8 @@ class Behaviour(Node):
             self.create_subscription(msg_type, topic, direct if self.sync is None else self._gather(name), qos)
         self.cmd_period = 1.0 / typed_param(self, "cmd_rate", float)
         self.create_timer(self.cmd_period, self._watchdog)
+        self.cmd_rate, self.decisions = Rate(), 0
+        publish_diagnostics(self, self._diagnostics)
 
     # ------------------------------------------------------------------ inputs
     def _gather(self, name: str):
@@ -167,6 +171,7 @@ class Behaviour(Node):
             self.get_logger().warning("pose with NaN skipped", throttle_duration_sec=5)
             return
         self.r[R_X], self.r[R_Y], self.r[R_TH] = p.x, p.y, yaw
+        self.odom_frame = msg.header.frame_id or self.odom_frame   # the driver's name for the odom frame
 
     def _status(self, msg: RobotStatus) -> None:
         self.r[R_STATUS] = float(msg.state)
@@ -229,13 +234,14 @@ class Behaviour(Node):
 
     def _publish_commands(self, role_msg: Role) -> None:
         r = self.r
+        self.decisions += 1
         self._send_cmd()
         self._send_magnet(bool(r[R_MAGNET] > 0.0))
         s = BehaviourState()
         s.header = role_msg.header       # the answer to this iteration (lockstep)
         if r[R_MARKER_CMD] in (MARKER_PLACE, MARKER_REMOVE):
             m = MarkerRequest()
-            m.header.stamp, m.header.frame_id = role_msg.header.stamp, "odom"
+            m.header.stamp, m.header.frame_id = role_msg.header.stamp, self.odom_frame
             m.action = MarkerRequest.PLACE if r[R_MARKER_CMD] == MARKER_PLACE else MarkerRequest.REMOVE
             m.position.x, m.position.y = float(r[R_MARKER_X]), float(r[R_MARKER_Y])
             m.marker_id = max(0, int(r[R_MARKER_ID]))
@@ -259,6 +265,18 @@ class Behaviour(Node):
     def _send_cmd(self) -> None:
         self.p_cmd.publish(self.cmd)
         self.cmd_wall = time.monotonic()
+        self.cmd_rate.tick(self.cmd_wall)
+
+    def _diagnostics(self):
+        age = time.monotonic() - self.last_blobs_wall
+        rate = self.cmd_rate.per_second()
+        level, message = OK, "running"
+        if age > self.timeout:
+            level, message = WARN, "perception stale: standing still"
+        elif rate < 0.5 / self.cmd_period:
+            level, message = WARN, "cmd_vel slower than half of cmd_rate"
+        return level, message, {"perception_age_s": age if age < 1e9 else -1.0, "cmd_vel_hz": rate,
+                                "decisions": self.decisions, "role": int(self.r[R_ROLE])}
 
     def _send_magnet(self, on: bool) -> None:
         if on != self.magnet_sent:

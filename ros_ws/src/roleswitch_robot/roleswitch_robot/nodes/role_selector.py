@@ -10,6 +10,8 @@ iteration k once its triggers, status and events are all in — a reproducible r
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from rclpy.node import Node
 from std_srvs.srv import Trigger
@@ -36,6 +38,7 @@ from ..core.roles import N_ROLES, ROLES, role_index
 from ..core.states import N_STATES, state_index, state_name
 from ..core.teams import FIXED, HANDCODED, QLEARN
 from .convert import apply_reward_event, iteration_of
+from .diagnostics import OK, WARN, publish_diagnostics
 from .spin import param_descriptor, run_node, typed_param
 from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 
@@ -102,6 +105,16 @@ class RoleSelector(Node):
             self.create_subscription(msg_type, topic, direct if self.sync is None else
                                      (lambda m, name=topic: self.sync.put(name, m)), depth)
         self.create_service(Trigger, "save_policy", self._save_srv)
+        self.last_triggers_wall = -float("inf")
+        publish_diagnostics(self, self._diagnostics)
+
+    def _diagnostics(self):
+        age = time.monotonic() - self.last_triggers_wall
+        level, message = (OK, "running") if age < 1.0 else (WARN, "no triggers for a second")
+        return level, message, {"triggers_age_s": age if age < 1e9 else -1.0,
+                                "decisions": int(self.r[R_QL_DECISIONS]), "explored": int(self.r[R_QL_EXPLORED]),
+                                "role": ROLES[int(self.r[R_ROLE])] if self.r[R_ROLE] < len(ROLES) else "NONE",
+                                "alive": bool(self.r[R_STATUS] == 0.0)}
 
     def _iteration_ready(self, key, b: dict) -> None:
         self._status(b[STATUS])
@@ -134,6 +147,7 @@ class RoleSelector(Node):
         out = Role()
         out.header = msg.header
         out.iteration = max(0, iteration_of(msg.header.stamp, self.dt))
+        self.last_triggers_wall = time.monotonic()
         bits = trigger_bits(msg)
         if self.r[R_STATUS] != 0.0:
             out.role, out.role_name, out.reason = Role.NONE, "NONE", "dead"

@@ -16,7 +16,7 @@ from pathlib import Path
 from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 from mcap.writer import CompressionType, Writer
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
 
@@ -105,6 +105,9 @@ class Recorder(Node):
                 continue
             self.channels[topic] = self.writer.register_channel(topic, "cdr", schema)
             qos = qos_profile_sensor_data if ("image" in topic or "sonar" in topic or "camera" in topic) else 10
+            if topic == "/tf_static":       # latched: a recorder that starts late still gets it
+                qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self.create_subscription(msg_type, topic, lambda data, tp=topic: self._write(tp, data), qos, raw=True)
 
     def _write(self, topic: str, data: bytes) -> None:

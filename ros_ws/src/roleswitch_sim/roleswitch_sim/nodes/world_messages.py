@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import math
 
-from geometry_msgs.msg import Pose2D
+from geometry_msgs.msg import Pose2D, TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
 from roleswitch_msgs.msg import BehaviourEvent, RobotStatus, Role, WorldStatus
@@ -15,11 +16,64 @@ from roleswitch_robot.core.status import COLOURS, is_alive
 from ..world.layout import M_STATE, M_X, M_Y, MINE_DELIVERED
 from ..world.state import Worlds
 
-WORLD_FRAME = "odom"      # the simulated world: every robot's odom frame is the world's
+WORLD_FRAME = "world"     # the arena; each robot's odom frame starts there (identity in simulation)
+# REP 103 optical frame (z forward, x right, y down) in a body frame (x forward, y left, z up)
+OPTICAL_IN_BODY = (-0.5, 0.5, -0.5, 0.5)
+
+
+def odom_frame(name: str) -> str:
+    return f"{name}/odom"
+
+
+def base_frame(name: str) -> str:
+    return f"{name}/base_link"
+
+
+def camera_frame(name: str) -> str:
+    """The camera's optical frame (the images' and camera_info's frame_id)."""
+    return f"{name}/camera"
 
 
 def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
     return 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)
+
+
+def quaternion_product(a, b) -> tuple[float, float, float, float]:
+    """a * b for (x, y, z, w) quaternions: first b, then a."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
+def _transform(stamp, parent: str, child: str, xyz=(0.0, 0.0, 0.0), q=(0.0, 0.0, 0.0, 1.0)) -> TransformStamped:
+    t = TransformStamped()
+    t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, parent, child
+    t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = (float(v) for v in xyz)
+    r = t.transform.rotation
+    r.x, r.y, r.z, r.w = (float(v) for v in q)
+    return t
+
+
+def static_transforms(names: list[str], mount_height: float, tilt: float, stamp) -> TFMessage:
+    """/tf_static: world -> robotN/odom (identity: the simulated odometry does not drift)
+    and robotN/base_link -> robotN/camera (the optical frame, mount_height up, pitched
+    down by tilt). Sonar points are in robotN/base_link itself."""
+    pitch = (0.0, math.sin(0.5 * tilt), 0.0, math.cos(0.5 * tilt))
+    cam_q = quaternion_product(pitch, OPTICAL_IN_BODY)
+    out = TFMessage()
+    for n in names:
+        out.transforms.append(_transform(stamp, WORLD_FRAME, odom_frame(n)))
+        out.transforms.append(_transform(stamp, base_frame(n), camera_frame(n), (0.0, 0.0, mount_height), cam_q))
+    return out
+
+
+def robot_transforms(worlds: Worlds, b: int, names: list[str], stamp) -> TFMessage:
+    """/tf: robotN/odom -> robotN/base_link of every robot, from its pose."""
+    out = TFMessage()
+    for n, (x, y, th) in zip(names, worlds.robot_poses(b)):
+        out.transforms.append(_transform(stamp, odom_frame(n), base_frame(n), (x, y, 0.0), yaw_quaternion(float(th))))
+    return out
 
 
 def camera_info(info: dict, stamp, frame: str) -> CameraInfo:
@@ -44,11 +98,12 @@ def robot_status(worlds: Worlds, b: int, i: int, stamp, k: int) -> RobotStatus:
     return st
 
 
-def odometry(worlds: Worlds, b: int, i: int, stamp, child_frame: str) -> Odometry:
+def odometry(worlds: Worlds, b: int, i: int, stamp, name: str) -> Odometry:
+    """Robot i's pose in its odom frame (REP 105: odom -> base_link), as a Pioneer driver's."""
     x, y, th = worlds.robot_poses(b)[i]
     v, w = worlds.robot_commands(b)[i]
     od = Odometry()
-    od.header.stamp, od.header.frame_id, od.child_frame_id = stamp, WORLD_FRAME, child_frame
+    od.header.stamp, od.header.frame_id, od.child_frame_id = stamp, odom_frame(name), base_frame(name)
     od.pose.pose.position.x, od.pose.pose.position.y = float(x), float(y)
     o = od.pose.pose.orientation
     o.x, o.y, o.z, o.w = yaw_quaternion(float(th))
@@ -131,3 +186,20 @@ def world_markers(worlds: Worlds, b: int, stamp=None) -> MarkerArray:
     ex, ey = worlds.enemy_pose(b)
     add("enemy", 0, ex, ey, 0.2, (0.9, 0.0, 0.9) if worlds.enemy_active(b) else (0.5, 0.3, 0.5), 0.4)
     return arr
+
+
+def world_diagnostics(worlds: Worlds, b: int, metrics, clock, mode: str, iterations_per_s: float):
+    """world_sim's /diagnostics status: (level, message, values)."""
+    from roleswitch_robot.nodes.diagnostics import OK, WARN
+    recent = sorted(metrics.latencies[-50:])
+    values = {"iteration": int(worlds.iteration[b]), "iterations_per_s": iterations_per_s, "mode": mode,
+              "lockstep_timeouts": clock.timeouts, "late_answers": metrics.late, "missed_deadlines": metrics.missed,
+              "answer_latency_ms_p50": 1e3 * recent[len(recent) // 2] if recent else -1.0,
+              "mines_left": worlds.mines_left(b)}
+    if worlds.done[b]:
+        return OK, "run finished", values
+    if clock.waiting:
+        return WARN, "waiting for every robot's first answer", values
+    if clock.timeouts or metrics.missed:
+        return WARN, "robots missed answers (the run may not repeat)", values
+    return OK, "running", values

@@ -29,8 +29,10 @@ from pathlib import Path
 import rclpy
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
 from roleswitch_msgs.msg import WorldStatus
@@ -39,6 +41,7 @@ from roleswitch_robot.core.events import EV_DELIVERED, EV_FIXED, EV_INTERCEPTED,
 from roleswitch_robot.core.teams import homogeneous_team
 from roleswitch_robot.files import atomic_path
 from roleswitch_robot.nodes.convert import bgr_to_image, sonar_to_cloud, stamp_of
+from roleswitch_robot.nodes.diagnostics import Rate, publish_diagnostics
 from roleswitch_robot.nodes.spin import run_node
 from roleswitch_robot.vision import Camera, load_palette
 
@@ -52,6 +55,8 @@ from .robot_io import RobotIO
 from .world_sim_params import read_parameters
 
 DT = 0.1     # [s] of sim time per iteration (the stamps, /clock)
+# /tf_static as tf2's static broadcaster offers it: latched for late listeners
+TF_STATIC_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 LOGGED_EVENTS = {EVENT_NAMES[e] for e in (EV_DELIVERED, EV_FIXED, EV_INTERCEPTED, EV_KILLED, EV_STUCK)}
 
 class WorldSim(Node):
@@ -74,13 +79,19 @@ class WorldSim(Node):
         self.p_status = self.create_publisher(WorldStatus, "/world_status", 10)
         self.p_clock = self.create_publisher(Clock, "/clock", 10)
         self.p_markers = self.create_publisher(MarkerArray, "/world_markers", 1)
+        self.p_tf = self.create_publisher(TFMessage, "/tf", 100)
+        self.p_tf_static = self.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
+        self.p_tf_static.publish(msgs.static_transforms([io.name for io in self.robots], self.camera.mount_height,
+                                                        self.camera.tilt, stamp_of(0.0)))
         self.create_service(Trigger, "/world_sim/reset", self._reset_srv)
         self.create_service(SetDeadPole, "/world_sim/set_dead_pole", self._dead_pole_srv)
         self.enemy_cmd = (0.0, 0.0, -math.inf)
         if self.teleop:
             self.create_subscription(Twist, "/enemy/cmd_vel", self._enemy_cmd, 10)
         self.finished_reported = False
+        self.step_rate = Rate()
         self._new_world()
+        publish_diagnostics(self, self._diagnostics)
         # lockstep steps on the last answer (in its callback); this timer only watches the
         # timeouts and re-sends, so it can be slow: every wake-up of the executor costs.
         self.create_timer(1.0 / p["rate_hz"] if self.mode == "realtime" else 0.02, self._tick)
@@ -157,10 +168,14 @@ class WorldSim(Node):
             if time.monotonic() - wall <= self.clock.cmd_timeout:
                 self.w.move_teleop_enemy(0, v, om, DT)
         self.w.apply_rules(0)
+        self.step_rate.tick()
         self.metrics.stepped(self.w, 0, missed, [io.role for io in self.robots])
         if self.iteration % 10 == 0:
             self.trails.sample()
         self._publish_iteration()
+
+    def _diagnostics(self):
+        return msgs.world_diagnostics(self.w, 0, self.metrics, self.clock, self.mode, self.step_rate.per_second())
 
     def _enemy_cmd(self, m: Twist) -> None:
         if math.isfinite(m.linear.x) and math.isfinite(m.angular.z):
@@ -174,13 +189,14 @@ class WorldSim(Node):
         if first:
             self.p_clock.publish(Clock(clock=stamp))
             self._publish_world_status(stamp)
+            self.p_tf.publish(msgs.robot_transforms(w, 0, [io.name for io in self.robots], stamp))
         sonar = w.sonar(0)
         info = self.camera.camera_info()
         targets = self.robots if only is None else only
         # every robot's frame first: vision is each robot's longest path, and its process can
         # start on it while this one publishes the small messages
         for io in targets:
-            frame = f"{io.name}/camera"
+            frame = msgs.camera_frame(io.name)
             io.info.publish(msgs.camera_info(info, stamp, frame))  # before its image: the detector reads it
             io.image.publish(bgr_to_image(render_robot_view(self.renderer, w, 0, io.index), stamp, frame))
         for io in targets:
@@ -192,9 +208,9 @@ class WorldSim(Node):
                         self.get_logger().info(f"iteration {k}: {io.name} {m.event_name}")
                     io.events.publish(m)
             io.status.publish(msgs.robot_status(w, 0, io.index, stamp, k))
-            io.pose.publish(msgs.odometry(w, 0, io.index, stamp, f"{io.name}/base_link"))
+            io.pose.publish(msgs.odometry(w, 0, io.index, stamp, io.name))
             io.sonar.publish(sonar_to_cloud(sonar[io.index], w.sonar_angles, w.robot_radius, stamp,
-                                            f"{io.name}/base_link"))
+                                            msgs.base_frame(io.name)))
         self.clock.sent(time.monotonic(), first)
 
     def _publish_world_status(self, stamp) -> None:
