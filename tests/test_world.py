@@ -487,3 +487,11 @@ def test_the_world_cli_answers_bad_input_in_one_line(args, says):
     out = subprocess.run([sys.executable, "-m", "roleswitch_sim.world.run", *args], capture_output=True, text=True,
                          timeout=120)
     assert out.returncode == 2 and says in out.stderr and "Traceback" not in out.stderr, out.stderr
+
+
+def test_phase_profile_times_the_engines_own_functions(capsys):
+    from roleswitch_sim import phase_profile
+    assert phase_profile.main(["--map", "lab", "--iterations", "50", "--reps", "200"]) == 0
+    out = capsys.readouterr().out
+    for phase in ("full iteration", "sense", "decide (robot_step)", "world rules", "world alone"):
+        assert phase in out, out

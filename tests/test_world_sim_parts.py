@@ -220,3 +220,15 @@ def test_transforms_link_every_frame_to_the_world_and_the_camera_looks_ahead():
     assert (t.translation.x, t.translation.y) == (x, y)
     assert _rotate((t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w), (1, 0, 0)) == \
         pytest.approx([math.cos(th), math.sin(th), 0.0], abs=1e-12)
+
+
+@requires_ros
+def test_role_selector_refuses_an_unknown_controller_in_one_line():
+    import subprocess
+    import sys
+
+    from conftest import RS_RUN
+    out = subprocess.run([sys.executable, str(RS_RUN), "roleswitch_robot", "role_selector", "--ros-args", "-p",
+                          "controller:=telepathy"], capture_output=True, text=True, timeout=60)
+    assert out.returncode != 0 and "Traceback" not in out.stderr, out.stderr[-2000:]
+    assert "parameter controller: expected one of fixed, handcoded, qlearn, got 'telepathy'" in out.stderr

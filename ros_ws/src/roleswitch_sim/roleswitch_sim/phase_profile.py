@@ -15,7 +15,7 @@ from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.teams import parse_team
 
 from .world import geometry, rules, sensing
-from .world.jit import COMPILED, njit_once, set_cache_scope
+from .world.jit import COMPILED, njit, njit_once, set_cache_scope
 from .world.maps import load_map
 from .world.state import Worlds
 
@@ -26,25 +26,36 @@ set_cache_scope(*COMPILED, __file__)   # these loops call the world's compiled m
 # are made outside, in Python.
 
 
+@njit
+def _restore(R, M, K, Wb, H, saved) -> None:
+    """Copy the saved mid-run state back, element by element (no allocation: these loops
+    run without reference counting)."""
+    R0, M0, K0, W0, H0 = saved
+    for a, b in ((R, R0), (M, M0), (K, K0)):
+        for i in range(a.shape[0]):
+            for j in range(a.shape[1]):
+                a[i, j] = b[i, j]
+    for i in range(Wb.shape[0]):
+        Wb[i] = W0[i]
+    for i in range(H.shape[0]):
+        H[i] = H0[i]
+
+
 @njit_once
-def _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes,
-                sonar) -> int:
+def _sense_once(world, tables, scratch, wp, params) -> int:
     """Every robot's percept, with the engine's own function (sensing.perceive)."""
     c = 0
-    k_hi, reach = sensing.markers_in_use(K), geometry.near_reach(wp)
-    for i in range(R.shape[0]):
-        c += sensing.perceive(i, R[i], P[i], params[i], R, M, K, k_hi, Wb, obstacles, sight, index, near, near_at,
-                              reach, wp, order, xs, blobs, echoes, sonar)
+    k_hi, reach = sensing.markers_in_use(world.K), geometry.near_reach(wp)
+    for i in range(world.R.shape[0]):
+        c += sensing.perceive(i, world, tables, scratch, wp, params[i], k_hi, reach)
     return c
 
 
 @njit_once
-def _sense(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes, sonar,
-           reps) -> int:
+def _sense(world, tables, scratch, wp, params, reps) -> int:
     c = 0
     for _ in range(reps):
-        c += _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes,
-                         sonar)
+        c += _sense_once(world, tables, scratch, wp, params)
     return c
 
 
@@ -53,14 +64,15 @@ def _decide(R, R0, P, Q, V, params, S, reps) -> int:
     for _ in range(reps):
         for i in range(R.shape[0]):
             robot_step(R[i], P[i], Q[i], V[i], params[i], S, 1 + i)
-        R[:] = R0
+        for i in range(R.shape[0]):
+            for j in range(R.shape[1]):
+                R[i, j] = R0[i, j]
     return 0
 
 
 @njit_once
 def _physics(R, M, K, Wb, H, E, S, obstacles, wp, near, near_at, saved, reps) -> int:
     """The scenario rules but termination, in apply_rules' order."""
-    R0, M0, K0, W0, H0 = saved
     for _ in range(reps):
         rules.motion_and_collisions(R, wp, obstacles, near, near_at)
         rules.electromagnets(R, M, wp, Wb, E)
@@ -68,22 +80,20 @@ def _physics(R, M, K, Wb, H, E, S, obstacles, wp, near, near_at, saved, reps) ->
         rules.enemy(R, M, wp, Wb, E, S)
         rules.hazards(R, M, H, wp, Wb, E)
         rules.repairs(R, H, wp, Wb, E, S)
-        R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0
+        _restore(R, M, K, Wb, H, saved)
     return 0
 
 
 @njit_once
-def _world_alone(R, P, M, K, Wb, H, E, S, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs,
-                 echoes, sonar, saved, reps) -> int:
+def _world_alone(world, tables, scratch, wp, params, saved, reps) -> int:
     """Sensing + world rules with the robots' last commands frozen: the world's own cost."""
-    R0, M0, K0, W0, H0 = saved
+    R, M, K, Wb, H = world.R, world.M, world.K, world.W, world.H
     for rep in range(reps):
-        _sense_once(R, P, M, K, Wb, obstacles, sight, index, near, near_at, wp, params, order, xs, blobs, echoes,
-                    sonar)
-        rules.apply_rules(R, M, K, Wb, H, S, obstacles, wp, E, near, near_at)
+        _sense_once(world, tables, scratch, wp, params)
+        rules.apply_rules(R, M, K, Wb, H, world.S, tables.obstacles, wp, world.E, tables.near, tables.near_at)
         if rep % 200 == 199:          # back to the mid-run state now and then
-            R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0
-    R[:], M[:], K[:], Wb[:], H[:] = R0, M0, K0, W0, H0
+            _restore(R, M, K, Wb, H, saved)
+    _restore(R, M, K, Wb, H, saved)
     return 0
 
 
@@ -103,9 +113,11 @@ def main(argv=None) -> int:
     order, xs = sensing.mine_index(M)
     blobs, echoes, sonar = sensing.new_scratch(w.N, K.shape[0], M.shape[0], w.obstacles.shape[0])
     saved = (R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy())
-    tables = (w.obstacles, sight, index, near, near_at, w.wp, params, order, xs, blobs, echoes, sonar)
+    world = sensing.WorldRows(R, P, Q, V, M, K, Wb, H, E, S)
+    tables = sensing.Tables(w.obstacles, sight, index, near, near_at, order, xs)
+    scratch = sensing.Scratch(blobs, echoes, sonar)
     args = {
-        "sense (blobs + echoes + percept)": lambda r: _sense(R, P, M, K, Wb, *tables, r),
+        "sense (blobs + echoes + percept)": lambda r: _sense(world, tables, scratch, w.wp, params, r),
         "decide (robot_step)": lambda r: _decide(R, saved[0], P, Q, V, params, S, r),
         "world rules (move, magnet, markers, enemy, hazards)": lambda r: _physics(
             R, M, K, Wb, H, E, S, w.obstacles, w.wp, near, near_at, saved, r),
@@ -120,9 +132,9 @@ def main(argv=None) -> int:
         t0 = time.perf_counter()
         f(a.reps)
         rows.append((name, (time.perf_counter() - t0) / a.reps / w.N * 1e9))
-    _world_alone(R, P, M, K, Wb, H, E, S, *tables, saved, 10)
+    _world_alone(world, tables, scratch, w.wp, params, saved, 10)
     t0 = time.perf_counter()
-    _world_alone(R, P, M, K, Wb, H, E, S, *tables, saved, a.reps)
+    _world_alone(world, tables, scratch, w.wp, params, saved, a.reps)
     alone = (time.perf_counter() - t0) / a.reps / w.N * 1e9
     total = sum(ns for _, ns in rows)
     print(f"# {a.map}, homogeneous team of 6, state after {a.iterations} iterations, single thread")

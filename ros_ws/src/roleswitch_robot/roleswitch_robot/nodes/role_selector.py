@@ -73,8 +73,11 @@ class RoleSelector(Node):
                                                                 "stamped with the same iteration"))
         ctrl = typed_param(self, "controller", str).lower()
         if ctrl not in CONTROLLERS:
-            raise ValueError(f"parameter controller: expected one of {', '.join(CONTROLLERS)}, got {ctrl!r}")
-        role = role_index(typed_param(self, "role", str))
+            raise SystemExit(f"role_selector: parameter controller: expected one of {', '.join(CONTROLLERS)}, got {ctrl!r}")
+        try:
+            role = role_index(typed_param(self, "role", str))
+        except ValueError as e:
+            raise SystemExit(f"role_selector: parameter role: {e}") from None
         kw = {n: typed_param(self, n, float) for n in Q_PARAMS} | {"learning": 1.0 if typed_param(self, "learning", bool) else 0.0}
         self.params = defaults.replace(**kw).array()
         self.dt = typed_param(self, "dt", float)

@@ -25,32 +25,38 @@ from .geometry import line_of_sight_table, near_reach
 from .jit import njit_once
 from .layout import EV_DROPPED, W_DONE, W_ITER, WP_FROZEN_COMMANDS
 from .rules import apply_rules
-from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
+from .sensing import (
+    BLOB_ROWS,
+    ECHO_ROWS,
+    SONAR_ANGLES,
+    Scratch,
+    Tables,
+    WorldRows,
+    markers_in_use,
+    mine_index_into,
+    perceive,
+)
 
 
 @njit_once
-def world_iteration(R, P, Q, V, M, K, Wb, H, E, S, obstacles, sight, index, near, near_at, wp, params,
-                    mine_order, mine_xs, blobs, echoes, sonar) -> None:
-    """One iteration of one world (arrays are that world's slices); E gets its events.
-    (sight, index) = line_of_sight_table(obstacles, wp), (near, near_at) = the robots'
-    near-obstacle tables (geometry.new_near_tables), kept between iterations; blobs,
-    echoes, sonar: sensing's scratch buffers (sensing.new_scratch)."""
-    n = R.shape[0]
+def world_iteration(world: WorldRows, tables: Tables, scratch: Scratch, wp: np.ndarray, params: np.ndarray) -> None:
+    """One iteration of one world; world.E gets its events. tables and scratch are kept
+    between iterations (their near tables and mine index are the world's)."""
+    R, P, Q, V, M, K, Wb, H, E, S = world
     it = Wb[W_ITER]
     frozen = wp[WP_FROZEN_COMMANDS] > 0.0
     k_hi = markers_in_use(K)
     reach = near_reach(wp)
-    for i in range(n):
-        ri, pi, prm = R[i], P[i], params[i]
+    for i in range(R.shape[0]):
+        ri, prm = R[i], params[i]
         ri[R_ITER] = it
-        perceive(i, ri, pi, prm, R, M, K, k_hi, Wb, obstacles, sight, index, near, near_at, reach, wp, mine_order,
-                 mine_xs, blobs, echoes, sonar)
+        perceive(i, world, tables, scratch, wp, prm, k_hi, reach)
         if not frozen:
-            robot_step(ri, pi, Q[i], V[i], prm, S, 1 + i)     # consumes last iteration's event flags
+            robot_step(ri, P[i], Q[i], V[i], prm, S, 1 + i)     # consumes last iteration's event flags
         ri[R_EV_DELIVERED] = 0.0
         ri[R_EV_FIXED] = 0.0
         ri[R_EV_REPAIRED] = 0.0
-    apply_rules(R, M, K, Wb, H, S, obstacles, wp, E, near, near_at)
+    apply_rules(R, M, K, Wb, H, S, tables.obstacles, wp, E, tables.near, tables.near_at)
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
@@ -69,14 +75,15 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
     mine_order = np.empty((B, n_mines), np.int64)
     mine_xs = np.empty((B, n_mines))
     for b in numba.prange(B):
-        Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, pb = R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b], params[b]
-        mine_index_into(Mb, mine_order[b], mine_xs[b])
+        world = WorldRows(R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b])
+        tables = Tables(obstacles, sight, index, near[b], near_at[b], mine_order[b], mine_xs[b])
+        scratch = Scratch(blobs[b], echoes[b], sonar[b])
+        mine_index_into(world.M, tables.mine_order, tables.mine_xs)
         for _ in range(n_steps):
-            if Wb[W_DONE] > 0.0:
+            if world.W[W_DONE] > 0.0:
                 break
-            world_iteration(Rb, Pb, Qb, Vb, Mb, Kb, Wb, Hb, Eb, Sb, obstacles, sight, index, near[b], near_at[b], wp,
-                            pb, mine_order[b], mine_xs[b], blobs[b], echoes[b], sonar[b])
-            for i in range(Rb.shape[0]):
-                if Eb[i, EV_DROPPED] > 0.0:       # a mine lies somewhere new
-                    mine_index_into(Mb, mine_order[b], mine_xs[b])
+            world_iteration(world, tables, scratch, wp, params[b])
+            for i in range(N):
+                if world.E[i, EV_DROPPED] > 0.0:       # a mine lies somewhere new
+                    mine_index_into(world.M, tables.mine_order, tables.mine_xs)
                     break

@@ -14,6 +14,7 @@ from the robot's rim); `new_scratch` makes them.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -268,19 +269,58 @@ def sense_obstacles(i, R, near, n0, n1, wp, c, s, echoes) -> int:
     return n
 
 
+class WorldRows(NamedTuple):
+    """One world's state: the slices b of state.Worlds' arrays (its glossary)."""
+    R: np.ndarray
+    P: np.ndarray
+    Q: np.ndarray
+    V: np.ndarray
+    M: np.ndarray
+    K: np.ndarray
+    W: np.ndarray
+    H: np.ndarray
+    E: np.ndarray
+    S: np.ndarray
+
+
+class Tables(NamedTuple):
+    """What sensing looks objects up in: the obstacles (n, 3), the line-of-sight table and
+    its index (geometry.line_of_sight_table), the robots' near tables (near, near_at:
+    geometry.new_near_tables) and the x-sorted mine index (mine_order, mine_xs)."""
+    obstacles: np.ndarray
+    sight: np.ndarray
+    index: np.ndarray
+    near: np.ndarray
+    near_at: np.ndarray
+    mine_order: np.ndarray
+    mine_xs: np.ndarray
+
+
+class Scratch(NamedTuple):
+    """Sensing's work buffers for one robot at a time (new_scratch)."""
+    blobs: np.ndarray
+    echoes: np.ndarray
+    sonar: np.ndarray
+
+
 @njit
-def perceive(i, ri, pi, prm, R, M, K, k_hi, Wb, obstacles, sight, index, near, near_at, reach, wp, mine_order,
-             mine_xs, blobs, echoes, sonar) -> int:
-    """Robot i's percept row `pi` for this iteration (its row ri = R[i], parameters prm):
-    cleared, then, when it is alive, its blob list and its echoes (or sonar ranges) folded
-    in. Also caches its heading's cos / sin for the schemas. Returns the blob count."""
+def perceive(i: int, world: WorldRows, tables: Tables, scratch: Scratch, wp: np.ndarray, prm: np.ndarray,
+             k_hi: int, reach: float) -> int:
+    """Robot i's percept row world.P[i] for this iteration (its parameters prm): cleared,
+    then, when it is alive, its blob list and its echoes (or sonar ranges) folded in. Also
+    caches its heading's cos / sin for the schemas. k_hi = markers_in_use(K), reach =
+    geometry.near_reach(wp). Returns the blob count."""
+    R, pi, obstacles = world.R, world.P[i], tables.obstacles
+    near, blobs, echoes, sonar = tables.near, scratch.blobs, scratch.echoes, scratch.sonar
+    ri = R[i]
     clear_percept(pi)
     if ri[R_STATUS] != ALIVE:
         return 0
     c, s = cache_heading(ri)        # for both senses and the robot's schemas
     n0 = i * obstacles.shape[0]
-    n1 = near_table(i, ri[R_X], ri[R_Y], obstacles, reach, near, near_at)
-    nb = blobs_seen(i, R, M, K, k_hi, Wb, sight, index, near, n0, n1, reach, wp, c, s, mine_order, mine_xs, blobs)
+    n1 = near_table(i, ri[R_X], ri[R_Y], obstacles, reach, near, tables.near_at)
+    nb = blobs_seen(i, R, world.M, world.K, k_hi, world.W, tables.sight, tables.index, near, n0, n1, reach, wp, c, s,
+                    tables.mine_order, tables.mine_xs, blobs)
     for j in range(nb):
         fold_blob(pi, int(blobs[B_KIND, j]), blobs[B_X, j], blobs[B_Y, j], blobs[B_RANGE, j], blobs[B_ID, j], prm)
     if wp[WP_SONAR_PERCEPT] > 0.0:
