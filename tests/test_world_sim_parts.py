@@ -86,12 +86,14 @@ def test_run_metrics_count_roles_of_live_robots_and_digest_the_state():
     m1, m2 = RunMetrics(2), RunMetrics(2)
     for w, m in ((w1, m1), (w2, m2)):
         for _ in range(5):
+            m.stepping(w, 0, roles=[0, 1])
             w.apply_rules(0)
-            m.stepped(w, 0, missed=0, roles=[0, 1])
+            m.stepped(w, 0, missed=0)
     assert m1.digest.hexdigest() == m2.digest.hexdigest()
     assert m1.role_time.tolist() == [[5, 0, 0], [0, 5, 0]]
     w1.R[0, 1, R_STATUS] = STUCK      # a dead robot runs no role
-    m1.stepped(w1, 0, missed=1, roles=[0, 1])
+    m1.stepping(w1, 0, roles=[0, 1])
+    m1.stepped(w1, 0, missed=1)
     assert m1.role_time[1, 1] == 5 and m1.missed == 1 and m1.digest.hexdigest() != m2.digest.hexdigest()
     m1.answer(k=3, current=3, latency=0.01, realtime=False)
     m1.answer(k=2, current=3, latency=0.02, realtime=True)

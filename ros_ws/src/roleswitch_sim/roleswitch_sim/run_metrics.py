@@ -28,14 +28,18 @@ class RunMetrics:
         if k == current:
             self.latencies.append(latency)
 
-    def stepped(self, worlds: Worlds, b: int, missed: int, roles: list[int]) -> None:
-        """World b took a step: `missed` live robots had no fresh answer; roles[i] is the
-        role robot i ran (or NO_ROLE); the new state goes into the digest."""
-        self.missed += missed
+    def stepping(self, worlds: Worlds, b: int, roles: list[int]) -> None:
+        """World b is about to step: roles[i] is the role robot i runs (or NO_ROLE); the
+        robots alive now spend this iteration in it."""
         alive = worlds.alive(b)
         for i, role in enumerate(roles):
             if role < len(ROLES) and alive[i]:
                 self.role_time[i, role] += 1
+
+    def stepped(self, worlds: Worlds, b: int, missed: int) -> None:
+        """World b took a step: `missed` live robots had no fresh answer; the new state
+        goes into the digest."""
+        self.missed += missed
         for a in worlds.state_rows(b):
             self.digest.update(a.tobytes())
 

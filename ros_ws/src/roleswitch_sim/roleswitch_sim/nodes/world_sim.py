@@ -167,9 +167,10 @@ class WorldSim(Node):
             v, om, wall = self.enemy_cmd
             if time.monotonic() - wall <= self.clock.cmd_timeout:
                 self.w.move_teleop_enemy(0, v, om, DT)
+        self.metrics.stepping(self.w, 0, [io.role for io in self.robots])
         self.w.apply_rules(0)
         self.step_rate.tick()
-        self.metrics.stepped(self.w, 0, missed, [io.role for io in self.robots])
+        self.metrics.stepped(self.w, 0, missed)
         if self.iteration % 10 == 0:
             self.trails.sample()
         self._publish_iteration()
