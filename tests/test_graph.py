@@ -424,3 +424,42 @@ def test_sim_sh_reports_a_dead_node_and_fails_when_world_sim_is_killed(tmp_path)
                 os.killpg(pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
+
+
+def test_read_only_parameters_refuse_set_and_live_ones_change(processes, rclpy_context, tmp_path):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import GetParameters, SetParameters
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    processes.run("roleswitch_robot", "role_selector", namespace="/robot7", log=tmp_path / "role_selector.log")
+    node = Node("param_tester", context=rclpy_context)
+    ex = SingleThreadedExecutor(context=rclpy_context)
+    ex.add_node(node)
+    set_cli = node.create_client(SetParameters, "/robot7/role_selector/set_parameters")
+    get_cli = node.create_client(GetParameters, "/robot7/role_selector/get_parameters")
+    assert spin_until(node, lambda: set_cli.service_is_ready() and get_cli.service_is_ready(), 60, ex), \
+        (tmp_path / "role_selector.log").read_text()
+
+    def call(cli, req):
+        fut = cli.call_async(req)
+        assert spin_until(node, fut.done, 10, ex)
+        return fut.result()
+
+    def param(name, **value):
+        kind = {"bool_value": ParameterType.PARAMETER_BOOL, "double_value": ParameterType.PARAMETER_DOUBLE,
+                "integer_value": ParameterType.PARAMETER_INTEGER}[next(iter(value))]
+        return Parameter(name=name, value=ParameterValue(type=kind, **value))
+
+    res = call(set_cli, SetParameters.Request(parameters=[param("seed", integer_value=5),
+                                                          param("exploration_rate", double_value=0.05),
+                                                          param("learning", bool_value=False),
+                                                          param("exploration_rate", double_value=3.0)]))
+    ok = [r.successful for r in res.results]
+    assert ok == [False, True, True, False], [(r.successful, r.reason) for r in res.results]
+    assert "read-only" in res.results[0].reason.lower() and "[0, 1]" in res.results[3].reason
+    got = call(get_cli, GetParameters.Request(names=["exploration_rate", "learning", "seed"])).values
+    assert (got[0].double_value, got[1].bool_value) == (0.05, False) and got[2].integer_value != 5
+    log = (tmp_path / "role_selector.log").read_text()
+    assert "parameter exploration_rate set to 0.05" in log and "parameter learning set to False" in log
+    ex.shutdown()
+    node.destroy_node()

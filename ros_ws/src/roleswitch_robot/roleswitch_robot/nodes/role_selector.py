@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
@@ -24,6 +25,7 @@ from ..core.layout import (
     R_EV_DELIVERED,
     R_EV_FIXED,
     R_QL_DECISIONS,
+    R_QL_EPS,
     R_QL_EXPLORED,
     R_QL_REASON,
     R_ROLE,
@@ -31,7 +33,7 @@ from ..core.layout import (
     REASONS,
     new_robot_row,
 )
-from ..core.params import RobotParams
+from ..core.params import P_EXPLORATION_DECAY, P_EXPLORATION_RATE, P_LEARNING, RobotParams
 from ..core.policy import PolicyError, load_policy, save_policy
 from ..core.robot import select_role_bits
 from ..core.roles import N_ROLES, ROLES, role_index
@@ -47,6 +49,7 @@ Q_PARAMS = ("learning_rate", "learning_rate_decay", "exploration_rate", "explora
             "action_timeout", "reward_mine", "reward_fix")
 # RobotParams fields that are this node's alone (behaviour leaves them out: `learning` is a bool here)
 LEARNER_FIELDS = (*Q_PARAMS, "learning", "q_init_low", "q_init_high")
+LIVE = ("learning", "exploration_rate")   # the parameters `ros2 param set` changes while running
 
 
 def trigger_bits(msg: Triggers) -> int:
@@ -61,9 +64,11 @@ class RoleSelector(Node):
         self.declare_parameter("controller", "qlearn", d(description="qlearn | handcoded | fixed"))
         self.declare_parameter("role", "FORAGER", d(description="start role (the role of a fixed controller)"))
         self.declare_parameter("policy", "", d(description="policy YAML to load ('' = fresh random table)"))
-        self.declare_parameter("learning", True, d(description="false: greedy on a frozen table (transfer)"))
+        self.declare_parameter("learning", True, d(description="false: greedy on a frozen table (transfer); "
+                                                   "can change while running", live=True))
         for name in Q_PARAMS:
-            self.declare_parameter(name, float(getattr(defaults, name)), d(description=f"Q-learner {name}"))
+            self.declare_parameter(name, float(getattr(defaults, name)), d(description=f"Q-learner {name}",
+                                                                           live=name in LIVE))
         self.declare_parameter("trial", 0, d(description="trial number: rates are rate * decay**trial"))
         self.declare_parameter("seed", 1, d(description="random seed"))
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
@@ -84,7 +89,7 @@ class RoleSelector(Node):
         self.index = typed_param(self, "robot_index", int)
         self.states = rng.stream_states(typed_param(self, "seed", int), [self.index])
         self.r = new_robot_row(0.0, 0.0, 0.0, role, CONTROLLERS[ctrl])
-        ql.start_trial(self.r, typed_param(self, "trial", int), self.params)
+        ql.start_trial(self.r, typed_param(self, "trial", int), self.params)   # (live changes: _set_live)
         self.q = np.zeros((N_STATES, N_ROLES))
         self.save_path = typed_param(self, "save_path", str)
         self.provenance: dict = {}
@@ -109,7 +114,29 @@ class RoleSelector(Node):
                                      (lambda m, name=topic: self.sync.put(name, m)), depth)
         self.create_service(Trigger, "save_policy", self._save_srv)
         self.last_triggers_wall = -float("inf")
+        self.trial = typed_param(self, "trial", int)
+        self.add_on_set_parameters_callback(self._set_live)
         publish_diagnostics(self, self._diagnostics)
+
+    def _set_live(self, params) -> SetParametersResult:
+        """learning and exploration_rate while running (every other parameter is read-only)."""
+        for p in params:
+            if p.name == "learning":
+                if not isinstance(p.value, bool):
+                    return SetParametersResult(successful=False, reason=f"learning must be true or false, got {p.value!r}")
+            elif p.name == "exploration_rate":
+                if not (isinstance(p.value, (int, float)) and not isinstance(p.value, bool)
+                        and 0.0 <= float(p.value) <= 1.0):
+                    return SetParametersResult(successful=False,
+                                               reason=f"exploration_rate must be a number in [0, 1], got {p.value!r}")
+        for p in params:
+            if p.name == "learning":
+                self.params[P_LEARNING] = 1.0 if p.value else 0.0
+            elif p.name == "exploration_rate":
+                self.params[P_EXPLORATION_RATE] = float(p.value)     # this trial's rate, decayed as at start-up
+                self.r[R_QL_EPS] = float(p.value) * self.params[P_EXPLORATION_DECAY] ** self.trial
+            self.get_logger().info(f"parameter {p.name} set to {p.value!r}")
+        return SetParametersResult(successful=True)
 
     def _diagnostics(self):
         age = time.monotonic() - self.last_triggers_wall

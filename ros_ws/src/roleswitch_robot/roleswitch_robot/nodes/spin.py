@@ -64,10 +64,12 @@ def drop_qos_event_handlers(node: Node) -> None:
         entity.event_handlers = []
 
 
-def param_descriptor(description: str = "") -> ParameterDescriptor:
+def param_descriptor(description: str = "", live: bool = False) -> ParameterDescriptor:
     """Dynamically typed, so `-p rate_hz:=10` is accepted for a float parameter; the node
-    converts with `typed_param`, which names the parameter when the value is wrong."""
-    return ParameterDescriptor(description=description, dynamic_typing=True)
+    converts with `typed_param`, which names the parameter when the value is wrong.
+    Read-only unless `live`: a node reads its parameters once, at start-up, so a
+    `ros2 param set` it would ignore is refused instead; a live one has a callback."""
+    return ParameterDescriptor(description=description, dynamic_typing=True, read_only=not live)
 
 
 def typed_param(node: Node, name: str, kind: type):
