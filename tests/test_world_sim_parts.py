@@ -19,7 +19,7 @@ from roleswitch_sim.world.state import Worlds
 
 # ---------------------------------------------------------------- the stepping clock
 def test_lockstep_waits_for_every_first_answer_then_steps_when_all_answered():
-    c = StepClock("lockstep", 2, lockstep_timeout=0.5, resend=0.1, startup_timeout=60.0, now=0.0)
+    c = StepClock("lockstep", lockstep_timeout=0.5, resend=0.1, startup_timeout=60.0, now=0.0)
     c.sent(0.0, first=True)
     d = c.tick(0.05, k=0, answered=[0, -1])
     assert d.action == "wait" and not d.started
@@ -32,7 +32,7 @@ def test_lockstep_waits_for_every_first_answer_then_steps_when_all_answered():
 
 
 def test_lockstep_steps_without_a_silent_robot_after_the_timeout_and_counts_it():
-    c = StepClock("lockstep", 3, lockstep_timeout=0.5, resend=0.1, now=0.0)
+    c = StepClock("lockstep", lockstep_timeout=0.5, resend=0.1, now=0.0)
     c.tick(0.0, 0, [0, 0, 0])                     # started
     c.sent(1.0, first=True)
     assert c.tick(1.05, 1, [1, 0, 1]).action == "wait"
@@ -44,28 +44,28 @@ def test_lockstep_steps_without_a_silent_robot_after_the_timeout_and_counts_it()
 
 
 def test_startup_gives_up_on_a_robot_that_never_answers():
-    c = StepClock("lockstep", 2, startup_timeout=5.0, now=0.0)
+    c = StepClock("lockstep", startup_timeout=5.0, now=0.0)
     d = c.tick(11.0, 0, [0, -1])
     assert d.gave_up == [1] and not c.waiting
     assert c.tick(11.1, 0, [0, -1]).action in ("wait", "resend", "step")
 
 
 def test_startup_names_who_keeps_the_run_waiting_every_10_s():
-    c = StepClock("lockstep", 2, startup_timeout=60.0, now=0.0)
+    c = StepClock("lockstep", startup_timeout=60.0, now=0.0)
     assert c.tick(5.0, 0, [-1, 0]).waiting_for == []
     assert c.tick(10.5, 0, [-1, 0]).waiting_for == [0]
     assert c.tick(12.0, 0, [-1, 0]).waiting_for == []
 
 
 def test_realtime_steps_every_tick_and_stops_robots_with_stale_commands():
-    c = StepClock("realtime", 2, cmd_timeout=0.6, now=0.0)
+    c = StepClock("realtime", cmd_timeout=0.6, now=0.0)
     d = c.tick(0.1, 0, [0, 0], cmd_age=[0.1, 0.7])
     assert d.action == "step" and d.fresh == [True, False]
     assert not c.all_answered([5, 5], 5)          # real time never steps on an answer
 
 
 def test_time_limit_ends_a_running_world_only():
-    c = StepClock("lockstep", 1, time_limit=2.0, startup_timeout=60.0, now=0.0)
+    c = StepClock("lockstep", time_limit=2.0, startup_timeout=60.0, now=0.0)
     assert c.tick(3.0, 0, [-1]).action != "time_limit"       # start-up does not count
     c.tick(3.1, 0, [0])
     assert c.tick(5.2, 1, [0]).action == "time_limit"
@@ -73,7 +73,7 @@ def test_time_limit_ends_a_running_world_only():
 
 def test_a_bad_mode_is_refused_by_name():
     with pytest.raises(ValueError, match="'telepathy'"):
-        StepClock("telepathy", 2)
+        StepClock("telepathy")
 
 
 # ---------------------------------------------------------------- metrics and the named API
@@ -234,3 +234,29 @@ def test_role_selector_refuses_an_unknown_controller_in_one_line():
                           "controller:=telepathy"], capture_output=True, text=True, timeout=60)
     assert out.returncode != 0 and "Traceback" not in out.stderr, out.stderr[-2000:]
     assert "parameter controller: expected one of fixed, handcoded, qlearn, got 'telepathy'" in out.stderr
+
+
+def test_compile_profile_attributes_compile_time_to_functions():
+    import numba
+    from numba.core import event
+
+    from roleswitch_sim.compile_profile import CompileTimes
+
+    @numba.njit(cache=False)
+    def _inner(x):
+        return x + 1.0
+
+    @numba.njit(cache=False)
+    def _outer(x):
+        return _inner(x) * 2.0
+
+    listener = CompileTimes()
+    event.register("numba:compile", listener)
+    try:
+        assert _outer(1.0) == 4.0
+    finally:
+        event.unregister("numba:compile", listener)
+    names = {name.rsplit(".", 1)[-1]: (total, own) for name, total, own in listener.rows}
+    assert {"_outer", "_inner"} <= set(names)
+    assert names["_outer"][0] >= names["_inner"][0] and names["_outer"][1] <= names["_outer"][0]
+    assert "_outer" in listener.table()

@@ -35,12 +35,12 @@ class Decision:
 class StepClock:
     """The stepping rule of one world_sim run; times are monotonic seconds."""
 
-    def __init__(self, mode: str, n_robots: int, lockstep_timeout: float = 0.5, resend: float = 0.1,
+    def __init__(self, mode: str, lockstep_timeout: float = 0.5, resend: float = 0.1,
                  cmd_timeout: float = 0.6, startup_timeout: float = 60.0, time_limit: float = 0.0,
                  now: float = 0.0) -> None:
         if mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
-        self.mode, self.n = mode, n_robots
+        self.mode = mode
         self.lockstep_timeout, self.resend, self.cmd_timeout = lockstep_timeout, resend, cmd_timeout
         self.startup_timeout, self.time_limit = startup_timeout, time_limit
         self.restart(now)

@@ -72,7 +72,7 @@ class WorldSim(Node):
         self.camera = Camera(width=p["camera_width"], height=p["camera_height"], hfov=math.radians(p["camera_hfov"]))
         self.renderer = Renderer(load_palette(p["palette"] or None), self.camera,
                                  Effects(noise_sigma=p["image_noise"], seed=self.seed))
-        self.clock = StepClock(self.mode, self.n, p["lockstep_timeout"], p["resend"], p["cmd_vel_timeout"],
+        self.clock = StepClock(self.mode, p["lockstep_timeout"], p["resend"], p["cmd_vel_timeout"],
                                p["startup_timeout"], p["time_limit"], time.monotonic())
         self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer, self.mode == "lockstep",
                                p["camera_participants"], DT) for i in range(self.n)]

@@ -141,13 +141,14 @@ def mine_index(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Mines sorted by x (order, x): sensing scans only the slice within mine range of a
     robot instead of every mine (map 2 has 146). Ground mines move only when dropped, so
     the index is rebuilt after a drop; picked and delivered ones are skipped by state."""
-    order = np.argsort(M[:, M_X], kind="mergesort")
-    return order, M[order, M_X].copy()
+    order, xs = np.empty(M.shape[0], np.int64), np.empty(M.shape[0])
+    mine_index_into(M, order, xs)
+    return order, xs
 
 
 @njit
 def mine_index_into(M: np.ndarray, order: np.ndarray, xs: np.ndarray) -> None:
-    """mine_index(M) written into the engine's own arrays."""
+    """The mine index (see mine_index) written into the engine's own arrays."""
     order[:] = np.argsort(M[:, M_X], kind="mergesort")
     for q in range(order.shape[0]):
         xs[q] = M[order[q], M_X]

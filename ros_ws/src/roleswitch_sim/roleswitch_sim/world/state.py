@@ -15,7 +15,7 @@ Glossary of the arrays (B worlds, N robots; the index constants name every colum
     W  (B, N_W)          per-world scalars: iteration, done, result, counters, enemy, pole (W_*)
     H  (B, N)            the iteration of each robot's next terrain hazard
     E  (B, N, N_EV)      events of each world's last iteration (core.events, EV_*)
-    S  (B, N + 1, 2)     random stream states: 0 the world's, 1 + i robot i's (core.rng)
+    S  (B, N + 1)        random stream states (uint64): 0 the world's, 1 + i robot i's (core.rng)
     wp (N_WP,)           world parameters of the map (WP_*); obstacles (n, 3): x, y, radius
     params (B, N, N_PARAMS) each robot's parameters (core.params, P_*)
 
