@@ -374,6 +374,8 @@ def test_sim_sh_records_mcap_and_ctrl_c_stops_exactly_its_processes(tmp_path):
     for t in ("/world_status", "/robot1/cmd_vel", "/robot2/pose", "/robot1/blobs", "/robot2/role",
               "/robot1/camera/image_raw", "/robot2/sonar/cloud"):
         assert topics.get(t, 0) > 0, (t, topics)
+    from roleswitch_sim.views import referenced_topics
+    assert referenced_topics(2) <= set(topics), referenced_topics(2) - set(topics)   # the shipped views see data
     # Foxglove / RViz can place everything: /tf and /tf_static resolve every header's frame
     parent, frames = {}, set()
     for m in read_ros2_messages(str(out / "rec.mcap")):

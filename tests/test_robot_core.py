@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -448,3 +449,20 @@ def test_the_heading_cache_follows_the_heading():
     r[R_TH] = -2.0                      # a pose update (the world's kinematics, a pose topic)
     assert cache_heading(r) == (math.cos(-2.0), math.sin(-2.0))
     assert (r[R_COS_TH], r[R_SIN_TH]) == (math.cos(-2.0), math.sin(-2.0))
+
+
+def test_robot_parameters_are_range_checked_by_name():
+    import dataclasses
+
+    from roleswitch_robot.core import params as P
+    names = {f.name for f in dataclasses.fields(P.RobotParams)}
+    ranged = P.POSITIVE | P.NON_NEGATIVE | P.UNIT | P.FLAGS
+    assert ranged <= names
+    assert names - ranged == {"reward_mine", "reward_fix", "q_init_low", "q_init_high"}   # any finite number
+    P.RobotParams().array()                                            # the defaults pass
+    for name, bad, says in (("dt", 0.0, "> 0"), ("avoid_gain", -0.1, ">= 0"), ("discount", 1.01, "in [0, 1]"),
+                            ("learning", 2.0, "0 or 1"), ("reward_mine", float("inf"), "finite")):
+        with pytest.raises(ValueError, match=f"robot parameter {name} must be {re.escape(says)}, got"):
+            P.RobotParams().replace(**{name: bad}).array()
+    with pytest.raises(ValueError, match="q_init_low"):
+        P.RobotParams(q_init_low=3.0, q_init_high=2.0).array()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import requires_ros
+from conftest import ROOT, requires_ros
 from roleswitch_robot.core import events, layout, params, percept, roles, status
 from roleswitch_sim.world import layout as world_layout
 
@@ -64,3 +64,40 @@ def test_core_vocabularies_are_the_message_constants():
     # layout.MARKER_*: robot_io.marker_command is the one translation
     assert {MarkerRequest.PLACE, MarkerRequest.REMOVE} == {0, 1}
     assert (layout.MARKER_NONE, layout.MARKER_PLACE, layout.MARKER_REMOVE) == (0.0, 1.0, 2.0)
+
+
+# ---------------------------------------------------------------- package.xml: every import declared
+# python module -> its rosdep key (ROS packages are their own key)
+ROSDEP_KEYS = {"numpy": "python3-numpy", "cv2": "python3-opencv", "yaml": "python3-yaml",
+               "matplotlib": "python3-matplotlib", "tqdm": "python3-tqdm"}
+FROM_PYPI = {"numba", "mcap", "mcap_ros2", "dask", "distributed", "llvmlite"}   # requirements.txt, said in a comment
+
+
+def _imports(pkg_dir) -> set[str]:
+    import ast
+    out = set()
+    for f in pkg_dir.rglob("*.py"):
+        for node in ast.walk(ast.parse(f.read_text(), str(f))):
+            if isinstance(node, ast.Import):
+                out |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                out.add(node.module.split(".")[0])
+    return out
+
+
+@pytest.mark.parametrize("package", ["roleswitch_robot", "roleswitch_sim"])
+def test_package_xml_declares_every_import(package):
+    import re
+    import sys
+    src = ROOT / "ros_ws" / "src" / package
+    declared = set(re.findall(r"<(?:exec_|build_)?depend>([^<]+)</", (src / "package.xml").read_text()))
+    missing = []
+    for mod in sorted(_imports(src / package) - set(sys.stdlib_module_names) - {package, "__future__", "setuptools"}):
+        if mod in FROM_PYPI:
+            continue
+        key = ROSDEP_KEYS.get(mod, mod)
+        if key not in declared:
+            missing.append(f"{mod} (rosdep key {key})")
+    assert not missing, f"{package}/package.xml lacks: {', '.join(missing)}"
+    if _imports(src / package) & FROM_PYPI:
+        assert "requirements.txt" in (src / "package.xml").read_text()

@@ -165,6 +165,36 @@ def test_message_builders_carry_the_world():
     arr = msgs.world_markers(w, 0)
     assert arr.markers[0].action == Marker.DELETEALL
     assert sum(m.ns == "mines" for m in arr.markers) == w.n_mines
+    assert not ws.dead_pole and not any(m.ns == "dead_pole" for m in arr.markers)
+    w.set_dead_pole(0, True, 2.0, 3.0)
+    trails = np.zeros((w.N, 700, 2))
+    trails[1, :, 0] = np.arange(700)
+    ws = msgs.world_status(w, 0, stamp, ["robot1", "robot2"], [Role.SOLDIER, Role.FORAGER])
+    assert ws.dead_pole and (ws.dead_pole_position.x, ws.dead_pole_position.y) == (2.0, 3.0)
+    arr = msgs.world_markers(w, 0, trails=trails)
+    pole = [m for m in arr.markers if m.ns == "dead_pole"]
+    assert len(pole) == 1 and (pole[0].pose.position.x, pole[0].pose.position.y) == (2.0, 3.0)
+    strips = [m for m in arr.markers if m.ns == "trails"]
+    assert [m.id for m in strips] == [0, 1] and all(m.type == Marker.LINE_STRIP for m in strips)
+    assert len(strips[1].points) == msgs.TRAIL_POINTS and strips[1].points[-1].x == 699.0   # the newest kept
+
+
+@requires_ros
+def test_the_blob_overlay_outlines_every_blob_in_the_images_header():
+    from roleswitch_msgs.msg import Blob, Blobs
+    from roleswitch_robot.nodes.convert import OVERLAY_RGB, blobs_to_image_marker, stamp_of
+    msg = Blobs()
+    msg.header.stamp, msg.header.frame_id = stamp_of(2.5), "robot1/camera"
+    msg.blobs = [Blob(kind=Blob.KIND_ENEMY, x=10, y=20, width=4, height=30),
+                 Blob(kind=Blob.KIND_MINE, x=100, y=50, width=2, height=9)]
+    m = blobs_to_image_marker(msg)
+    assert m.header == msg.header and len(m.points) == 16 and len(m.outline_colors) == 16
+    xs = sorted({p.x for p in m.points[:8]})
+    ys = sorted({p.y for p in m.points[:8]})
+    assert (xs, ys) == ([10.0, 14.0], [20.0, 50.0])
+    assert (m.outline_colors[0].r, m.outline_colors[0].g, m.outline_colors[0].b) == OVERLAY_RGB[Blob.KIND_ENEMY]
+    assert (m.outline_colors[8].r, m.outline_colors[8].g) == OVERLAY_RGB[Blob.KIND_MINE][:2]
+    assert blobs_to_image_marker(Blobs()).points == []
 
 
 @requires_ros

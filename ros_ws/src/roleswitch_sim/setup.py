@@ -10,6 +10,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/config", ["config/roleswitch.rviz", "config/foxglove_layout.json"]),
     ],
     install_requires=["setuptools"],
     zip_safe=False,
@@ -22,6 +23,7 @@ setup(
             "sim_info = roleswitch_sim.nodes.sim_info:main",
             "world_sim = roleswitch_sim.nodes.world_sim:main",
             "recorder = roleswitch_sim.nodes.recorder:main",
+            "operator = roleswitch_sim.nodes.operator:main",
             "bench = roleswitch_sim.bench:main",
             "experiments = roleswitch_sim.experiments.cli:main",
             "vision_bench = roleswitch_sim.vision.bench:main",

@@ -16,3 +16,5 @@ uint8[] robot_roles           # Role.role of each robot (NONE when dead)
 geometry_msgs/Pose2D[] robot_poses   # [m, m, rad] world frame
 geometry_msgs/Pose2D enemy_pose      # [m, m, rad]
 bool enemy_active             # the enemy is hunting (false while it waits at the edge)
+bool dead_pole                # the operator's dead-robot pole stands
+geometry_msgs/Point dead_pole_position   # [m] world frame, where it stands (or last stood)

@@ -59,10 +59,16 @@ class RobotParams:
     use_markers: float = 1.0          # 1 = drop / follow / remove markers; 0 = go for a seen mine directly
 
     def array(self) -> np.ndarray:
+        """The parameter vector the kernels read (P_* order), after checking every value
+        against its range (VALID): a wrong one is named with its value."""
         vals = [float(getattr(self, f.name)) for f in dataclasses.fields(self)]
         for f, v in zip(dataclasses.fields(self), vals):
-            if not math.isfinite(v):
-                raise ValueError(f"robot parameter {f.name} must be finite, got {v}")
+            ok, expected = _valid(f.name, v)
+            if not ok:
+                raise ValueError(f"robot parameter {f.name} must be {expected}, got {v}")
+        if self.q_init_low > self.q_init_high:
+            raise ValueError(f"robot parameters q_init_low ({self.q_init_low}) must not exceed q_init_high "
+                             f"({self.q_init_high})")
         return np.array(vals, dtype=np.float64)
 
     def replace(self, **kw) -> RobotParams:
@@ -70,6 +76,30 @@ class RobotParams:
         if unknown:
             raise ValueError(f"unknown robot parameter(s): {', '.join(sorted(unknown))}")
         return dataclasses.replace(self, **kw)
+
+
+# What each parameter may be (every other one: any finite number).
+POSITIVE = {"detect_range", "safety_margin", "mine_range", "max_speed", "max_turn", "dt", "sphere_of_influence",
+            "past_cell", "near_marker", "pickup_reach", "base_drop_radius", "fix_reach", "wander_persistence",
+            "enemy_track_timeout", "action_timeout"}
+NON_NEGATIVE = {"turn_gain", "avoid_gain", "avoid_safety", "wander_gain", "move_to_gain", "avoid_past_gain",
+                "herd_gain", "herd_wander_gain", "herd_distance", "marker_offset"}
+UNIT = {"learning_rate", "learning_rate_decay", "exploration_rate", "exploration_decay", "discount"}
+FLAGS = {"learning", "use_markers"}
+
+
+def _valid(name: str, v: float) -> tuple[bool, str]:
+    if not math.isfinite(v):
+        return False, "finite"
+    if name in POSITIVE:
+        return v > 0.0, "> 0"
+    if name in NON_NEGATIVE:
+        return v >= 0.0, ">= 0"
+    if name in UNIT:
+        return 0.0 <= v <= 1.0, "in [0, 1]"
+    if name in FLAGS:
+        return v in (0.0, 1.0), "0 or 1"
+    return True, ""
 
 
 # Index constants P_<NAME> (compile-time constants inside numba functions); a test checks

@@ -70,7 +70,7 @@ from .convert import (
 )
 from .diagnostics import OK, WARN, Rate, publish_diagnostics
 from .role_selector import LEARNER_FIELDS
-from .spin import param_descriptor, run_node, typed_param
+from .spin import core_params, param_descriptor, positive_param, run_node, typed_param
 from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 
 
@@ -95,10 +95,12 @@ class Behaviour(Node):
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
         self.declare_parameter("lockstep", False, d(description="simulation: decide on the inputs stamped with the "
                                                                 "same iteration (reproducible runs)"))
-        self.params = defaults.replace(**{name: typed_param(self, name, float) for name in fields}).array()
+        self.params = core_params(self, lambda: defaults.replace(
+            **{name: typed_param(self, name, float) for name in fields}).array())
         self.dt = typed_param(self, "dt", float)
-        self.radius, self.sonar_max = typed_param(self, "robot_radius", float), typed_param(self, "sonar_max_range", float)
-        self.timeout = typed_param(self, "perception_timeout", float)
+        self.radius, self.sonar_max = positive_param(self, "robot_radius"), positive_param(self, "sonar_max_range")
+        self.timeout = positive_param(self, "perception_timeout")
+        typed_param(self, "robot_index", int, lambda i: i >= 0, "an integer >= 0")
         self.self_report = typed_param(self, "self_report_events", bool)
         self.states = rng.stream_states(typed_param(self, "seed", int), [1000 + typed_param(self, "robot_index", int)])
         self.r = new_robot_row(0.0, 0.0, 0.0, FORAGER, FIXED)
@@ -129,7 +131,7 @@ class Behaviour(Node):
             if name == EVENTS and self.self_report:
                 continue
             self.create_subscription(msg_type, topic, direct if self.sync is None else self._gather(name), qos)
-        self.cmd_period = 1.0 / typed_param(self, "cmd_rate", float)
+        self.cmd_period = 1.0 / positive_param(self, "cmd_rate")
         self.create_timer(self.cmd_period, self._watchdog)
         self.cmd_rate, self.decisions = Rate(), 0
         publish_diagnostics(self, self._diagnostics)

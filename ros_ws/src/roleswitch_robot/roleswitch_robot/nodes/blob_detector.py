@@ -2,7 +2,9 @@
 
 Parameters: palette (path; '' = the installed palette), mount_height [m], tilt [rad]
 (where the camera sits; the intrinsics come from camera_info). A bad image (wrong
-encoding or size, empty) is logged and skipped.
+encoding or size, empty) is logged and skipped. `camera/blob_markers` (an ImageMarker
+outlining each decoded pole, for Foxglove's and RViz's image views) is published only
+while someone subscribes.
 """
 from __future__ import annotations
 
@@ -11,12 +13,13 @@ import math
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image
+from visualization_msgs.msg import ImageMarker
 
 from roleswitch_msgs.msg import Blob, Blobs
 
-from ..vision import BarcodeDetector, Camera, ImageError
-from .convert import MessageError, image_to_bgr
-from .spin import param_descriptor, run_node, typed_param
+from ..vision import BarcodeDetector, Camera, ImageError, PaletteError
+from .convert import MessageError, blobs_to_image_marker, image_to_bgr
+from .spin import param_descriptor, positive_param, run_node, typed_param
 
 
 class BlobDetector(Node):
@@ -29,12 +32,16 @@ class BlobDetector(Node):
         self.declare_parameter("mount_height", Camera().mount_height, d(description="[m] lens above the floor"))
         self.declare_parameter("tilt", 0.0, d(description="[rad] camera pitch down"))
         self.declare_parameter("read_cut_ends", True, d(description="read poles cut at the top/bottom (near ones)"))
-        self.detector = BarcodeDetector.from_yaml(typed_param(self, "palette", str) or None,
-                                                  read_cut_ends=typed_param(self, "read_cut_ends", bool))
-        self.mount = typed_param(self, "mount_height", float)
-        self.tilt = typed_param(self, "tilt", float)
+        try:
+            self.detector = BarcodeDetector.from_yaml(typed_param(self, "palette", str) or None,
+                                                      read_cut_ends=typed_param(self, "read_cut_ends", bool))
+        except PaletteError as e:
+            raise SystemExit(f"blob_detector: parameter palette: {e}") from None
+        self.mount = positive_param(self, "mount_height")
+        self.tilt = typed_param(self, "tilt", float, lambda t: abs(t) < math.pi / 2, "an angle in (-pi/2, pi/2) rad")
         self.camera: Camera | None = None
         self.pub = self.create_publisher(Blobs, "blobs", 10)
+        self.p_overlay = self.create_publisher(ImageMarker, "camera/blob_markers", 10)
         self.create_subscription(CameraInfo, "camera/camera_info", self._info, qos_profile_sensor_data)
         self.create_subscription(Image, "camera/image_raw", self._image, qos_profile_sensor_data)
 
@@ -74,6 +81,8 @@ class BlobDetector(Node):
             b.area, b.confidence = int(det.area), float(det.confidence)
             out.blobs.append(b)
         self.pub.publish(out)
+        if self.p_overlay.get_subscription_count():
+            self.p_overlay.publish(blobs_to_image_marker(out))
 
 
 KIND_OF = {"ENEMY": Blob.KIND_ENEMY, "BASE": Blob.KIND_BASE, "MINE": Blob.KIND_MINE, "MARKER": Blob.KIND_MARKER,

@@ -138,3 +138,30 @@ def apply_reward_event(r: np.ndarray, event: int) -> bool:
     else:
         return False
     return True
+
+
+# outline colour of each blob kind in the image overlay (Blob.KIND_*: unknown, enemy, base,
+# mine, marker, robot alive, robot dead) — the colours the poles' roles suggest
+OVERLAY_RGB = ((0.7, 0.7, 0.7), (1.0, 0.0, 1.0), (0.2, 0.4, 1.0), (1.0, 0.5, 0.0), (0.0, 0.9, 0.0),
+               (0.0, 0.9, 0.9), (1.0, 0.9, 0.0))
+
+
+def blobs_to_image_marker(msg):
+    """One visualization_msgs/ImageMarker (LINE_LIST) outlining every blob's pixel box, in
+    the image's header: the overlay Foxglove's Image panel and RViz's image display draw."""
+    from geometry_msgs.msg import Point
+    from std_msgs.msg import ColorRGBA
+    from visualization_msgs.msg import ImageMarker
+    m = ImageMarker()
+    m.header = msg.header
+    m.ns, m.id, m.type, m.action, m.scale = "blobs", 0, ImageMarker.LINE_LIST, ImageMarker.ADD, 2.0
+    m.outline_color = ColorRGBA(r=1.0, g=1.0, b=1.0, a=1.0)
+    for b in msg.blobs:
+        x0, y0, x1, y1 = float(b.x), float(b.y), float(b.x + b.width), float(b.y + b.height)
+        corners = ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
+        r, g, bl = OVERLAY_RGB[b.kind] if b.kind < len(OVERLAY_RGB) else OVERLAY_RGB[0]
+        for k in range(4):
+            for x, y in (corners[k], corners[(k + 1) % 4]):
+                m.points.append(Point(x=x, y=y, z=0.0))
+                m.outline_colors.append(ColorRGBA(r=r, g=g, b=bl, a=1.0))
+    return m

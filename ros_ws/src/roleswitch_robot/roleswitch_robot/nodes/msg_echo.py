@@ -10,7 +10,7 @@ import re
 from rclpy.node import Node
 
 import roleswitch_msgs.msg as rsm
-from roleswitch_robot.nodes.spin import run_node
+from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
 
 MESSAGE_TYPES = (rsm.Blob, rsm.Blobs, rsm.Triggers, rsm.Role, rsm.BehaviourEvent,
                  rsm.BehaviourState, rsm.RobotStatus, rsm.WorldStatus, rsm.MarkerRequest)
@@ -24,8 +24,8 @@ def topic_of(msg_type: type) -> str:
 class MsgEcho(Node):
     def __init__(self) -> None:
         super().__init__("msg_echo")
-        self.declare_parameter("qos_depth", 10)
-        depth = self.get_parameter("qos_depth").value
+        self.declare_parameter("qos_depth", 10, param_descriptor("history depth of every topic"))
+        depth = typed_param(self, "qos_depth", int, lambda n: n > 0, "an integer > 0")
         self.echoed = 0
         self._pubs = {}
         for t in MESSAGE_TYPES:

@@ -41,7 +41,7 @@ from ..core.states import N_STATES, state_index, state_name
 from ..core.teams import FIXED, HANDCODED, QLEARN
 from .convert import apply_reward_event, iteration_of
 from .diagnostics import OK, WARN, publish_diagnostics
-from .spin import param_descriptor, run_node, typed_param
+from .spin import core_params, param_descriptor, run_node, typed_param
 from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 
 CONTROLLERS = {"fixed": FIXED, "handcoded": HANDCODED, "qlearn": QLEARN}
@@ -84,12 +84,12 @@ class RoleSelector(Node):
         except ValueError as e:
             raise SystemExit(f"role_selector: parameter role: {e}") from None
         kw = {n: typed_param(self, n, float) for n in Q_PARAMS} | {"learning": 1.0 if typed_param(self, "learning", bool) else 0.0}
-        self.params = defaults.replace(**kw).array()
-        self.dt = typed_param(self, "dt", float)
-        self.index = typed_param(self, "robot_index", int)
+        self.params = core_params(self, lambda: defaults.replace(**kw).array())
+        self.dt = typed_param(self, "dt", float, lambda x: x > 0, "a number > 0")
+        self.index = typed_param(self, "robot_index", int, lambda i: i >= 0, "an integer >= 0")
         self.states = rng.stream_states(typed_param(self, "seed", int), [self.index])
         self.r = new_robot_row(0.0, 0.0, 0.0, role, CONTROLLERS[ctrl])
-        ql.start_trial(self.r, typed_param(self, "trial", int), self.params)   # (live changes: _set_live)
+        ql.start_trial(self.r, typed_param(self, "trial", int, lambda t: t >= 0, "an integer >= 0"), self.params)   # (live changes: _set_live)
         self.q = np.zeros((N_STATES, N_ROLES))
         self.save_path = typed_param(self, "save_path", str)
         self.provenance: dict = {}

@@ -72,22 +72,45 @@ def param_descriptor(description: str = "", live: bool = False) -> ParameterDesc
     return ParameterDescriptor(description=description, dynamic_typing=True, read_only=not live)
 
 
-def typed_param(node: Node, name: str, kind: type):
+def typed_param(node: Node, name: str, kind: type, valid: Callable[[object], bool] | None = None,
+                expected: str = ""):
+    """Parameter `name` as `kind`; a value of the wrong type, or one `valid` refuses (then
+    `expected` says what it must be), stops the node with one line naming both."""
     v = node.get_parameter(name).value
     try:
-        if kind is bool:
-            if isinstance(v, str) and v.lower() in ("true", "false"):
-                return v.lower() == "true"
-            if not isinstance(v, bool):
-                raise ValueError
-            return v
-        if kind in (int, float) and isinstance(v, bool):
-            raise ValueError
-        if kind is list:
-            return list(v) if isinstance(v, (list, tuple)) else [v]
-        out = kind(v)
-        if kind is float and out != out:
-            raise ValueError
-        return out
+        out = _as(v, kind)
     except (TypeError, ValueError):
         raise SystemExit(f"{node.get_name()}: parameter {name}: expected {kind.__name__}, got {v!r}") from None
+    if valid is not None and not valid(out):
+        raise SystemExit(f"{node.get_name()}: parameter {name}: expected {expected}, got {v!r}")
+    return out
+
+
+def positive_param(node: Node, name: str, kind: type = float):
+    return typed_param(node, name, kind, lambda x: x > 0, "a number > 0")
+
+
+def core_params(node: Node, make):
+    """make() -> a core parameter vector (RobotParams(...).array()); its range error stops
+    the node in one line instead of a traceback."""
+    try:
+        return make()
+    except ValueError as e:
+        raise SystemExit(f"{node.get_name()}: {e}") from None
+
+
+def _as(v, kind: type):
+    if kind is bool:
+        if isinstance(v, str) and v.lower() in ("true", "false"):
+            return v.lower() == "true"
+        if not isinstance(v, bool):
+            raise ValueError
+        return v
+    if kind in (int, float) and isinstance(v, bool):
+        raise ValueError
+    if kind is list:
+        return list(v) if isinstance(v, (list, tuple)) else [v]
+    out = kind(v)
+    if kind is float and out != out:
+        raise ValueError
+    return out

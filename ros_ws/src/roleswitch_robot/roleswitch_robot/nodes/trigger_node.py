@@ -13,7 +13,7 @@ from ..core.params import P_DETECT_RANGE, RobotParams
 from ..core.percept import DD_SUM, EN_SUM, percept_from_blobs
 from ..core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
 from .convert import blobs_to_tuples
-from .spin import param_descriptor, run_node, typed_param
+from .spin import core_params, param_descriptor, run_node, typed_param
 
 
 class TriggerNode(Node):
@@ -24,8 +24,9 @@ class TriggerNode(Node):
                                param_descriptor(description="[m] Detect_Enemy / Detect_Dead range"))
         self.declare_parameter("safety_margin", defaults.safety_margin,
                                param_descriptor(description="[m] Is_Invasion / Is_DieOff distance"))
-        self.params = defaults.replace(detect_range=typed_param(self, "detect_range", float),
-                                       safety_margin=typed_param(self, "safety_margin", float)).array()
+        self.params = core_params(self, lambda: defaults.replace(
+            detect_range=typed_param(self, "detect_range", float),
+            safety_margin=typed_param(self, "safety_margin", float)).array())
         self.pub = self.create_publisher(Triggers, "triggers", 10)
         self.create_subscription(Blobs, "blobs", self._blobs, 10)
 

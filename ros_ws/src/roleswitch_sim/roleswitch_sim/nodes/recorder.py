@@ -18,7 +18,7 @@ from mcap.writer import CompressionType, Writer
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
-from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
+from roleswitch_robot.nodes.spin import param_descriptor, positive_param, run_node, typed_param
 
 BUILTIN = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
            "int64", "uint64", "string", "wstring"}
@@ -77,10 +77,13 @@ class Recorder(Node):
         self.declare_parameter("image_rate", 2.0, d(description="[Hz] at most this many images per topic"))
         self.path = Path(typed_param(self, "output", str))
         self.prefixes = [p for p in typed_param(self, "topics", list) if p]
-        self.image_period = 1.0 / max(1e-3, typed_param(self, "image_rate", float))
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.image_period = 1.0 / positive_param(self, "image_rate")
         self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
-        self.file = open(self.tmp, "wb")
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.file = open(self.tmp, "wb")
+        except OSError as e:
+            raise SystemExit(f"recorder: parameter output: cannot write {str(self.path)!r}: {e.strerror}") from None
         self.writer = Writer(self.file, compression=CompressionType.ZSTD)
         self.writer.start(profile="ros2", library="roleswitch recorder")
         self.channels: dict[str, int] = {}

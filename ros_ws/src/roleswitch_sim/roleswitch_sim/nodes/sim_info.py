@@ -5,22 +5,19 @@ is a quick way to see that discovery works: `world_status` ticks at `rate_hz`.
 """
 from __future__ import annotations
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
 from roleswitch_msgs.msg import WorldStatus
-from roleswitch_robot.nodes.spin import run_node
+from roleswitch_robot.nodes.spin import param_descriptor, positive_param, run_node, typed_param
 
 
 class SimInfo(Node):
     def __init__(self) -> None:
         super().__init__("sim_info")
-        self.declare_parameter("map", "lab", ParameterDescriptor(description="map name reported in world_status"))
-        self.declare_parameter("rate_hz", 2.0, ParameterDescriptor(description="heartbeat rate [Hz]"))
-        self.map_name = str(self.get_parameter("map").value)
-        rate = float(self.get_parameter("rate_hz").value)
-        if not rate > 0.0:
-            raise ValueError(f"parameter rate_hz must be > 0, got {rate}")
+        self.declare_parameter("map", "lab", param_descriptor("map name reported in world_status"))
+        self.declare_parameter("rate_hz", 2.0, param_descriptor("heartbeat rate [Hz]"))
+        self.map_name = typed_param(self, "map", str)
+        rate = positive_param(self, "rate_hz")
         self.iteration = 0
         self.pub = self.create_publisher(WorldStatus, "world_status", 10)
         self.create_timer(1.0 / rate, self._tick)

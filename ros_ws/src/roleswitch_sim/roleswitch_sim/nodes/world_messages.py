@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from geometry_msgs.msg import Pose2D, TransformStamped
+from geometry_msgs.msg import Point, Pose2D, TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo
 from tf2_msgs.msg import TFMessage
@@ -144,12 +144,19 @@ def world_status(worlds: Worlds, b: int, stamp, names: list[str], roles: list[in
     ex, ey = worlds.enemy_pose(b)
     s.enemy_pose = Pose2D(x=ex, y=ey, theta=0.0)
     s.enemy_active = worlds.enemy_active(b)
+    pole, px, py = worlds.dead_pole(b)
+    s.dead_pole = pole
+    s.dead_pole_position.x, s.dead_pole_position.y = px, py
     return s
 
 
-def world_markers(worlds: Worlds, b: int, stamp=None) -> MarkerArray:
+TRAIL_POINTS = 500    # the newest trail points a marker carries (a long run's would grow without end)
+
+
+def world_markers(worlds: Worlds, b: int, stamp=None, trails=None) -> MarkerArray:
     """The world for RViz: a DELETEALL first, so what is gone (delivered mines, removed
-    markers) leaves the screen, then one marker per object."""
+    markers) leaves the screen, then one marker per object, and each robot's trail
+    (trails: (N, T, 2) positions, as TrailRecorder keeps them) as a line strip."""
     arr = MarkerArray()
     clear = Marker()
     clear.header.frame_id = WORLD_FRAME
@@ -183,8 +190,25 @@ def world_markers(worlds: Worlds, b: int, stamp=None) -> MarkerArray:
     for i in range(worlds.N):
         add("robots", i, poses[i, 0], poses[i, 1], worlds.robot_radius,
             (0.1, 0.3, 0.9) if alive[i] else (0.95, 0.85, 0.0), 0.4)
+    pole, px, py = worlds.dead_pole(b)
+    if pole:
+        add("dead_pole", 0, px, py, 0.05, (0.95, 0.85, 0.0), 0.8)
     ex, ey = worlds.enemy_pose(b)
     add("enemy", 0, ex, ey, 0.2, (0.9, 0.0, 0.9) if worlds.enemy_active(b) else (0.5, 0.3, 0.5), 0.4)
+    for i in range(0 if trails is None else min(len(trails), worlds.N)):
+        pts = trails[i][-TRAIL_POINTS:]
+        if len(pts) < 2:
+            continue
+        m = Marker()
+        m.header.frame_id = WORLD_FRAME
+        if stamp is not None:
+            m.header.stamp = stamp
+        m.ns, m.id, m.type, m.action = "trails", i, Marker.LINE_STRIP, Marker.ADD
+        m.pose.orientation.w = 1.0
+        m.scale.x = 0.03
+        m.color.r, m.color.g, m.color.b, m.color.a = 0.1, 0.3, 0.9, 0.6
+        m.points = [Point(x=float(x), y=float(y), z=0.01) for x, y in pts]
+        arr.markers.append(m)
     return arr
 
 

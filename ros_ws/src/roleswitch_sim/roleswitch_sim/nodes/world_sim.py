@@ -95,7 +95,7 @@ class WorldSim(Node):
         # lockstep steps on the last answer (in its callback); this timer only watches the
         # timeouts and re-sends, so it can be slow: every wake-up of the executor costs.
         self.create_timer(1.0 / p["rate_hz"] if self.mode == "realtime" else 0.02, self._tick)
-        self.create_timer(1.0, lambda: self.p_markers.publish(msgs.world_markers(self.w, 0)))
+        self.create_timer(1.0, lambda: self.p_markers.publish(msgs.world_markers(self.w, 0, trails=self.trails.trails())))
         self.get_logger().info(f"map {self.spec.name}, {self.n} robots, {self.mode}, enemy "
                                f"{'teleop' if self.teleop else 'scripted'}, seed {self.seed}")
 
@@ -226,14 +226,20 @@ class WorldSim(Node):
         return response
 
     def _dead_pole_srv(self, request, response):
-        if not (math.isfinite(request.x) and math.isfinite(request.y)
-                and 0 <= request.x <= self.spec.width and 0 <= request.y <= self.spec.height):
+        x, y = request.x, request.y
+        if math.isnan(x) and math.isnan(y):     # "the usual spot": where it stands, else the map's
+            pole, x, y = self.w.dead_pole(0)
+            if request.present and not pole and not self.spec.dead_pole:
+                response.success = False
+                response.message = f"map {self.spec.name} has no dead-pole spot: give x and y"
+                return response
+        if not (math.isfinite(x) and math.isfinite(y) and 0 <= x <= self.spec.width and 0 <= y <= self.spec.height):
             response.success, response.message = False, f"({request.x}, {request.y}) is outside the arena"
             return response
-        self.w.set_dead_pole(0, request.present, request.x, request.y)
+        self.w.set_dead_pole(0, request.present, x, y)
         response.success = True
-        response.message = f"dead-robot pole {'placed at' if request.present else 'removed from'} " \
-                           f"({request.x:.2f}, {request.y:.2f})"
+        response.message = f"dead-robot pole {'placed at' if request.present else 'removed from'} ({x:.2f}, {y:.2f})"
+        self.get_logger().info(response.message)
         return response
 
     def summary(self) -> dict:

@@ -1,0 +1,42 @@
+"""Every node answers a bad parameter with one line naming the parameter and the value,
+and a non-zero exit (no traceback): the sweep the ROS-citizen issue asked for. world_sim's
+own cases are in test_world_sim_parts; role_selector's controller there too."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+from conftest import RS_RUN, requires_ros
+
+CASES = [   # package, executable, parameter, value, what stderr must say
+    ("roleswitch_robot", "blob_detector", "palette", "/nonexistent/palette.yaml",
+     "blob_detector: parameter palette: /nonexistent/palette.yaml: cannot read"),
+    ("roleswitch_robot", "blob_detector", "tilt", "3.0", "blob_detector: parameter tilt: expected an angle in"),
+    ("roleswitch_robot", "blob_detector", "mount_height", "high", "blob_detector: parameter mount_height: expected float, got 'high'"),
+    ("roleswitch_robot", "trigger_node", "safety_margin", "-3.0", "trigger_node: robot parameter safety_margin must be > 0, got -3.0"),
+    ("roleswitch_robot", "role_selector", "exploration_rate", "2.0", "role_selector: robot parameter exploration_rate must be in [0, 1], got 2.0"),
+    ("roleswitch_robot", "role_selector", "trial", "-1", "role_selector: parameter trial: expected an integer >= 0, got -1"),
+    ("roleswitch_robot", "role_selector", "policy", "/nonexistent/p.yaml", "role_selector: /nonexistent/p.yaml: cannot read"),
+    ("roleswitch_robot", "behaviour", "cmd_rate", "-1.0", "behaviour: parameter cmd_rate: expected a number > 0, got -1.0"),
+    ("roleswitch_robot", "behaviour", "max_speed", "0.0", "behaviour: robot parameter max_speed must be > 0, got 0.0"),
+    ("roleswitch_robot", "behaviour", "use_markers", "0.5", "behaviour: robot parameter use_markers must be 0 or 1, got 0.5"),
+    ("roleswitch_robot", "robot_stack", "discount", "1.5", "robot parameter discount must be in [0, 1], got 1.5"),
+    ("roleswitch_robot", "msg_echo", "qos_depth", "0", "msg_echo: parameter qos_depth: expected an integer > 0, got 0"),
+    ("roleswitch_sim", "recorder", "image_rate", "-1.0", "recorder: parameter image_rate: expected a number > 0, got -1.0"),
+    ("roleswitch_sim", "recorder", "output", "/proc/nonexistent/x.mcap", "recorder: parameter output: cannot write '/proc/nonexistent/x.mcap'"),
+    ("roleswitch_sim", "sim_info", "rate_hz", "x", "sim_info: parameter rate_hz: expected float, got 'x'"),
+    ("roleswitch_sim", "operator", "max_turn", "0.0", "operator: parameter max_turn: expected a number > 0, got 0.0"),
+]
+
+
+@requires_ros
+@pytest.mark.parametrize("package, executable, param, value, says", CASES,
+                         ids=[f"{c[1]}-{c[2]}" for c in CASES])
+def test_a_bad_parameter_is_answered_in_one_line(package, executable, param, value, says, tmp_path):
+    out = subprocess.run([sys.executable, str(RS_RUN), package, executable, "--ros-args", "-p", f"{param}:={value}"],
+                         stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=90, cwd=tmp_path)
+    assert out.returncode != 0, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and says in lines[0], out.stderr
+    assert not list(tmp_path.iterdir())          # nothing written (the recorder's default output) on refusal
