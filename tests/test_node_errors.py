@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import pytest
+
 from conftest import RS_RUN, requires_ros
 
 CASES = [   # package, executable, parameter, value, what stderr must say

@@ -161,3 +161,55 @@ def test_triggers_from_images_agree_with_geometric_triggers():
     map1 = agreement("map1", "homogeneous", 6, 20000, 20, CAM, seed=1, runs=1)
     assert lab["samples"] > 2000 and map1["samples"] > 3000
     assert lab["rate"] >= 0.99 and map1["rate"] >= 0.99, (lab, map1)
+
+
+# ---------------------------------------------------------------- a real camera (issue 12)
+def test_the_shipped_palette_has_no_band_pair_that_blends_into_a_third_colour():
+    import warnings
+
+    from roleswitch_robot.vision import blend_conflicts, load_palette
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")            # loading it warns of nothing
+        pal = load_palette()
+    assert blend_conflicts(pal) == []
+
+
+def test_a_palette_whose_bands_blend_into_a_third_colour_warns_naming_the_pair(tmp_path):
+    from roleswitch_robot.vision import PaletteWarning, blend_conflicts, load_palette
+    from roleswitch_robot.vision.palette import DEFAULT_PALETTE
+    text = DEFAULT_PALETTE.read_text().replace("ENEMY:       [MAGENTA, GREEN, MAGENTA]", "ENEMY:       [MAGENTA, YELLOW, MAGENTA]")
+    assert "[MAGENTA, YELLOW, MAGENTA]" in text
+    (tmp_path / "p.yaml").write_text(text)
+    with pytest.warns(PaletteWarning, match="code ENEMY: the boundary of MAGENTA and YELLOW blends into ORANGE"):
+        pal = load_palette(tmp_path / "p.yaml")
+    assert ("ENEMY", "YELLOW", "MAGENTA", "ORANGE") in blend_conflicts(pal)
+
+
+@pytest.mark.parametrize("setting", ["motion blur 5 px", "vignetting 40 %", "exposure 0.5",
+                                     "exposure 1.5", "white balance +R-B 20 %", "white balance -R+B 20 %",
+                                     "noise 8", "gamma 0.6", "gamma 1.6"])
+def test_every_pole_kind_is_found_within_8_m_under_a_degradation_at_its_worst(setting):
+    from roleswitch_sim.vision.camera_model import WORST
+    from roleswitch_sim.vision.sweep import sweep
+    r = sweep(120, seed=11, models={setting: WORST[setting]}, distractor_scenes=10)[setting]
+    assert r["rate"] >= 0.99 and r["false"] + r["distractor_false"] == 0, r
+    assert r["bearing_deg"] < 0.3 and r["range_err"] < 0.035, r
+
+
+@pytest.mark.parametrize("setting, floor", [("blur 1.5 px", 0.95), ("bayer RGGB", 0.88), ("jpeg 50", 0.90)])
+def test_the_hardest_degradations_stay_above_their_measured_floor(setting, floor):
+    """Not yet at the 99 % goal (docs/PERFORMANCE.md §3: 98.5, 92.8, 94.5 % on 600 scenes):
+    a floor a little under what was measured, so a regression shows."""
+    from roleswitch_sim.vision.camera_model import WORST
+    from roleswitch_sim.vision.sweep import sweep
+    r = sweep(120, seed=11, models={setting: WORST[setting]}, distractor_scenes=10)[setting]
+    assert r["rate"] >= floor and r["false"] + r["distractor_false"] == 0, r
+    assert r["bearing_deg"] < 0.3, r
+
+
+def test_the_camera_model_refuses_out_of_range_settings_by_name():
+    from roleswitch_sim.vision.camera_model import CameraModel
+    with pytest.raises(ValueError, match="camera model jpeg_quality: out of range, got 101"):
+        CameraModel(jpeg_quality=101)
+    with pytest.raises(ValueError, match="white_balance"):
+        CameraModel(white_balance=(1.0, 0.0, 1.0))

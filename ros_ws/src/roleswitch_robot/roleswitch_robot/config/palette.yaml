@@ -5,21 +5,25 @@
 #   detector accepts (H 0-179, S and V 0-255). Hues are 30 OpenCV units (60 deg) apart and
 #   red is left out, so no range wraps around H = 0.
 # codes: the three bands of each object kind's pole, top to bottom. Adjacent bands differ,
-#   so every band boundary is visible. Kinds are those of roleswitch_msgs/Blob; add more
+#   so every band boundary is visible, and no two adjacent bands blend (as a lens blurs or
+#   a Bayer sensor demosaics their boundary) into a third palette colour: magenta over
+#   yellow blends through orange, orange over cyan through yellow, which broke the ENEMY
+#   and MINE codes of an earlier palette (load_palette warns of such a pair).
+#   ORANGE is a deep orange (H 11) so over-exposure (R clips, G grows) keeps it off YELLOW. Kinds are those of roleswitch_msgs/Blob; add more
 #   (e.g. ROBOT_3) with any unused triple.
 # pole: band_height [m] of each band, radius [m] of the pole, base_height [m] of the lowest
 #   band's bottom above the floor.
 colors:
-  ORANGE:  {rgb: [255, 128, 0],   hsv_low: [8, 120, 70],   hsv_high: [22, 255, 255]}
-  YELLOW:  {rgb: [255, 255, 0],   hsv_low: [23, 120, 70],  hsv_high: [37, 255, 255]}
-  GREEN:   {rgb: [0, 200, 0],     hsv_low: [50, 120, 70],  hsv_high: [70, 255, 255]}
-  CYAN:    {rgb: [0, 220, 220],   hsv_low: [83, 120, 70],  hsv_high: [97, 255, 255]}
-  BLUE:    {rgb: [0, 64, 255],    hsv_low: [104, 120, 70], hsv_high: [122, 255, 255]}
-  MAGENTA: {rgb: [230, 0, 230],   hsv_low: [140, 120, 70], hsv_high: [160, 255, 255]}
+  ORANGE:  {rgb: [255, 96, 0],    hsv_low: [5, 140, 60],   hsv_high: [20, 255, 255]}
+  YELLOW:  {rgb: [255, 255, 0],   hsv_low: [23, 120, 60],  hsv_high: [40, 255, 255]}
+  GREEN:   {rgb: [0, 200, 0],     hsv_low: [50, 120, 60],  hsv_high: [70, 255, 255]}
+  CYAN:    {rgb: [0, 220, 220],   hsv_low: [83, 120, 60],  hsv_high: [97, 255, 255]}
+  BLUE:    {rgb: [0, 64, 255],    hsv_low: [104, 120, 60], hsv_high: [122, 255, 255]}
+  MAGENTA: {rgb: [230, 0, 230],   hsv_low: [140, 120, 60], hsv_high: [160, 255, 255]}
 codes:
-  ENEMY:       [MAGENTA, YELLOW, MAGENTA]
+  ENEMY:       [MAGENTA, GREEN, MAGENTA]
   BASE:        [BLUE, YELLOW, BLUE]
-  MINE:        [ORANGE, CYAN, ORANGE]
+  MINE:        [ORANGE, BLUE, ORANGE]
   MARKER:      [GREEN, MAGENTA, GREEN]
   ROBOT_ALIVE: [CYAN, GREEN, CYAN]
   ROBOT_DEAD:  [YELLOW, BLUE, YELLOW]

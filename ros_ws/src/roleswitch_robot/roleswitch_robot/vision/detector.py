@@ -44,11 +44,13 @@ class Detection:
 @dataclasses.dataclass(frozen=True)
 class _Band:
     colour: int
-    x: int
+    x: int           # the core of the blob: the rows and columns at least half as full as its fullest
     y: int
     w: int
     h: int
     area: int
+    top: float       # [px] sub-pixel upper and lower edges (a partly filled edge row counts its fraction)
+    bottom: float
 
 
 def check_image(image: object, camera: Camera) -> np.ndarray:
@@ -106,22 +108,64 @@ class BarcodeDetector:
                 x, y, w, h = cv2.boundingRect(c)
                 if w * h < self.min_band_area:
                     continue
-                area = cv2.countNonZero(mask[y:y + h, x:x + w])
-                if area >= self.min_band_area and area >= self.min_fill * w * h:
-                    out.append(_Band(k, x, y, w, h, area))
+                band = self._core(k, mask[y:y + h, x:x + w], x, y)
+                if band is not None:
+                    out.append(band)
         return out
+
+    def _core(self, k: int, roi: np.ndarray, x: int, y: int) -> _Band | None:
+        """The band inside a blob's bounding box without its fringe: a demosaiced or
+        blurred edge adds stray pixels of the colour beside the neighbouring band, which
+        would stretch the box over it and break the stacking test."""
+        rows, cols = np.count_nonzero(roi, axis=1), np.count_nonzero(roi, axis=0)
+        r_in, c_in = np.flatnonzero(2 * rows >= rows.max()), np.flatnonzero(2 * cols >= cols.max())
+        r0, r1, c0, c1 = int(r_in[0]), int(r_in[-1]) + 1, int(c_in[0]), int(c_in[-1]) + 1
+        w, h = c1 - c0, r1 - r0
+        area = int(np.count_nonzero(roi[r0:r1, c0:c1]))
+        if area < self.min_band_area or area < self.min_fill * w * h:
+            return None
+        full = float(rows[r0:r1].max())
+        top = y + r0 - (rows[r0 - 1] / full if r0 > 0 else 0.0)
+        bottom = y + r1 + (rows[r1] / full if r1 < len(rows) else 0.0)
+        return _Band(k, x + c0, y + r0, w, h, area, float(top), float(bottom))
 
     @staticmethod
     def _stacked(a: _Band, b: _Band) -> bool:
-        """b sits directly under a: touching rows, overlapping columns, similar widths."""
-        if abs(b.y - (a.y + a.h)) > max(1, a.h // 4):
+        """b sits directly under a: rows touching or a small gap apart (blur and demosaicing
+        leave unclassified pixels between bands), overlapping columns, similar widths."""
+        if abs(b.y - (a.y + a.h)) > max(1, a.h // 4) + (1 if min(a.h, b.h) >= 4 else 0):
             return False
         overlap = min(a.x + a.w, b.x + b.w) - max(a.x, b.x)
         return overlap >= 0.6 * min(a.w, b.w) and max(a.w, b.w) <= 1.7 * min(a.w, b.w) + 1
 
+    def _drop_transitions(self, bands: list[_Band], height: int) -> list[_Band]:
+        """Remove the thin strips a blurred or demosaiced boundary between two bands paints
+        in a third colour (magenta over yellow blends through orange): a band much thinner
+        than a band just above it and one just below it, of other colours, within their
+        columns. They made a blurred magenta-yellow-magenta pole read as five bands."""
+        def touching(a: _Band, b: _Band) -> bool:      # b just under a, columns overlapping
+            overlap = min(a.x + a.w, b.x + b.w) - max(a.x, b.x)
+            return -1 <= b.y - (a.y + a.h) <= 2 and overlap >= 0.5 * min(a.w, b.w)
+        drop = set()
+        for t, band in enumerate(bands):
+            ups = [a for a in bands if a.colour != band.colour and touching(a, band)]
+            if not ups:
+                continue
+            downs = [b for b in bands if b.colour != band.colour and touching(band, b)]
+            if any(2 * band.h < min(a.h, b.h) for a in ups for b in downs):   # far poles: all bands thin
+                drop.add(t)
+        for t, band in enumerate(bands):   # a sliver under a pole's end band: its blend with the floor
+            if t in drop or band.y <= 0 or band.y + band.h >= height:
+                continue
+            ups = [a for a in bands if a.colour != band.colour and touching(a, band)]
+            downs = [b for b in bands if b.colour != band.colour and touching(band, b)]
+            if (not ups) != (not downs) and all(4 * band.h <= n.h for n in ups + downs):
+                drop.add(t)
+        return [b for k, b in enumerate(bands) if k not in drop]
+
     def detect(self, image_bgr: np.ndarray, camera: Camera) -> list[Detection]:
         img = check_image(image_bgr, camera)
-        bands = self._bands(self.segment(img))
+        bands = self._drop_transitions(self._bands(self.segment(img)), img.shape[0])
         below = {i: [j for j, b in enumerate(bands) if j != i and self._stacked(a, b)] for i, a in enumerate(bands)}
         above = {j: [i for i in below if j in below[i]] for j in range(len(bands))}
         out = []
@@ -164,8 +208,8 @@ class BarcodeDetector:
         u = widest.x + 0.5 * widest.w
         p = self.palette
         if cut:   # all three colours are seen; the range comes from the whole middle band
-            top, bot, height = chain[1].y, chain[1].y + chain[1].h, p.band_height
-        else:
+            top, bot, height = chain[1].top, chain[1].bottom, p.band_height
+        else:     # the pole's ends: the rows at least half as full as the band's fullest
             top, bot, height = y0, y1, p.pole_height
         t_top, t_bot = camera.tan_elevation(u, top), camera.tan_elevation(u, bot)
         if t_top - t_bot <= 1e-9:

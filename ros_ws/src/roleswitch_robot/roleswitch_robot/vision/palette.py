@@ -117,7 +117,44 @@ def parse_palette(doc: Any, src: str = "<palette>") -> Palette:
                    _positive(pole, "base_height", f"{src}: field 'pole", allow_zero=True), src)
 
 
-def load_palette(path: str | Path | None = None) -> Palette:
-    """The palette at `path` (default: the one installed with roleswitch_robot)."""
+def blend_conflicts(palette: Palette, steps: int = 49) -> list[tuple[str, str, str, str]]:
+    """(kind, upper colour, lower colour, third colour) for every pair of adjacent bands of
+    a code whose boundary, blended as a lens blurs or a Bayer sensor demosaics it (a linear
+    mix of the two RGB colours, at full and half brightness), falls into a third palette
+    colour's HSV box: a strip of that colour then splits the code (MAGENTA over YELLOW
+    blends through ORANGE)."""
+    import cv2
+    import numpy as np
+    by_name = {c.name: c for c in palette.colours}
+    t = np.linspace(0.02, 0.98, steps)[:, None]
+    out = []
+    for kind, code in palette.codes.items():
+        for upper, lower in zip(code, code[1:]):
+            a, b = (np.array(by_name[n].rgb, float) for n in (upper, lower))
+            mix = np.concatenate([(1 - t) * a + t * b, 0.5 * ((1 - t) * a + t * b)])
+            hsv = cv2.cvtColor(np.clip(mix[None, :, ::-1] + 0.5, 0, 255).astype(np.uint8), cv2.COLOR_BGR2HSV)[0]
+            for c in palette.colours:
+                if c.name in (upper, lower):
+                    continue
+                lo, hi = np.array(c.hsv_low), np.array(c.hsv_high)
+                if np.any(np.all((hsv >= lo) & (hsv <= hi), axis=1)):
+                    out.append((kind, upper, lower, c.name))
+    return out
+
+
+def load_palette(path: str | Path | None = None, warn: bool = True) -> Palette:
+    """The palette at `path` (default: the one installed with roleswitch_robot); warns
+    (PaletteWarning) of every code whose adjacent bands blend into a third colour."""
     p = Path(path) if path else DEFAULT_PALETTE
-    return parse_palette(read_yaml(p, PaletteError), str(p))
+    pal = parse_palette(read_yaml(p, PaletteError), str(p))
+    if warn:
+        import warnings
+        for kind, upper, lower, third in blend_conflicts(pal):
+            warnings.warn(f"{p}: code {kind}: the boundary of {upper} and {lower} blends into {third} "
+                          f"(a blurred image reads a {third} strip there); choose colours whose mix is no palette "
+                          "colour", PaletteWarning, stacklevel=2)
+    return pal
+
+
+class PaletteWarning(UserWarning):
+    """A palette that a real camera's blur can misread (blend_conflicts)."""

@@ -1,0 +1,125 @@
+"""The detector under each camera degradation: single unoccluded poles within 8 m, every
+kind equally often, one degradation at a time at its worst setting (camera_model.WORST).
+
+    python -m roleswitch_sim.vision.sweep [--scenes 600] [--seed 1] [--palette FILE]
+
+Per setting: the detection rate by distance band and by kind, the median bearing and range
+errors within 8 m, and false decodes (a detection of a kind not there, also on distractor
+scenes: non-palette patches and one- and two-band palette pieces). A pole counts as found
+when a detection of its kind lies within 2 deg of it.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import sys
+
+import cv2
+import numpy as np
+
+from roleswitch_robot.vision import BarcodeDetector, Camera, Palette, load_palette
+
+from .camera_model import WORST, CameraModel, degrade
+from .render import Pole, Renderer
+from .truth import paint_distractors, pole_truth
+
+BANDS = ((0, 2), (2, 4), (4, 6), (6, 8))
+MATCH = math.radians(2.0)
+GOAL = 0.99
+
+
+def single_pole_scenes(n: int, seed: int, palette: Palette, camera: Camera) -> list[tuple[Pole, float]]:
+    """n scenes of one pole each (kinds in turn), 0.6-8 m away, fully inside the frame
+    (checked against the geometric truth), at a random sub-pixel position."""
+    rng = np.random.default_rng(seed)
+    kinds = sorted(palette.codes)
+    out = []
+    while len(out) < n:
+        kind = kinds[len(out) % len(kinds)]
+        d = float(rng.uniform(0.6, 8.0))
+        half = camera.hfov / 2 - math.atan2(palette.radius + 0.05, d) - math.radians(2)
+        b = float(rng.uniform(-half, half))
+        pole = Pole(kind, d * math.cos(b), d * math.sin(b))
+        t = pole_truth(camera, palette, 0.0, 0.0, 0.0, [pole])[0]
+        if t.state == "full":
+            out.append((pole, t.bearing))
+    return out
+
+
+def run_setting(model: CameraModel, scenes, detector: BarcodeDetector, renderer: Renderer, camera: Camera,
+                seed: int, distractor_scenes: int) -> dict:
+    rng = np.random.default_rng(seed)
+    by_band = {b: [0, 0] for b in BANDS}
+    by_kind: dict[str, list[int]] = {}
+    berr, rerr, false = [], [], 0
+    for pole, bearing in scenes:
+        img = degrade(renderer.render(0.0, 0.0, 0.0, [pole]), model, rng)
+        dets = detector.detect(img, camera)
+        rng_m = math.hypot(pole.x, pole.y)
+        band = next(b for b in BANDS if b[0] <= rng_m < b[1])
+        k = by_kind.setdefault(pole.kind, [0, 0])
+        by_band[band][1] += 1
+        k[1] += 1
+        hits = [d for d in dets if d.kind == pole.kind and abs(d.bearing - bearing) < MATCH]
+        false += sum(1 for d in dets if d.kind != pole.kind or abs(d.bearing - bearing) >= 3 * MATCH)
+        if hits:
+            d = min(hits, key=lambda d: abs(d.bearing - bearing))
+            by_band[band][0] += 1
+            k[0] += 1
+            berr.append(abs(d.bearing - bearing))
+            rerr.append(abs(d.range - rng_m) / rng_m)
+    distractor_false = 0
+    for _ in range(distractor_scenes):
+        img = paint_distractors(renderer.render(0.0, 0.0, 0.0, []), rng, renderer.palette, n=12)
+        distractor_false += len(detector.detect(degrade(img, model, rng), camera))
+    found = sum(h for h, _ in by_band.values())
+    return {"rate": found / max(1, len(scenes)), "bands": by_band, "kinds": by_kind,
+            "bearing_deg": math.degrees(statistics.median(berr)) if berr else float("nan"),
+            "range_err": statistics.median(rerr) if rerr else float("nan"),
+            "false": false, "distractor_false": distractor_false}
+
+
+def sweep(n_scenes: int = 600, seed: int = 1, palette: Palette | None = None, camera: Camera | None = None,
+          models: dict[str, CameraModel] | None = None, detector: BarcodeDetector | None = None,
+          distractor_scenes: int = 50) -> dict[str, dict]:
+    palette = palette or load_palette()
+    camera = camera or Camera()
+    detector = detector or BarcodeDetector(palette, read_cut_ends=True)
+    renderer = Renderer(palette, camera)
+    scenes = single_pole_scenes(n_scenes, seed, palette, camera)
+    return {name: run_setting(m, scenes, detector, renderer, camera, seed + 7, distractor_scenes)
+            for name, m in (models or WORST).items()}
+
+
+def print_table(results: dict[str, dict], out=sys.stdout) -> None:
+    kinds = sorted(next(iter(results.values()))["kinds"])
+    head = f"{'setting':<26}{'found':>8}" + "".join(f"{f'{a}-{b} m':>9}" for a, b in BANDS) + \
+        "".join(f"{k[:9]:>11}" for k in kinds) + f"{'bearing':>9}{'range':>8}{'false':>7}"
+    print(head, file=out)
+    for name, r in results.items():
+        row = f"{name:<26}{r['rate']:>8.1%}" + "".join(f"{(h / n if n else float('nan')):>9.1%}"
+                                                      for h, n in r["bands"].values())
+        row += "".join(f"{r['kinds'][k][0]:>6}/{r['kinds'][k][1]:<4}" for k in kinds)
+        row += f"{r['bearing_deg']:>8.3f}°{r['range_err']:>8.2%}{r['false'] + r['distractor_false']:>7}"
+        print(row, file=out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m roleswitch_sim.vision.sweep", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scenes", type=int, default=600, help="single-pole scenes per setting (default 600)")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--palette", default=None, help="palette YAML (default: the installed one)")
+    a = ap.parse_args(argv)
+    if a.scenes < 1:
+        ap.error(f"--scenes: expected >= 1, got {a.scenes}")
+    cv2.setNumThreads(1)
+    res = sweep(a.scenes, a.seed, load_palette(a.palette))
+    print(f"# {a.scenes} single unoccluded poles within 8 m per setting (seed {a.seed}), 320x240; "
+          f"goal: >= {GOAL:.0%} found at every setting")
+    print_table(res)
+    return 0 if all(r["rate"] >= GOAL for r in res.values()) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
