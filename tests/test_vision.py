@@ -185,26 +185,23 @@ def test_a_palette_whose_bands_blend_into_a_third_colour_warns_naming_the_pair(t
     assert ("ENEMY", "YELLOW", "MAGENTA", "ORANGE") in blend_conflicts(pal)
 
 
-@pytest.mark.parametrize("setting", ["motion blur 5 px", "vignetting 40 %", "exposure 0.5",
+@pytest.mark.parametrize("setting", ["blur 1.5 px", "motion blur 5 px", "vignetting 40 %", "exposure 0.5",
                                      "exposure 1.5", "white balance +R-B 20 %", "white balance -R+B 20 %",
-                                     "noise 8", "gamma 0.6", "gamma 1.6"])
+                                     "white balance +G 20 %", "bayer RGGB", "noise 8", "gamma 0.6", "gamma 1.6",
+                                     "jpeg 50"])
 def test_every_pole_kind_is_found_within_8_m_under_a_degradation_at_its_worst(setting):
     from roleswitch_sim.vision.camera_model import WORST
     from roleswitch_sim.vision.sweep import sweep
-    r = sweep(120, seed=11, models={setting: WORST[setting]}, distractor_scenes=10)[setting]
+    r = sweep(150, seed=11, models={setting: WORST[setting]}, distractor_scenes=10)[setting]
     assert r["rate"] >= 0.99 and r["false"] + r["distractor_false"] == 0, r
-    assert r["bearing_deg"] < 0.3 and r["range_err"] < 0.035, r
+    assert min(found / n for found, n in r["kinds"].values()) >= 0.95, r["kinds"]
+    assert r["bearing_deg"] < 0.3 and r["range_err"] < 0.03, r
 
 
-@pytest.mark.parametrize("setting, floor", [("blur 1.5 px", 0.95), ("bayer RGGB", 0.88), ("jpeg 50", 0.90)])
-def test_the_hardest_degradations_stay_above_their_measured_floor(setting, floor):
-    """Not yet at the 99 % goal (docs/PERFORMANCE.md §3: 98.5, 92.8, 94.5 % on 600 scenes):
-    a floor a little under what was measured, so a regression shows."""
-    from roleswitch_sim.vision.camera_model import WORST
+def test_a_partly_hidden_pole_is_never_read_as_another_kind():
     from roleswitch_sim.vision.sweep import sweep
-    r = sweep(120, seed=11, models={setting: WORST[setting]}, distractor_scenes=10)[setting]
-    assert r["rate"] >= floor and r["false"] + r["distractor_false"] == 0, r
-    assert r["bearing_deg"] < 0.3, r
+    r = sweep(150, seed=12, models={}, distractor_scenes=0, occlusion=True)["partial occlusion (no goal)"]
+    assert r["false"] == 0 and r["rate"] > 0.5, r
 
 
 def test_the_camera_model_refuses_out_of_range_settings_by_name():
@@ -213,3 +210,50 @@ def test_the_camera_model_refuses_out_of_range_settings_by_name():
         CameraModel(jpeg_quality=101)
     with pytest.raises(ValueError, match="white_balance"):
         CameraModel(white_balance=(1.0, 0.0, 1.0))
+
+
+def _calibration_images(folder, model, seed=1):
+    import cv2
+
+    from roleswitch_sim.vision.camera_model import degrade
+    from roleswitch_sim.vision.render import Pole, Renderer
+    ren = Renderer(PAL, CAM)
+    rng = np.random.default_rng(seed)
+    folder.mkdir()
+    for kind in PAL.codes:
+        for d in (1.5, 3.0, 5.0):
+            cv2.imwrite(str(folder / f"{kind}_{d}m.png"), degrade(ren.render(0, 0, 0, [Pole(kind, d, 0.2)]), model, rng))
+
+
+def test_palette_calibration_round_trip_recovers_detection_under_a_strong_colour_cast(tmp_path):
+    """A tungsten-like cast (R x1.4, B x0.6) under which the shipped palette misses a third
+    of the poles: calibrated from 18 images of the poles under it, the palette meets the
+    goal on fresh scenes."""
+    from roleswitch_robot.vision import BarcodeDetector, load_palette
+    from roleswitch_robot.vision.calibrate import main
+    from roleswitch_sim.vision.camera_model import CameraModel
+    from roleswitch_sim.vision.sweep import sweep
+    cast = CameraModel(white_balance=(1.4, 1.0, 0.6), noise_sigma=2.0)
+    _calibration_images(tmp_path / "poles", cast)
+    assert main([str(tmp_path / "poles"), "--out", str(tmp_path / "cal.yaml")]) == 0
+    cal = load_palette(tmp_path / "cal.yaml")
+    shipped = sweep(120, seed=5, models={"cast": cast}, distractor_scenes=10)["cast"]
+    calibrated = sweep(120, seed=5, models={"cast": cast}, distractor_scenes=10,
+                       detector=BarcodeDetector(cal, read_cut_ends=True))["cast"]
+    assert shipped["rate"] < 0.9                      # the shipped boxes miss some of the cast colours
+    assert calibrated["rate"] >= 0.99 and calibrated["false"] + calibrated["distractor_false"] == 0, calibrated
+    assert cal.codes == PAL.codes and cal.band_height == PAL.band_height
+
+
+def test_palette_calibration_refuses_bad_input_in_one_line(tmp_path, capsys):
+    from roleswitch_robot.vision.calibrate import main
+    assert main([str(tmp_path / "none")]) == 2
+    assert "not a folder of images" in capsys.readouterr().err
+    (tmp_path / "d").mkdir()
+    (tmp_path / "d" / "TEAPOT_1.png").write_bytes(b"x")
+    assert main([str(tmp_path / "d")]) == 2
+    assert "cannot tell the pole's kind from its name" in capsys.readouterr().err
+    (tmp_path / "d" / "TEAPOT_1.png").rename(tmp_path / "d" / "ENEMY_1.png")
+    assert main([str(tmp_path / "d"), "--out", str(tmp_path / "p.yaml")]) == 2
+    assert "ENEMY_1.png: not an image OpenCV can read" in capsys.readouterr().err
+    assert not (tmp_path / "p.yaml").exists()

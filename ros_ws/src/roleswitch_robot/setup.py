@@ -27,6 +27,7 @@ setup(
             "role_selector = roleswitch_robot.nodes.role_selector:main",
             "behaviour = roleswitch_robot.nodes.behaviour:main",
             "robot_stack = roleswitch_robot.nodes.robot_stack:main",
+            "palette_calibrate = roleswitch_robot.vision.calibrate:main",
         ],
     },
 )

@@ -14,12 +14,12 @@
 # pole: band_height [m] of each band, radius [m] of the pole, base_height [m] of the lowest
 #   band's bottom above the floor.
 colors:
-  ORANGE:  {rgb: [255, 96, 0],    hsv_low: [5, 140, 60],   hsv_high: [20, 255, 255]}
-  YELLOW:  {rgb: [255, 255, 0],   hsv_low: [23, 120, 60],  hsv_high: [40, 255, 255]}
-  GREEN:   {rgb: [0, 200, 0],     hsv_low: [50, 120, 60],  hsv_high: [70, 255, 255]}
-  CYAN:    {rgb: [0, 220, 220],   hsv_low: [83, 120, 60],  hsv_high: [97, 255, 255]}
-  BLUE:    {rgb: [0, 64, 255],    hsv_low: [104, 120, 60], hsv_high: [122, 255, 255]}
-  MAGENTA: {rgb: [230, 0, 230],   hsv_low: [140, 120, 60], hsv_high: [160, 255, 255]}
+  ORANGE:  {rgb: [255, 96, 0],    hsv_low: [4, 140, 60],   hsv_high: [19, 255, 255]}
+  YELLOW:  {rgb: [255, 255, 0],   hsv_low: [21, 120, 60],  hsv_high: [42, 255, 255]}
+  GREEN:   {rgb: [0, 200, 0],     hsv_low: [46, 120, 60],  hsv_high: [76, 255, 255]}
+  CYAN:    {rgb: [0, 220, 220],   hsv_low: [80, 120, 60],  hsv_high: [98, 255, 255]}
+  BLUE:    {rgb: [0, 64, 255],    hsv_low: [100, 120, 60], hsv_high: [130, 255, 255]}
+  MAGENTA: {rgb: [230, 0, 230],   hsv_low: [134, 120, 60], hsv_high: [176, 255, 255]}
 codes:
   ENEMY:       [MAGENTA, GREEN, MAGENTA]
   BASE:        [BLUE, YELLOW, BLUE]

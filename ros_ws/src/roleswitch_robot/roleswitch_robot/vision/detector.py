@@ -69,7 +69,7 @@ class BarcodeDetector:
     """`BarcodeDetector.from_yaml(path).detect(image_bgr, camera)` -> list[Detection]."""
 
     def __init__(self, palette: Palette, min_band_area: int = 3, min_fill: float = 0.55,
-                 max_height_ratio: float = 1.8, read_cut_ends: bool = False) -> None:
+                 max_height_ratio: float = 2.0, read_cut_ends: bool = False) -> None:
         """read_cut_ends: also read a pole whose top or bottom band leaves the frame (all
         three colours seen, the middle band whole; range from the middle band). Off by
         default: a partial pole is rejected. The robot's blob_detector turns it on, or a
@@ -132,8 +132,10 @@ class BarcodeDetector:
     @staticmethod
     def _stacked(a: _Band, b: _Band) -> bool:
         """b sits directly under a: rows touching or a small gap apart (blur and demosaicing
-        leave unclassified pixels between bands), overlapping columns, similar widths."""
-        if abs(b.y - (a.y + a.h)) > max(1, a.h // 4) + (1 if min(a.h, b.h) >= 4 else 0):
+        leave unclassified pixels between bands), overlapping columns, similar widths, and
+        another colour (a code's adjacent bands always differ: without this a far pole's top
+        band, 2 px tall, would also reach past the middle band to the bottom one)."""
+        if a.colour == b.colour or abs(b.y - (a.y + a.h)) > max(2, a.h // 4 + 1):
             return False
         overlap = min(a.x + a.w, b.x + b.w) - max(a.x, b.x)
         return overlap >= 0.6 * min(a.w, b.w) and max(a.w, b.w) <= 1.7 * min(a.w, b.w) + 1
@@ -159,7 +161,7 @@ class BarcodeDetector:
                 continue
             ups = [a for a in bands if a.colour != band.colour and touching(a, band)]
             downs = [b for b in bands if b.colour != band.colour and touching(band, b)]
-            if (not ups) != (not downs) and all(4 * band.h <= n.h for n in ups + downs):
+            if (not ups) != (not downs) and all(2 * band.h < n.h for n in ups + downs):
                 drop.add(t)
         return [b for k, b in enumerate(bands) if k not in drop]
 
@@ -180,13 +182,14 @@ class BarcodeDetector:
                     break
                 chain.append(nxt[0])
             if ok and len(chain) == 3:
-                d = self._pole([bands[k] for k in chain], img.shape, camera)
+                d = self._pole([bands[k] for k in chain], img, camera)
                 if d is not None:
                     out.append(d)
         out.sort(key=lambda d: d.range)
         return out
 
-    def _pole(self, chain: list[_Band], shape: tuple[int, ...], camera: Camera) -> Detection | None:
+    def _pole(self, chain: list[_Band], img: np.ndarray, camera: Camera) -> Detection | None:
+        shape = img.shape
         code = tuple(self._names[b.colour] for b in chain)
         kind = self.palette.kind_of(code)           # type: ignore[arg-type]
         if kind is None:
@@ -199,7 +202,11 @@ class BarcodeDetector:
         cut = y0 <= 0 or y1 >= shape[0]             # so near that an end band leaves the frame
         if cut and not self.read_cut_ends:
             return None
-        hs = [b.h for b in chain]
+        # each band's span up to the midpoints of the gaps to its neighbours: a blurred or
+        # JPEG-bled boundary moves into one band as much as it leaves the other
+        mid01 = 0.5 * (chain[0].y + chain[0].h + chain[1].y)
+        mid12 = 0.5 * (chain[1].y + chain[1].h + chain[2].y)
+        hs = [mid01 - chain[0].y, mid12 - mid01, chain[2].y + chain[2].h - mid12]
         whole = [h for k, h in enumerate(hs) if not (cut and ((k == 0 and y0 <= 0) or (k == 2 and y1 >= shape[0])))]
         if max(whole) > self.max_height_ratio * min(whole) + 1 or max(hs) > self.max_height_ratio * hs[1] + 1:
             return None                             # a band partly hidden
@@ -209,8 +216,11 @@ class BarcodeDetector:
         p = self.palette
         if cut:   # all three colours are seen; the range comes from the whole middle band
             top, bot, height = chain[1].top, chain[1].bottom, p.band_height
-        else:     # the pole's ends: the rows at least half as full as the band's fullest
-            top, bot, height = y0, y1, p.pole_height
+        else:     # the pole's ends, to a tenth of a pixel (where the colour is half the band's)
+            cols = slice(int(u - 0.25 * widest.w), max(int(u - 0.25 * widest.w) + 1, int(np.ceil(u + 0.25 * widest.w))))
+            top = _edge(img, cols, chain[0], y0, up=True)
+            bot = _edge(img, cols, chain[2], y1, up=False)
+            height = p.pole_height
         t_top, t_bot = camera.tan_elevation(u, top), camera.tan_elevation(u, bot)
         if t_top - t_bot <= 1e-9:
             return None
@@ -220,6 +230,38 @@ class BarcodeDetector:
         return Detection(kind, code, camera.bearing(u, 0.5 * (y0 + y1)), float(rng),  # type: ignore[arg-type]
                          (x0, y0, x1 - x0, y1 - y0), sum(b.area for b in chain),
                          float(max(0.0, min(1.0, fill * even))))
+
+
+def _edge(img: np.ndarray, cols: slice, band: _Band, edge: int, up: bool) -> float:
+    """The sub-pixel row of a pole's top (up) or bottom end: where the mean colour of the
+    centre columns is halfway between the band's and the background's beyond it (a blur
+    or a JPEG block spreads an edge evenly to both sides, so the halfway point stays put).
+    Falls back to the band's core edge when the background does not contrast."""
+    h = img.shape[0]
+    step = -1 if up else 1
+    inside = band.y + band.h // 2
+    beyond = edge + step * 3 if up else edge + 2
+    if not (0 <= beyond < h) or not (0 <= inside < h):
+        return float(edge)
+    lo, hi = (beyond, inside) if up else (inside, beyond)
+    prof = img[lo:hi + 1, cols].astype(np.float32).mean(axis=1)        # rows lo..hi
+    c_in, c_out = prof[inside - lo], prof[beyond - lo]
+    d = c_in - c_out
+    dd = float(d @ d)
+    if dd < 900.0:                       # < 30 grey levels apart: no edge to measure
+        return float(edge)
+    f = (prof - c_out) @ d / dd          # 0 = background, 1 = band, per row
+    rows = range(beyond - lo, inside - lo, -step)
+    prev = None
+    for r in rows:                       # walk from the background towards the band
+        if f[r] >= 0.5:
+            if prev is None:
+                return float(edge)
+            t = (0.5 - f[prev]) / (f[r] - f[prev])
+            centre = (lo + prev) + t * (r - prev) + 0.5          # pixel centres at row + 0.5
+            return float(centre)
+        prev = r
+    return float(edge)
 
 
 def detections_to_blobs(dets: list[Detection]) -> list[tuple[int, float, float, float]]:

@@ -71,7 +71,7 @@ class WorldSim(Node):
         self.exit_on_finish, self.out_dir = p["exit_on_finish"], p["out_dir"]
         self.camera = Camera(width=p["camera_width"], height=p["camera_height"], hfov=math.radians(p["camera_hfov"]))
         self.renderer = Renderer(load_palette(p["palette"] or None), self.camera,
-                                 Effects(noise_sigma=p["image_noise"], seed=self.seed))
+                                 Effects(noise_sigma=p["image_noise"], seed=self.seed), p["camera_model"])
         self.clock = StepClock(self.mode, p["lockstep_timeout"], p["resend"], p["cmd_vel_timeout"],
                                p["startup_timeout"], p["time_limit"], time.monotonic())
         self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer, self.mode == "lockstep",

@@ -10,6 +10,7 @@ from roleswitch_robot.nodes.spin import param_descriptor, typed_param
 from roleswitch_robot.vision import Camera
 
 from ..stepping import MODES
+from ..vision.camera_model import preset
 from ..world.maps import MapError, load_map
 
 ENEMIES = ("scripted", "teleop")
@@ -25,6 +26,7 @@ PARAMETERS = (   # name, default (its type is the parameter's), description
     ("camera_hfov", math.degrees(Camera().hfov), "[deg] horizontal field of view"),
     ("image_noise", 2.0, "[grey levels] sensor noise of rendered images"),
     ("palette", "", "palette YAML ('' = installed default)"),
+    ("camera_model", "", "a real camera's degradations: '' = ideal, or a camera_model.WORST name, e.g. real_camera"),
     ("max_iterations", 1_000_000, "hard cap of the run"), ("time_limit", 0.0, "[s] wall; 0 = none"),
     ("exit_on_finish", False, "shut down when the run ends"),
     ("startup_timeout", 60.0, "[s] wait this long for every robot's first answer before running"),
@@ -58,6 +60,10 @@ def read_parameters(node: Node) -> dict:
         p["map"] = load_map(p["map"])
     except MapError as e:
         raise SystemExit(f"{where} map: {e}") from None
+    try:
+        p["camera_model"] = preset(p["camera_model"])
+    except ValueError as e:
+        raise SystemExit(f"{where} camera_model: {e}") from None
     if not 1 <= p["robots"] <= 50:
         raise SystemExit(f"{where} robots must be in 1..50, got {p['robots']}")
     for name, allowed in (("mode", MODES), ("enemy", ENEMIES)):

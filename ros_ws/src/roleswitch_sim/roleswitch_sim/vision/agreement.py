@@ -25,6 +25,7 @@ from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs
 from ..world.maps import load_map
 from ..world.sensing import B_ID, B_KIND, B_RANGE, B_X, B_Y, new_scratch, sense_blobs
 from ..world.state import Worlds
+from .camera_model import CameraModel, preset
 from .render import Effects, Renderer, render_robot_view
 
 TRIGGERS = ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")
@@ -39,10 +40,11 @@ def geometric_blobs(w: Worlds, b: int, i: int) -> list[tuple[int, float, float, 
 
 
 def agreement(map_name: str, team: str, size: int, iterations: int, every: int, camera: Camera, seed: int,
-              runs: int = 1, noise: float = 2.0) -> dict:
-    """Sampled over `runs` runs (world ids 0..runs-1 of `seed`), each up to `iterations` iterations."""
+              runs: int = 1, noise: float = 2.0, model: CameraModel | None = None) -> dict:
+    """Sampled over `runs` runs (world ids 0..runs-1 of `seed`), each up to `iterations`
+    iterations; `model`: the camera's degradations (default ideal)."""
     pal = load_palette()
-    ren = Renderer(pal, camera, Effects(noise_sigma=noise, seed=seed))
+    ren = Renderer(pal, camera, Effects(noise_sigma=noise, seed=seed), model)
     det = BarcodeDetector(pal)
     agree = total = 0
     wrong: collections.Counter = collections.Counter()
@@ -92,11 +94,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--height", type=int, default=240)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--runs", type=int, default=4, help="runs sampled (one world each)")
+    ap.add_argument("--camera-model", default="", help="a degraded camera (camera_model.WORST name, e.g. real_camera)")
     a = ap.parse_args(argv)
+    try:
+        model = preset(a.camera_model)
+    except ValueError as e:
+        ap.error(f"--camera-model: {e}")
     size = a.size or (2 if a.map == "lab" else 6)
     res = agreement(a.map, a.team, size, a.iterations, a.every, Camera(width=a.width, height=a.height), a.seed,
-                    a.runs)
-    print(f"{res['map']}: {a.team} team of {size}, camera {a.width}x{a.height}, {a.runs} runs, "
+                    a.runs, model=model)
+    print(f"{res['map']}: {a.team} team of {size}, camera {a.width}x{a.height} ({a.camera_model or 'ideal'}), "
+          f"{a.runs} runs, "
           f"{res['iterations']} iterations, "
           f"every {a.every}: triggers agree on {res['agree']} of {res['samples']} robot-iterations "
           f"({res['rate']:.2%}); disagreements: {res['disagreements'] or 'none'}")

@@ -107,3 +107,16 @@ WORST = {
     "real camera": CameraModel(blur_sigma=0.8, vignetting=0.2, white_balance=(1.1, 1.0, 0.9), bayer=True,
                                noise_sigma=3.0, gamma=1.2, jpeg_quality=80),
 }
+
+
+def preset(name: str) -> CameraModel:
+    """A named model of WORST ('' = ideal); spaces, underscores and case do not matter
+    ('real_camera', 'Blur 1.5 px')."""
+    def key(n: str) -> str:
+        return n.lower().replace("_", " ").strip()
+    if not name.strip():
+        return CameraModel()
+    for n, m in WORST.items():
+        if key(n) == key(name):
+            return m
+    raise ValueError(f"unknown camera model {name!r}; expected one of: {', '.join(n.replace(' ', '_') for n in WORST)}")

@@ -3,7 +3,8 @@
 Poles and obstacle cylinders are painted far to near (so nearer ones occlude), each as
 the rectangles its silhouette projects to through the pinhole `Camera`, over a
 precomputed floor/wall background. Optional effects: brightness scale, Gaussian blur,
-sensor noise (drawn from a seeded generator, so a seed gives the same frames).
+sensor noise (drawn from a seeded generator, so a seed gives the same frames), and a real
+camera's degradations (`camera_model.CameraModel`: blur, Bayer, white balance, JPEG, ...).
 """
 from __future__ import annotations
 
@@ -16,6 +17,8 @@ import numpy as np
 
 from roleswitch_robot.vision.camera import Camera
 from roleswitch_robot.vision.palette import Palette
+
+from .camera_model import CameraModel, degrade
 
 OBSTACLE_HEIGHT = 1.0        # [m] obstacles stand taller than a pole (0.75 m): a pole behind one is hidden
 OBSTACLE_BGR = (90, 90, 96)
@@ -40,9 +43,11 @@ class Effects:
 
 
 class Renderer:
-    def __init__(self, palette: Palette, camera: Camera = Camera(), effects: Effects | None = None) -> None:
+    def __init__(self, palette: Palette, camera: Camera = Camera(), effects: Effects | None = None,
+                 model: CameraModel | None = None) -> None:
         self.palette, self.camera = palette, camera
         self.effects = effects or Effects()
+        self.model = model or CameraModel()
         self._bands = {kind: [palette.colour(c).bgr for c in code] for kind, code in palette.codes.items()}
         self._background = self._make_background()
         self._rng = np.random.default_rng(self.effects.seed)
@@ -87,7 +92,11 @@ class Renderer:
                 bh, z0 = p.band_height, p.base_height
                 bands = self._bands[kind]
                 self._draw(img, X, Y, r, [(z0 + (2 - k) * bh, z0 + (3 - k) * bh, bands[k]) for k in range(3)])
-        return self._effects(img, frame)
+        img = self._effects(img, frame)
+        if not self.model.ideal:
+            rng = self._rng if frame is None else np.random.default_rng((self.effects.seed, 7, *frame))
+            img = degrade(img, self.model, rng)
+        return img
 
     def _draw(self, img, X, Y, r, spans) -> None:
         cam = self.camera

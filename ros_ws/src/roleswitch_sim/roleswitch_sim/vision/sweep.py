@@ -3,6 +3,7 @@ kind equally often, one degradation at a time at its worst setting (camera_model
 
     python -m roleswitch_sim.vision.sweep [--scenes 600] [--seed 1] [--palette FILE]
 
+Then the same poles partly hidden by a post (no detection goal: no wrong code may be read).
 Per setting: the detection rate by distance band and by kind, the median bearing and range
 errors within 8 m, and false decodes (a detection of a kind not there, also on distractor
 scenes: non-palette patches and one- and two-band palette pieces). A pole counts as found
@@ -47,14 +48,27 @@ def single_pole_scenes(n: int, seed: int, palette: Palette, camera: Camera) -> l
     return out
 
 
+def occluder(pole: Pole, rng: np.random.Generator, palette: Palette) -> tuple[float, float, float]:
+    """A thin post (an obstacle cylinder, taller than the pole) halfway to the pole, hiding
+    a random 30-70 % of the pole's width from one side: (x, y, radius)."""
+    d = math.hypot(pole.x, pole.y)
+    ux, uy = pole.x / d, pole.y / d                      # towards the pole; (-uy, ux) is its left
+    R, f = palette.radius, float(rng.uniform(0.3, 0.7))
+    # radius R/2 halfway subtends the pole's whole width; its centre sits 2R(1 - f) off the
+    # pole's axis at the pole's depth, R(1 - f) at its own
+    lateral = (1.0 if rng.random() < 0.5 else -1.0) * R * (1.0 - f)
+    return 0.5 * pole.x - uy * lateral, 0.5 * pole.y + ux * lateral, 0.5 * R
+
+
 def run_setting(model: CameraModel, scenes, detector: BarcodeDetector, renderer: Renderer, camera: Camera,
-                seed: int, distractor_scenes: int) -> dict:
+                seed: int, distractor_scenes: int, occlude: bool = False) -> dict:
     rng = np.random.default_rng(seed)
     by_band = {b: [0, 0] for b in BANDS}
     by_kind: dict[str, list[int]] = {}
     berr, rerr, false = [], [], 0
     for pole, bearing in scenes:
-        img = degrade(renderer.render(0.0, 0.0, 0.0, [pole]), model, rng)
+        obstacles = [occluder(pole, rng, renderer.palette)] if occlude else []
+        img = degrade(renderer.render(0.0, 0.0, 0.0, [pole], obstacles), model, rng)
         dets = detector.detect(img, camera)
         rng_m = math.hypot(pole.x, pole.y)
         band = next(b for b in BANDS if b[0] <= rng_m < b[1])
@@ -62,7 +76,8 @@ def run_setting(model: CameraModel, scenes, detector: BarcodeDetector, renderer:
         by_band[band][1] += 1
         k[1] += 1
         hits = [d for d in dets if d.kind == pole.kind and abs(d.bearing - bearing) < MATCH]
-        false += sum(1 for d in dets if d.kind != pole.kind or abs(d.bearing - bearing) >= 3 * MATCH)
+        # a partly hidden pole's visible part is off its axis: there only a wrong code is false
+        false += sum(1 for d in dets if d.kind != pole.kind or (not occlude and abs(d.bearing - bearing) >= 3 * MATCH))
         if hits:
             d = min(hits, key=lambda d: abs(d.bearing - bearing))
             by_band[band][0] += 1
@@ -82,14 +97,18 @@ def run_setting(model: CameraModel, scenes, detector: BarcodeDetector, renderer:
 
 def sweep(n_scenes: int = 600, seed: int = 1, palette: Palette | None = None, camera: Camera | None = None,
           models: dict[str, CameraModel] | None = None, detector: BarcodeDetector | None = None,
-          distractor_scenes: int = 50) -> dict[str, dict]:
+          distractor_scenes: int = 50, occlusion: bool = False) -> dict[str, dict]:
     palette = palette or load_palette()
     camera = camera or Camera()
     detector = detector or BarcodeDetector(palette, read_cut_ends=True)
     renderer = Renderer(palette, camera)
     scenes = single_pole_scenes(n_scenes, seed, palette, camera)
-    return {name: run_setting(m, scenes, detector, renderer, camera, seed + 7, distractor_scenes)
-            for name, m in (models or WORST).items()}
+    out = {name: run_setting(m, scenes, detector, renderer, camera, seed + 7, distractor_scenes)
+           for name, m in (models or WORST).items()}
+    if occlusion:
+        out["partial occlusion (no goal)"] = run_setting(CameraModel(), scenes, detector, renderer, camera, seed + 7,
+                                                         distractor_scenes, occlude=True)
+    return out
 
 
 def print_table(results: dict[str, dict], out=sys.stdout) -> None:
@@ -114,11 +133,14 @@ def main(argv: list[str] | None = None) -> int:
     if a.scenes < 1:
         ap.error(f"--scenes: expected >= 1, got {a.scenes}")
     cv2.setNumThreads(1)
-    res = sweep(a.scenes, a.seed, load_palette(a.palette))
+    res = sweep(a.scenes, a.seed, load_palette(a.palette), occlusion=True)
     print(f"# {a.scenes} single unoccluded poles within 8 m per setting (seed {a.seed}), 320x240; "
           f"goal: >= {GOAL:.0%} found at every setting")
     print_table(res)
-    return 0 if all(r["rate"] >= GOAL for r in res.values()) else 1
+    print("partial occlusion: a post halfway hides 30-70 % of the pole's width; found = read anyway "
+          "(no goal), false = a wrong code read (goal: none)")
+    goals = [r["rate"] >= GOAL for n, r in res.items() if "occlusion" not in n]
+    return 0 if all(goals) and all(r["false"] + r["distractor_false"] == 0 for r in res.values()) else 1
 
 
 if __name__ == "__main__":

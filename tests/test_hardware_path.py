@@ -1,0 +1,160 @@
+"""The hardware path: one robot's four nodes started by scripts/robot.sh, as on a Pioneer,
+fed by a stand-in for its drivers — p2os-shaped `pose` and `sonar/cloud`, and camera images
+through a degraded camera model (blur, Bayer mosaic, noise, JPEG) with `camera_info`."""
+from __future__ import annotations
+
+import math
+import os
+import re
+import signal
+import subprocess
+import time
+
+import numpy as np
+
+from conftest import ROOT, requires_ros
+
+ROBOT_SH = ROOT / "scripts" / "robot.sh"
+POLICY = ROOT / "policies" / "lab_robot1.yaml"
+
+
+class Driver:
+    """A stand-in for p2os + a camera driver in /robot1, publishing at 10 Hz."""
+
+    def __init__(self, node, model) -> None:
+        from nav_msgs.msg import Odometry
+        from rclpy.qos import qos_profile_sensor_data
+        from sensor_msgs.msg import CameraInfo, Image, PointCloud2
+
+        from roleswitch_robot.vision import Camera, load_palette
+        from roleswitch_sim.vision.render import Renderer
+        self.node, self.model = node, model
+        self.camera = Camera()
+        self.renderer = Renderer(load_palette(), self.camera)
+        self.rng = np.random.default_rng(4)
+        self.p_pose = node.create_publisher(Odometry, "/robot1/pose", 10)
+        self.p_sonar = node.create_publisher(PointCloud2, "/robot1/sonar/cloud", qos_profile_sensor_data)
+        self.p_image = node.create_publisher(Image, "/robot1/camera/image_raw", qos_profile_sensor_data)
+        self.p_info = node.create_publisher(CameraInfo, "/robot1/camera/camera_info", qos_profile_sensor_data)
+        self.poles: list = []
+        self.camera_on = True
+        self.k = 0
+        node.create_timer(0.1, self.tick)
+
+    def tick(self) -> None:
+        from nav_msgs.msg import Odometry
+
+        from roleswitch_robot.nodes.convert import bgr_to_image, sonar_to_cloud, stamp_of
+        from roleswitch_sim.nodes.world_messages import camera_info
+        from roleswitch_sim.vision.camera_model import degrade
+        from roleswitch_sim.world.sensing import SONAR_ANGLES
+        self.k += 1
+        stamp = stamp_of(time.time())
+        odom = Odometry()
+        odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, "odom", "base_link"
+        odom.pose.pose.orientation.w = 1.0
+        self.p_pose.publish(odom)
+        self.p_sonar.publish(sonar_to_cloud(np.full(16, 5.0), np.asarray(SONAR_ANGLES), 0.25, stamp, "base_link"))
+        if self.camera_on:
+            self.p_info.publish(camera_info(self.camera.camera_info(), stamp, "camera"))
+            img = degrade(self.renderer.render(0.0, 0.0, 0.0, self.poles), self.model, self.rng)
+            self.p_image.publish(bgr_to_image(img, stamp, "camera"))
+
+
+@requires_ros
+def test_robot_sh_on_stand_in_drivers_with_a_degraded_camera(rclpy_context, tmp_path):
+    import rclpy
+    from geometry_msgs.msg import Twist
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import Image, PointCloud2
+
+    from roleswitch_msgs.msg import Role, Triggers
+    from roleswitch_robot.core.policy import load_policy
+    from roleswitch_robot.core.states import parse_state
+    from roleswitch_sim.vision.camera_model import CameraModel
+    from roleswitch_sim.vision.render import Pole
+
+    node = rclpy.create_node("stand_in_driver", context=rclpy_context)
+    ex = SingleThreadedExecutor(context=rclpy_context)
+    ex.add_node(node)
+    model = CameraModel(blur_sigma=1.0, bayer=True, noise_sigma=3.0, jpeg_quality=80)
+    driver = Driver(node, model)
+    triggers: list[Triggers] = []
+    roles: list[Role] = []
+    cmds: list[tuple[float, float, float]] = []
+    node.create_subscription(Triggers, "/robot1/triggers", triggers.append, 10)
+    node.create_subscription(Role, "/robot1/role", roles.append, 10)
+    node.create_subscription(Twist, "/robot1/cmd_vel", lambda m: cmds.append((time.monotonic(), m.linear.x, m.angular.z)), 50)
+
+    def spin(seconds: float, until=None) -> bool:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.02)
+            if until is not None and until():
+                return True
+        return until() if until is not None else True
+
+    proc = subprocess.Popen(["bash", str(ROBOT_SH), "--ns", "/robot1", "--index", "1", "--policy", str(POLICY)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                            env=os.environ.copy())
+    pids: list[int] = []
+    try:
+        line = proc.stdout.readline()
+        pids = [int(p) for p in re.search(r"PIDs ([\d ]+)\)", line).group(1).split()]
+        assert len(pids) == 4, line
+        # enemy 2 m ahead: Detect_Enemy and Is_Invasion (safety margin 3 m)
+        driver.poles = [Pole("ENEMY", 2.0, 0.0)]
+        assert spin(60, lambda: triggers and triggers[-1].detect_enemy and triggers[-1].is_invasion), \
+            triggers[-1:] or "no triggers"
+        assert spin(3)
+        near = triggers[-20:]
+        assert all(t.detect_enemy and t.is_invasion for t in near), [(t.detect_enemy, t.is_invasion) for t in near]
+        # 10 m ahead: Detect_Enemy only
+        driver.poles = [Pole("ENEMY", 10.0, 0.3)]
+        assert spin(5, lambda: triggers[-1].detect_enemy and not triggers[-1].is_invasion)
+        spin(2)
+        far = triggers[-15:]
+        assert sum(t.detect_enemy and not t.is_invasion for t in far) >= 14, [(t.detect_enemy, t.is_invasion) for t in far]
+        # every role is the loaded policy's greedy choice for its state (learning off)
+        q, _ = load_policy(POLICY)
+        assert roles, "no role published"
+        for r in roles:
+            assert not r.explored and r.role == int(np.argmax(q[parse_state(r.state_name)])), (r.state_name, r.role)
+        # cmd_vel flows at >= 10 Hz
+        t1 = time.monotonic()
+        rate = sum(1 for t, _, _ in cmds if t > t1 - 3.0) / 3.0
+        assert rate >= 9.5, rate
+        # malformed driver messages: a NaN pose, a wrong encoding, a short point cloud
+        from nav_msgs.msg import Odometry
+        bad_pose = Odometry()
+        bad_pose.pose.pose.position.x = math.nan
+        bad_img = Image(height=240, width=320, encoding="mono16", step=640, data=bytes(10))
+        bad_cloud = PointCloud2(height=1, width=16, point_step=12, row_step=192, data=bytes(7))
+        for _ in range(5):
+            driver.p_pose.publish(bad_pose)
+            driver.p_image.publish(bad_img)
+            driver.p_sonar.publish(bad_cloud)
+            spin(0.1)
+        n = len(triggers)
+        assert spin(3, lambda: len(triggers) > n + 5), "the nodes stopped answering after malformed messages"
+        assert all(open(f"/proc/{pid}/stat").read().split()[2] != "Z" for pid in pids)
+        # stale perception: the camera stops; within 0.5 s (+ one 10 Hz period) every cmd_vel is zero
+        driver.camera_on = False
+        t_stop = time.monotonic()
+        spin(2.0)
+        late = [(v, w) for t, v, w in cmds if t > t_stop + 0.6]
+        assert late and all(v == 0.0 and w == 0.0 for v, w in late), late[:5]
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(15)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+        for pid in pids:
+            try:
+                os.killpg(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        node.destroy_node()
