@@ -16,6 +16,7 @@
 """
 from __future__ import annotations
 
+import bisect
 import dataclasses
 from pathlib import Path
 
@@ -140,36 +141,54 @@ class BarcodeDetector:
         overlap = min(a.x + a.w, b.x + b.w) - max(a.x, b.x)
         return overlap >= 0.6 * min(a.w, b.w) and max(a.w, b.w) <= 1.7 * min(a.w, b.w) + 1
 
+    @staticmethod
+    def _pairs(bands: list[_Band], test, reach: int) -> list[list[int]]:
+        """below[i]: the bands j with test(bands[i], bands[j]), looked for only among those
+        whose top row lies within reach + h/4 rows of band i's bottom (h its height: the
+        widest gap or overlap either test allows), found by row in a sorted list, not n^2."""
+        order = sorted(range(len(bands)), key=lambda k: bands[k].y)
+        ys = [bands[k].y for k in order]
+        below: list[list[int]] = [[] for _ in bands]
+        for i, a in enumerate(bands):
+            end = a.y + a.h
+            slack = reach + a.h // 4
+            for j in order[bisect.bisect_left(ys, end - slack):bisect.bisect_right(ys, end + slack)]:
+                if j != i and test(a, bands[j]):
+                    below[i].append(j)
+        return below
+
     def _drop_transitions(self, bands: list[_Band], height: int) -> list[_Band]:
         """Remove the thin strips a blurred or demosaiced boundary between two bands paints
         in a third colour (magenta over yellow blends through orange): a band much thinner
         than a band just above it and one just below it, of other colours, within their
         columns. They made a blurred magenta-yellow-magenta pole read as five bands."""
-        def touching(a: _Band, b: _Band) -> bool:      # b just under a, columns overlapping
+        def touching(a: _Band, b: _Band) -> bool:      # b just under a, other colour, columns overlapping
             overlap = min(a.x + a.w, b.x + b.w) - max(a.x, b.x)
-            return -1 <= b.y - (a.y + a.h) <= 2 and overlap >= 0.5 * min(a.w, b.w)
+            return a.colour != b.colour and -1 <= b.y - (a.y + a.h) <= 2 and overlap >= 0.5 * min(a.w, b.w)
+        downs = self._pairs(bands, touching, 2)
+        ups: list[list[int]] = [[] for _ in bands]
+        for i, js in enumerate(downs):
+            for j in js:
+                ups[j].append(i)
         drop = set()
         for t, band in enumerate(bands):
-            ups = [a for a in bands if a.colour != band.colour and touching(a, band)]
-            if not ups:
-                continue
-            downs = [b for b in bands if b.colour != band.colour and touching(band, b)]
-            if any(2 * band.h < min(a.h, b.h) for a in ups for b in downs):   # far poles: all bands thin
-                drop.add(t)
-        for t, band in enumerate(bands):   # a sliver under a pole's end band: its blend with the floor
+            if ups[t] and downs[t] and any(2 * band.h < min(bands[a].h, bands[b].h) for a in ups[t] for b in downs[t]):
+                drop.add(t)                  # (2h < both: far poles, whose bands are all thin, keep theirs)
+        for t, band in enumerate(bands):     # a sliver under a pole's end band: its blend with the floor
             if t in drop or band.y <= 0 or band.y + band.h >= height:
                 continue
-            ups = [a for a in bands if a.colour != band.colour and touching(a, band)]
-            downs = [b for b in bands if b.colour != band.colour and touching(band, b)]
-            if (not ups) != (not downs) and all(2 * band.h < n.h for n in ups + downs):
+            if (not ups[t]) != (not downs[t]) and all(2 * band.h < bands[n].h for n in ups[t] + downs[t]):
                 drop.add(t)
         return [b for k, b in enumerate(bands) if k not in drop]
 
     def detect(self, image_bgr: np.ndarray, camera: Camera) -> list[Detection]:
         img = check_image(image_bgr, camera)
         bands = self._drop_transitions(self._bands(self.segment(img)), img.shape[0])
-        below = {i: [j for j, b in enumerate(bands) if j != i and self._stacked(a, b)] for i, a in enumerate(bands)}
-        above = {j: [i for i in below if j in below[i]] for j in range(len(bands))}
+        below = self._pairs(bands, self._stacked, 2)
+        above: list[list[int]] = [[] for _ in bands]
+        for i, js in enumerate(below):
+            for j in js:
+                above[j].append(i)
         out = []
         for i in range(len(bands)):
             if above[i]:

@@ -1,6 +1,7 @@
 """vision_bench: accuracy of the barcode detector against geometric truth, and speed.
 
     ros2 run roleswitch_sim vision_bench [--scenes 2000] [--seed 1] [--frames 3000]
+    ros2 run roleswitch_sim vision_bench --degradations [--scenes 600]   # a real camera's (sweep.py)
 
 Accuracy: random scenes (1-6 poles within 12 m, 0-3 obstacles, mild noise/blur/brightness);
 a fully visible pole is detected when a detection of its kind lies within 2 deg of it.
@@ -98,7 +99,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenes", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--frames", type=int, default=3000)
+    ap.add_argument("--degradations", action="store_true",
+                    help="instead: the detector under each camera degradation at its worst (roleswitch_sim.vision.sweep)")
     a = ap.parse_args(argv)
+    if a.degradations:
+        from .sweep import main as sweep_main
+        return sweep_main(["--scenes", str(a.scenes if "--scenes" in (argv or sys.argv) else 600), "--seed", str(a.seed)])
     cv2.setNumThreads(1)
     acc = accuracy(a.scenes, a.seed)
     print(f"# accuracy: {a.scenes} random scenes (seed {a.seed}), 320x240, fully visible poles")
