@@ -384,7 +384,7 @@ def test_sim_sh_records_mcap_and_ctrl_c_stops_exactly_its_processes(tmp_path):
                 parent[t.child_frame_id] = t.header.frame_id
         elif hasattr(m.ros_msg, "header") and m.ros_msg.header.frame_id:
             frames.add(m.ros_msg.header.frame_id)
-    assert {"robot1/odom", "robot2/base_link", "robot1/camera"} <= frames, frames
+    assert {"robot1/odom", "robot1/camera", "robot2/sonar"} <= frames, frames     # each resolves via base_link
     for f in frames:
         seen = f
         while seen in parent and seen != "world":

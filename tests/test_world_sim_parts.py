@@ -237,7 +237,7 @@ def test_transforms_link_every_frame_to_the_world_and_the_camera_looks_ahead():
     dynamic = msgs.robot_transforms(w, 0, names, stamp_of(0.1))
     parent = {t.child_frame_id: t for t in static.transforms + dynamic.transforms}
     for n in names:
-        for frame in (msgs.odom_frame(n), msgs.base_frame(n), msgs.camera_frame(n)):
+        for frame in (msgs.odom_frame(n), msgs.base_frame(n), msgs.camera_frame(n), msgs.sonar_frame(n)):
             f, hops = frame, 0
             while f in parent and hops < 10:
                 f, hops = parent[f].header.frame_id, hops + 1
@@ -248,6 +248,8 @@ def test_transforms_link_every_frame_to_the_world_and_the_camera_looks_ahead():
     assert ahead == pytest.approx([math.cos(tilt), 0.0, -math.sin(tilt)], abs=1e-12)
     assert _rotate(q, (1, 0, 0)) == pytest.approx([0, -1, 0], abs=1e-12)     # image x: to the robot's right
     assert cam.translation.z == 0.5
+    sonar = parent["robot2/sonar"]
+    assert sonar.header.frame_id == "robot2/base_link" and sonar.transform.translation.z == msgs.SONAR_HEIGHT
     x, y, th = w.robot_poses(0)[1]
     t = parent["robot2/base_link"].transform
     assert (t.translation.x, t.translation.y) == (x, y)

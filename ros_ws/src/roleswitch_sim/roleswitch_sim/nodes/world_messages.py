@@ -19,6 +19,7 @@ from ..world.state import Worlds
 WORLD_FRAME = "world"     # the arena; each robot's odom frame starts there (identity in simulation)
 # REP 103 optical frame (z forward, x right, y down) in a body frame (x forward, y left, z up)
 OPTICAL_IN_BODY = (-0.5, 0.5, -0.5, 0.5)
+SONAR_HEIGHT = 0.2        # [m] the Pioneer's sonar rings above the floor [open: about bumper height]
 
 
 def odom_frame(name: str) -> str:
@@ -27,6 +28,11 @@ def odom_frame(name: str) -> str:
 
 def base_frame(name: str) -> str:
     return f"{name}/base_link"
+
+
+def sonar_frame(name: str) -> str:
+    """The sonar ring's frame (sonar/cloud's frame_id): base_link raised to the rings' height."""
+    return f"{name}/sonar"
 
 
 def camera_frame(name: str) -> str:
@@ -58,13 +64,14 @@ def _transform(stamp, parent: str, child: str, xyz=(0.0, 0.0, 0.0), q=(0.0, 0.0,
 def static_transforms(names: list[str], mount_height: float, tilt: float, stamp) -> TFMessage:
     """/tf_static: world -> robotN/odom (identity: the simulated odometry does not drift)
     and robotN/base_link -> robotN/camera (the optical frame, mount_height up, pitched
-    down by tilt). Sonar points are in robotN/base_link itself."""
+    down by tilt) and robotN/base_link -> robotN/sonar (the rings, SONAR_HEIGHT up)."""
     pitch = (0.0, math.sin(0.5 * tilt), 0.0, math.cos(0.5 * tilt))
     cam_q = quaternion_product(pitch, OPTICAL_IN_BODY)
     out = TFMessage()
     for n in names:
         out.transforms.append(_transform(stamp, WORLD_FRAME, odom_frame(n)))
         out.transforms.append(_transform(stamp, base_frame(n), camera_frame(n), (0.0, 0.0, mount_height), cam_q))
+        out.transforms.append(_transform(stamp, base_frame(n), sonar_frame(n), (0.0, 0.0, SONAR_HEIGHT)))
     return out
 
 

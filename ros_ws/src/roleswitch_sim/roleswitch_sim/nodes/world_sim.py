@@ -211,7 +211,7 @@ class WorldSim(Node):
             io.status.publish(msgs.robot_status(w, 0, io.index, stamp, k))
             io.pose.publish(msgs.odometry(w, 0, io.index, stamp, io.name))
             io.sonar.publish(sonar_to_cloud(sonar[io.index], w.sonar_angles, w.robot_radius, stamp,
-                                            msgs.base_frame(io.name)))
+                                            msgs.sonar_frame(io.name)))
         self.clock.sent(time.monotonic(), first)
 
     def _publish_world_status(self, stamp) -> None:

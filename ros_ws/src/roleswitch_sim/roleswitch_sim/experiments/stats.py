@@ -1,0 +1,54 @@
+"""Statistics for the paper's claims: completion rates with Wilson intervals, and paired
+ratios of geometric means with bootstrap intervals (numpy only).
+
+A claim compares teams on the *same* worlds (a world's mines, hazards and enemy depend on
+the seed, the map and the world's index, not on the team), so the comparison is paired:
+the ratio of geometric means of iterations, team A over team B, is exp(mean(log a_i -
+log b_i)) over worlds i, and its interval comes from resampling worlds, not runs.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+Z95 = 1.959963984540054      # the standard normal's 97.5 % point
+
+
+def wilson(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (0.95 by default); (0, 1) for n = 0."""
+    if n < 0 or not 0 <= successes <= n:
+        raise ValueError(f"wilson: need 0 <= successes <= n, got {successes} of {n}")
+    if n == 0:
+        return 0.0, 1.0
+    p = successes / n
+    den = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    lo = 0.0 if successes == 0 else max(0.0, centre - half)      # exact at the ends (no rounding dust)
+    hi = 1.0 if successes == n else min(1.0, centre + half)
+    return lo, hi
+
+
+def geometric_mean(x: Sequence[float]) -> float:
+    a = np.asarray(x, float)
+    if a.size == 0 or np.any(a <= 0):
+        raise ValueError("geometric_mean: need positive values")
+    return float(np.exp(np.log(a).mean()))
+
+
+def paired_ratio(a: Sequence[float], b: Sequence[float], level: float = 0.95, resamples: int = 10000,
+                 seed: int = 0) -> tuple[float, float, float]:
+    """(ratio, low, high): geometric mean of a over that of b on the same worlds (a[i] and
+    b[i] from world i), with a percentile bootstrap interval over worlds."""
+    la, lb = np.log(np.asarray(a, float)), np.log(np.asarray(b, float))
+    if la.shape != lb.shape or la.size < 2:
+        raise ValueError(f"paired_ratio: need two equal-length samples of >= 2 worlds, got {la.size} and {lb.size}")
+    d = la - lb
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, d.size, (resamples, d.size))
+    means = d[idx].mean(axis=1)
+    tail = (1.0 - level) / 2.0
+    lo, hi = np.quantile(means, [tail, 1.0 - tail])
+    return float(np.exp(d.mean())), float(np.exp(lo)), float(np.exp(hi))

@@ -1,0 +1,61 @@
+"""The statistics helpers against answers known in advance: hand-computed cases and the
+coverage of their intervals on synthetic data whose truth is known."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from roleswitch_sim.experiments.stats import geometric_mean, paired_ratio, wilson
+
+
+def test_wilson_matches_hand_computed_intervals():
+    # 8 of 10 at 95 %: the textbook interval (0.4902, 0.9433)
+    lo, hi = wilson(8, 10)
+    assert (round(lo, 4), round(hi, 4)) == (0.4902, 0.9433)
+    assert wilson(0, 10)[0] == 0.0 and 0.0 < wilson(0, 10)[1] < 0.31
+    assert wilson(10, 10)[1] == 1.0
+    assert wilson(0, 0) == (0.0, 1.0)
+    with pytest.raises(ValueError, match="successes <= n"):
+        wilson(11, 10)
+
+
+@pytest.mark.parametrize("p", [0.05, 0.3, 0.6, 0.95])
+def test_wilson_intervals_cover_the_true_rate_about_95_percent_of_the_time(p):
+    rng = np.random.default_rng(int(p * 100))
+    n, reps = 30, 2000
+    k = rng.binomial(n, p, reps)
+    covered = sum(lo <= p <= hi for lo, hi in (wilson(int(x), n) for x in k))
+    assert 0.92 <= covered / reps <= 0.99, covered / reps
+
+
+def test_geometric_mean_and_its_refusals():
+    assert geometric_mean([1.0, 100.0]) == pytest.approx(10.0)
+    with pytest.raises(ValueError):
+        geometric_mean([1.0, 0.0])
+
+
+def test_paired_ratio_is_exact_for_a_constant_factor_and_recovers_a_known_ratio():
+    b = np.array([1000.0, 5000.0, 20000.0, 300.0])
+    r, lo, hi = paired_ratio(2.0 * b, b)
+    assert r == pytest.approx(2.0) and lo == pytest.approx(2.0) and hi == pytest.approx(2.0)
+    with pytest.raises(ValueError, match="equal-length"):
+        paired_ratio([1.0, 2.0], [1.0])
+
+
+def test_paired_bootstrap_intervals_cover_the_true_ratio_about_95_percent_of_the_time():
+    """Worlds differ wildly (log-normal difficulty shared by both teams); team A takes a
+    true 1.5x as long, with its own noise: the interval must cover 1.5 in ~95 % of data sets,
+    and be much narrower than an unpaired comparison would allow."""
+    rng = np.random.default_rng(3)
+    true, n, reps, covered, widths = 1.5, 30, 400, 0, []
+    for rep in range(reps):
+        world = rng.lognormal(9.0, 1.5, n)                  # shared difficulty of each world
+        a = world * true * rng.lognormal(0.0, 0.4, n)
+        b = world * rng.lognormal(0.0, 0.4, n)
+        r, lo, hi = paired_ratio(a, b, resamples=2000, seed=rep)
+        covered += lo <= true <= hi
+        widths.append(math.log(hi / lo))
+    assert 0.91 <= covered / reps <= 0.98, covered / reps
+    assert np.median(widths) < 0.5        # log-width ~ 2 * 1.96 * 0.4 * sqrt(2) / sqrt(30) = 0.40
