@@ -495,3 +495,42 @@ def test_phase_profile_times_the_engines_own_functions(capsys):
     out = capsys.readouterr().out
     for phase in ("full iteration", "sense", "decide (robot_step)", "world rules", "world alone"):
         assert phase in out, out
+
+
+# ---------------------------------------------------------------- why a run ended (issue 14)
+def test_each_run_records_why_it_ended_its_last_delivery_and_fsa_time():
+    from roleswitch_robot.core.fsa import FSA_NAMES
+    from roleswitch_robot.core.teams import homogeneous_team
+    from roleswitch_sim.world.maps import load_map
+    from roleswitch_sim.world.run import run_to_end
+    from roleswitch_sim.world.state import Worlds
+    w = Worlds(load_map("lab"), homogeneous_team(2), 3, seed=4, max_iterations=1500)
+    run_to_end(w)
+    for b in range(3):
+        c, end = w.counters(b), w.end_reason(b)
+        assert end in ("cleared", "cap", "all_dead")
+        assert (end == "cleared") == c["cleared"]
+        if end == "cap":
+            assert c["iterations"] == 1500
+        if c["mines_delivered"]:
+            assert 0 < c["last_delivery"] <= c["iterations"]
+        if end == "cleared":
+            assert c["last_delivery"] == c["iterations"]          # the last delivery ends the run
+        ft = w.fsa_time(b)
+        assert ft.shape == (2, len(FSA_NAMES))
+        assert np.array_equal(ft.sum(axis=1), w.role_time(b).sum(axis=1))   # every iteration alive, in one state
+    w.end_run(0)
+    assert w.end_reason(0) == "stopped"
+
+
+def test_a_team_that_all_dies_ends_as_all_dead_and_kills_and_stuck_are_apart():
+    from roleswitch_robot.core.teams import fixed_team
+    from roleswitch_sim.world.maps import load_map
+    from roleswitch_sim.world.run import run_to_end
+    from roleswitch_sim.world.state import Worlds
+    w = Worlds(load_map("map1"), fixed_team(2, 0, 0), 2, seed=3, max_iterations=400)
+    w.H[:, :] = 10          # both robots get stuck at iteration 10: nobody repairs them
+    run_to_end(w)
+    for b in range(2):
+        c = w.counters(b)
+        assert w.end_reason(b) == "all_dead" and c["stuck"] == 2 and c["kills"] == 0 and c["deaths"] == 2

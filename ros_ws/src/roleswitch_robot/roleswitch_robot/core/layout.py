@@ -41,7 +41,10 @@ R_COS_TH, R_SIN_TH = 46, 47              # cos, sin of R_TH, set by robot.begin_
 R_COS_FOR = 48                           # the R_TH that R_COS_TH / R_SIN_TH belong to (the world's
                                          # sensing has often computed them already)
 R_WANDER_COS, R_WANDER_SIN = 49, 50      # cos, sin of R_WANDER_DIR, set when it is drawn
-N_ROBOT = 51
+# iterations spent alive in each FSA state, in fsa.FSA_NAMES order (R_FSA_T0 + state)
+(R_FSA_T0, R_FSA_T1, R_FSA_T2, R_FSA_T3, R_FSA_T4, R_FSA_T5, R_FSA_T6, R_FSA_T7, R_FSA_T8,
+ R_FSA_T9) = range(51, 61)
+N_ROBOT = 61
 
 # R_MARKER_CMD values: the marker command of this iteration
 MARKER_NONE, MARKER_PLACE, MARKER_REMOVE = 0.0, 1.0, 2.0

@@ -33,6 +33,7 @@ from .layout import (
     R_EV_REPAIRED,
     R_FIXES,
     R_FSA,
+    R_FSA_T0,
     R_ITER,
     R_MAGNET,
     R_MARKER_CMD,
@@ -151,6 +152,7 @@ def behave(r: np.ndarray, p: np.ndarray, role: int, params: np.ndarray, visited:
     role_step(r, p, params, visited, states, k)
     ms.mark_visited(r, visited, params)
     r[R_ROLE_T0 + role] += 1.0
+    r[R_FSA_T0 + int(r[R_FSA])] += 1.0
 
 
 @njit

@@ -101,6 +101,17 @@ def engine_version() -> str:
     return _ENGINE_VERSION
 
 
+def fsa_shares(worlds, b: int) -> list[dict[str, float]]:
+    """Each robot's share of its time alive in each FSA state (world b), 3 decimals; states
+    it never was in are left out."""
+    from roleswitch_robot.core.fsa import FSA_NAMES
+    out = []
+    for row in worlds.fsa_time(b):
+        total = row.sum()
+        out.append({FSA_NAMES[k]: round(float(v / total), 3) for k, v in enumerate(row) if v > 0} if total else {})
+    return out
+
+
 def run_task(task: Task, return_worlds: bool = False) -> Any:
     """Train (learning teams) and evaluate one task; one dict per evaluated run.
     With return_worlds, also return the Worlds (for policies and pictures)."""
@@ -132,7 +143,10 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
             "seed": task.seed, "trial": b,
             "iterations": c["result"], "cleared": c["cleared"],
             "mines_delivered": c["mines_delivered"], "mines_total": spec.mines_total,
-            "deaths": c["deaths"], "repairs": c["repairs"], "intercepts": c["intercepts"],
+            "deaths": c["deaths"], "kills": c["kills"], "stuck": c["stuck"],
+            "repairs": c["repairs"], "intercepts": c["intercepts"],
+            "end": worlds.end_reason(b), "since_last_delivery": c["iterations"] - c["last_delivery"],
+            "fsa_shares": fsa_shares(worlds, b) if worlds.end_reason(b) == "cap" else None,
             "engine_version": engine_version(), "wall_s": round(wall / worlds.B, 4),
         })
     return (rows, worlds) if return_worlds else rows

@@ -25,8 +25,13 @@ W_DEAD_POLE = 20      # 1 while the operator's dead-robot pole stands (lab)
 W_TRIAL = 21
 W_POLE_X, W_POLE_Y = 22, 23   # where the dead-robot pole stands
 W_EN_HEADING = 24     # [rad] the teleop enemy's heading (a human drives it: Worlds.move_teleop_enemy)
-N_W = 25
+W_LAST_DELIVERY = 25  # the iteration of the last delivery (0 = none yet)
+W_END = 26            # why the run ended: END_* (0 = running)
+N_W = 27
 N_W_HASHED = 24       # state_hashes covers W[:, :N_W_HASHED], the slots that existed when it was written
+
+END_RUNNING, END_CLEARED, END_ALL_DEAD, END_CAP, END_STOPPED = 0, 1, 2, 3, 4
+END_NAMES = ("running", "cleared", "all_dead", "cap", "stopped")   # stopped: ended from outside (Worlds.end_run)
 
 ENEMY_WAIT, ENEMY_HUNT, ENEMY_RETREAT = 0, 1, 2
 ENEMY_MODE_NAMES = ("WAIT", "HUNT", "RETREAT")

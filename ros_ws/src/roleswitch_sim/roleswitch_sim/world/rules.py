@@ -51,6 +51,9 @@ from roleswitch_robot.core.status import ALIVE, KILLED, STUCK
 from .geometry import near_reach, near_table, new_near_tables, wrap_angle
 from .jit import njit
 from .layout import (
+    END_ALL_DEAD,
+    END_CAP,
+    END_CLEARED,
     ENEMY_HUNT,
     ENEMY_RETREAT,
     ENEMY_WAIT,
@@ -87,9 +90,11 @@ from .layout import (
     W_EN_TY,
     W_EN_X,
     W_EN_Y,
+    W_END,
     W_INTERCEPTS,
     W_ITER,
     W_KILLS,
+    W_LAST_DELIVERY,
     W_MARKERS_PLACED,
     W_MARKERS_REMOVED,
     W_PICKED,
@@ -157,6 +162,7 @@ def drop_mine(i, R, M, wp, Wb, E) -> bool:
             if bx * bx + by * by <= wp[WP_BASE_R] * wp[WP_BASE_R]:
                 M[m, M_STATE] = MINE_DELIVERED
                 Wb[W_DELIVERED] += 1.0
+                Wb[W_LAST_DELIVERY] = Wb[W_ITER] + 1.0     # this iteration's number (termination counts it)
                 E[i, EV_DELIVERED] += 1.0
                 return True
             M[m, M_STATE] = MINE_GROUND
@@ -441,11 +447,11 @@ def termination(R, M, wp, Wb) -> None:
         if R[i, R_STATUS] == ALIVE:
             alive += 1
     if total == 0:
-        Wb[W_DONE], Wb[W_CLEARED], Wb[W_RESULT] = 1.0, 1.0, it
+        Wb[W_DONE], Wb[W_CLEARED], Wb[W_RESULT], Wb[W_END] = 1.0, 1.0, it, END_CLEARED
     elif alive == 0 and Wb[W_DEAD_POLE] == 0.0:
-        Wb[W_DONE], Wb[W_RESULT] = 1.0, wp[WP_DEAD_SCORE]
+        Wb[W_DONE], Wb[W_RESULT], Wb[W_END] = 1.0, wp[WP_DEAD_SCORE], END_ALL_DEAD
     elif it >= wp[WP_MAX_ITER]:
-        Wb[W_DONE], Wb[W_RESULT] = 1.0, wp[WP_MAX_ITER]
+        Wb[W_DONE], Wb[W_RESULT], Wb[W_END] = 1.0, wp[WP_MAX_ITER], END_CAP
 
 
 @njit

@@ -31,11 +31,12 @@ import numpy as np
 
 from roleswitch_robot.core import qlearner as ql
 from roleswitch_robot.core import rng as _rng
-from roleswitch_robot.core.fsa import initial_state
+from roleswitch_robot.core.fsa import FSA_NAMES, initial_state
 from roleswitch_robot.core.layout import (
     MARKER_NONE,
     N_ROBOT,
     R_FSA,
+    R_FSA_T0,
     R_HOLDING,
     R_MAGNET,
     R_MARKER_CMD,
@@ -63,6 +64,8 @@ from roleswitch_robot.core.teams import Team
 from .driver import step_worlds
 from .geometry import new_near_tables
 from .layout import (
+    END_NAMES,
+    END_STOPPED,
     ENEMY_WAIT,
     EVENT_NAMES,
     K_ACTIVE,
@@ -90,9 +93,11 @@ from .layout import (
     W_EN_TIMER,
     W_EN_X,
     W_EN_Y,
+    W_END,
     W_INTERCEPTS,
     W_ITER,
     W_KILLS,
+    W_LAST_DELIVERY,
     W_MARKERS_PLACED,
     W_MARKERS_REMOVED,
     W_PICKED,
@@ -306,7 +311,17 @@ class Worlds:
                 "mines_delivered": int(w[W_DELIVERED]), "mines_picked": int(w[W_PICKED]),
                 "deaths": int(w[W_DEATHS]), "kills": int(w[W_KILLS]), "stuck": int(w[W_STUCK]),
                 "repairs": int(w[W_REPAIRS]), "intercepts": int(w[W_INTERCEPTS]),
-                "markers_placed": int(w[W_MARKERS_PLACED]), "markers_removed": int(w[W_MARKERS_REMOVED])}
+                "markers_placed": int(w[W_MARKERS_PLACED]), "markers_removed": int(w[W_MARKERS_REMOVED]),
+                "last_delivery": int(w[W_LAST_DELIVERY])}
+
+    def end_reason(self, b: int = 0) -> str:
+        """Why world b ended: 'cleared', 'all_dead', 'cap' (the iteration cap), 'stopped'
+        (end_run), or 'running'."""
+        return END_NAMES[int(self.W[b, W_END])]
+
+    def fsa_time(self, b: int = 0) -> np.ndarray:
+        """(N, len(FSA_NAMES)) iterations each robot of world b spent alive in each FSA state."""
+        return self.R[b, :, R_FSA_T0:R_FSA_T0 + len(FSA_NAMES)].copy()
 
     def role_time(self, b: int = 0) -> np.ndarray:
         """(N, 3) iterations each robot of world b spent alive in each role."""
@@ -393,6 +408,7 @@ class Worlds:
         """Stop world b where it is (a wall-clock limit): its result is the iterations done."""
         self.W[b, W_DONE] = 1.0
         self.W[b, W_RESULT] = self.W[b, W_ITER]
+        self.W[b, W_END] = END_STOPPED
 
     def move_teleop_enemy(self, b: int, v: float, omega: float, dt: float) -> None:
         """A human drives the enemy (unicycle, heading in W_EN_HEADING), kept in the arena;
