@@ -534,3 +534,18 @@ def test_a_team_that_all_dies_ends_as_all_dead_and_kills_and_stuck_are_apart():
     for b in range(2):
         c = w.counters(b)
         assert w.end_reason(b) == "all_dead" and c["stuck"] == 2 and c["kills"] == 0 and c["deaths"] == 2
+
+
+def test_the_known_marker_jam_is_recorded_as_a_stall_until_issue_14_fixes_it():
+    """docs/MODEL.md, 'foragers jam on a marker': map4, 3/1/2, world 1 of seed 1 stops
+    delivering after 14 mines; its three foragers sit in MOVE_TO_MARKER around the last
+    marker. When the fix lands this run must clear instead (change this test then)."""
+    from roleswitch_robot.core.teams import parse_team
+    from roleswitch_sim.world.maps import load_map
+    from roleswitch_sim.world.run import results, run_to_end
+    from roleswitch_sim.world.state import Worlds
+    w = Worlds(load_map("map4"), parse_team("3/1/2", 6), 1, seed=1, world_ids=[1], max_iterations=12000)
+    run_to_end(w)
+    r = results(w)[0]
+    assert r["end"] == "cap" and r["mines_delivered"] == 14 and r["since_last_delivery"] > 7000, r
+    assert all(share.get("MOVE_TO_MARKER", 0.0) > 0.7 for share in r["fsa_share"][:3]), r["fsa_share"][:3]
