@@ -97,6 +97,26 @@ class Processes:
         self.procs.clear()
 
 
+def end_script(proc: subprocess.Popen, pids: list[int], interrupt_first: float = 0.0) -> None:
+    """End a bring-up script we started (its own process group) and the nodes it started
+    in their own groups (setsid), by PID: Ctrl-C first when interrupt_first > 0 (seconds to
+    wait), then SIGKILL for whatever is left."""
+    if proc.poll() is None and interrupt_first > 0:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(interrupt_first)
+        except subprocess.TimeoutExpired:
+            pass
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    for pid in pids:
+        try:
+            os.killpg(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
 @pytest.fixture
 def processes():
     procs = Processes()

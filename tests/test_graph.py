@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import ROOT, requires_ros, spin_until
+from conftest import ROOT, end_script, requires_ros, spin_until
 
 pytestmark = [requires_ros]
 
@@ -67,7 +67,7 @@ class Observer:
         from rclpy.node import Node
 
         from roleswitch_msgs.msg import BehaviourEvent, Role, WorldStatus
-        from roleswitch_robot.nodes.convert import EVENTS_QOS
+        from roleswitch_robot.nodes.convert import EVENTS_QOS, ROLE_QOS
         self.node = Node("observer", context=ctx)
         self.ex = SingleThreadedExecutor(context=ctx)
         self.ex.add_node(self.node)
@@ -77,7 +77,8 @@ class Observer:
         self.poses = {i: [] for i in range(1, n + 1)}
         self.node.create_subscription(WorldStatus, "/world_status", self._status, 10)
         for i in range(1, n + 1):
-            self.node.create_subscription(Role, f"/robot{i}/role", lambda m, i=i: self.roles[i].append(m.role_name), 50)
+            self.node.create_subscription(Role, f"/robot{i}/role", lambda m, i=i: self.roles[i].append(m.role_name),
+                                          ROLE_QOS)
             self.node.create_subscription(BehaviourEvent, f"/robot{i}/events",
                                           lambda m, i=i: self.events[i].append(m.event_name), EVENTS_QOS)
             self.node.create_subscription(Odometry, f"/robot{i}/pose", lambda m, i=i: self.poses[i].append(
@@ -358,13 +359,7 @@ def test_sim_sh_records_mcap_and_ctrl_c_stops_exactly_its_processes(tmp_path):
         rest = proc.communicate(timeout=30)[0]
     finally:
         if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-            for pid in pids:            # each node is its own process group (setsid)
-                try:
-                    os.killpg(pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
+            end_script(proc, pids)
     assert proc.returncode is not None and "stopped" in rest
     for pid in pids:
         assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z", pid
@@ -418,14 +413,7 @@ def test_sim_sh_reports_a_dead_node_and_fails_when_world_sim_is_killed(tmp_path)
         rest = proc.communicate(timeout=30)[0]
         assert proc.returncode == 1 and f"world_sim (PID {world}) exited with code 137" in rest, rest
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-        for pid in pids:
-            try:
-                os.killpg(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+        end_script(proc, pids)
 
 
 def test_read_only_parameters_refuse_set_and_live_ones_change(processes, rclpy_context, tmp_path):

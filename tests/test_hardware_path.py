@@ -6,13 +6,12 @@ from __future__ import annotations
 import math
 import os
 import re
-import signal
 import subprocess
 import time
 
 import numpy as np
 
-from conftest import ROOT, requires_ros
+from conftest import ROOT, end_script, requires_ros
 
 ROBOT_SH = ROOT / "scripts" / "robot.sh"
 POLICY = ROOT / "policies" / "lab_robot1.yaml"
@@ -145,16 +144,5 @@ def test_robot_sh_on_stand_in_drivers_with_a_degraded_camera(rclpy_context, tmp_
         late = [(v, w) for t, v, w in cmds if t > t_stop + 0.6]
         assert late and all(v == 0.0 and w == 0.0 for v, w in late), late[:5]
     finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(15)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
-        for pid in pids:
-            try:
-                os.killpg(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+        end_script(proc, pids, interrupt_first=15)
         node.destroy_node()

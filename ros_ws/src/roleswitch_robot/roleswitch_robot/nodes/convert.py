@@ -25,6 +25,9 @@ MAGNET_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durabil
 EVENTS_HISTORY = 100
 EVENTS_QOS = QoSProfile(depth=EVENTS_HISTORY, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# role_selector's decisions: rare, and a monitor (or a test) that joins late still gets the
+# last ones, as it gets the events
+ROLE_QOS = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class MessageError(ValueError):

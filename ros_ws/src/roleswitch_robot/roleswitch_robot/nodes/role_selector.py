@@ -39,7 +39,7 @@ from ..core.robot import select_role_bits
 from ..core.roles import N_ROLES, ROLES, role_index
 from ..core.states import N_STATES, state_index, state_name
 from ..core.teams import FIXED, HANDCODED, QLEARN
-from .convert import apply_reward_event, iteration_of
+from .convert import ROLE_QOS, apply_reward_event, iteration_of
 from .diagnostics import OK, WARN, publish_diagnostics
 from .spin import core_params, param_descriptor, run_node, typed_param
 from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
@@ -104,7 +104,7 @@ class RoleSelector(Node):
             ql.init_q(self.q, self.params, self.states, 0)
         self.last_key: tuple[int, int] | None = None
         self.last_role: Role | None = None
-        self.pub = self.create_publisher(Role, "role", 10)
+        self.pub = self.create_publisher(Role, "role", ROLE_QOS)
         self.sync = StampSync(("triggers", STATUS), self._iteration_ready, with_events=True,
                               on_repeat=self._answer_again) if typed_param(self, "lockstep", bool) else None
         for msg_type, topic, direct, depth in ((Triggers, "triggers", self._triggers, 10),
