@@ -25,9 +25,9 @@ MAGNET_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durabil
 EVENTS_HISTORY = 100
 EVENTS_QOS = QoSProfile(depth=EVENTS_HISTORY, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# role_selector's decisions: rare, and a monitor (or a test) that joins late still gets the
-# last ones, as it gets the events
-ROLE_QOS = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# role_selector's answers (one per iteration in lockstep): a monitor, or a test, whose
+# subscription matches seconds late still gets the last 1,000 (~10 s), as it gets the events
+ROLE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class MessageError(ValueError):
