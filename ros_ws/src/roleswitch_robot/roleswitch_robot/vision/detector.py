@@ -2,17 +2,22 @@
 
 1. segment: HSV, then one bit per palette colour from three per-channel lookup tables
    (a colour's HSV box is the AND of its three channel intervals);
-2. bands: connected components of each colour, kept when big and rectangular enough;
-3. poles: bands stacked exactly on top of each other (touching, overlapping columns,
-   similar widths) chained top to bottom; exactly three in a chain, none branching;
+2. bands: connected components of each colour, trimmed to their core (the rows and
+   columns at least half as full as the fullest: demosaicing fringes do not stretch them),
+   kept when big and rectangular enough; the thin strips a blurred boundary paints in a
+   third colour between two bands, and slivers under a pole's end, are dropped;
+3. poles: bands stacked on top of each other (touching or up to 2 px apart, overlapping
+   columns, similar widths, another colour) chained top to bottom; exactly three in a
+   chain, none branching;
 4. decode the chain's colours with the code table; unknown codes are rejected, so are
    poles touching the left or right border (possibly cut: the column is unreliable) and
    bands of very unequal heights, and (unless `read_cut_ends`) poles cut at the top or
    bottom. With `read_cut_ends`, a pole so near that an end band leaves the frame is read
    when all three colours show and the middle band is whole;
 5. bearing from the chain's centre column, range from its apparent height (top and bottom
-   edges back-projected through the camera, so any tilt is handled; the middle band
-   alone for a pole cut at the top or bottom, with half the confidence).
+   ends found to a tenth of a pixel where the colour is halfway to the background, then
+   back-projected through the camera, so any tilt is handled; the middle band alone for a
+   pole cut at the top or bottom, with half the confidence).
 """
 from __future__ import annotations
 
@@ -142,10 +147,11 @@ class BarcodeDetector:
         return overlap >= 0.6 * min(a.w, b.w) and max(a.w, b.w) <= 1.7 * min(a.w, b.w) + 1
 
     @staticmethod
-    def _pairs(bands: list[_Band], test, reach: int) -> list[list[int]]:
-        """below[i]: the bands j with test(bands[i], bands[j]), looked for only among those
-        whose top row lies within reach + h/4 rows of band i's bottom (h its height: the
-        widest gap or overlap either test allows), found by row in a sorted list, not n^2."""
+    def _pairs(bands: list[_Band], test, reach: int) -> tuple[list[list[int]], list[list[int]]]:
+        """(below, above): below[i] the bands j with test(bands[i], bands[j]), above[j] the
+        same pairs seen from j. Looked for only among the bands whose top row lies within
+        reach + h/4 rows of band i's bottom (h its height: the widest gap or overlap either
+        test allows), found by row in a sorted list, not n^2."""
         order = sorted(range(len(bands)), key=lambda k: bands[k].y)
         ys = [bands[k].y for k in order]
         below: list[list[int]] = [[] for _ in bands]
@@ -155,7 +161,11 @@ class BarcodeDetector:
             for j in order[bisect.bisect_left(ys, end - slack):bisect.bisect_right(ys, end + slack)]:
                 if j != i and test(a, bands[j]):
                     below[i].append(j)
-        return below
+        above: list[list[int]] = [[] for _ in bands]
+        for i, js in enumerate(below):
+            for j in js:
+                above[j].append(i)
+        return below, above
 
     def _drop_transitions(self, bands: list[_Band], height: int) -> list[_Band]:
         """Remove the thin strips a blurred or demosaiced boundary between two bands paints
@@ -165,11 +175,7 @@ class BarcodeDetector:
         def touching(a: _Band, b: _Band) -> bool:      # b just under a, other colour, columns overlapping
             overlap = min(a.x + a.w, b.x + b.w) - max(a.x, b.x)
             return a.colour != b.colour and -1 <= b.y - (a.y + a.h) <= 2 and overlap >= 0.5 * min(a.w, b.w)
-        downs = self._pairs(bands, touching, 2)
-        ups: list[list[int]] = [[] for _ in bands]
-        for i, js in enumerate(downs):
-            for j in js:
-                ups[j].append(i)
+        downs, ups = self._pairs(bands, touching, 2)
         drop = set()
         for t, band in enumerate(bands):
             if ups[t] and downs[t] and any(2 * band.h < min(bands[a].h, bands[b].h) for a in ups[t] for b in downs[t]):
@@ -184,11 +190,7 @@ class BarcodeDetector:
     def detect(self, image_bgr: np.ndarray, camera: Camera) -> list[Detection]:
         img = check_image(image_bgr, camera)
         bands = self._drop_transitions(self._bands(self.segment(img)), img.shape[0])
-        below = self._pairs(bands, self._stacked, 2)
-        above: list[list[int]] = [[] for _ in bands]
-        for i, js in enumerate(below):
-            for j in js:
-                above[j].append(i)
+        below, above = self._pairs(bands, self._stacked, 2)
         out = []
         for i in range(len(bands)):
             if above[i]:

@@ -48,7 +48,7 @@ PARAMETERS = (   # name, default, description
 class Operator(Node):
     driver_topics = ("/enemy/cmd_vel",)
 
-    def __init__(self, keys=None, out=None) -> None:
+    def __init__(self) -> None:
         super().__init__("operator")
         for name, default, text in PARAMETERS:
             self.declare_parameter(name, default, param_descriptor(text))
@@ -63,8 +63,8 @@ class Operator(Node):
         self.status_period = p["status_period"]
         self.teleop = Teleop(speed=min(p["speed"], p["max_speed"]), turn=min(p["turn"], p["max_turn"]),
                              max_speed=p["max_speed"], max_turn=p["max_turn"])
-        self.keys = sys.stdin if keys is None else keys
-        self.out = sys.stdout if out is None else out
+        self.keys, self.out = sys.stdin, sys.stdout
+        self.draws, self.last_line = 0, None       # status lines to a log: at most one a second
         self.tty_state = None
         if self.keys.isatty():
             self.tty_state = termios.tcgetattr(self.keys.fileno())
@@ -160,9 +160,9 @@ class Operator(Node):
             width = os.get_terminal_size(self.out.fileno()).columns
             self.out.write("\r\033[K" + status_line(self.world, self.robots, self.teleop, width - 1))
         else:
-            self.draws = getattr(self, "draws", 0) + 1
+            self.draws += 1
             line = status_line(self.world, self.robots, self.teleop, 400)
-            if self.draws * self.status_period < 1.0 or line == getattr(self, "last_line", None):
+            if self.draws * self.status_period < 1.0 or line == self.last_line:
                 return
             self.draws, self.last_line = 0, line
             self.out.write(line + "\n")
