@@ -132,7 +132,8 @@ class Behaviour(Node):
                 continue
             self.create_subscription(msg_type, topic, direct if self.sync is None else self._gather(name), qos)
         self.cmd_period = 1.0 / positive_param(self, "cmd_rate")
-        self.create_timer(self.cmd_period, self._watchdog)
+        # twice per period: whatever the decisions' own rhythm, no gap exceeds one period
+        self.create_timer(0.5 * self.cmd_period, self._watchdog)
         self.cmd_rate, self.decisions = Rate(), 0
         publish_diagnostics(self, self._diagnostics)
 
@@ -286,12 +287,15 @@ class Behaviour(Node):
             self.magnet_sent = on
 
     def _watchdog(self) -> None:
-        """Keep cmd_vel flowing at cmd_rate when decisions don't (a Pioneer driver stops
-        when it goes silent), and zero it when perception is stale."""
+        """Keep cmd_vel flowing at cmd_rate or more when decisions don't (a Pioneer driver
+        stops when it goes silent), and zero it when perception is stale. Run every half
+        period: it sends when nothing went out in the last half period, so two sends are
+        never more than a period apart (decisions slightly slower than cmd_rate would
+        otherwise set the rate)."""
         now = time.monotonic()
         if now - self.last_blobs_wall > self.timeout:
             self.cmd = Twist()          # perception stale: stand still
-        elif now - self.cmd_wall < 0.9 * self.cmd_period:
+        elif now - self.cmd_wall < 0.5 * self.cmd_period:
             return                      # a decision has just sent it
         self._send_cmd()
 
