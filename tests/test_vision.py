@@ -226,8 +226,8 @@ def _calibration_images(folder, model, seed=1):
 
 
 def test_palette_calibration_round_trip_recovers_detection_under_a_strong_colour_cast(tmp_path):
-    """A tungsten-like cast (R x1.4, B x0.6) under which the shipped palette misses a third
-    of the poles: calibrated from 18 images of the poles under it, the palette meets the
+    """A tungsten-like cast (R x1.4, B x0.6) under which the shipped palette misses many of
+    the poles: calibrated from 18 images of the poles under it, the palette meets the
     goal on fresh scenes."""
     from roleswitch_robot.vision import BarcodeDetector, load_palette
     from roleswitch_robot.vision.calibrate import main

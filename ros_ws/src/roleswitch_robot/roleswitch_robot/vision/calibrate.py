@@ -46,17 +46,15 @@ class Samples:
 
 
 def kind_of_file(path: Path, root: Path, kinds: list[str]) -> str:
+    """The kind a calibration image shows: its folder's name, else its name's first two
+    words (ROBOT_ALIVE_1.png), else its first word (MINE-2m.png)."""
     rel = path.relative_to(root)
-    candidates = [rel.parts[0]] if len(rel.parts) > 1 else []
-    candidates.append(path.stem.replace("-", "_").split("_")[0])
+    words = path.stem.replace("-", "_").split("_")
+    candidates = ([rel.parts[0]] if len(rel.parts) > 1 else []) + ["_".join(words[:2]), words[0]]
     upper = {k.upper(): k for k in kinds}
     for c in candidates:
         if c.upper() in upper:
             return upper[c.upper()]
-        # ROBOT_ALIVE / ROBOT_DEAD: two words
-        two = "_".join(path.stem.replace("-", "_").split("_")[:2]).upper()
-        if two in upper:
-            return upper[two]
     raise CalibrationError(f"{path}: cannot tell the pole's kind from its name; name it KIND_... or put it in a "
                            f"folder named KIND (kinds: {', '.join(kinds)})")
 
