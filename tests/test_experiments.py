@@ -24,7 +24,8 @@ REQUIRED = {"experiment": str, "map": str, "team": str, "team_size": int, "rewar
             "learning_rate": (float, type(None)), "exploration_rate": (float, type(None)),
             "exploration_decay": (float, type(None)), "seed": int, "trial": int, "iterations": int,
             "cleared": bool, "mines_delivered": int, "deaths": int, "repairs": int, "intercepts": int,
-            "wall_s": float}
+            "world": int, "mode": (str, type(None)), "end": str, "kills": int, "stuck": int,
+            "training_curve": (list, type(None)), "wall_s": float}
 TEAMS = {"het_3_1_2", "het_2_2_2", "homogeneous", "qlearn", "qlearn_tuned"}
 
 
@@ -47,8 +48,10 @@ def without_wall(path) -> list[dict]:
 def test_task_identity_and_streams_are_stable():
     a, b = tiny(), tiny()
     assert a.key() == b.key() and a.stream_seed() == b.stream_seed() and task_hash(a) == task_hash(b)
-    assert tiny(seed=8).stream_seed() != a.stream_seed()
-    assert tiny(reward_fn="R1").stream_seed() != a.stream_seed()
+    assert tiny(seed=8).stream_seed() != a.stream_seed() and tiny(map="map4").stream_seed() != a.stream_seed()
+    # paired worlds: the worlds' seed depends on the global seed and the map only
+    assert tiny(reward_fn="R1").stream_seed() == a.stream_seed() == tiny(team="het_2_2_2", team_size=6).stream_seed()
+    assert task_hash(tiny(reward_fn="R1")) != task_hash(a)
     p = tiny(reward_fn="R1").robot_params()
     assert (p.reward_fix, p.reward_mine) == (50.0, 10.0)
     assert Task("teams", "map3", "het_3_1_2", 6, 1, 1).make_team().roles.count(FORAGER) == 3
@@ -60,23 +63,67 @@ def test_run_task_is_deterministic_and_reports_every_field():
     r1, r2 = run_task(tiny()), run_task(tiny())
     strip = [{k: v for k, v in r.items() if k != "wall_s"} for r in r1]
     assert strip == [{k: v for k, v in r.items() if k != "wall_s"} for r in r2]
-    assert [r["trial"] for r in r1] == [0, 1]
+    assert [(r["trial"], r["mode"]) for r in r1] == [(0, "learning"), (1, "learning"), (0, "greedy"), (1, "greedy")]
+    assert all(len(r["training_curve"]) == 1 for r in r1 if r["mode"] == "learning")
+    assert all(len(r["policy"][i]) == len(r["visited"][i]) == 27 for r in r1 if r["mode"] == "greedy" for i in (0, 1))
     for r in r1:
         for k, t in REQUIRED.items():
             assert isinstance(r[k], t), (k, r[k])
         assert 0 < r["iterations"] <= 1_000_000
 
 
-def test_paper_grid_contains_table_2_and_sizes():
-    cells = set(grid.tune_grid(quick=False))
-    assert all(v in cells for v in grid.PAPER_TUNED.values()) and len(cells) == len(grid.tune_grid(quick=False))
-    assert len(grid.tune_grid(quick=False, full_product=True)) == 2 * 4 * 4   # Table 2: 2 rates, 4 rates, 4 decays
-    plan = grid.Plan(grid.PAPER_MAPS, 3, 2, 1)
-    assert len(grid.teams_tasks(plan)) == 7 * 4
+def test_protocol_grid_contains_table_2_and_the_sizes_it_promises():
+    cells = grid.tune_grid(quick=False)
+    assert len(cells) == len(set(cells)) == 24 and {c[3] for c in cells} == {0.9, 1.0}   # alpha decay is tuned
+    plan = grid.Plan(grid.PAPER_MAPS, 30, 30, 1)
+    s1 = grid.tune_tasks(plan, 1)
+    for m, paper in grid.PAPER_TUNED.items():      # the paper's cell is always a candidate, on tuning worlds
+        mine = [t for t in s1 if t.map == m]
+        assert (paper[:3] + (paper[3],)) in {(t.learning_rate, t.exploration_rate, t.exploration_decay,
+                                              t.learning_rate_decay) for t in mine}
+        assert all(t.first_world >= 100_000 and t.trials == 4 for t in mine)
+    s2 = grid.tune_tasks(plan, 2, {"map1": [cells[0]]})
+    assert {t.map for t in s2} == set(grid.PAPER_MAPS) and all(t.trials == 12 for t in s2)
+    assert len([t for t in s2 if t.map == "map1"]) == 2
+    assert len(grid.teams_tasks(plan)) == 7 * 4 and all(t.trials == 30 for t in grid.teams_tasks(plan))
     sweep = grid.sweep_tasks(plan)
-    assert len(sweep) == 5 * 6 * 7 and {t.team_size for t in sweep} == {2, 4, 6, 8, 10, 12}
-    tuned = grid.tuned_tasks(plan, {"map1": (0.1, 0.2, 0.99)})
+    assert {t.team_size for t in sweep} == {2, 4, 6, 8, 10, 12, 16, 24, 32, 48}
+    assert {t.team_size for t in sweep if t.reward_fn == "R4"} >= set(grid.TEAM_SIZES)
+    enemy = grid.enemy_tasks(plan)
+    assert {(t.enemy_speed, t.enemy_seen_range) for t in enemy} == {(s, r) for s in (0.3, 0.5, 0.75) for r in (10.0, 30.0)}
+    pol = grid.policy_tasks(plan, ("lab",))
+    assert [(t.trials, t.training_trials > 0) for t in pol] == [(50, True), (50, False)]
+    tuned = grid.tuned_tasks(plan, {"map1": (0.1, 0.2, 0.99, 1.0)})
     assert {(t.map, t.tag) for t in tuned if t.team == "qlearn_tuned"} >= {("map1", "ours"), ("map1", "paper")}
+
+
+def test_every_team_meets_the_same_worlds():
+    """A world's mines and hazard intervals depend on (seed, map, world, episode) only:
+    not on the team, its size, its parameters or the trials it trained before."""
+    from roleswitch_robot.core.teams import parse_team
+    from roleswitch_sim.world.maps import load_map
+    from roleswitch_sim.world.run import run_to_end
+    from roleswitch_sim.world.state import Worlds
+    spec = load_map("map1")
+    a = Worlds(spec, parse_team("homogeneous", 6), 3, seed=11, world_ids=[4, 5, 6])
+    b = Worlds(spec, parse_team("3/1/2", 6), 3, seed=11, world_ids=[4, 5, 6])
+    c = Worlds(spec, parse_team("qlearn", 6), 3, seed=11, world_ids=[4, 5, 6], max_iterations=3000)
+    for t in range(2):                        # c trains two trials first, in other episodes
+        c.reset(trial=t, episode=t + 1)
+        run_to_end(c)
+    c.reset(trial=2, episode=0)
+    assert np.array_equal(a.M, b.M) and np.array_equal(a.M, c.M) and np.array_equal(a.H, b.H)
+    assert np.array_equal(a.H, c.H) and np.array_equal(a.S[:, 0], c.S[:, 0])
+    d = Worlds(spec, parse_team("homogeneous", 12), 3, seed=11, world_ids=[4, 5, 6])   # a bigger team
+    assert np.array_equal(a.M, d.M) and np.array_equal(a.H, d.H[:, :6])
+    c.reset(trial=3, episode=1)                # another episode is another world
+    assert not np.array_equal(a.M, c.M)
+    e = Worlds(spec, parse_team("homogeneous", 6), 3, seed=12, world_ids=[4, 5, 6])
+    assert not np.array_equal(a.M, e.M)
+    # and through tasks: two teams' evaluation rows of one seed and map meet the same worlds
+    t1, t2 = tiny(team="het_3_1_2", team_size=6, training_trials=0), tiny(team="homogeneous", team_size=6)
+    w1, w2 = run_task(t1, return_worlds=True)[1], run_task(t2, return_worlds=True)[1]
+    assert np.array_equal(w1.world_ids, w2.world_ids)
 
 
 def test_curve_fit_recovers_the_papers_curve():
@@ -107,17 +154,17 @@ def test_store_resumes_and_drops_a_torn_line(tmp_path):
     with open(store.path, "a") as f:
         f.write('{"experiment": "teams", "map"')        # a write cut by a kill
     again = RunStore(tmp_path)
-    assert again.done(t1) and len(again.rows) == 2
+    assert again.done(t1) and len(again.rows) == 4          # two worlds, learning + greedy
     assert execute([t1], again, workers=1) == 0          # nothing redone
     again.canonicalise()
-    assert len(open(store.path).read().splitlines()) == 2
+    assert len(open(store.path).read().splitlines()) == 4
 
 
 def test_bad_flags_give_clear_errors(tmp_path):
     r = experiments("teams", "--maps", "1,9", "--out", str(tmp_path), timeout=120)
     assert r.returncode != 0 and "unknown map 'map9'" in r.stderr
-    r = experiments("teams", "--trials", "0", "--out", str(tmp_path), timeout=120)
-    assert r.returncode == 2 and "--trials must be >= 1, got 0" in r.stderr
+    r = experiments("teams", "--worlds", "0", "--out", str(tmp_path), timeout=120)
+    assert r.returncode == 2 and "--worlds must be >= 1, got 0" in r.stderr
     assert not (tmp_path / "runs.jsonl").exists()
 
 
@@ -126,7 +173,7 @@ def test_all_quick_outputs_pass_the_schema_and_resume(tmp_path):
     r = experiments("all", "--quick", "--out", str(out), "--workers", "2")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     rows = [json.loads(line) for line in open(out / "runs.jsonl")]
-    assert {r["experiment"] for r in rows} == {"teams", "tune", "tuned", "sweep", "policy"}
+    assert {r["experiment"] for r in rows} == {"teams", "tune", "tuned", "sweep", "enemy", "policy"}
     for row in rows:
         for k, t in REQUIRED.items():
             assert isinstance(row[k], t), (k, row)
@@ -135,8 +182,8 @@ def test_all_quick_outputs_pass_the_schema_and_resume(tmp_path):
         assert row["iterations"] == 1_000_000 or row["iterations"] <= 200_000 or not row["cleared"]
     with open(out / "summary.csv") as f:
         summary = list(csv.DictReader(f))
-    assert {s["experiment"] for s in summary} == {"teams", "tune", "tuned", "sweep", "policy"}
-    for png in ("fig5_teams.png", "fig6_tuned.png", "fig7_sweep.png"):
+    assert {s["experiment"] for s in summary} == {"teams", "tune", "tuned", "sweep", "enemy", "policy"}
+    for png in ("fig5_teams.png", "fig6_tuned.png", "fig7_sweep.png", "forest.png", "curves.png", "enemy.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
     best = json.loads((out / "tune_best.json").read_text())
     assert set(best) == {"map3", "map4"}
@@ -161,7 +208,7 @@ def test_dask_local_cluster_gives_the_same_runs_as_the_local_pool(tmp_path):
         r = experiments(*args, "--out", str(tmp_path / "dask"), "--scheduler", cluster.scheduler_address)
         assert r.returncode == 0, r.stderr[-3000:]
     assert without_wall(tmp_path / "pool" / "runs.jsonl") == without_wall(tmp_path / "dask" / "runs.jsonl")
-    assert len(without_wall(tmp_path / "dask" / "runs.jsonl")) == 4 * 2
+    assert len(without_wall(tmp_path / "dask" / "runs.jsonl")) == 3 * 2 + 2 * 2    # Q-learning: learning + greedy
 
 
 def _children(pid: int) -> set[int]:

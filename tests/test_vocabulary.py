@@ -105,4 +105,4 @@ def test_package_xml_declares_every_import(package):
 
 def test_the_fsa_time_slots_follow_the_fsa_states():
     from roleswitch_robot.core.fsa import FSA_NAMES
-    assert layout.R_FSA_T9 - layout.R_FSA_T0 + 1 == len(FSA_NAMES) and layout.R_FSA_T9 == layout.N_ROBOT - 1
+    assert layout.R_FSA_T9 - layout.R_FSA_T0 + 1 == len(FSA_NAMES) and layout.R_FSA_T9 < layout.R_MK_BEST < layout.N_ROBOT

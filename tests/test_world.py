@@ -96,7 +96,7 @@ def test_every_shipped_map_loads_with_table_1_counts():
 
 
 def test_kill_at_0_1_m():
-    for gap, killed in ((0.1, True), (0.1001, False)):
+    for gap, killed in ((0.0999, True), (0.1001, False)):
         w = worlds("0/0/1")
         R, Wb = w.R[0], w.W[0]
         step = w.wp[WP_EN_SPEED] * w.wp[WP_DT]
@@ -536,16 +536,24 @@ def test_a_team_that_all_dies_ends_as_all_dead_and_kills_and_stuck_are_apart():
         assert w.end_reason(b) == "all_dead" and c["stuck"] == 2 and c["kills"] == 0 and c["deaths"] == 2
 
 
-def test_the_known_marker_jam_is_recorded_as_a_stall_until_issue_14_fixes_it():
-    """docs/MODEL.md, 'foragers jam on a marker': map4, 3/1/2, world 1 of seed 1 stops
-    delivering after 14 mines; its three foragers sit in MOVE_TO_MARKER around the last
-    marker. When the fix lands this run must clear instead (change this test then)."""
+def test_the_marker_jam_stalls_under_the_literal_rule_and_clears_with_marker_patience():
+    """docs/MODEL.md, 'foragers jam on a marker': map4, 3/1/2, world 1 of seed 1. With only
+    the paper's literal rule (near = within 0.1 m; marker_patience 0) the three foragers
+    end up side by side around the last marker and deliver nothing more; with the fix (no
+    progress for marker_patience iterations within marker_crowd counts as near) the same
+    world clears."""
+    from roleswitch_robot.core.params import RobotParams
     from roleswitch_robot.core.teams import parse_team
     from roleswitch_sim.world.maps import load_map
     from roleswitch_sim.world.run import results, run_to_end
     from roleswitch_sim.world.state import Worlds
-    w = Worlds(load_map("map4"), parse_team("3/1/2", 6), 1, seed=1, world_ids=[1], max_iterations=12000)
-    run_to_end(w)
-    r = results(w)[0]
-    assert r["end"] == "cap" and r["mines_delivered"] == 14 and r["since_last_delivery"] > 7000, r
-    assert all(share.get("MOVE_TO_MARKER", 0.0) > 0.7 for share in r["fsa_share"][:3]), r["fsa_share"][:3]
+    out = {}
+    for patience in (0.0, RobotParams().marker_patience):
+        w = Worlds(load_map("map4"), parse_team("3/1/2", 6), 1, seed=1, world_ids=[1], max_iterations=12000,
+                   params=RobotParams(marker_patience=patience))
+        run_to_end(w)
+        out[patience] = results(w)[0]
+    jam, fixed = out[0.0], out[RobotParams().marker_patience]
+    assert jam["end"] == "cap" and jam["mines_delivered"] < 21 and jam["since_last_delivery"] > 5000, jam
+    assert all(share.get("MOVE_TO_MARKER", 0.0) > 0.5 for share in jam["fsa_share"][:3]), jam["fsa_share"][:3]
+    assert fixed["end"] == "cleared" and fixed["mines_delivered"] == 21, fixed

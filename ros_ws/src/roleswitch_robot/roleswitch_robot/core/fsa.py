@@ -29,6 +29,8 @@ from .layout import (
     R_MARKER_ID,
     R_MARKER_X,
     R_MARKER_Y,
+    R_MK_BEST,
+    R_MK_WAIT,
     R_ROLE,
     R_V,
     R_W,
@@ -45,7 +47,9 @@ from .params import (
     P_HERD_DISTANCE,
     P_HERD_GAIN,
     P_HERD_WANDER_GAIN,
+    P_MARKER_CROWD,
     P_MARKER_OFFSET,
+    P_MARKER_PATIENCE,
     P_MAX_SPEED,
     P_MOVE_TO_GAIN,
     P_NEAR_MARKER,
@@ -87,6 +91,7 @@ DROP = 8             # COLLECT_OBJECT / DROP_IN_BASKET
 STOPPED = 9          # dead: STOP
 FSA_NAMES = ("HERDING", "INTERCEPT", "MOVE_TO_DEAD", "EXPLORE", "MOVE_TO_MARKER", "MOVE_TO_MINE",
              "PICKUP", "MOVE_TO_GOAL", "DROP", "STOPPED")
+MARKER_PROGRESS = 0.1    # [m] coming this much closer to a marker is progress (the paper's 0.1 m)
 
 
 @njit
@@ -183,6 +188,7 @@ def forager_step(r, p, params) -> tuple[int, float, float, float]:
     COLLECT_OBJECT: MOVE_TO(mine) -> PICKUP -> MOVE_TO_GOAL(last known base) -> DROP."""
     r[R_MARKER_CMD] = MARKER_NONE
     state = int(r[R_FSA])
+    was = state
     holding = r[R_HOLDING] > 0.0
     marker_seen = p[MK_COUNT] > 0.0
     mine_seen = p[MI_COUNT] > 0.0
@@ -214,7 +220,16 @@ def forager_step(r, p, params) -> tuple[int, float, float, float]:
         else:
             state = EXPLORE
 
-    if state == MOVE_TO_MARKER and marker_seen and p[MK_RANGE] < params[P_NEAR_MARKER]:
+    if state == MOVE_TO_MARKER and marker_seen:
+        # progress towards the marker: others around it can hold a forager off the last 0.1 m
+        # for ever (docs/MODEL.md), so no progress for marker_patience within marker_crowd is "near"
+        if was != MOVE_TO_MARKER or p[MK_RANGE] < r[R_MK_BEST] - MARKER_PROGRESS:
+            r[R_MK_BEST], r[R_MK_WAIT] = p[MK_RANGE], 0.0
+        else:
+            r[R_MK_WAIT] += 1.0
+    crowded = (params[P_MARKER_PATIENCE] > 0.0 and r[R_MK_WAIT] >= params[P_MARKER_PATIENCE]
+               and p[MK_RANGE] < params[P_MARKER_CROWD])
+    if state == MOVE_TO_MARKER and marker_seen and (p[MK_RANGE] < params[P_NEAR_MARKER] or crowded):
         if mine_seen:
             state = MOVE_TO_MINE
         else:

@@ -44,7 +44,9 @@ R_WANDER_COS, R_WANDER_SIN = 49, 50      # cos, sin of R_WANDER_DIR, set when it
 # iterations spent alive in each FSA state, in fsa.FSA_NAMES order (R_FSA_T0 + state)
 (R_FSA_T0, R_FSA_T1, R_FSA_T2, R_FSA_T3, R_FSA_T4, R_FSA_T5, R_FSA_T6, R_FSA_T7, R_FSA_T8,
  R_FSA_T9) = range(51, 61)
-N_ROBOT = 61
+R_MK_BEST, R_MK_WAIT = 61, 62            # MOVE_TO_MARKER: nearest range to the marker so far, iterations
+                                         # without coming closer (a crowded marker: fsa.forager_step)
+N_ROBOT = 63
 
 # R_MARKER_CMD values: the marker command of this iteration
 MARKER_NONE, MARKER_PLACE, MARKER_REMOVE = 0.0, 1.0, 2.0

@@ -57,6 +57,10 @@ class RobotParams:
     learning: float = 1.0             # 1 = learn, 0 = frozen table, greedy (pure transfer)
     # --- markers (MissionLab's foragers marked mine patches; the paper's real robots did not) ---
     use_markers: float = 1.0          # 1 = drop / follow / remove markers; 0 = go for a seen mine directly
+    # --- a crowded marker (docs/MODEL.md "foragers jam on a marker") ---
+    marker_patience: float = 50.0     # [iterations] no progress towards the marker for this long (5 s) while
+                                      # within marker_crowd counts as near it; 0 = only near_marker (the jam)
+    marker_crowd: float = 1.0         # [m] within this of the marker, others may block the last 0.1 m
 
     def array(self) -> np.ndarray:
         """The parameter vector the kernels read (P_* order), after checking every value
@@ -83,7 +87,7 @@ POSITIVE = {"detect_range", "safety_margin", "mine_range", "max_speed", "max_tur
             "past_cell", "near_marker", "pickup_reach", "base_drop_radius", "fix_reach", "wander_persistence",
             "enemy_track_timeout", "action_timeout"}
 NON_NEGATIVE = {"turn_gain", "avoid_gain", "avoid_safety", "wander_gain", "move_to_gain", "avoid_past_gain",
-                "herd_gain", "herd_wander_gain", "herd_distance", "marker_offset"}
+                "herd_gain", "herd_wander_gain", "herd_distance", "marker_offset", "marker_patience", "marker_crowd"}
 UNIT = {"learning_rate", "learning_rate_decay", "exploration_rate", "exploration_decay", "discount"}
 FLAGS = {"learning", "use_markers"}
 
@@ -140,7 +144,9 @@ P_Q_INIT_LOW = 32
 P_Q_INIT_HIGH = 33
 P_LEARNING = 34
 P_USE_MARKERS = 35
-N_PARAMS = 36
+P_MARKER_PATIENCE = 36
+P_MARKER_CROWD = 37
+N_PARAMS = 38
 
 # Reward functions of Table 3: (reward for a fixed robot, reward for a collected mine).
 REWARD_FUNCTIONS = {"R1": (50.0, 10.0), "R2": (20.0, 10.0), "R3": (20.0, 20.0), "R4": (10.0, 20.0), "R5": (10.0, 50.0)}

@@ -1,13 +1,15 @@
-"""experiments: regenerate the paper's results (docs/PAPER.md §6-§7) with the fast engine.
+"""experiments: the reproduction protocol of docs/REPRODUCTION.md with the fast engine.
 
-    ros2 run roleswitch_sim experiments {teams,tune,tuned,sweep,policy,all}
-        [--maps 1,2,...] [--trials N] [--training-trials N] [--seed S] [--out DIR]
-        [--workers N] [--scheduler ADDRESS] [--quick] [--full-tune] [--policies DIR]
+    ros2 run roleswitch_sim experiments {teams,tune,tuned,sweep,enemy,policy,all,report}
+        [--maps 1,2,...] [--worlds N] [--training-trials N] [--seed S] [--out DIR]
+        [--workers N] [--scheduler ADDRESS] [--quick] [--policies DIR] [--write-doc MD]
 
-`report` prints the markdown tables of docs/REPRODUCTION.md from the runs in --out.
-Writes into --out: runs.jsonl (one JSON object per evaluated run), summary.csv, the
-plots fig5_teams.png / fig6_tuned.png / fig7_sweep.png, tune_best.json, sweep_fit.json and
-policy_shares.txt. Re-running with the same --out resumes: finished runs are not redone.
+`report` prints the results section of docs/REPRODUCTION.md (claims judged by their
+pre-written rules, tables with intervals) from the runs in --out; with --write-doc it
+replaces that section of a markdown file. Writes into --out: runs.jsonl (one JSON object
+per evaluated run, training curves included), summary.csv, the plots (forest.png,
+curves.png, fig5_teams.png, fig6_tuned.png, fig7_sweep.png, enemy.png), tune_best.json
+and policy_shares.txt. Re-running with the same --out resumes: finished runs are not redone.
 """
 from __future__ import annotations
 
@@ -23,12 +25,15 @@ from pathlib import Path
 from roleswitch_robot.files import atomic_path
 
 from ..world.maps import MapError, load_map
-from . import grid, report
+from . import claims, grid, report
 from .runner import RunStore, ensure_engine, execute, local_pool, task_hash
 
-SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "policy", "all", "report")
-FULL = {"trials": 5, "training_trials": 5}
-QUICK = {"trials": 2, "training_trials": 2, "maps": ("map3", "map4"), "max_iterations": 200_000}
+SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "enemy", "policy", "all", "report")
+FULL = {"worlds": 30, "training_trials": 30}
+QUICK = {"worlds": 3, "training_trials": 2, "maps": ("map3", "map4"), "max_iterations": 200_000,
+         "tune_worlds": (2, 3), "sweep_worlds": 2, "sweep_training": 1, "enemy_worlds": 2, "enemy_training": 1,
+         "policy_trainings": 4, "enemy_maps": ("map4",)}
+RESULTS_BEGIN, RESULTS_END = "<!-- results:begin -->", "<!-- results:end -->"
 
 
 def _maps(text: str | None, default: tuple[str, ...]) -> tuple[str, ...]:
@@ -63,8 +68,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("command", choices=SUBCOMMANDS)
     ap.add_argument("--maps", default=None, help="comma-separated map names or numbers (default: maps 1-7; "
                     "policy: lab,map1)")
-    ap.add_argument("--trials", type=_positive("--trials"), default=None,
-                    help=f"evaluated runs per configuration (default {FULL['trials']}, quick {QUICK['trials']})")
+    ap.add_argument("--worlds", "--trials", dest="worlds", type=_positive("--worlds"), default=None,
+                    help=f"evaluation worlds per Figure 5/6 cell (default {FULL['worlds']}, quick {QUICK['worlds']}); "
+                         "the other experiments' sizes are fixed by the protocol (docs/REPRODUCTION.md)")
     ap.add_argument("--training-trials", type=_positive("--training-trials"), default=None,
                     help=f"trials a Q-learning team trains before its evaluated run (default "
                          f"{FULL['training_trials']}, quick {QUICK['training_trials']})")
@@ -74,8 +80,9 @@ def parser() -> argparse.ArgumentParser:
                     help="local worker processes (default: all cores)")
     ap.add_argument("--scheduler", default=None, help="address of a Dask scheduler (default: a local process pool)")
     ap.add_argument("--quick", action="store_true", help="smoke-sized: few maps, trials and iterations")
-    ap.add_argument("--full-tune", action="store_true",
-                    help="tune over the full product of Table 2's values (32 cells per map, ~2.5x the tuning time)")
+    ap.add_argument("--write-doc", default=None, metavar="MD",
+                    help="report: replace the results section of this markdown file (between "
+                         f"{RESULTS_BEGIN} and {RESULTS_END}) instead of printing it")
     ap.add_argument("--policies", default=None,
                     help="where `policy` writes policy files (default: OUT/policies; the shipped ones: "
                          "--policies policies)")
@@ -114,29 +121,41 @@ def _write_json(path: Path, doc) -> None:
         tmp.write_text(json.dumps(doc, indent=2) + "\n")
 
 
-def run_policy(plan: grid.Plan, maps: tuple[str, ...], store: RunStore, out: Path, pol_dir: Path) -> str:
+def run_policy(plan: grid.Plan, maps: tuple[str, ...], store: RunStore, out: Path, pol_dir: Path, a) -> str:
+    """§7: run the 2-robot trainings, write one pair of policy files per map (lab: the
+    best-documented specialised training, with the evidence in its provenance)."""
     from roleswitch_robot.core.policy import load_policy
 
-    from .policies import format_share_table, share_table, write_policies
+    from .policies import choose_pair, format_share_table, share_table, write_policies
     from .task import run_task
     texts = []
     for task in grid.policy_tasks(plan, maps):
+        if task.training_trials == 0:           # the random-table baseline: rows only
+            _run([task], store, a, f"policy baseline ({task.map})")
+            continue
         files = [pol_dir / f"{task.map}_robot{i + 1}.yaml" for i in range(task.team_size)]
         if store.done(task) and all(f.exists() for f in files):
             qs = [load_policy(f)[0] for f in files]
+            rows = store.rows_of(task)
         else:
+            ensure_engine()
             rows, worlds = run_task(task, return_worlds=True)
-            qs = [worlds.Q[0, i].copy() for i in range(task.team_size)]
-            prov = {"seed": task.seed, "trials": task.training_trials + 1, "learning_rate": task.learning_rate,
+            b, evidence = choose_pair(rows, store.rows + rows)
+            qs = [worlds.Q[b, i].copy() for i in range(task.team_size)]
+            greedy = next(r for r in rows if r["mode"] == "greedy" and r["trial"] == b)
+            prov = {"seed": task.seed, "world": greedy["world"], "training_trials": task.training_trials,
+                    "learning_rate": task.learning_rate, "learning_rate_decay": task.learning_rate_decay,
                     "exploration_rate": task.exploration_rate, "exploration_decay": task.exploration_decay,
                     "discount": 0.8, "reward_fn": task.reward_fn,
                     "command": f"experiments policy --maps {task.map} --training-trials {task.training_trials} "
                                f"--seed {task.seed}",
-                    "evaluated_iterations": rows[0]["iterations"]}
+                    "greedy_iterations": greedy["iterations"], "greedy_role_shares": greedy["role_shares"],
+                    "visited_states": [v.count("1") for v in greedy["visited"]]} | evidence
             for f in write_policies(pol_dir, task.map, qs, prov):
                 print(f"policy: {f}")
             store.add(task, rows)
-        texts.append(format_share_table(task.map, share_table(qs)))
+        greedy = [r for r in rows if r.get("mode") == "greedy"]
+        texts.append(format_share_table(task.map, share_table(qs), greedy, len(greedy)))
     text = "\n\n".join(texts) + "\n"
     with atomic_path(out / "policy_shares.txt") as tmp:
         tmp.write_text(text)
@@ -151,20 +170,28 @@ def main(argv: list[str] | None = None) -> int:
     a = parser().parse_args(argv)
     signal.signal(signal.SIGTERM, _interrupt)
     base = QUICK if a.quick else FULL
-    trials = a.trials or base["trials"]
+    worlds = a.worlds or base["worlds"]
     training = a.training_trials if a.training_trials is not None else base["training_trials"]
     maps = _maps(a.maps, QUICK["maps"] if a.quick else grid.PAPER_MAPS)
-    plan = grid.Plan(maps, trials, training, a.seed, base.get("max_iterations", 1_000_000), a.quick, a.full_tune)
+    sizes = {k: base[k] for k in ("tune_worlds", "sweep_worlds", "sweep_training", "enemy_worlds", "enemy_training",
+                                  "policy_trainings", "enemy_maps") if k in base}
+    plan = grid.Plan(maps, worlds, training, a.seed, base.get("max_iterations", 1_000_000), a.quick, **sizes)
     out = Path(a.out)
-    if a.command == "report":        # the tables of docs/REPRODUCTION.md from what --out holds
+    if a.command == "report":        # the results section of docs/REPRODUCTION.md from what --out holds
         if not (out / "runs.jsonl").exists():
             raise SystemExit(f"experiments report: no {out / 'runs.jsonl'}; run an experiment first")
-        print(report.markdown_tables(report.summarise(RunStore(out).rows)), end="")
+        best = json.loads((out / "tune_best.json").read_text()) if (out / "tune_best.json").exists() else None
+        text = claims.results_markdown(RunStore(out).rows, _cells(best))
+        if a.write_doc:
+            write_results(Path(a.write_doc), text)
+            print(f"experiments report: results written into {a.write_doc}")
+        else:
+            print(text, end="")
         return 0
     store = RunStore(out)
     t0 = time.perf_counter()
-    cmds = ("teams", "tune", "tuned", "sweep", "policy") if a.command == "all" else (a.command,)
-    print(f"experiments {a.command}: maps {','.join(maps)}, {trials} evaluated runs per configuration, "
+    cmds = ("teams", "tune", "tuned", "sweep", "enemy", "policy") if a.command == "all" else (a.command,)
+    print(f"experiments {a.command}: maps {','.join(maps)}, {worlds} evaluation worlds per cell, "
           f"{training} training trials, seed {a.seed}, out {out}"
           + (f", scheduler {a.scheduler}" if a.scheduler else f", {a.workers} workers"), flush=True)
     policy_text = ""
@@ -177,26 +204,27 @@ def main(argv: list[str] | None = None) -> int:
                 planned |= {task_hash(t) for t in tasks}
                 _run(tasks, store, a, "teams (Fig. 5)", pool)
             elif cmd in ("tune", "tuned"):
-                tune = grid.tune_tasks(plan)
-                _run(tune, store, a, "tune (Table 2)", pool)
-                planned |= {task_hash(t) for t in tune}
-                best = report.best_tuning(report.summarise(_rows(store, planned)))
-                _write_json(out / "tune_best.json", {m: dict(zip(("learning_rate", "exploration_rate",
-                                                                    "exploration_decay"), v)) for m, v in best.items()})
-                if cmd == "tuned":
+                best = tune(plan, store, a, pool, planned)
+                _write_json(out / "tune_best.json", {m: dict(zip(CELL_NAMES, v)) for m, v in best.items()})
+                if cmd == "tuned" or a.command == "all":
                     tasks = grid.tuned_tasks(plan, best)
                     planned |= {task_hash(t) for t in tasks}
                     _run(tasks, store, a, "tuned (Fig. 6)", pool)
             elif cmd == "sweep":
                 tasks = grid.sweep_tasks(plan)
                 planned |= {task_hash(t) for t in tasks}
-                _run(tasks, store, a, "sweep (Fig. 7)", pool)
+                _run(tasks, store, a, "sweep (Fig. 7, team sizes)", pool)
+            elif cmd == "enemy":
+                tasks = grid.enemy_tasks(plan)
+                planned |= {task_hash(t) for t in tasks}
+                _run(tasks, store, a, "enemy study", pool)
             elif cmd == "policy":
                 pmaps = _maps(a.maps, ("lab", "map1")) if a.command == "policy" else ("lab", maps[0])
                 pol_dir = Path(a.policies) if a.policies else out / "policies"
                 pplan = dataclasses.replace(plan, maps=pmaps)
                 planned |= {task_hash(t) for t in grid.policy_tasks(pplan, pmaps)}
-                policy_text = run_policy(pplan, pmaps, store, out, pol_dir)
+                policy_text = run_policy(pplan, pmaps, store, out, pol_dir, a)
+            print(f"experiments: {cmd} done at {time.perf_counter() - t0:.0f} s", flush=True)
     except KeyboardInterrupt:
         print(f"\nexperiments: interrupted; finished runs are in {store.path} (re-run the same command to resume)",
               file=sys.stderr)
@@ -212,47 +240,53 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+CELL_NAMES = ("learning_rate", "exploration_rate", "exploration_decay", "learning_rate_decay")
+
+
+def _cells(best: dict | None) -> dict | None:
+    return None if best is None else {m: tuple(v[k] for k in CELL_NAMES) for m, v in best.items()}
+
+
+def tune(plan: grid.Plan, store: RunStore, a, pool, planned: set[str]) -> dict[str, grid.Cell]:
+    """Staged tuning: stage 1 over every cell on a few tuning worlds; the best
+    STAGE2_CELLS of each map (quick: 1) and the paper's cell on more; the best of stage 2."""
+    s1 = grid.tune_tasks(plan, 1)
+    _run(s1, store, a, "tune stage 1 (Table 2)", pool)
+    planned |= {task_hash(t) for t in s1}
+    rows = _rows(store, planned)
+    k = 1 if plan.quick else grid.STAGE2_CELLS
+    top = {m: [c for c, _, _ in claims.tune_scores(rows, m, "stage1")[:k]] for m in plan.maps}
+    s2 = grid.tune_tasks(plan, 2, top)
+    _run(s2, store, a, "tune stage 2", pool)
+    planned |= {task_hash(t) for t in s2}
+    rows = _rows(store, planned)
+    return {m: claims.tune_scores(rows, m, "stage2")[0][0] for m in plan.maps}
+
+
+def write_results(doc: Path, text: str) -> None:
+    """Replace the text between the results markers of `doc` (atomically)."""
+    src = doc.read_text()
+    if RESULTS_BEGIN not in src or RESULTS_END not in src:
+        raise SystemExit(f"experiments report: {doc} has no {RESULTS_BEGIN} ... {RESULTS_END} section")
+    head, rest = src.split(RESULTS_BEGIN, 1)
+    _, tail = rest.split(RESULTS_END, 1)
+    with atomic_path(doc) as tmp:
+        tmp.write_text(head + RESULTS_BEGIN + "\n" + text + RESULTS_END + tail)
+
+
 def _rows(store: RunStore, planned: set[str]) -> list[dict]:
     return [r for r in store.rows if r.get("task") in planned]
 
 
 def finish(store: RunStore, out: Path, policy_text: str = "", planned: set[str] | None = None) -> str:
-    """summary.csv, plots, the tuning table and the Figure 7 fit from the runs of this
-    invocation's tasks (a dir may also hold runs of other grids); returns a text report."""
+    """summary.csv, the plots and the judged claims from the runs of this invocation's tasks
+    (a dir may also hold runs of other grids); returns a text report."""
     rows = store.rows if planned is None else _rows(store, planned)
-    summary = report.summarise(rows)
-    report.write_summary(summary, out / "summary.csv")
+    report.write_summary(report.summarise(rows), out / "summary.csv")
     lines = [f"summary: {out / 'summary.csv'} ({len(rows)} runs)"]
-    teams = [("heterogeneous 3/1/2", "het_3_1_2", None), ("heterogeneous 2/2/2", "het_2_2_2", None),
-             ("homogeneous hand-coded", "homogeneous", None), ("Q-learning (untuned)", "qlearn", None)]
-    for p in (report.bar_plot(summary, "teams", teams, "Figure 5: teams of 6", out / "fig5_teams.png"),
-              report.bar_plot(summary, "tuned", [("homogeneous hand-coded", "homogeneous", None),
-                                                 ("Q-learning, paper's Table 2", "qlearn_tuned", "paper"),
-                                                 ("Q-learning, our tuning", "qlearn_tuned", "ours")],
-                              "Figure 6: tuned Q-learning", out / "fig6_tuned.png")):
-        if p:
-            lines.append(f"plot: {p}")
-    for exp in ("teams", "tuned"):
-        cells = [s for s in summary if s["experiment"] == exp]
-        if cells:
-            lines.append(f"\n{exp}: mean iterations (cleared/runs)")
-            for s in cells:
-                label = s["team"] + (f" [{s['tag']}]" if s["tag"] else "")
-                lines.append(f"  {s['map']:<5} {label:<22} {s['mean']:>11,.0f}  ({s['cleared']}/{s['runs']})")
-    best = report.best_tuning(summary)
-    if best:
-        lines.append("\ntune: best (learning rate, exploration rate, exploration decay) per map; paper's Table 2")
-        for m, v in best.items():
-            lines.append(f"  {m:<5} ours {v}   paper {grid.PAPER_TUNED.get(m)}")
-    xs, ys = report.sweep_points(summary)
-    if len(set(xs)) >= 2:
-        fit = report.fit_curve(xs, ys) if len(set(xs)) >= 3 else None
-        p = report.sweep_plot(summary, fit, out / "fig7_sweep.png")
-        lines.append(f"plot: {p}")
-        if fit:
-            _write_json(out / "sweep_fit.json", fit | {"paper": {"C": 99.6, "K": 10091, "M": -0.16, "Z": 1.1}})
-            lines.append(f"\nsweep fit C*K^(Z*x^M): C={fit['C']:.4g} K={fit['K']:.4g} M={fit['M']:.3f} Z=1.1 "
-                         f"(R^2 in log {fit['r2_log']:.3f}); paper C=99.6 K=10091 M=-0.16 Z=1.1")
+    lines += [f"plot: {p}" for p in claims.plots(rows, out)]
+    for v in claims.judge(rows):
+        lines.append(f"{v['claim']} {v['verdict']}: {v['text']} — {v['evidence']}")
     if policy_text:
         lines.append("\n" + policy_text)
     return "\n".join(lines)

@@ -1,91 +1,125 @@
-"""The paper's experiments as lists of tasks (docs/PAPER.md §6-§7), full-sized or --quick.
+"""The protocol of docs/REPRODUCTION.md as lists of tasks, full-sized or --quick.
 
     teams   Figure 5: het_3_1_2, het_2_2_2, homogeneous, qlearn (untuned) on each map
-    tune    Table 2: learning rate x exploration rate x exploration decay, per map
-    tuned   Figure 6: qlearn_tuned with ours (from tune) and the paper's Table 2, vs homogeneous
-    sweep   Figure 7: reward functions R1-R5 x team sizes 2..12, per map
-    policy  §7: a 2-robot team trained on lab and on a map, policies written per robot
+    tune    Table 2, staged: many cells on a few tuning worlds, then the best cells and the
+            paper's on more tuning worlds (learning-rate decay is one of the parameters)
+    tuned   Figure 6: qlearn_tuned with ours (from tune) and the paper's Table 2 on the
+            evaluation worlds (paired with teams' homogeneous team)
+    sweep   Figure 7 and beyond: reward functions R1-R5 x team sizes 2..12, and R4 up to 48
+    enemy   the enemy study: every team of Figure 5 against the enemy's speed x seen range
+    policy  §7: many independent 2-robot trainings on lab (and a random-table baseline);
+            one pair on a map
+
+Every task of one map meets the same worlds (task.py): comparisons are paired.
 """
 from __future__ import annotations
 
 import dataclasses
 import itertools
 
-from .task import Task
+from .task import TUNING_FIRST_WORLD, Task
 
 PAPER_MAPS = ("map1", "map2", "map3", "map4", "map5", "map6", "map7")
 
-# Table 2: map -> (learning rate, exploration rate, exploration decay)
-PAPER_TUNED = {
-    "map1": (0.3, 0.1, 0.98), "map2": (0.1, 0.3, 0.99), "map3": (0.3, 0.2, 0.1), "map4": (0.1, 0.3, 0.98),
-    "map5": (0.1, 0.2, 0.9995), "map6": (0.1, 0.5, 0.9995), "map7": (0.1, 0.3, 0.99),
+# A cell of Q-learning parameters: (learning rate, exploration rate, exploration decay, learning-rate decay)
+Cell = tuple[float, float, float, float]
+QLEARN_ALPHA_DECAY = 0.9     # MissionLab QLEARN's demo value; the paper gives none
+# Table 2: map -> (learning rate, exploration rate, exploration decay); its learning-rate decay is QLEARN's
+PAPER_TUNED: dict[str, Cell] = {
+    "map1": (0.3, 0.1, 0.98, QLEARN_ALPHA_DECAY), "map2": (0.1, 0.3, 0.99, QLEARN_ALPHA_DECAY),
+    "map3": (0.3, 0.2, 0.1, QLEARN_ALPHA_DECAY), "map4": (0.1, 0.3, 0.98, QLEARN_ALPHA_DECAY),
+    "map5": (0.1, 0.2, 0.9995, QLEARN_ALPHA_DECAY), "map6": (0.1, 0.5, 0.9995, QLEARN_ALPHA_DECAY),
+    "map7": (0.1, 0.3, 0.99, QLEARN_ALPHA_DECAY),
 }
-# The tune grid: a small factorial around QLEARN's values plus every triple of Table 2, so
-# the paper's choice for each map is always a candidate (14 cells; the full product of
-# Table 2's values, 32 cells, is `tune_grid(full_product=True)`, --full-tune: 2.5x the time).
+# The untuned Q-learning team: MissionLab QLEARN's demo values (docs/PAPER.md §4).
+UNTUNED: Cell = (0.1, 0.1, 1.0, QLEARN_ALPHA_DECAY)
+# Tuning stage 1: Table 2's two learning rates, exploration rates at both ends of its range,
+# decays from "gone after one trial" (0.1, map 3's) to "kept" (0.9995), and a learning rate
+# that decays as QLEARN's (0.9) or stays (1.0): 24 cells, plus the map's Table 2 cell.
 TUNE_LEARNING_RATES = (0.1, 0.3)
 TUNE_EXPLORATION_RATES = (0.1, 0.3)
-TUNE_EXPLORATION_DECAYS = (0.9, 0.99)
-QUICK_TUNE = ((0.1, 0.3), (0.1, 0.3), (0.1, 0.99))
+TUNE_EXPLORATION_DECAYS = (0.1, 0.98, 0.9995)
+TUNE_ALPHA_DECAYS = (0.9, 1.0)
+STAGE2_CELLS = 4             # the best stage-1 cells that go on to stage 2 (with the paper's)
+QUICK_TUNE: tuple[Cell, ...] = ((0.1, 0.3, 0.98, 0.9), (0.3, 0.1, 0.9995, 1.0))
 SWEEP_REWARDS = ("R1", "R2", "R3", "R4", "R5")
-SWEEP_SIZES = (2, 4, 6, 8, 10, 12)
-QUICK_SWEEP_SIZES = (2, 6)
-# The untuned Q-learning team: MissionLab QLEARN's demo values (docs/PAPER.md §4).
-UNTUNED = (0.1, 0.1, 1.0)
+SWEEP_SIZES = (2, 4, 6, 8, 10, 12)             # Figure 7
+LARGE_SIZES = (16, 24, 32, 48)                 # beyond the paper: R4 only
+TEAM_SIZES = (2, 4, 6, 8, 12, 16, 24, 32, 48)  # the team-size study (issue 14)
+ENEMY_SPEEDS = (0.3, 0.5, 0.75)                # [m/s] slower than, as fast as, faster than the robots
+ENEMY_SEEN_RANGES = (10.0, 30.0)               # [m] seen late, seen at the paper's 30 m
+ENEMY_MAPS = ("map1", "map3", "map4")
+FIXED_TEAMS = ("het_3_1_2", "het_2_2_2", "homogeneous")
 
 
 @dataclasses.dataclass(frozen=True)
 class Plan:
-    """Sizes shared by every experiment of one invocation."""
+    """Sizes shared by every experiment of one invocation (FULL / QUICK in cli.py)."""
     maps: tuple[str, ...]
-    trials: int
-    training_trials: int
+    worlds: int                       # evaluation worlds per Figure 5/6 cell
+    training_trials: int              # training trials of a learning team before its evaluation
     seed: int
     max_iterations: int = 1_000_000
     quick: bool = False
-    full_tune: bool = False          # tune over the full product of Table 2's values (32 cells)
+    tune_worlds: tuple[int, int] = (4, 12)      # tuning worlds in stage 1, stage 2
+    sweep_worlds: int = 6
+    sweep_training: int = 10
+    enemy_worlds: int = 10
+    enemy_training: int = 10
+    policy_trainings: int = 50
+    enemy_maps: tuple[str, ...] = ENEMY_MAPS
 
 
-def _q(plan: Plan, experiment: str, m: str, team: str, size: int, rates: tuple[float, float, float],
-       reward_fn: str = "R4", tag: str = "", trials: int | None = None) -> Task:
-    lr, er, ed = rates
-    return Task(experiment, m, team, size, plan.seed, trials or plan.trials, plan.training_trials, reward_fn,
-                lr, er, ed, plan.max_iterations, tag)
+def _q(plan: Plan, experiment: str, m: str, team: str, size: int, cell: Cell, reward_fn: str = "R4",
+       tag: str = "", worlds: int | None = None, training: int | None = None, first_world: int = 0,
+       **kw) -> Task:
+    lr, er, ed, ad = cell
+    return Task(experiment, m, team, size, plan.seed, worlds or plan.worlds,
+                plan.training_trials if training is None else training, reward_fn, lr, er, ed,
+                plan.max_iterations, tag, learning_rate_decay=ad, first_world=first_world, **kw)
 
 
-def _fixed(plan: Plan, experiment: str, m: str, team: str, size: int = 6) -> Task:
-    return Task(experiment, m, team, size, plan.seed, plan.trials, 0, max_iterations=plan.max_iterations)
+def _fixed(plan: Plan, experiment: str, m: str, team: str, size: int = 6, worlds: int | None = None,
+           **kw) -> Task:
+    return Task(experiment, m, team, size, plan.seed, worlds or plan.worlds, 0, max_iterations=plan.max_iterations,
+                **kw)
 
 
 def teams_tasks(plan: Plan) -> list[Task]:
     out = []
     for m in plan.maps:
-        out += [_fixed(plan, "teams", m, t) for t in ("het_3_1_2", "het_2_2_2", "homogeneous")]
+        out += [_fixed(plan, "teams", m, t) for t in FIXED_TEAMS]
         out.append(_q(plan, "teams", m, "qlearn", 6, UNTUNED))
     return out
 
 
-def tune_grid(quick: bool, full_product: bool = False) -> list[tuple[float, float, float]]:
+def tune_grid(quick: bool) -> list[Cell]:
+    """Stage 1's cells (without the map's Table 2 cell, which tune_tasks adds)."""
     if quick:
-        return list(itertools.product(*QUICK_TUNE))
-    if full_product:
-        values = [sorted({v[k] for v in PAPER_TUNED.values()}) for k in range(3)]
-        return list(itertools.product(*values))
-    cells = list(itertools.product(TUNE_LEARNING_RATES, TUNE_EXPLORATION_RATES, TUNE_EXPLORATION_DECAYS))
-    return cells + [v for v in dict.fromkeys(PAPER_TUNED.values()) if v not in cells]
+        return list(QUICK_TUNE)
+    return list(itertools.product(TUNE_LEARNING_RATES, TUNE_EXPLORATION_RATES, TUNE_EXPLORATION_DECAYS,
+                                  TUNE_ALPHA_DECAYS))
 
 
-def tune_tasks(plan: Plan) -> list[Task]:
-    # tuning uses fewer evaluated worlds per cell than the final comparison: it is a search
-    n = max(2, plan.trials // 2)
-    return [_q(plan, "tune", m, "qlearn", 6, r, trials=n) for m in plan.maps
-            for r in tune_grid(plan.quick, plan.full_tune)]
+def _cells_with_paper(plan: Plan, m: str, cells) -> list[Cell]:
+    return list(dict.fromkeys([*cells, *([PAPER_TUNED[m]] if m in PAPER_TUNED else [])]))
 
 
-def tuned_tasks(plan: Plan, ours: dict[str, tuple[float, float, float]]) -> list[Task]:
+def tune_tasks(plan: Plan, stage: int = 1, best: dict[str, list[Cell]] | None = None) -> list[Task]:
+    """Stage 1: every cell (and the map's Table 2 cell) on tune_worlds[0] tuning worlds;
+    stage 2: `best` (each map's best stage-1 cells) and the Table 2 cell on tune_worlds[1]."""
+    n = plan.tune_worlds[stage - 1]
     out = []
     for m in plan.maps:
-        out.append(_fixed(plan, "tuned", m, "homogeneous"))
+        cells = tune_grid(plan.quick) if stage == 1 else (best or {}).get(m, [])
+        out += [_q(plan, "tune", m, "qlearn", 6, c, worlds=n, first_world=TUNING_FIRST_WORLD, tag=f"stage{stage}")
+                for c in _cells_with_paper(plan, m, cells)]
+    return out
+
+
+def tuned_tasks(plan: Plan, ours: dict[str, Cell]) -> list[Task]:
+    out = []
+    for m in plan.maps:
         if m in PAPER_TUNED:
             out.append(_q(plan, "tuned", m, "qlearn_tuned", 6, PAPER_TUNED[m], tag="paper"))
         if m in ours:
@@ -94,12 +128,36 @@ def tuned_tasks(plan: Plan, ours: dict[str, tuple[float, float, float]]) -> list
 
 
 def sweep_tasks(plan: Plan) -> list[Task]:
-    sizes = QUICK_SWEEP_SIZES if plan.quick else SWEEP_SIZES
-    rewards = ("R1", "R5") if plan.quick else SWEEP_REWARDS
-    n = max(2, plan.trials // 2)    # 210 cells: each averages over the maps, so fewer worlds per cell
-    return [_q(plan, "sweep", m, "qlearn", k, UNTUNED, reward_fn=r, trials=n)
-            for m in plan.maps for k in sizes for r in rewards]
+    if plan.quick:
+        cells = [(k, r) for k in (2, 6) for r in ("R1", "R5")] + [(12, "R4")]
+    else:
+        cells = [(k, r) for k in SWEEP_SIZES for r in SWEEP_REWARDS] + [(k, "R4") for k in LARGE_SIZES]
+    return [_q(plan, "sweep", m, "qlearn", k, UNTUNED, reward_fn=r, worlds=plan.sweep_worlds,
+               training=plan.sweep_training) for m in plan.maps for k, r in cells]
+
+
+def enemy_tasks(plan: Plan) -> list[Task]:
+    out = []
+    for m in plan.enemy_maps:
+        for speed, seen in itertools.product(ENEMY_SPEEDS if not plan.quick else (0.3, 0.75),
+                                             ENEMY_SEEN_RANGES if not plan.quick else (30.0,)):
+            kw = {"enemy_speed": speed, "enemy_seen_range": seen}
+            out += [_fixed(plan, "enemy", m, t, worlds=plan.enemy_worlds, **kw) for t in FIXED_TEAMS]
+            out.append(_q(plan, "enemy", m, "qlearn", 6, UNTUNED, worlds=plan.enemy_worlds,
+                          training=plan.enemy_training, **kw))
+    return out
 
 
 def policy_tasks(plan: Plan, maps: tuple[str, ...]) -> list[Task]:
-    return [_q(plan, "policy", m, "qlearn", 2, PAPER_TUNED.get(m, UNTUNED), trials=1) for m in maps]
+    """Per map: its 2-robot trainings (lab: policy_trainings of them) and, on lab, the
+    same number of untrained teams (random tables, greedy) as the baseline."""
+    out = []
+    for m in maps:
+        cell = PAPER_TUNED.get(m, UNTUNED)
+        if m == "lab":
+            out.append(_q(plan, "policy", m, "qlearn", 2, cell, worlds=plan.policy_trainings, tag="trained"))
+            out.append(_q(plan, "policy", m, "qlearn", 2, cell, worlds=plan.policy_trainings, training=0,
+                          tag="random_tables"))
+        else:
+            out.append(_q(plan, "policy", m, "qlearn", 2, cell, worlds=1, tag="trained"))
+    return out

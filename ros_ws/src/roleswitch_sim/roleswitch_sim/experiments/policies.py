@@ -40,8 +40,39 @@ def share_table(qs: Sequence[np.ndarray]) -> list[dict]:
     return rows
 
 
-def format_share_table(map_name: str, rows: Sequence[dict]) -> str:
-    head = (f"role shares of the learned 2-robot policy ({map_name}): % of the {len(FEASIBLE_STATES)} feasible / "
+def visited_shares(policy: str, visited: str) -> dict[str, float]:
+    """Percentage of the visited feasible states whose greedy role is each role (task.policy_strings)."""
+    picks = [c for c, v in zip(policy, visited) if v == "1"]
+    return {r: (100.0 * picks.count(r[0]) / len(picks) if picks else float("nan")) for r in ROLES}
+
+
+def choose_pair(rows: Sequence[dict], all_rows: Sequence[dict]) -> tuple[int, dict]:
+    """The training to ship from a policy task's rows: among the trainings whose greedy run
+    specialises (claims.is_specialised), the one with the most visited states, then the
+    fewest greedy iterations (none specialised: the fewest iterations). Returns its world
+    index in the batch and the evidence for its provenance."""
+    from . import claims
+    from .stats import wilson
+    greedy = [r for r in rows if r.get("mode") == "greedy"]
+    spec = [r for r in greedy if claims.is_specialised(r["role_shares"])]
+    pool = spec or greedy
+    best = min(pool, key=lambda r: (-sum(v.count("1") for v in r["visited"]), r["iterations"], r["trial"]))
+    k, n = len(spec), len(greedy)
+    lo, hi = wilson(k, n)
+    base = [r for r in all_rows if r["experiment"] == "policy" and r["map"] == best["map"]
+            and r.get("tag") == "random_tables" and r.get("mode") == "greedy"]
+    kb = sum(claims.is_specialised(r["role_shares"]) for r in base)
+    ev = {"specialised": bool(claims.is_specialised(best["role_shares"])),
+          "trainings": n, "trainings_specialised": k, "specialised_wilson95": [round(lo, 3), round(hi, 3)]}
+    if base:
+        blo, bhi = wilson(kb, len(base))
+        ev |= {"random_tables": len(base), "random_tables_specialised": kb,
+               "random_tables_wilson95": [round(blo, 3), round(bhi, 3)]}
+    return best["trial"], ev
+
+
+def format_share_table(map_name: str, rows: Sequence[dict], greedy: Sequence[dict] = (), n: int = 0) -> str:
+    head = (f"role shares of the shipped 2-robot policy ({map_name}): % of the {len(FEASIBLE_STATES)} feasible / "
             f"{len(COMMON_STATES)} common states\n"
             f"{'role':<9} {'r1 all':>7} {'r1 com':>7} {'r2 all':>7} {'r2 com':>7}   | paper: "
             f"{'r1 all':>6} {'r1 com':>6} {'r2 all':>6} {'r2 com':>6}")
@@ -50,6 +81,19 @@ def format_share_table(map_name: str, rows: Sequence[dict]) -> str:
         lines.append(f"{r['role']:<9} {r['robot1_all']:7.1f} {r['robot1_common']:7.1f} {r['robot2_all']:7.1f} "
                      f"{r['robot2_common']:7.1f}   |        {r['paper_robot1_all']:6.1f} {r['paper_robot1_common']:6.1f} "
                      f"{r['paper_robot2_all']:6.1f} {r['paper_robot2_common']:6.1f}")
+    if greedy:
+        vis = [[v.count("1") for v in g["visited"]] for g in greedy]
+        lines.append(f"over {n} training(s): visited feasible states per robot, median "
+                     f"{np.median([v for pair in vis for v in pair]):.0f} of {len(FEASIBLE_STATES)}; "
+                     "shares over visited states only, mean over trainings (robot 1 / robot 2):")
+        for role in ROLES:
+            per = [[visited_shares(g["policy"][i], g["visited"][i])[role] for g in greedy] for i in range(2)]
+            lines.append(f"  {role:<9} " + " / ".join(f"{np.nanmean(p):5.1f}" if np.isfinite(p).any() else "  —"
+                                                     for p in map(np.array, per)))
+        shares = np.array([[s for robot in g["role_shares"] for s in robot] for g in greedy]).mean(axis=0)
+        lines.append("  time shares in the greedy runs, mean (F, S, M): robot 1 "
+                     + ", ".join(f"{100 * v:.0f} %" for v in shares[:3]) + "; robot 2 "
+                     + ", ".join(f"{100 * v:.0f} %" for v in shares[3:]))
     return "\n".join(lines)
 
 

@@ -19,7 +19,8 @@ from roleswitch_robot.files import atomic_path
 from .task import Task, run_task
 
 ORDER = ("experiment", "map", "team", "team_size", "reward_fn", "learning_rate", "exploration_rate",
-         "exploration_decay", "tag", "training_trials", "seed", "trial")
+         "exploration_decay", "learning_rate_decay", "enemy_speed", "enemy_seen_range", "tag", "training_trials",
+         "seed", "world", "mode")
 
 
 def task_hash(task: Task) -> str:
@@ -52,7 +53,7 @@ class RunStore:
         self._counts = counts
 
     def done(self, task: Task) -> bool:
-        return self._counts.get(task_hash(task), 0) >= task.trials
+        return self._counts.get(task_hash(task), 0) >= task.trials * (2 if task.learning else 1)
 
     def rows_of(self, task: Task) -> list[dict]:
         h = task_hash(task)
@@ -72,7 +73,7 @@ class RunStore:
         """Drop duplicate rows (a task finished twice) and rewrite in canonical order."""
         seen, uniq = set(), []
         for r in self.rows:
-            k = (r.get("task"), r.get("trial"))
+            k = (r.get("task"), r.get("trial"), r.get("mode"))
             if k not in seen:
                 seen.add(k)
                 uniq.append(r)

@@ -52,3 +52,56 @@ def paired_ratio(a: Sequence[float], b: Sequence[float], level: float = 0.95, re
     tail = (1.0 - level) / 2.0
     lo, hi = np.quantile(means, [tail, 1.0 - tail])
     return float(np.exp(d.mean())), float(np.exp(lo)), float(np.exp(hi))
+
+
+def stratified_ratio(pairs: Sequence[tuple[Sequence[float], Sequence[float]]], level: float = 0.95,
+                     resamples: int = 10000, seed: int = 0) -> tuple[float, float, float]:
+    """(ratio, low, high) over several maps at once: each element of `pairs` is one map's
+    (a, b) on the same worlds; the ratio is exp of the mean over maps of each map's mean
+    log(a_i / b_i) (every map weighs the same), the bootstrap resamples worlds within each map."""
+    if not pairs:
+        raise ValueError("stratified_ratio: no maps")
+    diffs = []
+    for a, b in pairs:
+        la, lb = np.log(np.asarray(a, float)), np.log(np.asarray(b, float))
+        if la.shape != lb.shape or la.size < 2:
+            raise ValueError(f"stratified_ratio: each map needs two equal-length samples of >= 2 worlds, "
+                             f"got {la.size} and {lb.size}")
+        diffs.append(la - lb)
+    rng = np.random.default_rng(seed)
+    boot = np.zeros(resamples)
+    for d in diffs:
+        boot += d[rng.integers(0, d.size, (resamples, d.size))].mean(axis=1)
+    boot /= len(diffs)
+    tail = (1.0 - level) / 2.0
+    lo, hi = np.quantile(boot, [tail, 1.0 - tail])
+    point = float(np.mean([d.mean() for d in diffs]))
+    return float(np.exp(point)), float(np.exp(lo)), float(np.exp(hi))
+
+
+def paired_difference(a: Sequence[float], b: Sequence[float], level: float = 0.95, resamples: int = 10000,
+                      seed: int = 0) -> tuple[float, float, float]:
+    """(mean(a - b), low, high) on the same worlds, percentile bootstrap over worlds (e.g. a
+    difference of completion rates with a, b the 0/1 cleared flags)."""
+    d = np.asarray(a, float) - np.asarray(b, float)
+    if d.size < 2:
+        raise ValueError(f"paired_difference: need >= 2 paired worlds, got {d.size}")
+    rng = np.random.default_rng(seed)
+    means = d[rng.integers(0, d.size, (resamples, d.size))].mean(axis=1)
+    tail = (1.0 - level) / 2.0
+    lo, hi = np.quantile(means, [tail, 1.0 - tail])
+    return float(d.mean()), float(lo), float(hi)
+
+
+def geometric_mean_ci(x: Sequence[float], level: float = 0.95, resamples: int = 10000,
+                      seed: int = 0) -> tuple[float, float, float]:
+    """(geometric mean, low, high) with a percentile bootstrap interval."""
+    lx = np.log(np.asarray(x, float))
+    if lx.size < 2:
+        v = float(np.exp(lx.mean())) if lx.size else float("nan")
+        return v, v, v
+    rng = np.random.default_rng(seed)
+    means = lx[rng.integers(0, lx.size, (resamples, lx.size))].mean(axis=1)
+    tail = (1.0 - level) / 2.0
+    lo, hi = np.quantile(means, [tail, 1.0 - tail])
+    return float(np.exp(lx.mean())), float(np.exp(lo)), float(np.exp(hi))

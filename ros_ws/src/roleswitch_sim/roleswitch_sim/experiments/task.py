@@ -5,13 +5,22 @@ Q-learning rates — evaluated on `trials` independent worlds stepped as one bat
 random streams are keyed by a hash of the configuration and the global seed, so a task's
 runs are the same whichever worker runs it, in whatever order, alone or with others.
 
+Worlds are paired: a task's worlds are world ids first_world .. first_world + trials - 1
+of the map, with random streams keyed by (global seed, map) only, so every team, every
+parameter cell and every experiment meets the same worlds (same mines, hazard intervals
+and enemy draws; world.state). Tuning draws its worlds from another range of ids than the
+final comparisons (TUNING_FIRST_WORLD), so a tuned cell is not judged on the worlds that
+chose it.
+
 Training protocol (docs/REPRODUCTION.md): a Q-learning team first plays
-`training_trials` trials in its world, keeping its Q-tables from trial to trial; the
-learning and exploration rates decay once per trial (rate * decay**trial, as MissionLab's
-QLEARN applied the decay each time a learner was constructed). The evaluated run is the
-next trial, and learning continues during it, as it did in QLEARN. Hand-coded and fixed
-teams have nothing to train and are evaluated directly. Each of the `trials` worlds
-trains its own team, so the evaluated runs are independent samples.
+`training_trials` trials, each in a fresh episode of its world (episodes 1..T), keeping
+its Q-tables from trial to trial; the learning and exploration rates decay once per trial
+(rate * decay**trial, as MissionLab's QLEARN applied the decay each time a learner was
+constructed). Every training trial's result is kept (`training_curve` of the row). The
+evaluated run is episode 0 of the world — the one the hand-coded teams are evaluated on —
+played twice from the same trained tables: with learning on, as QLEARN did (`mode`
+"learning"), and greedy with learning frozen (`mode` "greedy"). Each world trains its own
+team, so the evaluated runs are independent samples.
 """
 from __future__ import annotations
 
@@ -26,6 +35,8 @@ from roleswitch_robot.core.teams import Team, fixed_team, homogeneous_team, qlea
 
 TEAM_NAMES = ("het_3_1_2", "het_2_2_2", "homogeneous", "qlearn", "qlearn_tuned")
 LEARNING_TEAMS = ("qlearn", "qlearn_tuned")
+EVALUATION_EPISODE = 0          # the episode every team is evaluated on (training uses 1..T)
+TUNING_FIRST_WORLD = 100_000    # tuning's worlds: ids from here (the comparisons use 0, 1, ...)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,6 +54,10 @@ class Task:
     exploration_decay: float | None = None
     max_iterations: int = 1_000_000   # the paper's cap per run
     tag: str = ""                     # free label (e.g. "paper" / "ours" for tuned parameters)
+    learning_rate_decay: float | None = None
+    first_world: int = 0              # world ids first_world .. first_world + trials - 1
+    enemy_speed: float | None = None  # [m/s] the enemy study; None = the map's
+    enemy_seen_range: float | None = None   # [m] range at which the enemy is seen; None = the map's
 
     @property
     def learning(self) -> bool:
@@ -59,7 +74,9 @@ class Task:
         return self.key() + "|" + engine_version()
 
     def stream_seed(self) -> int:
-        return int.from_bytes(hashlib.sha256(self.key().encode()).digest()[:8], "little") >> 1
+        """The worlds' seed: the global seed and the map only (paired worlds across tasks)."""
+        key = json.dumps({"seed": self.seed, "map": self.map}, sort_keys=True)
+        return int.from_bytes(hashlib.sha256(key.encode()).digest()[:8], "little") >> 1
 
     def make_team(self) -> Team:
         if self.team.startswith("het_"):
@@ -77,7 +94,8 @@ class Task:
             p = with_reward_fn(p, self.reward_fn or "R4")
             kw = {k: v for k, v in (("learning_rate", self.learning_rate),
                                     ("exploration_rate", self.exploration_rate),
-                                    ("exploration_decay", self.exploration_decay)) if v is not None}
+                                    ("exploration_decay", self.exploration_decay),
+                                    ("learning_rate_decay", self.learning_rate_decay)) if v is not None}
             p = p.replace(**kw)
         return p
 
@@ -112,9 +130,59 @@ def fsa_shares(worlds, b: int) -> list[dict[str, float]]:
     return out
 
 
+def _row(task: Task, worlds, b: int, spec, training: int, mode: str | None, curve: list[int] | None,
+         wall: float) -> dict:
+    c = worlds.counters(b)
+    learning = task.learning
+    return {
+        "experiment": task.experiment, "map": task.map, "team": task.team, "team_size": task.team_size,
+        "reward_fn": task.reward_fn if learning else None,
+        "learning_rate": task.learning_rate if learning else None,
+        "exploration_rate": task.exploration_rate if learning else None,
+        "exploration_decay": task.exploration_decay if learning else None,
+        "learning_rate_decay": task.learning_rate_decay if learning else None,
+        "enemy_speed": task.enemy_speed, "enemy_seen_range": task.enemy_seen_range,
+        "training_trials": training, "tag": task.tag or None, "mode": mode,
+        "seed": task.seed, "trial": b, "world": int(worlds.world_ids[b]),
+        "iterations": c["result"], "cleared": c["cleared"],
+        "mines_delivered": c["mines_delivered"], "mines_total": spec.mines_total,
+        "deaths": c["deaths"], "kills": c["kills"], "stuck": c["stuck"],
+        "repairs": c["repairs"], "intercepts": c["intercepts"],
+        "end": worlds.end_reason(b), "since_last_delivery": c["iterations"] - c["last_delivery"],
+        "fsa_shares": fsa_shares(worlds, b) if worlds.end_reason(b) == "cap" else None,
+        "role_shares": role_shares(worlds, b) if task.team_size <= 2 else None,
+        "training_curve": curve,
+        "engine_version": engine_version(), "wall_s": round(wall / worlds.B, 4),
+    }
+
+
+def role_shares(worlds, b: int) -> list[list[float]]:
+    """Each robot's share of its time alive in FORAGER, SOLDIER, MECHANIC (world b), 3 decimals."""
+    out = []
+    for row in worlds.role_time(b):
+        total = row.sum()
+        out.append([round(float(v / total), 3) for v in row] if total else [0.0, 0.0, 0.0])
+    return out
+
+
+def policy_strings(q, q0) -> tuple[list[str], list[str]]:
+    """Per robot, over the 27 feasible states (core.states.FEASIBLE_STATES): the greedy role
+    (F / S / M) and whether the state was visited (its Q row moved from the initial one)."""
+    import numpy as np
+
+    from roleswitch_robot.core.states import FEASIBLE_STATES
+    letters = "FSM"
+    pol = ["".join(letters[int(np.argmax(q[i, s]))] for s in FEASIBLE_STATES) for i in range(q.shape[0])]
+    vis = ["".join("1" if np.any(q[i, s] != q0[i, s]) else "0" for s in FEASIBLE_STATES) for i in range(q.shape[0])]
+    return pol, vis
+
+
 def run_task(task: Task, return_worlds: bool = False) -> Any:
-    """Train (learning teams) and evaluate one task; one dict per evaluated run.
-    With return_worlds, also return the Worlds (for policies and pictures)."""
+    """Train (learning teams) and evaluate one task; one dict per evaluated run (learning
+    teams: two per world, `mode` learning and greedy). With return_worlds, also return the
+    Worlds as they were after training (Q-tables of the trained team; for policies)."""
+    from roleswitch_robot.core.params import P_EXPLORATION_RATE, P_LEARNING
+
     from ..world.maps import load_map
     from ..world.run import run_to_end
     from ..world.state import Worlds
@@ -122,31 +190,38 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
     t0 = time.perf_counter()
     spec = load_map(task.map)
     worlds = Worlds(spec, task.make_team(), task.trials, seed=task.stream_seed(),
-                    params=task.robot_params(), max_iterations=task.max_iterations)
+                    params=task.robot_params(), max_iterations=task.max_iterations,
+                    world_ids=range(task.first_world, task.first_world + task.trials))
+    worlds.set_enemy(task.enemy_speed, task.enemy_seen_range)
     training = task.training_trials if task.learning else 0
+    initial_q = worlds.Q.copy()
+    curves: list[list[int]] = [[] for _ in range(worlds.B)]
     for t in range(training):
-        worlds.reset(trial=t)
+        worlds.reset(trial=t, episode=t + 1)
         run_to_end(worlds)
-    worlds.reset(trial=training)
+        for b in range(worlds.B):
+            curves[b].append(int(worlds.result[b]))
+    trained_q = worlds.Q.copy()
+    worlds.reset(trial=training, episode=EVALUATION_EPISODE)
     run_to_end(worlds)
     wall = time.perf_counter() - t0
-    rows = []
-    for b in range(worlds.B):
-        c = worlds.counters(b)
-        rows.append({
-            "experiment": task.experiment, "map": task.map, "team": task.team, "team_size": task.team_size,
-            "reward_fn": task.reward_fn if task.learning else None,
-            "learning_rate": task.learning_rate if task.learning else None,
-            "exploration_rate": task.exploration_rate if task.learning else None,
-            "exploration_decay": task.exploration_decay if task.learning else None,
-            "training_trials": training, "tag": task.tag or None,
-            "seed": task.seed, "trial": b,
-            "iterations": c["result"], "cleared": c["cleared"],
-            "mines_delivered": c["mines_delivered"], "mines_total": spec.mines_total,
-            "deaths": c["deaths"], "kills": c["kills"], "stuck": c["stuck"],
-            "repairs": c["repairs"], "intercepts": c["intercepts"],
-            "end": worlds.end_reason(b), "since_last_delivery": c["iterations"] - c["last_delivery"],
-            "fsa_shares": fsa_shares(worlds, b) if worlds.end_reason(b) == "cap" else None,
-            "engine_version": engine_version(), "wall_s": round(wall / worlds.B, 4),
-        })
-    return (rows, worlds) if return_worlds else rows
+    if not task.learning:
+        rows = [_row(task, worlds, b, spec, training, None, None, wall) for b in range(worlds.B)]
+        return (rows, worlds) if return_worlds else rows
+    rows = [_row(task, worlds, b, spec, training, "learning", curves[b], wall) for b in range(worlds.B)]
+    # the same episode again from the trained tables, greedy and frozen (transfer to a robot)
+    worlds.Q[:] = trained_q
+    worlds.params[:, :, P_LEARNING] = 0.0
+    worlds.params[:, :, P_EXPLORATION_RATE] = 0.0
+    worlds.reset(trial=training, episode=EVALUATION_EPISODE)
+    run_to_end(worlds)
+    wall = time.perf_counter() - t0
+    greedy = [_row(task, worlds, b, spec, training, "greedy", None, wall) for b in range(worlds.B)]
+    if task.team_size <= 2:          # §7: the learned tables, state by state
+        for b, row in enumerate(greedy):
+            row["policy"], row["visited"] = policy_strings(trained_q[b], initial_q[b])
+    rows += greedy
+    if return_worlds:
+        worlds.Q[:] = trained_q
+        return rows, worlds
+    return rows

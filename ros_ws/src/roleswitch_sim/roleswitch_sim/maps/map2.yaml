@@ -9,7 +9,7 @@ hazards: {max_interval: 40000}             # [iterations] [open] uniform on [1, 
 enemy:                                      # waits lower left, as in Figure 1
   x: 0.5
   y: 5.0
-  speed: 0.3              # [m/s] slower than a robot (0.5 m/s), so a soldier can catch it
+  speed: 0.5              # [m/s] the robots' cruise speed: a robot of their class (docs/MODEL.md, enemy)
   wait: 3000              # [iterations] 5 min at the edge after a kill or an intercept
   first_wait: 3000        # [iterations] before the first attack
   intercept_radius: 1.0   # [m] a soldier this close removes it

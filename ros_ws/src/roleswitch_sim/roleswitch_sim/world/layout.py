@@ -72,7 +72,8 @@ WP_SONAR_PERCEPT = 25      # 1: robots avoid obstacles from the 16 sonar ranges 
                            # 0: from the nearest point of every object (MissionLab's obstacle list, faster)
 WP_EN_TELEOP = 26          # 1: a human drives the enemy (world_sim, /enemy/cmd_vel); 0: scripted
 WP_FROZEN_COMMANDS = 27    # 1: robots keep their last commands (no robot_step): the world's own cost (bench)
-N_WP = 28
+WP_EN_SENSE = 28           # [m] range at which the enemy's pole is seen (<= WP_SENSE; the enemy study varies it)
+N_WP = 29
 
 # Events of the last iteration E[b, i, EV_*]: how many times each happened to/by robot i
 # (the vocabulary is the core's: roleswitch_robot.core.events).

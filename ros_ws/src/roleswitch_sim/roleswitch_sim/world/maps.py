@@ -58,7 +58,7 @@ class MapSpec:
     hazard_max_interval: int     # [iterations] max time between terrain hazards, per robot (uniform on [1, max])
     enemy_x: float               # [m] where the enemy first waits (on the edge)
     enemy_y: float
-    enemy_speed: float           # [m/s] slower than a robot, so soldiers can catch it
+    enemy_speed: float           # [m/s] while hunting and retreating
     enemy_wait: int              # [iterations] wait at the edge before attacking again
     enemy_first_wait: int        # [iterations] wait before the first attack
     intercept_radius: float      # [m] a soldier this close removes the enemy
@@ -87,7 +87,7 @@ _SECTIONS = {
     "base": {"x": (float, REQUIRED), "y": (float, REQUIRED), "radius": (float, 1.5)},
     "start": {"x": (float, REQUIRED), "y": (float, REQUIRED), "spacing": (float, 1.0), "heading": (float, 0.0)},
     "hazards": {"max_interval": (int, REQUIRED)},
-    "enemy": {"x": (float, REQUIRED), "y": (float, REQUIRED), "speed": (float, 0.3), "wait": (int, 3000),
+    "enemy": {"x": (float, REQUIRED), "y": (float, REQUIRED), "speed": (float, 0.5), "wait": (int, 3000),
               "first_wait": (int, 3000), "intercept_radius": (float, 1.0), "kill_radius": (float, 0.1)},
     "sensing": {"range": (float, 30.0), "mine_range": (float, 3.0)},
     "dead_pole": {"enabled": (bool, False), "x": (float, 0.0), "y": (float, 0.0)},

@@ -144,6 +144,13 @@ def random_edge_point(states: np.ndarray, k: int, wp: np.ndarray) -> tuple[float
 
 
 @njit
+def hazard_stream(i: int, n_robots: int) -> int:
+    """The stream of robot slot i's terrain hazards (state.py: 0 world, 1..N robots, N+1.. hazards):
+    its own, so a slot's hazard intervals do not depend on what the team did."""
+    return 1 + n_robots + i
+
+
+@njit
 def hazard_delay(states: np.ndarray, k: int, wp: np.ndarray) -> float:
     """Iterations until a robot's next terrain hazard: uniform on [1, max_interval]."""
     return 1.0 + float(_rng.randint(states, k, int(wp[WP_HAZARD_MAX])))
@@ -417,7 +424,7 @@ def repairs(R, H, wp, Wb, E, states) -> None:
                     E[j, EV_REPAIRED] += 1.0
                     E[i, EV_FIXED] += 1.0
                     Wb[W_REPAIRS] += 1.0
-                    H[j] = it + hazard_delay(states, 0, wp)
+                    H[j] = it + hazard_delay(states, hazard_stream(j, R.shape[0]), wp)
                     break
     if Wb[W_DEAD_POLE] > 0.0:
         for i in range(n):

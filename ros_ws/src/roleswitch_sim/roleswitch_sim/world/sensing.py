@@ -59,6 +59,7 @@ from .layout import (
     W_POLE_Y,
     WP_BASE_X,
     WP_BASE_Y,
+    WP_EN_SENSE,
     WP_FOV,
     WP_HEIGHT,
     WP_MINE_SENSE,
@@ -205,7 +206,7 @@ def blobs_seen(i, R, M, K, k_hi, Wb, sight, index, near, n0, n1, reach, wp, c, s
         if t == 0:
             if Wb[W_EN_MODE] == ENEMY_WAIT:
                 continue
-            kind, ox, oy, oid = KIND_ENEMY, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY
+            kind, ox, oy, oid, max_range = KIND_ENEMY, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY, wp[WP_EN_SENSE]
         elif t == 1:
             kind, ox, oy, oid = KIND_BASE, wp[WP_BASE_X], wp[WP_BASE_Y], ID_BASE
         elif t == 2:

@@ -1,7 +1,9 @@
 """B worlds of one map and one team as arrays (`Worlds`): create, reset, step, read out.
 
-World k of a run with seed S draws from the random streams (S, k, 0..N): its run is the
-same whether it is stepped alone or in a batch of any size.
+World k of a run with seed S draws from its own random streams keyed by (S, k) and, for
+the world's layout, hazards and enemy, by the episode: its run is the same whether it is
+stepped alone or in a batch of any size, and episode e of world k has the same mines,
+hazard intervals and enemy draws for every team (paired comparisons).
 
 Glossary of the arrays (B worlds, N robots; the index constants name every column):
 
@@ -15,7 +17,7 @@ Glossary of the arrays (B worlds, N robots; the index constants name every colum
     W  (B, N_W)          per-world scalars: iteration, done, result, counters, enemy, pole (W_*)
     H  (B, N)            the iteration of each robot's next terrain hazard
     E  (B, N, N_EV)      events of each world's last iteration (core.events, EV_*)
-    S  (B, N + 1)        random stream states (uint64): 0 the world's, 1 + i robot i's (core.rng)
+    S  (B, 2N + 1)       random stream states (uint64): 0 the world's, 1 + i robot i's, 1 + N + i slot i's hazards
     wp (N_WP,)           world parameters of the map (WP_*); obstacles (n, 3): x, y, radius
     params (B, N, N_PARAMS) each robot's parameters (core.params, P_*)
 
@@ -113,6 +115,7 @@ from .layout import (
     WP_DEAD_SCORE,
     WP_DT,
     WP_EN_FIRST_WAIT,
+    WP_EN_SENSE,
     WP_EN_SPEED,
     WP_EN_TELEOP,
     WP_EN_WAIT,
@@ -136,9 +139,11 @@ from .layout import (
     WP_WIDTH,
 )
 from .maps import MapSpec
-from .rules import hazard_delay, world_rules
+from .rules import hazard_delay, hazard_stream, world_rules
 from .sensing import SONAR_ANGLES, sonar_ranges
 
+HAZARD_STREAM0 = 512        # the key of slot 0's hazard stream in an episode (teams up to 511 robots)
+LAYOUT_STREAM = 1023        # the key of an episode's mine-layout stream
 MAX_ITERATIONS = 1_000_000  # the paper's cap, also the score of a run in which every robot died
 ROBOT_RADIUS = 0.25         # [m]
 MAX_SPEED = 0.75            # [m/s] the world's clamp (the robots cruise at their own max_speed)
@@ -157,6 +162,7 @@ def world_params(spec: MapSpec, max_iterations: int = MAX_ITERATIONS, fov: float
     wp[WP_INTERCEPT], wp[WP_KILL] = spec.intercept_radius, spec.kill_radius
     wp[WP_HAZARD_MAX] = spec.hazard_max_interval
     wp[WP_SENSE], wp[WP_MINE_SENSE] = spec.sense_range, spec.mine_sense_range
+    wp[WP_EN_SENSE] = spec.sense_range
     wp[WP_GRAB] = ROBOT_RADIUS + 0.15       # the electromagnet reaches just past the bumper
     wp[WP_MARKER_MERGE] = 1.0
     wp[WP_MARKER_REACH] = 1.0
@@ -198,6 +204,8 @@ class Worlds:
                  fov: float = 2 * math.pi, sonar_percept: bool = False, teleop_enemy: bool = False) -> None:
         if n_worlds < 1:
             raise ValueError(f"n_worlds must be >= 1, got {n_worlds}")
+        if team.size > LAYOUT_STREAM - HAZARD_STREAM0:
+            raise ValueError(f"teams of at most {LAYOUT_STREAM - HAZARD_STREAM0} robots, got {team.size}")
         self.spec, self.team, self.seed = spec, team, seed
         self.B, self.N = n_worlds, team.size
         self.world_ids = np.arange(n_worlds) if world_ids is None else np.asarray(world_ids, dtype=np.int64)
@@ -223,19 +231,34 @@ class Worlds:
         self.W = np.zeros((B, N_W))
         self.H = np.zeros((B, N))
         self.E = np.zeros((B, N, N_EV))   # events of the last iteration
-        # streams: 0 = the world, 1 + i = robot i; keyed by (seed, world id)
-        self.S = np.stack([_rng.stream_states(seed, [int(w) * 1024 + s for s in range(N + 1)])
+        # streams (core.rng), keyed by (seed, world id): 0 the world's (enemy), 1 + i robot i's
+        # (Q init, wander, exploration), 1 + N + i slot i's terrain hazards. At each reset
+        # the world's and the hazard streams restart from (seed, world id, episode), and the
+        # mines are drawn from the episode's layout stream: a world's mines, hazard intervals
+        # and enemy do not depend on the team or on earlier trials (paired comparisons).
+        self.S = np.stack([_rng.stream_states(seed, [int(w) * 1024 + s for s in range(2 * N + 1)])
                            for w in self.world_ids])
         for b in range(B):
             for i in range(N):
                 ql.init_q(self.Q[b, i], self.params[b, i], self.S[b], 1 + i)
         self.trial = 0
+        self.episode = 0
         self.reset(trial=0)
 
-    def reset(self, trial: int | None = None) -> None:
-        """Start a trial: fresh world and robots; Q-tables are kept; rates decay per trial."""
+    def _episode_streams(self, b: int, episode: int) -> np.ndarray:
+        """World b's streams of one episode: [world, hazards of slots 0..N-1, layout]."""
+        w = int(self.world_ids[b])
+        slots = (0, *(HAZARD_STREAM0 + i for i in range(self.N)), LAYOUT_STREAM)   # by slot, not by team size
+        keys = [(episode + 1) * 2**36 + w * 1024 + s for s in slots]
+        return _rng.stream_states(self.seed, keys)
+
+    def reset(self, trial: int | None = None, episode: int | None = None) -> None:
+        """Start a trial: fresh world and robots; Q-tables are kept; rates decay per trial.
+        `episode` (default: the trial) picks the world's layout, hazards and enemy: the same
+        episode of the same world id is the same world for every team."""
         if trial is not None:
             self.trial = trial
+        self.episode = self.trial if episode is None else episode
         spec, B, N = self.spec, self.B, self.N
         ctrl, roles = self.team.arrays()
         starts = start_positions(spec, N)
@@ -245,17 +268,21 @@ class Worlds:
         self.E[:] = 0.0
         for b in range(B):
             S = self.S[b]
+            ep = self._episode_streams(b, self.episode)
+            S[0] = ep[0]
+            S[N + 1:2 * N + 1] = ep[1:N + 1]
+            layout = ep[N + 1:]
             for i in range(N):
                 self.R[b, i] = new_robot_row(starts[i, 0], starts[i, 1], spec.start_heading, roles[i], ctrl[i])
                 self.R[b, i, R_FSA] = initial_state(int(roles[i]))
                 ql.start_trial(self.R[b, i], self.trial, self.params[b, i])
-                self.H[b, i] = hazard_delay(S, 0, self.wp)
+                self.H[b, i] = hazard_delay(S, hazard_stream(i, N), self.wp)
             m = 0
             k = 0
             for patch in spec.patches:
                 for _ in range(patch.mines):
-                    r = patch.radius * math.sqrt(_rng.uniform(S, 0))
-                    a = 2 * math.pi * _rng.uniform(S, 0)
+                    r = patch.radius * math.sqrt(_rng.uniform(layout, 0))
+                    a = 2 * math.pi * _rng.uniform(layout, 0)
                     self.M[b, m, M_X] = patch.x + r * math.cos(a)
                     self.M[b, m, M_Y] = patch.y + r * math.sin(a)
                     self.M[b, m, M_STATE] = MINE_GROUND
@@ -403,6 +430,18 @@ class Worlds:
         r[R_MARKER_CMD] = MARKER_NONE
         if marker is not None:
             r[R_MARKER_CMD], r[R_MARKER_X], r[R_MARKER_Y], r[R_MARKER_ID] = marker
+
+    def set_enemy(self, speed: float | None = None, seen_range: float | None = None) -> None:
+        """Change the enemy of every world (the enemy study): its speed [m/s] and the range
+        [m] at which robots see it (at most the pole sensing range); None keeps the map's."""
+        if speed is not None:
+            if not (math.isfinite(speed) and speed > 0.0):
+                raise ValueError(f"enemy speed must be > 0 m/s, got {speed}")
+            self.wp[WP_EN_SPEED] = speed
+        if seen_range is not None:
+            if not (math.isfinite(seen_range) and 0.0 < seen_range <= self.wp[WP_SENSE]):
+                raise ValueError(f"enemy seen range must be in (0, {self.wp[WP_SENSE]:g}] m, got {seen_range}")
+            self.wp[WP_EN_SENSE] = seen_range
 
     def end_run(self, b: int = 0) -> None:
         """Stop world b where it is (a wall-clock limit): its result is the iterations done."""
