@@ -59,3 +59,37 @@ def test_paired_bootstrap_intervals_cover_the_true_ratio_about_95_percent_of_the
         widths.append(math.log(hi / lo))
     assert 0.91 <= covered / reps <= 0.98, covered / reps
     assert np.median(widths) < 0.5        # log-width ~ 2 * 1.96 * 0.4 * sqrt(2) / sqrt(30) = 0.40
+
+
+def test_stratified_ratio_weighs_maps_equally_and_covers_a_known_ratio():
+    from roleswitch_sim.experiments.stats import stratified_ratio
+    b1, b2 = np.array([10.0, 20.0, 40.0]), np.array([1000.0, 3000.0, 500.0, 200.0])
+    r, lo, hi = stratified_ratio([(2.0 * b1, b1), (8.0 * b2, b2)])
+    assert r == pytest.approx(4.0) and lo == pytest.approx(4.0) and hi == pytest.approx(4.0)   # sqrt(2 * 8)
+    rng = np.random.default_rng(5)
+    true, covered, reps = 0.7, 0, 300
+    for rep in range(reps):
+        pairs = []
+        for m in range(3):
+            world = rng.lognormal(8.0 + m, 1.2, 20)
+            pairs.append((world * true * rng.lognormal(0, 0.5, 20), world * rng.lognormal(0, 0.5, 20)))
+        r, lo, hi = stratified_ratio(pairs, resamples=2000, seed=rep)
+        covered += lo <= true <= hi
+    assert 0.90 <= covered / reps <= 0.99, covered / reps
+    with pytest.raises(ValueError, match="no maps"):
+        stratified_ratio([])
+
+
+def test_paired_difference_of_completion_covers_a_known_difference():
+    from roleswitch_sim.experiments.stats import paired_difference
+    assert paired_difference([1, 1, 1, 1], [0, 0, 0, 0]) == (1.0, 1.0, 1.0)
+    rng = np.random.default_rng(9)
+    covered, reps = 0, 300
+    for rep in range(reps):          # rates 0.7 vs 0.5 on 60 worlds, correlated through a shared draw
+        u = rng.random(60)
+        a, b = (u < 0.7).astype(float), (u < 0.5).astype(float)
+        flip = rng.random(60) < 0.2
+        a[flip] = (rng.random(flip.sum()) < 0.7)
+        d, lo, hi = paired_difference(a, b, resamples=2000, seed=rep)
+        covered += lo <= 0.2 <= hi
+    assert 0.90 <= covered / reps <= 0.99, covered / reps

@@ -557,3 +557,32 @@ def test_the_marker_jam_stalls_under_the_literal_rule_and_clears_with_marker_pat
     assert jam["end"] == "cap" and jam["mines_delivered"] < 21 and jam["since_last_delivery"] > 5000, jam
     assert all(share.get("MOVE_TO_MARKER", 0.0) > 0.5 for share in jam["fsa_share"][:3]), jam["fsa_share"][:3]
     assert fixed["end"] == "cleared" and fixed["mines_delivered"] == 21, fixed
+
+
+def test_the_enemy_is_a_parameter_of_the_world_seen_range_and_speed():
+    """Worlds.set_enemy (the enemy study): the seen range decides whether a hunting enemy
+    15 m away is in a robot's percept; a faster enemy kills more fixed foragers on the same
+    worlds; bad values are refused by name."""
+    from roleswitch_robot.core.percept import EN_COUNT
+    from roleswitch_sim.world.layout import W_EN_TIMER
+    seen = {}
+    for rng_m in (30.0, 10.0):
+        w = worlds("homogeneous")
+        w.set_enemy(seen_range=rng_m)
+        w.W[0, W_EN_X], w.W[0, W_EN_Y] = w.R[0, 0, R_X] + 15.0, w.R[0, 0, R_Y]
+        w.W[0, W_EN_MODE], w.W[0, W_EN_TIMER] = ENEMY_HUNT, 0.0
+        w.step(2)
+        seen[rng_m] = w.P[0, 0, EN_COUNT]
+    assert seen[30.0] == 1.0 and seen[10.0] == 0.0, seen
+    kills = {}
+    for speed in (0.3, 0.75):
+        w = Worlds(load_map("map1"), parse_team("3/1/2", 6), 4, seed=5, max_iterations=40_000)
+        w.set_enemy(speed=speed)
+        run_to_end(w)
+        kills[speed] = sum(w.counters(b)["kills"] for b in range(4))
+    assert kills[0.75] > 2 * max(kills[0.3], 1), kills
+    w = worlds()
+    with pytest.raises(ValueError, match="enemy speed must be > 0 m/s, got -1"):
+        w.set_enemy(speed=-1.0)
+    with pytest.raises(ValueError, match=r"enemy seen range must be in \(0, 30\] m, got 50"):
+        w.set_enemy(seen_range=50.0)

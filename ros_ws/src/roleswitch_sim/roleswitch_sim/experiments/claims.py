@@ -88,8 +88,6 @@ def judge(rows: Sequence[dict]) -> list[dict]:
     """One dict per claim: name, verdict, evidence (markdown)."""
     maps = _maps([r for r in rows if r["experiment"] == "teams"])
     out = []
-    if not maps:
-        return out
     cell = {(m, t): _teams_cell(rows, m, t) for m in maps for t in FIG5_TEAMS}
 
     # C1: 2/2/2 completes more scenarios than 3/1/2 (all maps pooled, paired by world)
@@ -120,7 +118,8 @@ def judge(rows: Sequence[dict]) -> list[dict]:
                 total += 1
                 slower += r[1] > 1.0
                 faster += r[2] < 1.0
-    r4 = ratio(cell.get(("map4", "het_3_1_2"), {}), cell.get(("map4", "homogeneous"), {}), level=0.90)
+    r4 = ratio(cell.get(("map4", "het_3_1_2"), {}), cell.get(("map4", "homogeneous"), {}), level=0.90) \
+        if maps else None
     if total:
         m4 = "map 4 not run" if r4 is None else f"map 4: 3/1/2 / homogeneous = {_fmt_ratio(r4)} (90 %)"
         out.append({"claim": "C2", "text": "heterogeneous teams need more iterations than the others on every map "
