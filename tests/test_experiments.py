@@ -92,7 +92,7 @@ def test_protocol_grid_contains_table_2_and_the_sizes_it_promises():
     enemy = grid.enemy_tasks(plan)
     assert {(t.enemy_speed, t.enemy_seen_range) for t in enemy} == {(s, r) for s in (0.3, 0.5, 0.75) for r in (10.0, 30.0)}
     pol = grid.policy_tasks(plan, ("lab",))
-    assert [(t.trials, t.training_trials > 0) for t in pol] == [(50, True), (50, False)]
+    assert [(t.trials, t.training_trials > 0) for t in pol] == [(50, False), (50, True)]
     tuned = grid.tuned_tasks(plan, {"map1": (0.1, 0.2, 0.99, 1.0)})
     assert {(t.map, t.tag) for t in tuned if t.team == "qlearn_tuned"} >= {("map1", "ours"), ("map1", "paper")}
 
@@ -191,6 +191,9 @@ def test_all_quick_outputs_pass_the_schema_and_resume(tmp_path):
         q, prov = load_policy(out / "policies" / name)
         assert prov["team_size"] == 2 and math.isfinite(q.sum())
     assert "paper" in (out / "policy_shares.txt").read_text()
+    _, prov = load_policy(out / "policies" / "lab_robot1.yaml")     # the evidence travels with the policy
+    assert prov["trainings"] == 4 and prov["random_tables"] == 4 and 0 <= prov["trainings_specialised"] <= 4
+    assert len(prov["greedy_role_shares"]) == 2 and len(prov["visited_states"]) == 2
     before = (out / "runs.jsonl").read_text()
     r = experiments("all", "--quick", "--out", str(out), "--workers", "2")
     assert r.returncode == 0 and "already in" in r.stdout

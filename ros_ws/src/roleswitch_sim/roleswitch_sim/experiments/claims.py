@@ -165,7 +165,7 @@ def judge(rows: Sequence[dict]) -> list[dict]:
     if na:
         out.append({"claim": "C4", "text": "untuned Q-learning needs fewer iterations than the heterogeneous teams, "
                                             "and less than 10x the homogeneous team except on map 1",
-                    "verdict": _verdict(fa == na and tb == nb, fa_con > 0 or tb_con > 0),
+                    "verdict": _verdict(fa == na and nb > 0 and tb == nb, fa_con > 0 or tb_con > 0),
                     "evidence": f"Q / heterogeneous: {fa} of {na} with the 95 % interval below 1 ({fa_con} above); "
                                 f"Q / homogeneous below 10x on {tb} of {nb} maps other than map 1 "
                                 f"(ratios {', '.join(worst)})"})
@@ -338,7 +338,33 @@ def results_markdown(rows: Sequence[dict], tune_best: dict | None = None) -> str
     lines += sweep_markdown(rows)
     lines += enemy_markdown(rows)
     lines += policy_markdown(rows)
+    lines += width_markdown(rows)
     return "\n".join(lines) + "\n"
+
+
+def width_markdown(rows) -> list[str]:
+    """What the number of worlds per cell buys: the median width of the cells' intervals."""
+    from .report import summarise
+    lines = ["### What the worlds per cell buy", "",
+             "Median over the cells of each experiment: the 95 % interval of the geometric mean as high / low, and "
+             "the width of the Wilson 95 % interval of the completion rate (learning teams: learning-on rows).", "",
+             "| experiment | cells | worlds per cell | geometric mean, high / low | completion, Wilson width |",
+             "|---|---|---|---|---|"]
+    cells = [c for c in summarise([r for r in rows if r.get("mode") in (None, "learning")])]
+    for name, pick in (("teams (Fig. 5)", lambda c: c["experiment"] == "teams"),
+                       ("tuned (Fig. 6)", lambda c: c["experiment"] == "tuned"),
+                       ("tune, stage 1", lambda c: c["experiment"] == "tune" and c["tag"] == "stage1"),
+                       ("tune, stage 2", lambda c: c["experiment"] == "tune" and c["tag"] == "stage2"),
+                       ("sweep (Fig. 7)", lambda c: c["experiment"] == "sweep"),
+                       ("enemy study", lambda c: c["experiment"] == "enemy")):
+        cs = [c for c in cells if pick(c)]
+        if not cs:
+            continue
+        ratio_w = np.median([c["geo_high"] / c["geo_low"] for c in cs])
+        wil = np.median([c["cleared_high"] - c["cleared_low"] for c in cs])
+        n = sorted({c["runs"] for c in cs})
+        lines.append(f"| {name} | {len(cs)} | {', '.join(map(str, n))} | {ratio_w:.2f} | {100 * wil:.0f} points |")
+    return lines + [""] if len(lines) > 5 else []
 
 
 def tuning_markdown(rows, tune_best) -> list[str]:

@@ -154,10 +154,10 @@ def policy_tasks(plan: Plan, maps: tuple[str, ...]) -> list[Task]:
     out = []
     for m in maps:
         cell = PAPER_TUNED.get(m, UNTUNED)
-        if m == "lab":
-            out.append(_q(plan, "policy", m, "qlearn", 2, cell, worlds=plan.policy_trainings, tag="trained"))
+        if m == "lab":      # the baseline first: the trained pair's provenance quotes it
             out.append(_q(plan, "policy", m, "qlearn", 2, cell, worlds=plan.policy_trainings, training=0,
                           tag="random_tables"))
+            out.append(_q(plan, "policy", m, "qlearn", 2, cell, worlds=plan.policy_trainings, tag="trained"))
         else:
             out.append(_q(plan, "policy", m, "qlearn", 2, cell, worlds=1, tag="trained"))
     return out
