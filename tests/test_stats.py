@@ -93,3 +93,10 @@ def test_paired_difference_of_completion_covers_a_known_difference():
         d, lo, hi = paired_difference(a, b, resamples=2000, seed=rep)
         covered += lo <= 0.2 <= hi
     assert 0.90 <= covered / reps <= 0.99, covered / reps
+
+
+def test_stratified_geometric_mean_weighs_each_map_the_same():
+    from roleswitch_sim.experiments.stats import stratified_geometric_mean_ci
+    v, lo, hi = stratified_geometric_mean_ci([[1.0, 100.0], [1000.0] * 5])   # maps at 10 and 1000 -> 100
+    assert v == pytest.approx(100.0) and lo <= v <= hi
+    assert stratified_geometric_mean_ci([[5.0, 5.0]])[1:] == pytest.approx((5.0, 5.0))

@@ -613,19 +613,27 @@ def plots(rows: Sequence[dict], out: Path) -> list[Path]:
     if sweep:
         smaps = _maps(sweep)
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-        for rf in sorted({r["reward_fn"] for r in sweep}):
+        def band(k, rf):
+            groups = [[r["iterations"] for r in select(sweep, "sweep", m, "qlearn", size=k, reward_fn=rf).values()]
+                      for m in smaps]
+            return stats.stratified_geometric_mean_ci([g for g in groups if g], resamples=2000)
+        for j, rf in enumerate(sorted({r["reward_fn"] for r in sweep})):
             ks = sorted({r["team_size"] for r in sweep if r["reward_fn"] == rf and r["team_size"] <= 12})
-            axes[0].plot(ks, [sweep_geo(sweep, smaps, k, rf) for k in ks], marker="o", label=rf, alpha=0.85)
+            g = np.array([band(k, rf) for k in ks])
+            axes[0].errorbar(np.array(ks) + 0.12 * (j - 2), g[:, 0], yerr=[g[:, 0] - g[:, 1], g[:, 2] - g[:, 0]],
+                             marker="o", ms=3, capsize=2, label=rf, alpha=0.85)
         xs = np.linspace(2, 12, 100)
         axes[0].plot(xs, paper_curve(xs), "k--", lw=1, label="paper's fit")
-        axes[0].set_title("Figure 7: reward function × team size")
+        axes[0].set_title("Figure 7: reward function × team size (95 %)")
         ks = sorted({r["team_size"] for r in sweep if r["reward_fn"] == "R4"})
         for m in smaps:
             g = [stats.geometric_mean([r["iterations"] for r in select(sweep, "sweep", m, "qlearn", size=k,
                                                                      reward_fn="R4").values()]) for k in ks]
             axes[1].plot(ks, g, lw=0.8, alpha=0.6, label=m)
-        gm = [sweep_geo(sweep, smaps, k, "R4") for k in ks]
-        axes[1].plot(ks, gm, "k-o", lw=2, label="all maps")
+        g4 = np.array([band(k, "R4") for k in ks])
+        gm = list(g4[:, 0])
+        axes[1].errorbar(ks, gm, yerr=[g4[:, 0] - g4[:, 1], g4[:, 2] - g4[:, 0]], fmt="k-o", lw=2, capsize=3,
+                         label="all maps (95 %)")
         if len(ks) >= 3:
             from .report import fit_curve
             f = fit_curve(ks, gm)

@@ -105,3 +105,20 @@ def geometric_mean_ci(x: Sequence[float], level: float = 0.95, resamples: int = 
     tail = (1.0 - level) / 2.0
     lo, hi = np.quantile(means, [tail, 1.0 - tail])
     return float(np.exp(lx.mean())), float(np.exp(lo)), float(np.exp(hi))
+
+
+def stratified_geometric_mean_ci(groups: Sequence[Sequence[float]], level: float = 0.95, resamples: int = 10000,
+                                 seed: int = 0) -> tuple[float, float, float]:
+    """(value, low, high): exp of the mean over groups (maps) of each group's mean log, every
+    group weighing the same; the bootstrap resamples within each group."""
+    logs = [np.log(np.asarray(g, float)) for g in groups if len(g)]
+    if not logs:
+        raise ValueError("stratified_geometric_mean_ci: no groups")
+    rng = np.random.default_rng(seed)
+    boot = np.zeros(resamples)
+    for lg in logs:
+        boot += lg[rng.integers(0, lg.size, (resamples, lg.size))].mean(axis=1)
+    boot /= len(logs)
+    tail = (1.0 - level) / 2.0
+    lo, hi = np.quantile(boot, [tail, 1.0 - tail])
+    return float(np.exp(np.mean([lg.mean() for lg in logs]))), float(np.exp(lo)), float(np.exp(hi))
