@@ -12,6 +12,7 @@ import time
 import numpy as np
 
 from conftest import ROOT, end_script, requires_ros
+from roleswitch_robot.core.roles import ROLES
 
 ROBOT_SH = ROOT / "scripts" / "robot.sh"
 POLICY = ROOT / "policies" / "lab_robot1.yaml"
@@ -114,11 +115,23 @@ def test_robot_sh_on_stand_in_drivers_with_a_degraded_camera(rclpy_context, tmp_
         spin(2)
         far = triggers[-15:]
         assert sum(t.detect_enemy and not t.is_invasion for t in far) >= 14, [(t.detect_enemy, t.is_invasion) for t in far]
-        # every role is the loaded policy's greedy choice for its state (learning off)
+        # every decision is the loaded policy's greedy choice (learning off): the role chosen
+        # when the learner is consulted is the argmax of the state (triggers, role held until
+        # then); between consultations the role is held
         q, _ = load_policy(POLICY)
         assert roles, "no role published"
-        for r in roles:
-            assert not r.explored and r.role == int(np.argmax(q[parse_state(r.state_name)])), (r.state_name, r.role)
+        consulted = 0
+        for prev, r in zip(roles, roles[1:]):
+            assert not r.explored, r
+            if prev.role_name not in ROLES or r.role_name not in ROLES:
+                continue
+            if r.reason:
+                consulted += 1
+                before = parse_state(r.state_name.split("/")[0] + "/" + prev.role_name)
+                assert r.role == int(np.argmax(q[before])), (r.state_name, prev.role_name, r.role, r.reason)
+            else:
+                assert r.role == prev.role, (prev.role_name, r.role_name)
+        assert consulted >= 1, [(r.role_name, r.reason) for r in roles[:20]]
         # cmd_vel flows at >= 10 Hz
         t1 = time.monotonic()
         rate = sum(1 for t, _, _ in cmds if t > t1 - 3.0) / 3.0

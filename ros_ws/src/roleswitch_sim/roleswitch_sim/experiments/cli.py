@@ -143,7 +143,8 @@ def run_policy(plan: grid.Plan, maps: tuple[str, ...], store: RunStore, out: Pat
             b, evidence = choose_pair(rows, store.rows + rows)
             qs = [worlds.Q[b, i].copy() for i in range(task.team_size)]
             greedy = next(r for r in rows if r["mode"] == "greedy" and r["trial"] == b)
-            prov = {"seed": task.seed, "world": greedy["world"], "training_trials": task.training_trials,
+            prov = {"seed": task.seed, "world": greedy["world"], "trials": task.training_trials,
+                    "training_trials": task.training_trials,
                     "learning_rate": task.learning_rate, "learning_rate_decay": task.learning_rate_decay,
                     "exploration_rate": task.exploration_rate, "exploration_decay": task.exploration_decay,
                     "discount": 0.8, "reward_fn": task.reward_fn,
@@ -190,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     store = RunStore(out)
     t0 = time.perf_counter()
-    cmds = ("teams", "tune", "tuned", "sweep", "enemy", "policy") if a.command == "all" else (a.command,)
+    cmds = ("teams", "tune", "sweep", "enemy", "policy") if a.command == "all" else (a.command,)   # tune: + tuned
     print(f"experiments {a.command}: maps {','.join(maps)}, {worlds} evaluation worlds per cell, "
           f"{training} training trials, seed {a.seed}, out {out}"
           + (f", scheduler {a.scheduler}" if a.scheduler else f", {a.workers} workers"), flush=True)
@@ -224,7 +225,8 @@ def main(argv: list[str] | None = None) -> int:
                 pplan = dataclasses.replace(plan, maps=pmaps)
                 planned |= {task_hash(t) for t in grid.policy_tasks(pplan, pmaps)}
                 policy_text = run_policy(pplan, pmaps, store, out, pol_dir, a)
-            print(f"experiments: {cmd} done at {time.perf_counter() - t0:.0f} s", flush=True)
+            print(f"experiments: {cmd}{' + tuned' if cmd == 'tune' and a.command == 'all' else ''} done at "
+                  f"{time.perf_counter() - t0:.0f} s", flush=True)
     except KeyboardInterrupt:
         print(f"\nexperiments: interrupted; finished runs are in {store.path} (re-run the same command to resume)",
               file=sys.stderr)

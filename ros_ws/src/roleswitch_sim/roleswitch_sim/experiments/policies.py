@@ -48,15 +48,16 @@ def visited_shares(policy: str, visited: str) -> dict[str, float]:
 
 def choose_pair(rows: Sequence[dict], all_rows: Sequence[dict]) -> tuple[int, dict]:
     """The training to ship from a policy task's rows: among the trainings whose greedy run
-    specialises (claims.is_specialised), the one with the most visited states, then the
-    fewest greedy iterations (none specialised: the fewest iterations). Returns its world
-    index in the batch and the evidence for its provenance."""
+    specialises (claims.is_specialised) and clears, the one with the most visited states,
+    then the fewest greedy iterations (none such: the same order over all trainings, the
+    cleared first). Returns its world index in the batch and the evidence for its provenance."""
     from . import claims
     from .stats import wilson
     greedy = [r for r in rows if r.get("mode") == "greedy"]
     spec = [r for r in greedy if claims.is_specialised(r["role_shares"])]
-    pool = spec or greedy
-    best = min(pool, key=lambda r: (-sum(v.count("1") for v in r["visited"]), r["iterations"], r["trial"]))
+    pool = [r for r in spec if r["cleared"]] or greedy
+    best = min(pool, key=lambda r: (not r["cleared"], -sum(v.count("1") for v in r["visited"]), r["iterations"],
+                                    r["trial"]))
     k, n = len(spec), len(greedy)
     lo, hi = wilson(k, n)
     base = [r for r in all_rows if r["experiment"] == "policy" and r["map"] == best["map"]
