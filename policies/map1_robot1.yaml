@@ -34,13 +34,13 @@ provenance:
   team_size: 2
   robot_index: 1
   seed: 2003
-  trials: null
+  trials: 30
   learning_rate: 0.3
   exploration_rate: 0.1
   exploration_decay: 0.98
   discount: 0.8
   reward_fn: R4
-  code_version: e91e918
+  code_version: '1356684'
   world: 0
   training_trials: 30
   learning_rate_decay: 0.9

@@ -3,10 +3,10 @@
 # shipped 2-robot policy (learning off), scripted enemy — until the mines are delivered or
 # the time limit; prints a summary and writes a top-down PNG and an MCAP recording.
 #
-#   scripts/demo.sh [--out demo_out] [--time-limit 150] [--seed 2]
+#   scripts/demo.sh [--out demo_out] [--time-limit 150] [--seed 4]
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-OUT=demo_out; LIMIT=150; SEED=2   # seed 2: clears the lab, with an intercept and all three roles (docs/REPRODUCTION.md)
+OUT=demo_out; LIMIT=150; SEED=4   # seed 4: the first of seeds 1-6 that clears the lab with the shipped policy (docs/REPRODUCTION.md)
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT="$2"; shift 2 ;;
