@@ -55,6 +55,17 @@ def paired(a: dict[int, dict], b: dict[int, dict]) -> tuple[list[float], list[fl
     return [a[w]["iterations"] for w in ws], [b[w]["iterations"] for w in ws]
 
 
+def cleared_pairs(cells: dict, maps) -> tuple[list[float], list[float]]:
+    """The 0/1 cleared flags of 2/2/2 and 3/1/2 on the worlds both ran, over the maps (C1)."""
+    a, b = [], []
+    for m in maps:
+        x, y = cells[m, "het_2_2_2"], cells[m, "het_3_1_2"]
+        for w in sorted(set(x) & set(y)):
+            a.append(float(x[w]["cleared"]))
+            b.append(float(y[w]["cleared"]))
+    return a, b
+
+
 def ratio(a, b, level=0.95):
     x, y = paired(a, b)
     if len(x) < 2:
@@ -91,12 +102,7 @@ def judge(rows: Sequence[dict]) -> list[dict]:
     cell = {(m, t): _teams_cell(rows, m, t) for m in maps for t in FIG5_TEAMS}
 
     # C1: 2/2/2 completes more scenarios than 3/1/2 (all maps pooled, paired by world)
-    a, b = [], []
-    for m in maps:
-        x, y = cell[m, "het_2_2_2"], cell[m, "het_3_1_2"]
-        for w in sorted(set(x) & set(y)):
-            a.append(float(x[w]["cleared"]))
-            b.append(float(y[w]["cleared"]))
+    a, b = cleared_pairs(cell, maps)
     if len(a) >= 2:
         d, lo, hi = stats.paired_difference(a, b)
         ka, kb, n = int(sum(a)), int(sum(b)), len(a)
@@ -473,12 +479,7 @@ def enemy_markdown(rows) -> list[str]:
                 if pairs:
                     text += f", ×{_fmt_ratio(stats.stratified_ratio(pairs))}"
             cols.append(text)
-        a, b = [], []
-        for m in maps:
-            x, y = cells[m, "het_2_2_2"], cells[m, "het_3_1_2"]
-            for w in sorted(set(x) & set(y)):
-                a.append(float(x[w]["cleared"]))
-                b.append(float(y[w]["cleared"]))
+        a, b = cleared_pairs(cells, maps)
         d = stats.paired_difference(a, b) if len(a) >= 2 else None
         cols.append("—" if d is None else f"{100 * d[0]:+.0f} [{100 * d[1]:+.0f}, {100 * d[2]:+.0f}]")
         lines.append(f"| {s[0]} m/s, {s[1]:g} m | " + " | ".join(cols) + " |")

@@ -45,13 +45,21 @@ def paired_ratio(a: Sequence[float], b: Sequence[float], level: float = 0.95, re
     la, lb = np.log(np.asarray(a, float)), np.log(np.asarray(b, float))
     if la.shape != lb.shape or la.size < 2:
         raise ValueError(f"paired_ratio: need two equal-length samples of >= 2 worlds, got {la.size} and {lb.size}")
-    d = la - lb
+    point, lo, hi = _bootstrap([la - lb], level, resamples, seed)
+    return float(np.exp(point)), float(np.exp(lo)), float(np.exp(hi))
+
+
+def _bootstrap(groups: Sequence[np.ndarray], level: float, resamples: int, seed: int) -> tuple[float, float, float]:
+    """(mean, low, high) of the mean over groups of each group's mean, every group weighing
+    the same; a percentile bootstrap that resamples within each group."""
     rng = np.random.default_rng(seed)
-    idx = rng.integers(0, d.size, (resamples, d.size))
-    means = d[idx].mean(axis=1)
+    boot = np.zeros(resamples)
+    for g in groups:
+        boot += g[rng.integers(0, g.size, (resamples, g.size))].mean(axis=1)
+    boot /= len(groups)
     tail = (1.0 - level) / 2.0
-    lo, hi = np.quantile(means, [tail, 1.0 - tail])
-    return float(np.exp(d.mean())), float(np.exp(lo)), float(np.exp(hi))
+    lo, hi = np.quantile(boot, [tail, 1.0 - tail])
+    return float(np.mean([g.mean() for g in groups])), float(lo), float(hi)
 
 
 def stratified_ratio(pairs: Sequence[tuple[Sequence[float], Sequence[float]]], level: float = 0.95,
@@ -68,14 +76,7 @@ def stratified_ratio(pairs: Sequence[tuple[Sequence[float], Sequence[float]]], l
             raise ValueError(f"stratified_ratio: each map needs two equal-length samples of >= 2 worlds, "
                              f"got {la.size} and {lb.size}")
         diffs.append(la - lb)
-    rng = np.random.default_rng(seed)
-    boot = np.zeros(resamples)
-    for d in diffs:
-        boot += d[rng.integers(0, d.size, (resamples, d.size))].mean(axis=1)
-    boot /= len(diffs)
-    tail = (1.0 - level) / 2.0
-    lo, hi = np.quantile(boot, [tail, 1.0 - tail])
-    point = float(np.mean([d.mean() for d in diffs]))
+    point, lo, hi = _bootstrap(diffs, level, resamples, seed)
     return float(np.exp(point)), float(np.exp(lo)), float(np.exp(hi))
 
 
@@ -86,11 +87,7 @@ def paired_difference(a: Sequence[float], b: Sequence[float], level: float = 0.9
     d = np.asarray(a, float) - np.asarray(b, float)
     if d.size < 2:
         raise ValueError(f"paired_difference: need >= 2 paired worlds, got {d.size}")
-    rng = np.random.default_rng(seed)
-    means = d[rng.integers(0, d.size, (resamples, d.size))].mean(axis=1)
-    tail = (1.0 - level) / 2.0
-    lo, hi = np.quantile(means, [tail, 1.0 - tail])
-    return float(d.mean()), float(lo), float(hi)
+    return _bootstrap([d], level, resamples, seed)
 
 
 def geometric_mean_ci(x: Sequence[float], level: float = 0.95, resamples: int = 10000,
@@ -100,11 +97,8 @@ def geometric_mean_ci(x: Sequence[float], level: float = 0.95, resamples: int = 
     if lx.size < 2:
         v = float(np.exp(lx.mean())) if lx.size else float("nan")
         return v, v, v
-    rng = np.random.default_rng(seed)
-    means = lx[rng.integers(0, lx.size, (resamples, lx.size))].mean(axis=1)
-    tail = (1.0 - level) / 2.0
-    lo, hi = np.quantile(means, [tail, 1.0 - tail])
-    return float(np.exp(lx.mean())), float(np.exp(lo)), float(np.exp(hi))
+    point, lo, hi = _bootstrap([lx], level, resamples, seed)
+    return float(np.exp(point)), float(np.exp(lo)), float(np.exp(hi))
 
 
 def stratified_geometric_mean_ci(groups: Sequence[Sequence[float]], level: float = 0.95, resamples: int = 10000,
@@ -114,11 +108,5 @@ def stratified_geometric_mean_ci(groups: Sequence[Sequence[float]], level: float
     logs = [np.log(np.asarray(g, float)) for g in groups if len(g)]
     if not logs:
         raise ValueError("stratified_geometric_mean_ci: no groups")
-    rng = np.random.default_rng(seed)
-    boot = np.zeros(resamples)
-    for lg in logs:
-        boot += lg[rng.integers(0, lg.size, (resamples, lg.size))].mean(axis=1)
-    boot /= len(logs)
-    tail = (1.0 - level) / 2.0
-    lo, hi = np.quantile(boot, [tail, 1.0 - tail])
-    return float(np.exp(np.mean([lg.mean() for lg in logs]))), float(np.exp(lo)), float(np.exp(hi))
+    point, lo, hi = _bootstrap(logs, level, resamples, seed)
+    return float(np.exp(point)), float(np.exp(lo)), float(np.exp(hi))
