@@ -91,6 +91,8 @@ def test_protocol_grid_contains_table_2_and_the_sizes_it_promises():
     assert {t.team_size for t in sweep if t.reward_fn == "R4"} >= set(grid.TEAM_SIZES)
     enemy = grid.enemy_tasks(plan)
     assert {(t.enemy_speed, t.enemy_seen_range) for t in enemy} == {(s, r) for s in (0.3, 0.5, 0.75) for r in (10.0, 30.0)}
+    curves = grid.curves_tasks(plan)
+    assert len(curves) == 7 and all(t.training_trials == 60 and t.trials == 30 for t in curves)
     pol = grid.policy_tasks(plan, ("lab",))
     assert [(t.trials, t.training_trials > 0) for t in pol] == [(50, False), (50, True)]
     tuned = grid.tuned_tasks(plan, {"map1": (0.1, 0.2, 0.99, 1.0)})
@@ -173,7 +175,7 @@ def test_all_quick_outputs_pass_the_schema_and_resume(tmp_path):
     r = experiments("all", "--quick", "--out", str(out), "--workers", "2")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     rows = [json.loads(line) for line in open(out / "runs.jsonl")]
-    assert {r["experiment"] for r in rows} == {"teams", "tune", "tuned", "sweep", "enemy", "policy"}
+    assert {r["experiment"] for r in rows} == {"teams", "tune", "tuned", "sweep", "enemy", "curves", "policy"}
     for row in rows:
         for k, t in REQUIRED.items():
             assert isinstance(row[k], t), (k, row)
@@ -182,7 +184,7 @@ def test_all_quick_outputs_pass_the_schema_and_resume(tmp_path):
         assert row["iterations"] == 1_000_000 or row["iterations"] <= 200_000 or not row["cleared"]
     with open(out / "summary.csv") as f:
         summary = list(csv.DictReader(f))
-    assert {s["experiment"] for s in summary} == {"teams", "tune", "tuned", "sweep", "enemy", "policy"}
+    assert {s["experiment"] for s in summary} == {"teams", "tune", "tuned", "sweep", "enemy", "curves", "policy"}
     for png in ("fig5_teams.png", "fig6_tuned.png", "fig7_sweep.png", "forest.png", "curves.png", "enemy.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
     best = json.loads((out / "tune_best.json").read_text())

@@ -269,6 +269,14 @@ def specialisation(rows: Sequence[dict]) -> dict | None:
     return out
 
 
+def flatness(curves: Sequence[Sequence[int]], trials: int) -> tuple[float, float, float]:
+    """The convergence rule on the first `trials` training trials of each world's curve: the
+    last 10 over the 10 before, paired per world (geometric), with its 95 % interval."""
+    a = [stats.geometric_mean(c[trials - 10:trials]) for c in curves]
+    b = [stats.geometric_mean(c[trials - 20:trials - 10]) for c in curves]
+    return stats.paired_ratio(a, b)
+
+
 def convergence(rows: Sequence[dict], experiment: str = "teams", team: str = "qlearn",
                 tag: str | None = None) -> dict[str, dict]:
     """Per map: the ratio of the last 10 training trials to the 10 before (paired per world,
@@ -279,11 +287,43 @@ def convergence(rows: Sequence[dict], experiment: str = "teams", team: str = "ql
         curves = [r["training_curve"] for r in cell.values() if r.get("training_curve")]
         if not curves or len(curves[0]) < 20 or len(curves) < 2:
             continue
-        a = [stats.geometric_mean(c[-10:]) for c in curves]
-        b = [stats.geometric_mean(c[-20:-10]) for c in curves]
-        r = stats.paired_ratio(a, b)
+        r = flatness(curves, len(curves[0]))
         out[m] = {"ratio": r, "flat": r[1] > CONVERGED_RATIO, "trials": len(curves[0]), "worlds": len(curves)}
     return out
+
+
+def curves_markdown(rows: Sequence[dict]) -> list[str]:
+    """The rule at 20, 30, ... trials along the long curves (experiment `curves`), the first
+    number of trials at which each map is flat, and what the longer training buys."""
+    maps = _maps([r for r in rows if r["experiment"] == "curves"])
+    if not maps:
+        return []
+    n = len(next(r["training_curve"] for r in rows if r["experiment"] == "curves" and r.get("training_curve")))
+    ts = list(range(20, n + 1, 10))
+    if not ts:
+        return []
+    lines = ["### Choosing the number of training trials", "",
+             f"Untuned Q-learning trained {n} trials on the 30 evaluation worlds (`curves`); the rule above applied to "
+             "the first T trials (last 10 / the 10 before, 95 %); T* = the first T at which the curve is flat. Its "
+             f"first 30 trials are the Figure 5 team's own (same worlds, episodes and streams). Last columns: the "
+             f"evaluated team after 30 and after {n} trials against the homogeneous team (paired, learning on).", "",
+             "| map | " + " | ".join(f"T = {t}" for t in ts) + f" | T* | Q(30) / homogeneous | Q({n}) / homogeneous |",
+             "|---|" + "---|" * (len(ts) + 3)]
+    for m in maps:
+        cell = select(rows, "curves", m, "qlearn")
+        curves = [r["training_curve"] for r in cell.values() if r.get("training_curve")]
+        if len(curves) < 2:
+            continue
+        cols, first = [], None
+        for t in ts:
+            r = flatness(curves, t)
+            flat = r[1] > CONVERGED_RATIO
+            first = first or (t if flat else None)
+            cols.append(f"{r[0]:.2f} [{r[1]:.2f}, {r[2]:.2f}]{' ✓' if flat else ''}")
+        h = _teams_cell(rows, m, "homogeneous")
+        lines.append(f"| {m} | " + " | ".join(cols) + f" | {first or f'> {n}'} | "
+                     f"{_fmt_ratio(ratio(_teams_cell(rows, m, 'qlearn'), h))} | {_fmt_ratio(ratio(cell, h))} |")
+    return lines + [""]
 
 
 # ---------------------------------------------------------------- markdown
@@ -341,6 +381,7 @@ def results_markdown(rows: Sequence[dict], tune_best: dict | None = None) -> str
             lines.append(f"| {m} | {c['trials']} | {c['worlds']} | {_fmt_ratio(c['ratio'])} | "
                          f"{'yes' if c['flat'] else 'no'} |")
         lines.append("")
+    lines += curves_markdown(rows)
     lines += sweep_markdown(rows)
     lines += enemy_markdown(rows)
     lines += policy_markdown(rows)
@@ -581,8 +622,9 @@ def plots(rows: Sequence[dict], out: Path) -> list[Path]:
         any_curve = False
         for i, m in enumerate(maps):
             ax = axes[i // cols][i % cols]
-            for team, tag, label in (("qlearn", None, "untuned"), ("qlearn_tuned", "ours", "tuned, ours")):
-                exp = "teams" if team == "qlearn" else "tuned"
+            long = any(r["experiment"] == "curves" and r["map"] == m for r in rows)
+            for exp, team, tag, label in (("curves" if long else "teams", "qlearn", None, "untuned"),
+                                          ("tuned", "qlearn_tuned", "ours", "tuned, ours")):
                 curves = [r["training_curve"] for r in select(rows, exp, m, team, tag=tag).values()
                           if r.get("training_curve")]
                 if not curves:
@@ -596,7 +638,7 @@ def plots(rows: Sequence[dict], out: Path) -> list[Path]:
             h = _teams_cell(rows, m, "homogeneous")
             if h:
                 ax.axhline(stats.geometric_mean([r["iterations"] for r in h.values()]), color="k", ls=":", lw=1,
-                           label="homogeneous")
+                           label="homogeneous (evaluation)")
             ax.set_yscale("log")
             ax.set_title(m, fontsize=9)
             ax.set_xlabel("training trial", fontsize=8)

@@ -28,11 +28,11 @@ from ..world.maps import MapError, load_map
 from . import claims, grid, report
 from .runner import RunStore, ensure_engine, execute, local_pool, task_hash
 
-SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "enemy", "policy", "all", "report")
+SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "enemy", "curves", "policy", "all", "report")
 FULL = {"worlds": 30, "training_trials": 30}
 QUICK = {"worlds": 3, "training_trials": 2, "maps": ("map3", "map4"), "max_iterations": 200_000,
          "tune_worlds": (2, 3), "sweep_worlds": 2, "sweep_training": 1, "enemy_worlds": 2, "enemy_training": 1,
-         "policy_trainings": 4, "enemy_maps": ("map4",)}
+         "policy_trainings": 4, "enemy_maps": ("map4",), "curve_trials": 3}
 RESULTS_BEGIN, RESULTS_END = "<!-- results:begin -->", "<!-- results:end -->"
 
 
@@ -175,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
     training = a.training_trials if a.training_trials is not None else base["training_trials"]
     maps = _maps(a.maps, QUICK["maps"] if a.quick else grid.PAPER_MAPS)
     sizes = {k: base[k] for k in ("tune_worlds", "sweep_worlds", "sweep_training", "enemy_worlds", "enemy_training",
-                                  "policy_trainings", "enemy_maps") if k in base}
+                                  "policy_trainings", "enemy_maps", "curve_trials") if k in base}
     plan = grid.Plan(maps, worlds, training, a.seed, base.get("max_iterations", 1_000_000), a.quick, **sizes)
     out = Path(a.out)
     if a.command == "report":        # the results section of docs/REPRODUCTION.md from what --out holds
@@ -191,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     store = RunStore(out)
     t0 = time.perf_counter()
-    cmds = ("teams", "tune", "sweep", "enemy", "policy") if a.command == "all" else (a.command,)   # tune: + tuned
+    cmds = ("teams", "tune", "sweep", "enemy", "curves", "policy") if a.command == "all" else (a.command,)  # tune: + tuned
     print(f"experiments {a.command}: maps {','.join(maps)}, {worlds} evaluation worlds per cell, "
           f"{training} training trials, seed {a.seed}, out {out}"
           + (f", scheduler {a.scheduler}" if a.scheduler else f", {a.workers} workers"), flush=True)
@@ -219,6 +219,10 @@ def main(argv: list[str] | None = None) -> int:
                 tasks = grid.enemy_tasks(plan)
                 planned |= {task_hash(t) for t in tasks}
                 _run(tasks, store, a, "enemy study", pool)
+            elif cmd == "curves":
+                tasks = grid.curves_tasks(plan)
+                planned |= {task_hash(t) for t in tasks}
+                _run(tasks, store, a, "learning curves", pool)
             elif cmd == "policy":
                 pmaps = _maps(a.maps, ("lab", "map1")) if a.command == "policy" else ("lab", maps[0])
                 pol_dir = Path(a.policies) if a.policies else out / "policies"

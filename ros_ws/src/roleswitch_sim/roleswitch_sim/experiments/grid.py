@@ -7,6 +7,8 @@
             evaluation worlds (paired with teams' homogeneous team)
     sweep   Figure 7 and beyond: reward functions R1-R5 x team sizes 2..12, and R4 up to 48
     enemy   the enemy study: every team of Figure 5 against the enemy's speed x seen range
+    curves  the learning curves to twice the protocol's training trials (untuned Q-learning,
+            the evaluation worlds): where each map's curve goes flat
     policy  §7: many independent 2-robot trainings on lab (and a random-table baseline);
             one pair on a map
 
@@ -68,6 +70,7 @@ class Plan:
     enemy_training: int = 10
     policy_trainings: int = 50
     enemy_maps: tuple[str, ...] = ENEMY_MAPS
+    curve_trials: int = 60
 
 
 def _q(plan: Plan, experiment: str, m: str, team: str, size: int, cell: Cell, reward_fn: str = "R4",
@@ -134,6 +137,10 @@ def sweep_tasks(plan: Plan) -> list[Task]:
         cells = [(k, r) for k in SWEEP_SIZES for r in SWEEP_REWARDS] + [(k, "R4") for k in LARGE_SIZES]
     return [_q(plan, "sweep", m, "qlearn", k, UNTUNED, reward_fn=r, worlds=plan.sweep_worlds,
                training=plan.sweep_training) for m in plan.maps for k, r in cells]
+
+
+def curves_tasks(plan: Plan) -> list[Task]:
+    return [_q(plan, "curves", m, "qlearn", 6, UNTUNED, training=plan.curve_trials) for m in plan.maps]
 
 
 def enemy_tasks(plan: Plan) -> list[Task]:
