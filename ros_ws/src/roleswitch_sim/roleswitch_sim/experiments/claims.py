@@ -693,7 +693,7 @@ def plots(rows: Sequence[dict], out: Path) -> list[Path]:
     if en:
         emaps = _maps(en)
         fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-        for t in FIG5_TEAMS:
+        for k, t in enumerate(FIG5_TEAMS):
             for seen, ls in ((10.0, "--"), (30.0, "-")):
                 sp = sorted({r["enemy_speed"] for r in en if r["enemy_seen_range"] == seen})
                 if not sp:
@@ -703,8 +703,8 @@ def plots(rows: Sequence[dict], out: Path) -> list[Path]:
                     rs = [r for m in emaps for r in select(en, "enemy", m, t, enemy=(s, seen)).values()]
                     rate.append(100 * np.mean([r["cleared"] for r in rs]) if rs else np.nan)
                     geo.append(stats.geometric_mean([r["iterations"] for r in rs]) if rs else np.nan)
-                axes[0].plot(sp, rate, ls, marker="o", label=f"{LABEL[t]}, seen {seen:g} m")
-                axes[1].plot(sp, geo, ls, marker="o", label=f"{LABEL[t]}, seen {seen:g} m")
+                axes[0].plot(sp, rate, ls, color=f"C{k}", marker="o", label=f"{LABEL[t]}, seen {seen:g} m")
+                axes[1].plot(sp, geo, ls, color=f"C{k}", marker="o", label=f"{LABEL[t]}, seen {seen:g} m")
         axes[0].set_ylabel("cleared [%]")
         axes[1].set_ylabel("iterations (geometric mean)")
         axes[1].set_yscale("log")
