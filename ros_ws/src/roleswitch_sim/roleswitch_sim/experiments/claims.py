@@ -292,6 +292,40 @@ def convergence(rows: Sequence[dict], experiment: str = "teams", team: str = "ql
     return out
 
 
+def endings_markdown(rows: Sequence[dict]) -> list[str]:
+    """How the Figure 5 runs ended, and what the capped ones were doing."""
+    teams = [r for r in rows if r["experiment"] == "teams" and r.get("mode") in (None, "learning")]
+    if not teams:
+        return []
+    from collections import Counter
+    lines = ["### How the Figure 5 runs ended", "", "| team | cleared | all dead | capped alive | enemy kills |",
+             "|---|---|---|---|---|"]
+    for t in FIG5_TEAMS:
+        rs = [r for r in teams if r["team"] == t]
+        c = Counter(r["end"] for r in rs)
+        lines.append(f"| {LABEL[t]} | {c['cleared']} | {c['all_dead']} | {c['cap']} | {sum(r['kills'] for r in rs)} |")
+    cap = [r for r in teams if r["end"] == "cap"]
+    if cap:
+        main = Counter(max(sh, key=sh.get) for r in cap for sh, role in zip(r["fsa_shares"], _roles_of(r["team"]))
+                       if role == "FORAGER" and sh)
+        n = sum(main.values())
+        lines += ["", f"The {len(cap)} capped runs: each forager's most frequent FSA state — "
+                  + ", ".join(f"{k} {v} of {n}" for k, v in main.most_common())
+                  + f"; mean share of the mines delivered {100 * np.mean([r['mines_delivered'] / r['mines_total'] for r in cap]):.0f} %, "
+                  f"mean iterations since the last delivery {np.mean([r['since_last_delivery'] for r in cap]):,.0f}, "
+                  f"mean deaths {np.mean([r['deaths'] for r in cap]):.0f}."]
+    return lines + [""]
+
+
+def _roles_of(team: str) -> list[str]:
+    """The fixed roles of a heterogeneous team robot by robot (switching teams: all FORAGER)."""
+    from roleswitch_robot.core.roles import ROLES
+    from roleswitch_robot.core.teams import fixed_team
+    if not team.startswith("het_"):
+        return ["FORAGER"] * 64
+    return [ROLES[r] for r in fixed_team(*(int(x) for x in team[4:].split("_"))).roles]
+
+
 def curves_markdown(rows: Sequence[dict]) -> list[str]:
     """The rule at 20, 30, ... trials along the long curves (experiment `curves`), the first
     number of trials at which each map is flat, and what the longer training buys."""
@@ -381,6 +415,7 @@ def results_markdown(rows: Sequence[dict], tune_best: dict | None = None) -> str
             lines.append(f"| {m} | {c['trials']} | {c['worlds']} | {_fmt_ratio(c['ratio'])} | "
                          f"{'yes' if c['flat'] else 'no'} |")
         lines.append("")
+    lines += endings_markdown(rows)
     lines += curves_markdown(rows)
     lines += sweep_markdown(rows)
     lines += enemy_markdown(rows)
@@ -478,6 +513,10 @@ def sweep_markdown(rows) -> list[str]:
             f = fit_curve([k for k, _ in sel], [g for _, g in sel])
             lines.append(f"\nFit of C·K^(Z·x^M) to R4, {name}: C = {f['C']:.4g}, K = {f['K']:.4g} (Z = 1.1), "
                          f"M = {f['M']:.3f}, R² (log) = {f['r2_log']:.3f}; the paper: C = 99.6, K = 10091, M = −0.16.")
+    two = [r for r in sweep if r["team_size"] == 2 and r.get("mode") == "learning"]
+    if two:
+        lines.append(f"\n2-robot runs: {sum(r['end'] == 'all_dead' for r in two)} of {len(two)} end with both "
+                     "robots dead (scored 1,000,000).")
     steps = []
     for k0, k1 in zip(TEAM_SIZES, TEAM_SIZES[1:]):
         pairs = [paired(select(sweep, "sweep", m, "qlearn", size=k1, reward_fn="R4"),
@@ -541,7 +580,10 @@ def policy_markdown(rows) -> list[str]:
              f"{100 * t['wilson'][1]:.0f} %); random tables: {spec['random_tables']['k']}/{spec['random_tables']['n']} "
              f"({100 * spec['random_tables']['wilson'][0]:.0f}–{100 * spec['random_tables']['wilson'][1]:.0f} %).",
              f"- visited states per robot (of 27 feasible): median {np.median(vis):.1f}, range {min(vis):.0f}–"
-             f"{max(vis):.0f}.", ""]
+             f"{max(vis):.0f}.",
+             f"- greedy runs: {sum(r['cleared'] for r in t['rows'])}/{t['n']} clear; iterations 10th–90th percentile "
+             f"{np.percentile([r['iterations'] for r in t['rows']], 10):,.0f}–"
+             f"{np.percentile([r['iterations'] for r in t['rows']], 90):,.0f}.", ""]
     shares = np.array([[s for robot in r["role_shares"] for s in robot] for r in t["rows"]])
     lines.append("- mean time shares, robot 1 / robot 2 (FORAGER, SOLDIER, MECHANIC): "
                  + " / ".join(", ".join(f"{100 * v:.0f} %" for v in shares.mean(axis=0)[3 * i:3 * i + 3])

@@ -34,6 +34,9 @@ QUICK = {"worlds": 3, "training_trials": 2, "maps": ("map3", "map4"), "max_itera
          "tune_worlds": (2, 3), "sweep_worlds": 2, "sweep_training": 1, "enemy_worlds": 2, "enemy_training": 1,
          "policy_trainings": 4, "enemy_maps": ("map4",), "curve_trials": 3}
 RESULTS_BEGIN, RESULTS_END = "<!-- results:begin -->", "<!-- results:end -->"
+# the experiments that are a list of tasks and nothing more: subcommand -> (tasks of a plan, progress label)
+PLAIN = {"teams": (grid.teams_tasks, "teams (Fig. 5)"), "sweep": (grid.sweep_tasks, "sweep (Fig. 7, team sizes)"),
+         "enemy": (grid.enemy_tasks, "enemy study"), "curves": (grid.curves_tasks, "learning curves")}
 
 
 def _maps(text: str | None, default: tuple[str, ...]) -> tuple[str, ...]:
@@ -200,29 +203,18 @@ def main(argv: list[str] | None = None) -> int:
     pool = local_pool(a.workers) if (a.workers > 1 and not a.scheduler) else None
     try:
         for cmd in cmds:
-            if cmd == "teams":
-                tasks = grid.teams_tasks(plan)
-                planned |= {task_hash(t) for t in tasks}
-                _run(tasks, store, a, "teams (Fig. 5)", pool)
-            elif cmd in ("tune", "tuned"):
+            if cmd in ("tune", "tuned"):
                 best = tune(plan, store, a, pool, planned)
                 _write_json(out / "tune_best.json", {m: dict(zip(CELL_NAMES, v)) for m, v in best.items()})
                 if cmd == "tuned" or a.command == "all":
                     tasks = grid.tuned_tasks(plan, best)
                     planned |= {task_hash(t) for t in tasks}
                     _run(tasks, store, a, "tuned (Fig. 6)", pool)
-            elif cmd == "sweep":
-                tasks = grid.sweep_tasks(plan)
+            elif cmd in PLAIN:
+                make, desc = PLAIN[cmd]
+                tasks = make(plan)
                 planned |= {task_hash(t) for t in tasks}
-                _run(tasks, store, a, "sweep (Fig. 7, team sizes)", pool)
-            elif cmd == "enemy":
-                tasks = grid.enemy_tasks(plan)
-                planned |= {task_hash(t) for t in tasks}
-                _run(tasks, store, a, "enemy study", pool)
-            elif cmd == "curves":
-                tasks = grid.curves_tasks(plan)
-                planned |= {task_hash(t) for t in tasks}
-                _run(tasks, store, a, "learning curves", pool)
+                _run(tasks, store, a, desc, pool)
             elif cmd == "policy":
                 pmaps = _maps(a.maps, ("lab", "map1")) if a.command == "policy" else ("lab", maps[0])
                 pol_dir = Path(a.policies) if a.policies else out / "policies"
