@@ -631,6 +631,8 @@ def plots(rows: Sequence[dict], out: Path) -> list[Path]:
                                                        ("tuned, ours (greedy)", "qlearn_tuned_ours", "greedy"),
                                                        ("tuned, Table 2", "qlearn_tuned_paper", "learning")],
                                     "Figure 6: tuned Q-learning")):
+            if name == "fig6_tuned.png" and not any(r["experiment"] == "tuned" for r in rows):
+                continue
             fig, ax = plt.subplots(figsize=(max(6, 1.4 * len(maps) + 2), 4.2))
             width = 0.8 / len(teams)
             drawn = False
