@@ -66,6 +66,13 @@ def cleared_pairs(cells: dict, maps) -> tuple[list[float], list[float]]:
     return a, b
 
 
+def maps_ratio(cells: Sequence[tuple[dict, dict]]) -> tuple[float, float, float] | None:
+    """r(A, B) over several maps (stats.stratified_ratio) from each map's (A cell, B cell);
+    maps with fewer than 2 paired worlds are left out; None when none is left."""
+    pairs = [p for p in (paired(a, b) for a, b in cells) if len(p[0]) >= 2]
+    return stats.stratified_ratio(pairs) if pairs else None
+
+
 def ratio(a, b, level=0.95):
     x, y = paired(a, b)
     if len(x) < 2:
@@ -138,11 +145,9 @@ def judge(rows: Sequence[dict]) -> list[dict]:
     # C3: the homogeneous team is best on average over the maps
     parts, sup, con = [], True, False
     for o in ("het_3_1_2", "het_2_2_2", "qlearn"):
-        pairs = [paired(cell[m, o], cell[m, "homogeneous"]) for m in maps]
-        pairs = [p for p in pairs if len(p[0]) >= 2]
-        if not pairs:
+        r = maps_ratio([(cell[m, o], cell[m, "homogeneous"]) for m in maps])
+        if r is None:
             continue
-        r = stats.stratified_ratio(pairs)
         sup &= r[1] > 1.0
         con |= r[2] < 1.0
         parts.append(f"{LABEL[o]} / homogeneous {_fmt_ratio(r)}")
@@ -202,11 +207,9 @@ def judge(rows: Sequence[dict]) -> list[dict]:
     rfs = sorted({r["reward_fn"] for r in sweep if r["team_size"] in (2, 12)})
     falls, spreads = [], []
     for rf in rfs:
-        pairs = [paired(select(sweep, "sweep", m, "qlearn", size=12, reward_fn=rf),
-                        select(sweep, "sweep", m, "qlearn", size=2, reward_fn=rf)) for m in smaps]
-        pairs = [p for p in pairs if len(p[0]) >= 2]
-        if pairs:
-            falls.append((rf, stats.stratified_ratio(pairs)))
+        r = maps_ratio(list(zip(sweep_cells(sweep, smaps, 12, rf), sweep_cells(sweep, smaps, 2, rf))))
+        if r is not None:
+            falls.append((rf, r))
     for k in sorted({r["team_size"] for r in sweep if r["team_size"] <= 12}):
         gms = [sweep_geo(sweep, smaps, k, rf) for rf in rfs]
         gms = [g for g in gms if g]
@@ -237,13 +240,15 @@ def judge(rows: Sequence[dict]) -> list[dict]:
     return out
 
 
+def sweep_cells(sweep, maps, k, rf) -> list[dict[int, dict]]:
+    """Each map's sweep cell of team size k and reward function rf (learning-on rows by world)."""
+    return [select(sweep, "sweep", m, "qlearn", size=k, reward_fn=rf) for m in maps]
+
+
 def sweep_geo(sweep, maps, k, rf) -> float | None:
     """Geometric mean over maps of the per-map geometric means (every map weighs the same)."""
-    gs = []
-    for m in maps:
-        c = select(sweep, "sweep", m, "qlearn", size=k, reward_fn=rf)
-        if c:
-            gs.append(math.log(stats.geometric_mean([r["iterations"] for r in c.values()])))
+    gs = [math.log(stats.geometric_mean([r["iterations"] for r in c.values()]))
+          for c in sweep_cells(sweep, maps, k, rf) if c]
     return math.exp(float(np.mean(gs))) if gs else None
 
 
@@ -306,7 +311,7 @@ def endings_markdown(rows: Sequence[dict]) -> list[str]:
         lines.append(f"| {LABEL[t]} | {c['cleared']} | {c['all_dead']} | {c['cap']} | {sum(r['kills'] for r in rs)} |")
     cap = [r for r in teams if r["end"] == "cap"]
     if cap:
-        main = Counter(max(sh, key=sh.get) for r in cap for sh, role in zip(r["fsa_shares"], _roles_of(r["team"]))
+        main = Counter(max(sh, key=sh.get) for r in cap for sh, role in zip(r["fsa_shares"], _roles_of(r))
                        if role == "FORAGER" and sh)
         n = sum(main.values())
         lines += ["", f"The {len(cap)} capped runs: each forager's most frequent FSA state — "
@@ -317,13 +322,13 @@ def endings_markdown(rows: Sequence[dict]) -> list[str]:
     return lines + [""]
 
 
-def _roles_of(team: str) -> list[str]:
-    """The fixed roles of a heterogeneous team robot by robot (switching teams: all FORAGER)."""
+def _roles_of(row: dict) -> list[str]:
+    """Each robot's starting role in a run's team (fixed for heterogeneous teams)."""
     from roleswitch_robot.core.roles import ROLES
-    from roleswitch_robot.core.teams import fixed_team
-    if not team.startswith("het_"):
-        return ["FORAGER"] * 64
-    return [ROLES[r] for r in fixed_team(*(int(x) for x in team[4:].split("_"))).roles]
+
+    from .task import Task
+    team = Task(row["experiment"], row["map"], row["team"], row["team_size"], row["seed"], 1).make_team()
+    return [ROLES[r] for r in team.roles]
 
 
 def curves_markdown(rows: Sequence[dict]) -> list[str]:
@@ -519,11 +524,8 @@ def sweep_markdown(rows) -> list[str]:
                      "robots dead (scored 1,000,000).")
     steps = []
     for k0, k1 in zip(TEAM_SIZES, TEAM_SIZES[1:]):
-        pairs = [paired(select(sweep, "sweep", m, "qlearn", size=k1, reward_fn="R4"),
-                        select(sweep, "sweep", m, "qlearn", size=k0, reward_fn="R4")) for m in maps]
-        pairs = [p for p in pairs if len(p[0]) >= 2]
-        if pairs:
-            r = stats.stratified_ratio(pairs)
+        r = maps_ratio(list(zip(sweep_cells(sweep, maps, k1, "R4"), sweep_cells(sweep, maps, k0, "R4"))))
+        if r is not None:
             per_robot = r[0] * k1 / k0
             steps.append(f"{k0}→{k1}: {_fmt_ratio(r)} (robot-iterations ×{per_robot:.2f})")
     if steps:
@@ -554,10 +556,9 @@ def enemy_markdown(rows) -> list[str]:
             k = sum(r["cleared"] for r in rs)
             text = f"{k}/{len(rs)}, {np.mean([r['kills'] for r in rs]):.1f} kills"
             if t != "homogeneous":
-                pairs = [paired(cells[m, t], cells[m, "homogeneous"]) for m in maps]
-                pairs = [p for p in pairs if len(p[0]) >= 2]
-                if pairs:
-                    text += f", ×{_fmt_ratio(stats.stratified_ratio(pairs))}"
+                r = maps_ratio([(cells[m, t], cells[m, "homogeneous"]) for m in maps])
+                if r is not None:
+                    text += f", ×{_fmt_ratio(r)}"
             cols.append(text)
         a, b = cleared_pairs(cells, maps)
         d = stats.paired_difference(a, b) if len(a) >= 2 else None
@@ -701,9 +702,8 @@ def plots(rows: Sequence[dict], out: Path) -> list[Path]:
         smaps = _maps(sweep)
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
         def band(k, rf):
-            groups = [[r["iterations"] for r in select(sweep, "sweep", m, "qlearn", size=k, reward_fn=rf).values()]
-                      for m in smaps]
-            return stats.stratified_geometric_mean_ci([g for g in groups if g], resamples=2000)
+            groups = [[r["iterations"] for r in c.values()] for c in sweep_cells(sweep, smaps, k, rf) if c]
+            return stats.stratified_geometric_mean_ci(groups, resamples=2000)
         for j, rf in enumerate(sorted({r["reward_fn"] for r in sweep})):
             ks = sorted({r["team_size"] for r in sweep if r["reward_fn"] == rf and r["team_size"] <= 12})
             g = np.array([band(k, rf) for k in ks])
@@ -713,10 +713,10 @@ def plots(rows: Sequence[dict], out: Path) -> list[Path]:
         axes[0].plot(xs, paper_curve(xs), "k--", lw=1, label="paper's fit")
         axes[0].set_title("Figure 7: reward function × team size (95 %)")
         ks = sorted({r["team_size"] for r in sweep if r["reward_fn"] == "R4"})
-        for m in smaps:
-            g = [stats.geometric_mean([r["iterations"] for r in select(sweep, "sweep", m, "qlearn", size=k,
-                                                                     reward_fn="R4").values()]) for k in ks]
-            axes[1].plot(ks, g, lw=0.8, alpha=0.6, label=m)
+        per_map = np.array([[stats.geometric_mean([r["iterations"] for r in c.values()])
+                             for c in sweep_cells(sweep, smaps, k, "R4")] for k in ks])
+        for j, m in enumerate(smaps):
+            axes[1].plot(ks, per_map[:, j], lw=0.8, alpha=0.6, label=m)
         g4 = np.array([band(k, "R4") for k in ks])
         gm = list(g4[:, 0])
         axes[1].errorbar(ks, gm, yerr=[g4[:, 0] - g4[:, 1], g4[:, 2] - g4[:, 0]], fmt="k-o", lw=2, capsize=3,
