@@ -5,16 +5,24 @@
 #   scripts/sim.sh [--map lab] [--robots 2] [--policy DIR|FILE_PREFIX|none] [--learning true|false]
 #                  [--mode lockstep|realtime] [--rate 10] [--seed 1] [--enemy scripted|teleop]
 #                  [--out DIR] [--record FILE.mcap] [--time-limit S] [--max-iterations N]
-#                  [--exit-on-finish] [--composed]
+#                  [--exit-on-finish] [--composed] [--perception camera|geometric]
+#                  [--controller qlearn|handcoded|fixed] [--trace FILE.npz]
 #
 # --composed runs each robot's four nodes in one process (roleswitch_robot robot_stack):
 # the same nodes and topics, 1 + N processes instead of 1 + 4N (6 robots on 2 cores).
 # --policy DIR loads DIR/<map>_robot<N>.yaml for robot N when it exists (else a fresh table).
-# Logs go to OUT/logs (default OUT: sim_out).
+# --perception geometric: world_sim publishes each robot's blobs from the engine's own
+#   geometric sensor (no images, no blob_detector); in lockstep the run is then the
+#   engine's run of the same world, bit for bit (`divergence compare` checks a --trace).
+# --controller: who picks the roles (qlearn: each robot's Q-learner; handcoded: the
+#   paper's homogeneous switcher; fixed: FORAGER).
+# The robots get the map's robot parameters (`roleswitch_sim robot_params`: the engine's
+# robot for that map) over robot.yaml. Logs go to OUT/logs (default OUT: sim_out).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MAP=lab; ROBOTS=2; POLICY=none; LEARNING=true; MODE=lockstep; RATE=10; SEED=1; ENEMY=scripted
 OUT=sim_out; RECORD=""; TIME_LIMIT=0; MAX_ITERATIONS=1000000; EXIT_ON_FINISH=false; COMPOSED=false
+PERCEPTION=camera; CONTROLLER=qlearn; TRACE=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --map) MAP="$2"; shift 2 ;;
@@ -31,15 +39,22 @@ while [ $# -gt 0 ]; do
     --max-iterations) MAX_ITERATIONS="$2"; shift 2 ;;
     --exit-on-finish) EXIT_ON_FINISH=true; shift ;;
     --composed) COMPOSED=true; shift ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    --perception) PERCEPTION="$2"; shift 2 ;;
+    --controller) CONTROLLER="$2"; shift 2 ;;
+    --trace) TRACE="$2"; shift 2 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "sim.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 case "$ROBOTS" in ''|*[!0-9]*) echo "sim.sh: --robots must be a number, got '$ROBOTS'" >&2; exit 2 ;; esac
+case "$PERCEPTION" in camera|geometric) ;; *) echo "sim.sh: --perception must be camera or geometric, got '$PERCEPTION'" >&2; exit 2 ;; esac
+case "$CONTROLLER" in qlearn|handcoded|fixed) ;; *) echo "sim.sh: --controller must be qlearn, handcoded or fixed, got '$CONTROLLER'" >&2; exit 2 ;; esac
 # shellcheck source=/dev/null
 source "$ROOT/scripts/env.sh"
 mkdir -p "$OUT/logs"
 PARAMS="$ROOT/ros_ws/src/roleswitch_robot/roleswitch_robot/config/robot.yaml"
+MAP_PARAMS="$OUT/robot_params.yaml"     # the map's robot, as the engine runs it
+python -m roleswitch_sim.nodes.robot_params --map "$MAP" --out "$MAP_PARAMS" || exit 2
 if command -v ros2 >/dev/null 2>&1; then RUN=(ros2 run); else RUN=("$ROOT/scripts/rs-run"); fi
 PIDS=(); NAMES=()
 
@@ -64,7 +79,8 @@ trap stop_all EXIT
 trap 'stop_all; echo "sim.sh: stopped (interrupted)"; exit 130' INT TERM   # Ctrl-C: stop exactly what was started
 
 SIM_ARGS=(-p "map:=$MAP" -p "robots:=$ROBOTS" -p "mode:=$MODE" -p "rate_hz:=$RATE" -p "seed:=$SEED"
-          -p "enemy:=$ENEMY" -p "time_limit:=$TIME_LIMIT" -p "max_iterations:=$MAX_ITERATIONS" -p "exit_on_finish:=$EXIT_ON_FINISH" -p "out_dir:=$OUT")
+          -p "enemy:=$ENEMY" -p "time_limit:=$TIME_LIMIT" -p "max_iterations:=$MAX_ITERATIONS" -p "exit_on_finish:=$EXIT_ON_FINISH" -p "out_dir:=$OUT"
+          -p "perception:=$PERCEPTION" -p "trace_path:=$TRACE")
 start world_sim "${RUN[@]}" roleswitch_sim world_sim --ros-args "${SIM_ARGS[@]}"
 SIM_PID="${PIDS[0]}"
 if [ -n "$RECORD" ]; then
@@ -72,23 +88,28 @@ if [ -n "$RECORD" ]; then
 fi
 for i in $(seq 1 "$ROBOTS"); do
   NS="/robot$i"
-  COMMON=(--ros-args -r "__ns:=$NS" --params-file "$PARAMS" -p "seed:=$SEED" -p "robot_index:=$i")
+  COMMON=(--ros-args -r "__ns:=$NS" --params-file "$PARAMS" --params-file "$MAP_PARAMS" -p "seed:=$SEED"
+          -p "robot_index:=$i")
   [ "$MODE" = lockstep ] && COMMON+=(-p "lockstep:=true")   # decide on one iteration's inputs: reproducible
-  RS=("${COMMON[@]}" -p "learning:=$LEARNING")
+  RS=("${COMMON[@]}" -p "learning:=$LEARNING" -p "controller:=$CONTROLLER")
   if [ "$POLICY" != none ]; then
     if [ -d "$POLICY" ]; then f="$POLICY/${MAP}_robot$i.yaml"; else f="${POLICY}_robot$i.yaml"; fi
     if [ -f "$f" ]; then RS+=(-p "policy:=$f"); else echo "sim.sh: no policy $f for robot$i: fresh table" >&2; fi
   fi
   if [ "$COMPOSED" = true ]; then
-    start "robot${i}" "${RUN[@]}" roleswitch_robot robot_stack "${RS[@]}"
+    if [ "$PERCEPTION" = geometric ]; then
+      start "robot${i}" "${RUN[@]}" roleswitch_robot robot_stack --no-detector "${RS[@]}"
+    else
+      start "robot${i}" "${RUN[@]}" roleswitch_robot robot_stack "${RS[@]}"
+    fi
     continue
   fi
-  start "robot${i}_blob_detector" "${RUN[@]}" roleswitch_robot blob_detector "${COMMON[@]}"
+  if [ "$PERCEPTION" = camera ]; then start "robot${i}_blob_detector" "${RUN[@]}" roleswitch_robot blob_detector "${COMMON[@]}"; fi
   start "robot${i}_trigger_node" "${RUN[@]}" roleswitch_robot trigger_node "${COMMON[@]}"
   start "robot${i}_role_selector" "${RUN[@]}" roleswitch_robot role_selector "${RS[@]}"
   start "robot${i}_behaviour" "${RUN[@]}" roleswitch_robot behaviour "${COMMON[@]}"
 done
-echo "sim.sh: map $MAP, $ROBOTS robots, $MODE; ${#PIDS[@]} processes (PIDs ${PIDS[*]}); logs in $OUT/logs"
+echo "sim.sh: map $MAP, $ROBOTS robots, $MODE, $PERCEPTION perception; ${#PIDS[@]} processes (PIDs ${PIDS[*]}); logs in $OUT/logs"
 # run until world_sim ends (--exit-on-finish / --time-limit) or Ctrl-C; say at once when
 # any other process ends on its own (a crashed node), and exit non-zero for either
 FAILED=0

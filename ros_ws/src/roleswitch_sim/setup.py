@@ -22,6 +22,7 @@ setup(
         "console_scripts": [
             "sim_info = roleswitch_sim.nodes.sim_info:main",
             "world_sim = roleswitch_sim.nodes.world_sim:main",
+            "robot_params = roleswitch_sim.nodes.robot_params:main",
             "recorder = roleswitch_sim.nodes.recorder:main",
             "operator = roleswitch_sim.nodes.operator:main",
             "bench = roleswitch_sim.bench:main",

@@ -12,8 +12,10 @@ uint8 KIND_ROBOT_DEAD=6
 uint8 kind             # one of KIND_*
 string code            # decoded barcode, colour names top to bottom joined by '-', e.g. "red-green-red"
 uint32 object_id       # world object id when known (simulation ground truth), else 0
-float32 bearing        # [rad] angle from the optical axis, CCW positive (REP 103)
-float32 range          # [m] estimated distance from the camera to the pole
+float64 bearing        # [rad] angle from the optical axis, CCW positive (REP 103)
+float64 range          # [m] estimated distance from the camera to the pole
+float64 forward        # [m] the pole in the robot's frame: ahead (a detector: range * cos(bearing))
+float64 left           # [m] ... and to the left (range * sin(bearing)); forward = left = 0 with range > 0: unset
 uint32 x               # [px] left column of the pole's bounding box
 uint32 y               # [px] top row of the pole's bounding box
 uint32 width           # [px] bounding box width

@@ -63,7 +63,7 @@ def _sense(world, tables, scratch, wp, params, reps) -> int:
 def _decide(R, R0, P, Q, V, params, S, reps) -> int:
     for _ in range(reps):
         for i in range(R.shape[0]):
-            robot_step(R[i], P[i], Q[i], V[i], params[i], S, 1 + i)
+            robot_step(R[i], P[i], Q[i], V[i], params[i], S, 1 + i, 1 + 2 * R.shape[0] + i)
         for i in range(R.shape[0]):
             for j in range(R.shape[1]):
                 R[i, j] = R0[i, j]

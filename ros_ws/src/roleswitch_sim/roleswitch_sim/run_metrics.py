@@ -10,6 +10,7 @@ import numpy as np
 from roleswitch_robot.core.roles import ROLES
 
 from .world.state import Worlds
+from .world.trace import digest_of, world_rows
 
 
 class RunMetrics:
@@ -37,11 +38,11 @@ class RunMetrics:
                 self.role_time[i, role] += 1
 
     def stepped(self, worlds: Worlds, b: int, missed: int) -> None:
-        """World b took a step: `missed` live robots had no fresh answer; the new state
-        goes into the digest."""
+        """World b took a step: `missed` live robots had no fresh answer; the new world
+        state (world.trace.world_rows: what the engine's twin of the run digests too) goes
+        into the digest."""
         self.missed += missed
-        for a in worlds.state_rows(b):
-            self.digest.update(a.tobytes())
+        self.digest.update(bytes.fromhex(digest_of(world_rows(worlds, b))))
 
     def role_shares(self) -> np.ndarray:
         return self.role_time / np.maximum(1, self.role_time.sum(axis=1, keepdims=True))
@@ -53,7 +54,7 @@ class RunMetrics:
         lat = self.latencies
         realtime = mode == "realtime"
         return {"map": worlds.spec.name, "robots": worlds.N, "mode": mode, "seed": seed,
-                "iterations": c["iterations"], "cleared": c["cleared"],
+                "iterations": c["iterations"], "cleared": c["cleared"], "end": worlds.end_reason(b),
                 "mines_delivered": c["mines_delivered"], "mines_total": int(worlds.n_mines),
                 "intercepts": c["intercepts"], "repairs": c["repairs"], "deaths": c["deaths"],
                 "wall_s": round(wall_s, 2), "iterations_per_s": round(c["iterations"] / max(1e-9, wall_s), 2),

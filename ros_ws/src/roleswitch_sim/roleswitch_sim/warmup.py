@@ -76,7 +76,7 @@ def warm_robot_step() -> float:
     params = RobotParams().array()
     r = new_robot_row(1.0, 1.0, 0.0, 0, QLEARN)
     robot_step(r, percept_from_blobs([], [], params), np.zeros((N_STATES, N_ROLES)),
-               np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16), params, rng.stream_states(1, [1]), 0)
+               np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16), params, rng.stream_states(1, [1, 2]), 0, 1)
     return time.perf_counter() - t0
 
 

@@ -134,6 +134,13 @@ def fold_obstacle(p: np.ndarray, ux: float, uy: float, surface_distance: float, 
     p[OB_VY] -= mag * uy
 
 
+def fold_blobs(p: np.ndarray, rows, params: np.ndarray) -> None:
+    """fold_blob for (kind, forward, left, range, id) rows, in their order (the sums of the
+    triggers depend on it)."""
+    for kind, fx, fy, rng, obj_id in rows:
+        fold_blob(p, int(kind), float(fx), float(fy), float(rng), float(obj_id), params)
+
+
 def percept_from_blobs(blobs, obstacles, params: np.ndarray) -> np.ndarray:
     """Python entry for nodes/tests: blobs = iterable of (kind, bearing, range, id);
     obstacles = iterable of (bearing, surface_distance)."""

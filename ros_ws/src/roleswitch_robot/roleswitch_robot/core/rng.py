@@ -45,6 +45,26 @@ def randint(states: np.ndarray, k: int, n: int) -> int:
     return min(int(uniform(states, k) * n), n - 1)
 
 
+# Stream keys of world w's robot i (0-based; the node graph is world 0, robot_index = i + 1):
+# its behaviour (wander; it first draws the robot's initial Q-table) and its learner
+# (exploration), apart because on a robot they are two processes (behaviour, role_selector).
+LEARNER_KEY0 = 2**35        # above every world's 1024 keys (world ids < 2**25)
+
+
+def robot_key(world: int, i: int) -> int:
+    return world * 1024 + 1 + i
+
+
+def learner_key(world: int, i: int) -> int:
+    return LEARNER_KEY0 + world * 1024 + 1 + i
+
+
+@njit
+def skip(states: np.ndarray, k: int, n: int) -> None:
+    """Advance stream k past n draws (splitmix64: a draw adds the increment once)."""
+    states[k] = states[k] + np.uint64(n) * _GOLDEN
+
+
 def stream_states(seed: int, indices: np.ndarray | list[int]) -> np.ndarray:
     """Initial states of the streams `indices` of run `seed` (uint64 array)."""
     idx = np.asarray(indices, dtype=np.uint64)

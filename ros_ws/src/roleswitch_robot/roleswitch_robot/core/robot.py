@@ -83,8 +83,10 @@ def update_memory(r: np.ndarray, p: np.ndarray) -> None:
 def select_role_bits(r: np.ndarray, q: np.ndarray, params: np.ndarray, states: np.ndarray, k: int,
                      bits: int) -> int:
     """The controller's role for this iteration from the four trigger bits (DE*8 + II*4 +
-    DD*2 + ID) and the event flags in r (QLEARN: consult only when due). The ROS
-    role_selector calls this with the bits of a Triggers message."""
+    DD*2 + ID) and the event flags in r (QLEARN: consult only when due). Exploration
+    draws from stream k, the learner's own (rng.learner_key): the role_selector node
+    and the behaviour node each have their own stream, so the engine's robot does too.
+    The ROS role_selector calls this with the bits of a Triggers message."""
     ctrl = int(r[R_CONTROLLER])
     role = int(r[R_ROLE])
     if ctrl == FIXED:
@@ -108,8 +110,8 @@ def select_role_bits(r: np.ndarray, q: np.ndarray, params: np.ndarray, states: n
 
 @njit
 def select_role(r: np.ndarray, p: np.ndarray, q: np.ndarray, params: np.ndarray,
-                states: np.ndarray, k: int) -> int:
-    return select_role_bits(r, q, params, states, k, trigger_bits_of(p, params))
+                states: np.ndarray, k_learner: int) -> int:
+    return select_role_bits(r, q, params, states, k_learner, trigger_bits_of(p, params))
 
 
 @njit
@@ -157,12 +159,12 @@ def behave(r: np.ndarray, p: np.ndarray, role: int, params: np.ndarray, visited:
 
 @njit
 def robot_step(r: np.ndarray, p: np.ndarray, q: np.ndarray, visited: np.ndarray,
-               params: np.ndarray, states: np.ndarray, k: int) -> None:
+               params: np.ndarray, states: np.ndarray, k: int, k_learner: int) -> None:
     """One iteration of one robot (see module doc). Dead robots execute STOP. The ROS
-    graph runs the same three parts in two nodes: select_role_bits in role_selector,
-    begin_step / update_memory / behave in behaviour."""
+    graph runs the same three parts in two nodes: select_role_bits in role_selector
+    (random stream k_learner), begin_step / update_memory / behave in behaviour (stream k)."""
     if not begin_step(r):
         return
     update_memory(r, p)
-    role = select_role(r, p, q, params, states, k)
+    role = select_role(r, p, q, params, states, k_learner)
     behave(r, p, role, params, visited, states, k)

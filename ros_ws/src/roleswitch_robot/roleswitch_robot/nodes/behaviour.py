@@ -55,18 +55,20 @@ from ..core.layout import (
     new_robot_row,
 )
 from ..core.params import RobotParams
-from ..core.percept import add_blob, add_obstacle, new_percept
+from ..core.percept import add_obstacle, fold_blobs, new_percept
 from ..core.robot import begin_step, behave, update_memory
-from ..core.roles import FORAGER, MECHANIC, ROLES
+from ..core.roles import FORAGER, MECHANIC, N_ROLES, ROLES
+from ..core.states import N_STATES
 from ..core.teams import FIXED
 from .convert import (
     EVENTS_QOS,
     MAGNET_QOS,
     MessageError,
     apply_reward_event,
-    blobs_to_tuples,
+    blob_rows,
     cloud_to_echoes,
     iteration_of,
+    yaw_of_quaternion,
 )
 from .diagnostics import OK, WARN, Rate, publish_diagnostics
 from .role_selector import LEARNER_FIELDS
@@ -100,9 +102,12 @@ class Behaviour(Node):
         self.dt = typed_param(self, "dt", float)
         self.radius, self.sonar_max = positive_param(self, "robot_radius"), positive_param(self, "sonar_max_range")
         self.timeout = positive_param(self, "perception_timeout")
-        typed_param(self, "robot_index", int, lambda i: i >= 0, "an integer >= 0")
+        index = typed_param(self, "robot_index", int, lambda i: i >= 1, "an integer >= 1")
         self.self_report = typed_param(self, "self_report_events", bool)
-        self.states = rng.stream_states(typed_param(self, "seed", int), [1000 + typed_param(self, "robot_index", int)])
+        # the engine's robot stream of this robot in world 0, past the draws of its initial
+        # Q-table (role_selector's): the wander draws what the engine's robot draws
+        self.states = rng.stream_states(typed_param(self, "seed", int), [rng.robot_key(0, index - 1)])
+        rng.skip(self.states, 0, N_STATES * N_ROLES)
         self.r = new_robot_row(0.0, 0.0, 0.0, FORAGER, FIXED)
         self.visited = np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16)
         self.blobs: Blobs | None = None
@@ -169,7 +174,7 @@ class Behaviour(Node):
 
     def _pose(self, msg: Odometry) -> None:
         p, o = msg.pose.pose.position, msg.pose.pose.orientation
-        yaw = math.atan2(2.0 * (o.w * o.z + o.x * o.y), 1.0 - 2.0 * (o.y * o.y + o.z * o.z))
+        yaw = yaw_of_quaternion(o.x, o.y, o.z, o.w)
         if not all(math.isfinite(v) for v in (p.x, p.y, yaw)):
             self.get_logger().warning("pose with NaN skipped", throttle_duration_sec=5)
             return
@@ -204,8 +209,7 @@ class Behaviour(Node):
         before_fsa, before_role = int(r[R_FSA]), int(r[R_ROLE])
         if begin_step(r):
             p = new_percept()
-            for kind, bearing, rng_, oid in blobs_to_tuples(b):
-                add_blob(p, kind, bearing, rng_, oid, self.params)
+            fold_blobs(p, blob_rows(b), self.params)
             for bearing, dist in self.echoes:
                 add_obstacle(p, bearing, dist, self.params)
             update_memory(r, p)

@@ -77,6 +77,7 @@ class BlobDetector(Node):
             b.kind = KIND_OF.get(det.kind, Blob.KIND_UNKNOWN)
             b.code = "-".join(c.lower() for c in det.code)
             b.bearing, b.range = float(det.bearing), float(det.range)
+            b.forward, b.left = b.range * math.cos(b.bearing), b.range * math.sin(b.bearing)
             b.x, b.y, b.width, b.height = (int(v) for v in det.box)
             b.area, b.confidence = int(det.area), float(det.confidence)
             out.blobs.append(b)

@@ -13,6 +13,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image, PointCloud2, PointField
 
 from ..core.percept import KIND_NAMES
+from ..core.sonar import echo_of_point, sonar_points
 
 SONAR_FIELDS = ("x", "y", "z")
 # electromagnet: sent when it changes, so reliable and latched (a driver that starts late
@@ -50,6 +51,38 @@ def iteration_of(stamp: Time, dt: float) -> int:
     return int(round(seconds_of(stamp) / dt))
 
 
+def yaw_of_quaternion(x: float, y: float, z: float, w: float) -> float:
+    """The heading [rad] of an orientation. A pure yaw (x = y = 0, what a Pioneer driver
+    sends) is read as 2 atan2(z, w): with exact_yaw_quaternion that gives back the
+    world's heading to the last bit; any other orientation is read by the general formula."""
+    if x == 0.0 and y == 0.0:
+        yaw = 2.0 * math.atan2(z, w)
+        if yaw > math.pi:          # w < 0: the same rotation as (-z, -w)
+            yaw -= 2.0 * math.pi
+        elif yaw < -math.pi:
+            yaw += 2.0 * math.pi
+        return yaw
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def exact_yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of a rotation by yaw about z whose yaw_of_quaternion is yaw exactly:
+    sin / cos of the half angle, then z or w moved by an ulp where rounding needs it (the
+    norm stays 1 within 1e-16). So a heading crosses the pose topic bit for bit."""
+    z, w = math.sin(0.5 * yaw), math.cos(0.5 * yaw)
+    if yaw_of_quaternion(0.0, 0.0, z, w) == yaw:
+        return 0.0, 0.0, z, w
+    for steps in range(1, 5):
+        for cz, cw in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            zz, ww = z, w
+            for _ in range(steps):
+                zz = math.nextafter(zz, cz * math.inf) if cz else zz
+                ww = math.nextafter(ww, cw * math.inf) if cw else ww
+            if yaw_of_quaternion(0.0, 0.0, zz, ww) == yaw:
+                return 0.0, 0.0, zz, ww
+    return 0.0, 0.0, z, w          # not met in 10^5 headings tried (tests/test_graph_parts)
+
+
 def image_to_bgr(msg: Image) -> np.ndarray:
     if msg.encoding not in ("bgr8", "rgb8"):
         raise MessageError(f"image encoding {msg.encoding!r} not supported (bgr8 or rgb8)")
@@ -79,9 +112,10 @@ def bgr_to_image(img: np.ndarray, stamp: Time, frame_id: str) -> Image:
 
 def sonar_to_cloud(ranges: np.ndarray, angles: np.ndarray, radius: float, stamp: Time, frame_id: str) -> PointCloud2:
     """16 sonar echoes as points in base_link (p2os2 style): each at rim + range along its axis."""
+    xy = np.empty((len(ranges), 2))
+    sonar_points(np.asarray(angles, np.float64), np.asarray(ranges, np.float64), float(radius), xy)
     pts = np.zeros((len(ranges), 3), np.float32)
-    pts[:, 0] = (ranges + radius) * np.cos(angles)
-    pts[:, 1] = (ranges + radius) * np.sin(angles)
+    pts[:, :2] = xy
     msg = PointCloud2()
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
@@ -108,21 +142,25 @@ def cloud_to_echoes(msg: PointCloud2, radius: float, max_range: float) -> list[t
     y = raw[:, names["y"].offset:names["y"].offset + 4].copy().view(np.float32).ravel()
     out = []
     for xi, yi in zip(x.tolist(), y.tolist()):
-        if not (math.isfinite(xi) and math.isfinite(yi)):
-            continue
-        d = math.hypot(xi, yi) - radius
-        if d < max_range - 1e-3:
-            out.append((math.atan2(yi, xi), max(0.0, d)))
+        echo, bearing, d = echo_of_point(xi, yi, radius, max_range)   # the engine's reading of a cloud
+        if echo:
+            out.append((bearing, d))
     return out
 
 
-def blobs_to_tuples(msg) -> list[tuple[int, float, float, float]]:
-    """(kind, bearing, range, id) for the percept; blobs with NaN / negative values dropped."""
+def blob_rows(msg) -> list[tuple[int, float, float, float, float]]:
+    """(kind, forward, left, range, id) of every usable blob, for core.percept.fold_blobs: the
+    position in the robot frame as the blob gives it (world_sim's geometric perception
+    gives the engine's own numbers), or from range and bearing when it is unset (forward
+    = left = 0, or not finite). Blobs with NaN / negative range or an unknown kind are dropped."""
     out = []
     for b in msg.blobs:
         if not (math.isfinite(b.bearing) and math.isfinite(b.range)) or b.range < 0 or b.kind >= len(KIND_NAMES):
             continue
-        out.append((int(b.kind), float(b.bearing), float(b.range), float(b.object_id)))
+        fx, fy = float(b.forward), float(b.left)
+        if not (math.isfinite(fx) and math.isfinite(fy)) or (fx == 0.0 and fy == 0.0 and b.range > 0.0):
+            fx, fy = b.range * math.cos(b.bearing), b.range * math.sin(b.bearing)
+        out.append((int(b.kind), fx, fy, float(b.range), float(b.object_id)))
     return out
 
 

@@ -49,7 +49,8 @@ Q_PARAMS = ("learning_rate", "learning_rate_decay", "exploration_rate", "explora
             "action_timeout", "reward_mine", "reward_fix")
 # RobotParams fields that are this node's alone (behaviour leaves them out: `learning` is a bool here)
 LEARNER_FIELDS = (*Q_PARAMS, "learning", "q_init_low", "q_init_high")
-LIVE = ("learning", "exploration_rate")   # the parameters `ros2 param set` changes while running
+LIVE = ("learning", "exploration_rate")
+LEARNER_STREAM = 1   # index into self.states   # the parameters `ros2 param set` changes while running
 
 
 def trigger_bits(msg: Triggers) -> int:
@@ -86,8 +87,11 @@ class RoleSelector(Node):
         kw = {n: typed_param(self, n, float) for n in Q_PARAMS} | {"learning": 1.0 if typed_param(self, "learning", bool) else 0.0}
         self.params = core_params(self, lambda: defaults.replace(**kw).array())
         self.dt = typed_param(self, "dt", float, lambda x: x > 0, "a number > 0")
-        self.index = typed_param(self, "robot_index", int, lambda i: i >= 0, "an integer >= 0")
-        self.states = rng.stream_states(typed_param(self, "seed", int), [self.index])
+        self.index = typed_param(self, "robot_index", int, lambda i: i >= 1, "an integer >= 1")
+        # the engine's streams of this robot in world 0: [0] its robot stream (the initial
+        # table), [1] its learner's (exploration); behaviour draws the wander from [0]
+        self.states = rng.stream_states(typed_param(self, "seed", int),
+                                        [rng.robot_key(0, self.index - 1), rng.learner_key(0, self.index - 1)])
         self.r = new_robot_row(0.0, 0.0, 0.0, role, CONTROLLERS[ctrl])
         ql.start_trial(self.r, typed_param(self, "trial", int, lambda t: t >= 0, "an integer >= 0"), self.params)   # (live changes: _set_live)
         self.q = np.zeros((N_STATES, N_ROLES))
@@ -186,7 +190,7 @@ class RoleSelector(Node):
             return
         explored = self.r[R_QL_EXPLORED]
         decisions_before = self.r[R_QL_DECISIONS]
-        role = int(select_role_bits(self.r, self.q, self.params, self.states, 0, bits))
+        role = int(select_role_bits(self.r, self.q, self.params, self.states, LEARNER_STREAM, bits))
         self.r[R_EV_DELIVERED] = 0.0
         self.r[R_EV_FIXED] = 0.0
         self.r[R_ROLE] = role

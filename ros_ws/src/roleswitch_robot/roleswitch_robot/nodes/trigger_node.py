@@ -10,9 +10,9 @@ from rclpy.node import Node
 from roleswitch_msgs.msg import Blobs, Triggers
 
 from ..core.params import P_DETECT_RANGE, RobotParams
-from ..core.percept import DD_SUM, EN_SUM, percept_from_blobs
+from ..core.percept import DD_SUM, EN_SUM, fold_blobs, new_percept
 from ..core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
-from .convert import blobs_to_tuples
+from .convert import blob_rows
 from .spin import core_params, param_descriptor, run_node, typed_param
 
 
@@ -31,7 +31,8 @@ class TriggerNode(Node):
         self.create_subscription(Blobs, "blobs", self._blobs, 10)
 
     def _blobs(self, msg: Blobs) -> None:
-        p = percept_from_blobs(blobs_to_tuples(msg), [], self.params)
+        p = new_percept()
+        fold_blobs(p, blob_rows(msg), self.params)
         t = Triggers()
         t.header = msg.header
         t.detect_enemy, t.is_invasion = bool(detect_enemy(p)), bool(is_invasion(p, self.params))

@@ -89,7 +89,8 @@ class Task:
         raise ValueError(f"unknown team {self.team!r}; expected one of {', '.join(TEAM_NAMES)}")
 
     def robot_params(self) -> RobotParams:
-        p = RobotParams()
+        from ..world.maps import load_map
+        p = load_map(self.map).robot_params()     # the map's robot (the lab's: no markers, mine pole seen across)
         if self.learning:
             p = with_reward_fn(p, self.reward_fn or "R4")
             kw = {k: v for k, v in (("learning_rate", self.learning_rate),

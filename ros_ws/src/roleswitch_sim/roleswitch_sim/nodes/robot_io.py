@@ -15,7 +15,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 from std_msgs.msg import Bool
 
-from roleswitch_msgs.msg import BehaviourEvent, BehaviourState, MarkerRequest, RobotStatus, Role
+from roleswitch_msgs.msg import BehaviourEvent, BehaviourState, Blobs, MarkerRequest, RobotStatus, Role
 from roleswitch_robot.core.layout import MARKER_PLACE, MARKER_REMOVE
 from roleswitch_robot.core.roles import NO_ROLE, ROLES
 from roleswitch_robot.nodes.convert import EVENTS_QOS, MAGNET_QOS, iteration_of
@@ -33,7 +33,7 @@ class RobotIO:
     """One robot's topics and its latest commands."""
 
     def __init__(self, node: Node, name: str, index: int, on_answer: Callable[[RobotIO, int], None], lockstep: bool,
-                 own_camera: bool, dt: float) -> None:
+                 own_camera: bool, dt: float, blobs: bool = False) -> None:
         self.name, self.index, self.dt = name, index, dt
         self.on_answer = on_answer
         ns = f"/{name}/"
@@ -48,6 +48,8 @@ class RobotIO:
             self.camera_ctx = Context()
             rclpy.init(args=[], context=self.camera_ctx)
             self.camera_node = Node("world_sim_camera", namespace=f"/{name}", context=self.camera_ctx)
+        # geometric perception: the robot's blobs straight from the world (no images, no detector)
+        self.blobs = node.create_publisher(Blobs, ns + "blobs", 10) if blobs else None
         self.image = self.camera_node.create_publisher(Image, ns + "camera/image_raw", qos_profile_sensor_data)
         self.info = self.camera_node.create_publisher(CameraInfo, ns + "camera/camera_info", qos_profile_sensor_data)
         self.pose = node.create_publisher(Odometry, ns + "pose", 10)

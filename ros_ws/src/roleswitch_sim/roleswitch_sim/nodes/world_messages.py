@@ -9,9 +9,10 @@ from sensor_msgs.msg import CameraInfo
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
-from roleswitch_msgs.msg import BehaviourEvent, RobotStatus, Role, WorldStatus
+from roleswitch_msgs.msg import BehaviourEvent, Blob, Blobs, RobotStatus, Role, WorldStatus
 from roleswitch_robot.core.events import EVENT_NAMES, MESSAGE_EVENTS
 from roleswitch_robot.core.status import COLOURS, is_alive
+from roleswitch_robot.nodes.convert import exact_yaw_quaternion
 
 from ..world.layout import M_STATE, M_X, M_Y, MINE_DELIVERED
 from ..world.state import Worlds
@@ -92,6 +93,24 @@ def camera_info(info: dict, stamp, frame: str) -> CameraInfo:
     return ci
 
 
+def geometric_blobs(worlds: Worlds, b: int, i: int, stamp, frame: str, camera) -> Blobs:
+    """Robot i's blobs from the engine's geometric sensor (Worlds.blobs_seen: the field of
+    view, ranges and occlusion its robots perceive), in the engine's order and with its
+    exact numbers: the robot frame position, range and object id; bearing = atan2."""
+    out = Blobs()
+    out.header.stamp, out.header.frame_id = stamp, frame
+    out.image_width, out.image_height = camera.width, camera.height
+    for kind, fx, fy, rng, oid in worlds.blobs_seen(b, i).tolist():
+        blob = Blob()
+        blob.kind, blob.object_id = int(kind), int(oid)
+        blob.forward, blob.left, blob.range = fx, fy, rng
+        blob.bearing = math.atan2(fy, fx)
+        blob.code = ""            # no barcode was read: the world says what it is
+        blob.confidence = 1.0
+        out.blobs.append(blob)
+    return out
+
+
 def robot_status(worlds: Worlds, b: int, i: int, stamp, k: int) -> RobotStatus:
     st = RobotStatus()
     st.header.stamp = stamp
@@ -113,7 +132,7 @@ def odometry(worlds: Worlds, b: int, i: int, stamp, name: str) -> Odometry:
     od.header.stamp, od.header.frame_id, od.child_frame_id = stamp, odom_frame(name), base_frame(name)
     od.pose.pose.position.x, od.pose.pose.position.y = float(x), float(y)
     o = od.pose.pose.orientation
-    o.x, o.y, o.z, o.w = yaw_quaternion(float(th))
+    o.x, o.y, o.z, o.w = exact_yaw_quaternion(float(th))    # behaviour reads back the world's heading exactly
     od.twist.twist.linear.x, od.twist.twist.angular.z = float(v), float(w)
     return od
 

@@ -50,6 +50,7 @@ from ..stepping import StepClock
 from ..vision.render import Effects, Renderer, render_robot_view
 from ..world.picture import TrailRecorder, draw_world
 from ..world.state import Worlds
+from ..world.trace import Trace
 from . import world_messages as msgs
 from .robot_io import RobotIO
 from .world_sim_params import read_parameters
@@ -69,13 +70,15 @@ class WorldSim(Node):
         self.mode, self.seed, self.max_iterations = p["mode"], p["seed"], p["max_iterations"]
         self.teleop = p["enemy"] == "teleop"
         self.exit_on_finish, self.out_dir = p["exit_on_finish"], p["out_dir"]
+        self.geometric, self.trace_path = p["perception"] == "geometric", p["trace_path"]
         self.camera = Camera(width=p["camera_width"], height=p["camera_height"], hfov=math.radians(p["camera_hfov"]))
         self.renderer = Renderer(load_palette(p["palette"] or None), self.camera,
                                  Effects(noise_sigma=p["image_noise"], seed=self.seed), p["camera_model"])
         self.clock = StepClock(self.mode, p["lockstep_timeout"], p["resend"], p["cmd_vel_timeout"],
                                p["startup_timeout"], p["time_limit"], time.monotonic())
         self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer, self.mode == "lockstep",
-                               p["camera_participants"], DT) for i in range(self.n)]
+                               p["camera_participants"] and not self.geometric, DT, blobs=self.geometric)
+                       for i in range(self.n)]
         self.p_status = self.create_publisher(WorldStatus, "/world_status", 10)
         self.p_clock = self.create_publisher(Clock, "/clock", 10)
         self.p_markers = self.create_publisher(MarkerArray, "/world_markers", 1)
@@ -101,11 +104,15 @@ class WorldSim(Node):
 
     # ------------------------------------------------------------------ world
     def _new_world(self) -> None:
+        # the robots decide in their nodes; this world's own team only sets its start (all
+        # FORAGER, as every team's) and is never stepped (apply_rules only)
         self.w = Worlds(self.spec, homogeneous_team(self.n), 1, seed=self.seed, max_iterations=self.max_iterations,
                         fov=self.camera.hfov, teleop_enemy=self.teleop)
         for i, it in self.stuck_at.items():
             self.w.H[0, i] = it
         self.trails = TrailRecorder(self.w)
+        self.trace = Trace.new(map=self.spec.name, robots=self.n, seed=self.seed, source="world_sim",
+                               perception="geometric" if self.geometric else "camera", mode=self.mode)
         for io in self.robots:
             io.reset()
         self.metrics = RunMetrics(self.n)
@@ -171,6 +178,8 @@ class WorldSim(Node):
         self.w.apply_rules(0)
         self.step_rate.tick()
         self.metrics.stepped(self.w, 0, missed)
+        if self.trace_path:
+            self.trace.record(self.w, 0)
         if self.iteration % 10 == 0:
             self.trails.sample()
         self._publish_iteration()
@@ -198,6 +207,9 @@ class WorldSim(Node):
         # start on it while this one publishes the small messages
         for io in targets:
             frame = msgs.camera_frame(io.name)
+            if self.geometric:      # the engine's own sensor: what its robot perceives, number for number
+                io.blobs.publish(msgs.geometric_blobs(w, 0, io.index, stamp, frame, self.camera))
+                continue
             io.info.publish(msgs.camera_info(info, stamp, frame))  # before its image: the detector reads it
             io.image.publish(bgr_to_image(render_robot_view(self.renderer, w, 0, io.index), stamp, frame))
         for io in targets:
@@ -266,6 +278,9 @@ class WorldSim(Node):
             self.trails.sample()
             draw_world(self.w, out / "run.png", trails=self.trails.trails())
             self.get_logger().info(f"wrote {out / 'summary.json'} and {out / 'run.png'}")
+        if self.trace_path:
+            self.trace.save(self.trace_path)
+            self.get_logger().info(f"wrote the trace of {len(self.trace)} iterations to {self.trace_path}")
         if self.exit_on_finish:
             rclpy.try_shutdown()
 

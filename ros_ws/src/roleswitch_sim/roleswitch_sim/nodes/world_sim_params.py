@@ -14,6 +14,7 @@ from ..vision.camera_model import preset
 from ..world.maps import MapError, load_map
 
 ENEMIES = ("scripted", "teleop")
+PERCEPTIONS = ("camera", "geometric")
 
 PARAMETERS = (   # name, default (its type is the parameter's), description
     ("map", "lab", "map name or YAML path"), ("robots", 2, "number of robots (/robot1..N)"),
@@ -33,6 +34,10 @@ PARAMETERS = (   # name, default (its type is the parameter's), description
     ("stuck_at", [""], "scripted hazards, e.g. ['robot2:300']: robot2 gets stuck at iteration 300"),
     ("out_dir", "", "write summary.json and run.png here when the run ends ('' = no files)"),
     ("camera_participants", True, "publish each robot's camera from its own DDS participant"),
+    ("perception", "camera", "camera: render each robot's images (blob_detector finds the poles) | geometric: "
+                             "publish each robot's blobs from the engine's own geometric sensor (no images)"),
+    ("trace_path", "", "write every iteration's world state here (.npz) when the run ends ('' = none), "
+                       "for `divergence compare`"),
 )
 
 
@@ -66,7 +71,7 @@ def read_parameters(node: Node) -> dict:
         raise SystemExit(f"{where} camera_model: {e}") from None
     if not 1 <= p["robots"] <= 50:
         raise SystemExit(f"{where} robots must be in 1..50, got {p['robots']}")
-    for name, allowed in (("mode", MODES), ("enemy", ENEMIES)):
+    for name, allowed in (("mode", MODES), ("enemy", ENEMIES), ("perception", PERCEPTIONS)):
         if p[name] not in allowed:
             raise SystemExit(f"{where} {name} must be one of {', '.join(allowed)}, got {p[name]!r}")
     for name in ("rate_hz", "lockstep_timeout", "resend", "cmd_vel_timeout", "startup_timeout"):

@@ -52,7 +52,7 @@ def world_iteration(world: WorldRows, tables: Tables, scratch: Scratch, wp: np.n
         ri[R_ITER] = it
         perceive(i, world, tables, scratch, wp, prm, k_hi, reach)
         if not frozen:
-            robot_step(ri, P[i], Q[i], V[i], prm, S, 1 + i)     # consumes last iteration's event flags
+            robot_step(ri, P[i], Q[i], V[i], prm, S, 1 + i, 1 + 2 * R.shape[0] + i)   # consumes last iteration's events
         ri[R_EV_DELIVERED] = 0.0
         ri[R_EV_FIXED] = 0.0
         ri[R_EV_REPAIRED] = 0.0

@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from roleswitch_robot.core.params import RobotParams
 from roleswitch_robot.files import read_yaml
 
 MAPS_DIR = Path(__file__).resolve().parent.parent / "maps"
@@ -68,6 +69,12 @@ class MapSpec:
     dead_pole: bool              # lab: the operator places a "dead robot" pole instead of hazards
     dead_pole_x: float           # [m] where the operator's pole stands when placed
     dead_pole_y: float
+    robot: tuple[tuple[str, float], ...] = ()   # the map's robot: RobotParams fields that differ from the defaults
+
+    def robot_params(self) -> RobotParams:
+        """The robots of this map (engine and node graph alike): RobotParams with the map's
+        `robot:` section applied."""
+        return RobotParams().replace(**dict(self.robot))
 
     @property
     def mines_total(self) -> int:
@@ -80,7 +87,7 @@ _TOP = {
     "name": (str, REQUIRED), "description": (str, ""),
     "arena": (dict, REQUIRED), "base": (dict, REQUIRED), "start": (dict, REQUIRED),
     "patches": (list, REQUIRED), "obstacles": (list, []), "hazards": (dict, REQUIRED),
-    "enemy": (dict, REQUIRED), "sensing": (dict, {}), "dead_pole": (dict, {}),
+    "enemy": (dict, REQUIRED), "sensing": (dict, {}), "dead_pole": (dict, {}), "robot": (dict, {}),
 }
 _SECTIONS = {
     "arena": {"width": (float, REQUIRED), "height": (float, REQUIRED)},
@@ -168,6 +175,7 @@ def parse_map(data: Any, src: str = "<map>") -> MapSpec:
     if sec["dead_pole"]["enabled"]:
         inside("dead_pole", sec["dead_pole"]["x"], sec["dead_pole"]["y"])
 
+    robot = _robot_section(src, top["robot"])
     patches = []
     for i, raw in enumerate(top["patches"]):
         p = _section(src, f"patches[{i}]", raw, _SECTIONS["patch"])
@@ -201,7 +209,25 @@ def parse_map(data: Any, src: str = "<map>") -> MapSpec:
         enemy_speed=e["speed"], enemy_wait=e["wait"], enemy_first_wait=e["first_wait"],
         intercept_radius=e["intercept_radius"], kill_radius=e["kill_radius"],
         sense_range=sec["sensing"]["range"], mine_sense_range=sec["sensing"]["mine_range"],
-        dead_pole=sec["dead_pole"]["enabled"], dead_pole_x=sec["dead_pole"]["x"], dead_pole_y=sec["dead_pole"]["y"])
+        dead_pole=sec["dead_pole"]["enabled"], dead_pole_x=sec["dead_pole"]["x"], dead_pole_y=sec["dead_pole"]["y"],
+        robot=robot)
+
+
+def _robot_section(src: str, raw: Any) -> tuple[tuple[str, float], ...]:
+    """`robot:` - RobotParams fields (numbers) for this map's robots, checked by RobotParams."""
+    if not isinstance(raw, dict):
+        raise _fail(src, "robot", f"expected a mapping of robot parameters, got {raw!r}")
+    known = {f.name for f in dataclasses.fields(RobotParams)}
+    out = []
+    for key, v in raw.items():
+        if key not in known:
+            raise _fail(src, f"robot.{key}", f"unknown robot parameter (known: {', '.join(sorted(known))})")
+        out.append((key, _value(src, f"robot.{key}", v, float)))
+    try:
+        RobotParams().replace(**dict(out)).array()
+    except ValueError as e:
+        raise _fail(src, "robot", str(e)) from None
+    return tuple(out)
 
 
 def load_map(name_or_path: str | Path) -> MapSpec:

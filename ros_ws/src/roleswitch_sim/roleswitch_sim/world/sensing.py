@@ -32,6 +32,7 @@ from roleswitch_robot.core.percept import (
     fold_obstacle,
 )
 from roleswitch_robot.core.robot import cache_heading
+from roleswitch_robot.core.sonar import echo_of_point, sonar_point
 from roleswitch_robot.core.status import ALIVE
 
 from .geometry import far_occluded, line_of_sight_table, near_obstacles, near_reach, near_table, occluded, ray_circle
@@ -326,10 +327,14 @@ def perceive(i: int, world: WorldRows, tables: Tables, scratch: Scratch, wp: np.
     for j in range(nb):
         fold_blob(pi, int(blobs[B_KIND, j]), blobs[B_X, j], blobs[B_Y, j], blobs[B_RANGE, j], blobs[B_ID, j], prm)
     if wp[WP_SONAR_PERCEPT] > 0.0:
+        # as the behaviour node reads a driver's cloud: float32 points, back to echoes
         sonar_ranges(i, R, obstacles, wp, sonar)
+        rad, sonar_reach = wp[WP_ROBOT_RADIUS], wp[WP_SONAR_RANGE]
         for j in range(sonar.shape[0]):
-            if sonar[j] < wp[WP_SONAR_RANGE]:
-                add_obstacle(pi, SONAR_ANGLES[j], sonar[j], prm)
+            x, y = sonar_point(SONAR_ANGLES[j], sonar[j], rad)
+            echo, bearing, dist = echo_of_point(x, y, rad, sonar_reach)
+            if echo:
+                add_obstacle(pi, bearing, dist, prm)
     else:
         no = sense_obstacles(i, R, near, n0, n1, wp, c, s, echoes)
         for j in range(no):

@@ -17,7 +17,8 @@ Glossary of the arrays (B worlds, N robots; the index constants name every colum
     W  (B, N_W)          per-world scalars: iteration, done, result, counters, enemy, pole (W_*)
     H  (B, N)            the iteration of each robot's next terrain hazard
     E  (B, N, N_EV)      events of each world's last iteration (core.events, EV_*)
-    S  (B, 2N + 1)       random stream states (uint64): 0 the world's, 1 + i robot i's, 1 + N + i slot i's hazards
+    S  (B, 3N + 1)       random stream states (uint64): 0 the world's, 1 + i robot i's (Q init, wander),
+                         1 + N + i slot i's hazards, 1 + 2N + i robot i's learner (exploration)
     wp (N_WP,)           world parameters of the map (WP_*); obstacles (n, 3): x, y, radius
     params (B, N, N_PARAMS) each robot's parameters (core.params, P_*)
 
@@ -140,7 +141,7 @@ from .layout import (
 )
 from .maps import MapSpec
 from .rules import hazard_delay, hazard_stream, world_rules
-from .sensing import SONAR_ANGLES, sonar_ranges
+from .sensing import B_ID, B_KIND, B_RANGE, B_X, B_Y, BLOB_ROWS, SONAR_ANGLES, sense_blobs, sonar_ranges
 
 HAZARD_STREAM0 = 512        # the key of slot 0's hazard stream in an episode (teams up to 511 robots)
 LAYOUT_STREAM = 1023        # the key of an episode's mine-layout stream
@@ -199,7 +200,7 @@ class Worlds:
     """
 
     def __init__(self, spec: MapSpec, team: Team, n_worlds: int, seed: int,
-                 params: RobotParams | Sequence[RobotParams] = RobotParams(),
+                 params: RobotParams | Sequence[RobotParams] | None = None,
                  world_ids: Sequence[int] | None = None, max_iterations: int = MAX_ITERATIONS,
                  fov: float = 2 * math.pi, sonar_percept: bool = False, teleop_enemy: bool = False) -> None:
         if n_worlds < 1:
@@ -211,6 +212,7 @@ class Worlds:
         self.world_ids = np.arange(n_worlds) if world_ids is None else np.asarray(world_ids, dtype=np.int64)
         if len(self.world_ids) != n_worlds:
             raise ValueError("world_ids must have one id per world")
+        params = spec.robot_params() if params is None else params     # the map's robot by default
         plist = [params] * n_worlds if isinstance(params, RobotParams) else list(params)
         if len(plist) != n_worlds:
             raise ValueError(f"need one RobotParams per world ({n_worlds}), got {len(plist)}")
@@ -232,11 +234,13 @@ class Worlds:
         self.H = np.zeros((B, N))
         self.E = np.zeros((B, N, N_EV))   # events of the last iteration
         # streams (core.rng), keyed by (seed, world id): 0 the world's (enemy), 1 + i robot i's
-        # (Q init, wander, exploration), 1 + N + i slot i's terrain hazards. At each reset
+        # (Q init, wander), 1 + N + i slot i's terrain hazards, 1 + 2N + i robot i's learner
+        # (exploration; rng.learner_key, as the role_selector node draws). At each reset
         # the world's and the hazard streams restart from (seed, world id, episode), and the
         # mines are drawn from the episode's layout stream: a world's mines, hazard intervals
         # and enemy do not depend on the team or on earlier trials (paired comparisons).
-        self.S = np.stack([_rng.stream_states(seed, [int(w) * 1024 + s for s in range(2 * N + 1)])
+        self.S = np.stack([_rng.stream_states(seed, [int(w) * 1024 + s for s in range(2 * N + 1)]
+                                              + [_rng.learner_key(int(w), i) for i in range(N)])
                            for w in self.world_ids])
         for b in range(B):
             for i in range(N):
@@ -407,11 +411,6 @@ class Worlds:
         w = self.W[b]
         return bool(w[W_DEAD_POLE] > 0.0), float(w[W_POLE_X]), float(w[W_POLE_Y])
 
-    def state_rows(self, b: int = 0) -> tuple[np.ndarray, ...]:
-        """World b's state as digested per iteration by world_sim (robots, world scalars
-        up to N_W_HASHED, mines, markers): equal rows, equal world."""
-        return self.R[b], self.W[b, :N_W_HASHED], self.M[b], self.K[b]
-
     # ------------------------------------------------------------------ named writes
     def set_dead_pole(self, b: int, present: bool, x: float, y: float) -> None:
         self.W[b, W_DEAD_POLE] = 1.0 if present else 0.0
@@ -430,6 +429,13 @@ class Worlds:
         r[R_MARKER_CMD] = MARKER_NONE
         if marker is not None:
             r[R_MARKER_CMD], r[R_MARKER_X], r[R_MARKER_Y], r[R_MARKER_ID] = marker
+
+    def set_q_table(self, b: int, i: int, q: np.ndarray) -> None:
+        """Robot i of world b plays from table q (48 x 3; a loaded policy)."""
+        q = np.asarray(q, dtype=np.float64)
+        if q.shape != self.Q.shape[2:]:
+            raise ValueError(f"a Q-table has shape {self.Q.shape[2:]}, got {q.shape}")
+        self.Q[b, i] = q
 
     def set_enemy(self, speed: float | None = None, seen_range: float | None = None) -> None:
         """Change the enemy of every world (the enemy study): its speed [m/s] and the range
@@ -481,6 +487,14 @@ class Worlds:
         return out
 
     sonar_angles = SONAR_ANGLES
+
+    def blobs_seen(self, b: int, i: int) -> np.ndarray:
+        """(n, 5) robot i's geometric blob list in world b, in the engine's order: kind,
+        forward, left [m, robot frame], range [m], object id — what the engine's robot
+        perceives (world_sim's geometric perception publishes it as the robot's blobs)."""
+        buf = np.empty((BLOB_ROWS, self.N + self.K.shape[1] + self.n_mines + 4))
+        n = sense_blobs(i, self.R[b], self.M[b], self.K[b], self.W[b], self.obstacles, self.wp, buf)
+        return buf[[B_KIND, B_X, B_Y, B_RANGE, B_ID], :n].T.copy()
 
     def near_tables(self) -> tuple[np.ndarray, np.ndarray]:
         """Fresh near-obstacle tables for one world's robots (geometry.new_near_tables)."""

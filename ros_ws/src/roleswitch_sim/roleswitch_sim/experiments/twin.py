@@ -1,0 +1,140 @@
+"""The engine's twin of a node-graph run, and where two runs part.
+
+`scripts/sim.sh --map M --robots N --seed S --controller C [--policy DIR] [--learning L]
+--mode lockstep --perception geometric` runs, on the node graph, world 0 of seed S with
+the map's robots. `twin_worlds` builds that world in the engine as the graph's robots
+see it — the camera's field of view, avoidance from the 16 sonars (the behaviour node
+reads world_sim's sonar clouds), the same controllers, tables and parameters — and
+`run_twin` steps it, recording the world state after every iteration (world.trace). The
+two traces must be equal row by row; `compare` says where they are not.
+
+    python -m roleswitch_sim.experiments.twin engine --map lab --robots 2 --seed 1 \\
+        --policy policies --learning false --out engine.npz
+    python -m roleswitch_sim.experiments.twin compare engine.npz sim_out/trace.npz
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import math
+import sys
+from pathlib import Path
+
+from roleswitch_robot.core.params import RobotParams
+from roleswitch_robot.core.policy import PolicyError, load_policy
+from roleswitch_robot.core.roles import ROLES
+from roleswitch_robot.core.teams import Team, fixed_team, homogeneous_team, qlearn_team
+from roleswitch_robot.vision import Camera
+
+from ..world.maps import MapError, load_map
+from ..world.state import Worlds
+from ..world.trace import Trace, TraceError, first_divergence
+
+CONTROLLERS = ("qlearn", "handcoded", "fixed")
+CAMERA_HFOV = Camera().hfov      # world_sim's default camera_hfov
+
+
+def team_of(controller: str, robots: int) -> Team:
+    if controller == "qlearn":
+        return qlearn_team(robots)
+    if controller == "handcoded":
+        return homogeneous_team(robots)
+    if controller == "fixed":
+        return fixed_team(robots, 0, 0)
+    raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}, got {controller!r}")
+
+
+def policy_file(policy: str, map_name: str, i: int) -> Path:
+    """sim.sh's rule: DIR/<map>_robot<N>.yaml, or PREFIX_robot<N>.yaml."""
+    p = Path(policy)
+    return p / f"{map_name}_robot{i + 1}.yaml" if p.is_dir() else Path(f"{policy}_robot{i + 1}.yaml")
+
+
+def twin_worlds(map_name: str, robots: int, seed: int, controller: str = "qlearn", policy: str | None = None,
+                learning: bool = True, max_iterations: int = 1_000_000, hfov: float = CAMERA_HFOV,
+                params: RobotParams | None = None) -> Worlds:
+    """World 0 of `seed` with the graph's robots (see the module doc). params: the robots'
+    parameters (default: the map's robot, as sim.sh gives the nodes)."""
+    spec = load_map(map_name)
+    p = (params or spec.robot_params()).replace(learning=1.0 if learning else 0.0)
+    w = Worlds(spec, team_of(controller, robots), 1, seed=seed, params=p, max_iterations=max_iterations,
+               fov=hfov, sonar_percept=True)
+    if policy and controller == "qlearn":
+        for i in range(robots):
+            f = policy_file(policy, spec.name, i)
+            if f.exists():                  # sim.sh: no file for robot N -> a fresh table
+                w.set_q_table(0, i, load_policy(f)[0])
+    return w
+
+
+def run_twin(w: Worlds, trace: Trace | None = None) -> str:
+    """Step world 0 to its end one iteration at a time; returns the run's state digest (the
+    one world_sim's summary.json gives)."""
+    digest = hashlib.blake2b(digest_size=12)
+    while not w.done[0]:
+        w.step(1)
+        d = trace.record(w, 0) if trace is not None else _digest(w)
+        digest.update(bytes.fromhex(d))
+    return digest.hexdigest()
+
+
+def _digest(w: Worlds) -> str:
+    from ..world.trace import digest_of, world_rows
+    return digest_of(world_rows(w, 0))
+
+
+def _engine(a: argparse.Namespace) -> int:
+    try:
+        w = twin_worlds(a.map, a.robots, a.seed, a.controller, a.policy, a.learning == "true", a.max_iterations,
+                        math.radians(a.camera_hfov))
+    except (MapError, PolicyError, ValueError) as e:
+        print(f"twin: {e}", file=sys.stderr)
+        return 2
+    trace = Trace.new(map=w.spec.name, robots=w.N, seed=a.seed, source="engine", controller=a.controller)
+    digest = run_twin(w, trace)
+    if a.out:
+        trace.save(a.out)
+    shares = w.role_time(0) / w.role_time(0).sum(axis=1, keepdims=True).clip(min=1)
+    print(f"engine: {w.spec.name}, {w.N} robots, seed {a.seed}: {w.end_reason(0)} after {int(w.iteration[0])} "
+          f"iterations, {w.counters(0)['mines_delivered']}/{w.n_mines} mines, state_digest {digest}")
+    for i, row in enumerate(shares):
+        print(f"  robot{i + 1}: " + ", ".join(f"{ROLES[j]} {100 * v:.0f} %" for j, v in enumerate(row)))
+    return 0
+
+
+def _compare(a: argparse.Namespace) -> int:
+    try:
+        ta, tb = Trace.load(a.a), Trace.load(a.b)
+    except TraceError as e:
+        print(f"twin: {e}", file=sys.stderr)
+        return 2
+    d = first_divergence(ta, tb)
+    if d is None:
+        print(f"equal: {len(ta)} iterations, bit for bit ({a.a} = {a.b})")
+        return 0
+    print(f"{a.a} and {a.b} {d}")
+    return 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="twin", description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    e = sub.add_parser("engine", help="run the engine's twin of a sim.sh run and write its trace")
+    e.add_argument("--map", default="lab")
+    e.add_argument("--robots", type=int, default=2)
+    e.add_argument("--seed", type=int, default=1)
+    e.add_argument("--controller", choices=CONTROLLERS, default="qlearn")
+    e.add_argument("--policy", default=None, help="as sim.sh's --policy (DIR or FILE_PREFIX)")
+    e.add_argument("--learning", choices=("true", "false"), default="true")
+    e.add_argument("--max-iterations", type=int, default=1_000_000)
+    e.add_argument("--camera-hfov", type=float, default=math.degrees(CAMERA_HFOV), help="[deg] world_sim's")
+    e.add_argument("--out", default="", help="trace file (.npz)")
+    c = sub.add_parser("compare", help="where two traces part (exit 1), or that they are equal (exit 0)")
+    c.add_argument("a")
+    c.add_argument("b")
+    a = ap.parse_args(argv)
+    return _engine(a) if a.cmd == "engine" else _compare(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
