@@ -27,6 +27,7 @@ from roleswitch_robot.files import atomic_path
 from ..world.maps import MapError, load_map
 from . import claims, grid, report
 from .runner import RunStore, ensure_engine, execute, local_pool, task_hash
+from .task import SENSORS
 
 SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "enemy", "curves", "policy", "all", "report")
 FULL = {"worlds": 30, "training_trials": 30}
@@ -78,6 +79,9 @@ def parser() -> argparse.ArgumentParser:
                     help=f"trials a Q-learning team trains before its evaluated run (default "
                          f"{FULL['training_trials']}, quick {QUICK['training_trials']})")
     ap.add_argument("--seed", type=int, default=2003)
+    ap.add_argument("--sensor", choices=SENSORS, default="all_round",
+                    help="policy: the robots' sensor in training (camera: the node graph's field of view and "
+                         "sonars; default all_round, the paper's simulations)")
     ap.add_argument("--out", default="results", help="output directory (resumes if it holds runs)")
     ap.add_argument("--workers", type=_positive("--workers"), default=os.cpu_count() or 1,
                     help="local worker processes (default: all cores)")
@@ -130,9 +134,9 @@ def run_policy(plan: grid.Plan, maps: tuple[str, ...], store: RunStore, out: Pat
     from roleswitch_robot.core.policy import load_policy
 
     from .policies import choose_pair, format_share_table, share_table, write_policies
-    from .task import run_task
+    from .task import run_task, sensor_provenance
     texts = []
-    for task in grid.policy_tasks(plan, maps):
+    for task in grid.policy_tasks(plan, maps, a.sensor):
         if task.training_trials == 0:           # the random-table baseline: rows only
             _run([task], store, a, f"policy baseline ({task.map})")
             continue
@@ -153,6 +157,7 @@ def run_policy(plan: grid.Plan, maps: tuple[str, ...], store: RunStore, out: Pat
                     "discount": 0.8, "reward_fn": task.reward_fn,
                     "command": f"experiments policy --maps {task.map} --training-trials {task.training_trials} "
                                f"--seed {task.seed}",
+                    **sensor_provenance(task.sensor),
                     "greedy_iterations": greedy["iterations"], "greedy_role_shares": greedy["role_shares"],
                     "visited_states": [v.count("1") for v in greedy["visited"]]} | evidence
             for f in write_policies(pol_dir, task.map, qs, prov):
@@ -219,7 +224,7 @@ def main(argv: list[str] | None = None) -> int:
                 pmaps = _maps(a.maps, ("lab", "map1")) if a.command == "policy" else ("lab", maps[0])
                 pol_dir = Path(a.policies) if a.policies else out / "policies"
                 pplan = dataclasses.replace(plan, maps=pmaps)
-                planned |= {task_hash(t) for t in grid.policy_tasks(pplan, pmaps)}
+                planned |= {task_hash(t) for t in grid.policy_tasks(pplan, pmaps, a.sensor)}
                 policy_text = run_policy(pplan, pmaps, store, out, pol_dir, a)
             print(f"experiments: {cmd}{' + tuned' if cmd == 'tune' and a.command == 'all' else ''} done at "
                   f"{time.perf_counter() - t0:.0f} s", flush=True)

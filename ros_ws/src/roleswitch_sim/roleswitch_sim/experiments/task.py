@@ -37,6 +37,30 @@ TEAM_NAMES = ("het_3_1_2", "het_2_2_2", "homogeneous", "qlearn", "qlearn_tuned")
 LEARNING_TEAMS = ("qlearn", "qlearn_tuned")
 EVALUATION_EPISODE = 0          # the episode every team is evaluated on (training uses 1..T)
 TUNING_FIRST_WORLD = 100_000    # tuning's worlds: ids from here (the comparisons use 0, 1, ...)
+# The robots' sensor: all_round = MissionLab's (poles seen all round, obstacles from their
+# nearest points; the paper's simulations); camera = the node graph's robot (the camera's
+# field of view, obstacles from the 16 sonars: the engine's twin of world_sim).
+SENSORS = ("all_round", "camera")
+
+
+def sensor_config(sensor: str) -> dict:
+    """Worlds keyword arguments (fov, sonar_percept) of a sensor, and what a policy's
+    provenance records of it."""
+    import math
+
+    from roleswitch_robot.vision import Camera
+    if sensor == "all_round":
+        return {"fov": 2 * math.pi, "sonar_percept": False}
+    if sensor == "camera":
+        return {"fov": Camera().hfov, "sonar_percept": True}
+    raise ValueError(f"unknown sensor {sensor!r}; expected one of {', '.join(SENSORS)}")
+
+
+def sensor_provenance(sensor: str) -> dict:
+    import math
+    c = sensor_config(sensor)
+    return {"sensor": sensor, "sensor_fov_deg": round(math.degrees(c["fov"]), 3),
+            "obstacles_from": "sonar" if c["sonar_percept"] else "nearest points"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -58,6 +82,7 @@ class Task:
     first_world: int = 0              # world ids first_world .. first_world + trials - 1
     enemy_speed: float | None = None  # [m/s] the enemy study; None = the map's
     enemy_seen_range: float | None = None   # [m] range at which the enemy is seen; None = the map's
+    sensor: str = "all_round"         # SENSORS: what the robots perceive with (the §7 pair may train with "camera")
 
     @property
     def learning(self) -> bool:
@@ -192,7 +217,7 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
     spec = load_map(task.map)
     worlds = Worlds(spec, task.make_team(), task.trials, seed=task.stream_seed(),
                     params=task.robot_params(), max_iterations=task.max_iterations,
-                    world_ids=range(task.first_world, task.first_world + task.trials))
+                    world_ids=range(task.first_world, task.first_world + task.trials), **sensor_config(task.sensor))
     worlds.set_enemy(task.enemy_speed, task.enemy_seen_range)
     training = task.training_trials if task.learning else 0
     initial_q = worlds.Q.copy()

@@ -83,7 +83,6 @@ from .layout import (
     N_EV,
     N_SONAR,
     N_W,
-    N_W_HASHED,
     N_WP,
     W_CLEARED,
     W_DEAD_POLE,
