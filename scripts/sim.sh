@@ -6,7 +6,8 @@
 #                  [--mode lockstep|realtime] [--rate 10] [--seed 1] [--enemy scripted|teleop]
 #                  [--out DIR] [--record FILE.mcap] [--time-limit S] [--max-iterations N]
 #                  [--exit-on-finish] [--composed] [--perception camera|geometric]
-#                  [--controller qlearn|handcoded|fixed] [--trace FILE.npz]
+#                  [--controller qlearn|handcoded|fixed] [--trace FILE.npz] [--lockstep-timeout S]
+#                  [--camera-model NAME]
 #
 # --composed runs each robot's four nodes in one process (roleswitch_robot robot_stack):
 # the same nodes and topics, 1 + N processes instead of 1 + 4N (6 robots on 2 cores).
@@ -16,13 +17,17 @@
 #   engine's run of the same world, bit for bit (`divergence compare` checks a --trace).
 # --controller: who picks the roles (qlearn: each robot's Q-learner; handcoded: the
 #   paper's homogeneous switcher; fixed: FORAGER).
+# --camera-model NAME: render through a real camera's degradations (e.g. real_camera;
+#   roleswitch_sim.vision.camera_model.WORST).
+# --lockstep-timeout: step without a robot's answer after this long (0.5 s; a loaded
+#   machine may need more to keep a run reproducible: its summary counts the timeouts).
 # The robots get the map's robot parameters (`roleswitch_sim robot_params`: the engine's
 # robot for that map) over robot.yaml. Logs go to OUT/logs (default OUT: sim_out).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MAP=lab; ROBOTS=2; POLICY=none; LEARNING=true; MODE=lockstep; RATE=10; SEED=1; ENEMY=scripted
 OUT=sim_out; RECORD=""; TIME_LIMIT=0; MAX_ITERATIONS=1000000; EXIT_ON_FINISH=false; COMPOSED=false
-PERCEPTION=camera; CONTROLLER=qlearn; TRACE=""
+PERCEPTION=camera; CONTROLLER=qlearn; TRACE=""; LOCKSTEP_TIMEOUT=0.5; CAMERA_MODEL=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --map) MAP="$2"; shift 2 ;;
@@ -42,7 +47,9 @@ while [ $# -gt 0 ]; do
     --perception) PERCEPTION="$2"; shift 2 ;;
     --controller) CONTROLLER="$2"; shift 2 ;;
     --trace) TRACE="$2"; shift 2 ;;
-    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
+    --lockstep-timeout) LOCKSTEP_TIMEOUT="$2"; shift 2 ;;
+    --camera-model) CAMERA_MODEL="$2"; shift 2 ;;
+    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
     *) echo "sim.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -80,7 +87,8 @@ trap 'stop_all; echo "sim.sh: stopped (interrupted)"; exit 130' INT TERM   # Ctr
 
 SIM_ARGS=(-p "map:=$MAP" -p "robots:=$ROBOTS" -p "mode:=$MODE" -p "rate_hz:=$RATE" -p "seed:=$SEED"
           -p "enemy:=$ENEMY" -p "time_limit:=$TIME_LIMIT" -p "max_iterations:=$MAX_ITERATIONS" -p "exit_on_finish:=$EXIT_ON_FINISH" -p "out_dir:=$OUT"
-          -p "perception:=$PERCEPTION" -p "trace_path:=$TRACE")
+          -p "perception:=$PERCEPTION" -p "trace_path:=$TRACE" -p "lockstep_timeout:=$LOCKSTEP_TIMEOUT"
+          -p "camera_model:=$CAMERA_MODEL")
 start world_sim "${RUN[@]}" roleswitch_sim world_sim --ros-args "${SIM_ARGS[@]}"
 SIM_PID="${PIDS[0]}"
 if [ -n "$RECORD" ]; then

@@ -83,7 +83,8 @@ def test_robot_sh_on_stand_in_drivers_with_a_degraded_camera(rclpy_context, tmp_
     roles: list[Role] = []
     cmds: list[tuple[float, float, float]] = []
     node.create_subscription(Triggers, "/robot1/triggers", triggers.append, 10)
-    node.create_subscription(Role, "/robot1/role", roles.append, 10)
+    from roleswitch_robot.nodes.convert import ROLE_QOS
+    node.create_subscription(Role, "/robot1/role", roles.append, ROLE_QOS)   # late match: still the first one
     node.create_subscription(Twist, "/robot1/cmd_vel", lambda m: cmds.append((time.monotonic(), m.linear.x, m.angular.z)), 50)
 
     def spin(seconds: float, until=None) -> bool:
@@ -115,23 +116,28 @@ def test_robot_sh_on_stand_in_drivers_with_a_degraded_camera(rclpy_context, tmp_
         spin(2)
         far = triggers[-15:]
         assert sum(t.detect_enemy and not t.is_invasion for t in far) >= 14, [(t.detect_enemy, t.is_invasion) for t in far]
-        # every decision is the loaded policy's greedy choice (learning off): the role chosen
-        # when the learner is consulted is the argmax of the state (triggers, role held until
-        # then); between consultations the role is held
+        # every decision, the first included, is the loaded policy's greedy choice (learning
+        # off): the role chosen when the learner is consulted is the argmax of the state it
+        # was consulted in (the triggers and the role held until then: FORAGER, the start
+        # role, for the first); between consultations the role is held
         q, _ = load_policy(POLICY)
         assert roles, "no role published"
+        assert roles[0].reason == "start", [(r.role_name, r.reason) for r in roles[:5]]
         consulted = 0
-        for prev, r in zip(roles, roles[1:]):
+        held = "FORAGER"
+        for r in roles:
             assert not r.explored, r
-            if prev.role_name not in ROLES or r.role_name not in ROLES:
+            if r.role_name not in ROLES:
                 continue
             if r.reason:
                 consulted += 1
-                before = parse_state(r.state_name.split("/")[0] + "/" + prev.role_name)
-                assert r.role == int(np.argmax(q[before])), (r.state_name, prev.role_name, r.role, r.reason)
+                s = parse_state(r.state_name)
+                assert r.state_name.endswith("/" + held), (r.state_name, held)
+                assert r.role == int(np.argmax(q[s])), (r.state_name, r.role_name, r.reason)
             else:
-                assert r.role == prev.role, (prev.role_name, r.role_name)
-        assert consulted >= 1, [(r.role_name, r.reason) for r in roles[:20]]
+                assert r.role_name == held, (held, r.role_name)
+            held = r.role_name
+        assert consulted >= 3, [(r.role_name, r.reason, r.state_name) for r in roles if r.reason]
         # cmd_vel flows at >= 10 Hz
         t1 = time.monotonic()
         rate = sum(1 for t, _, _ in cmds if t > t1 - 3.0) / 3.0

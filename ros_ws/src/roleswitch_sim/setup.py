@@ -23,6 +23,8 @@ setup(
             "sim_info = roleswitch_sim.nodes.sim_info:main",
             "world_sim = roleswitch_sim.nodes.world_sim:main",
             "robot_params = roleswitch_sim.nodes.robot_params:main",
+            "transfer = roleswitch_sim.experiments.transfer:main",
+            "twin = roleswitch_sim.experiments.twin:main",
             "recorder = roleswitch_sim.nodes.recorder:main",
             "operator = roleswitch_sim.nodes.operator:main",
             "bench = roleswitch_sim.bench:main",

@@ -59,6 +59,7 @@ from ..core.percept import add_obstacle, fold_blobs, new_percept
 from ..core.robot import begin_step, behave, update_memory
 from ..core.roles import FORAGER, MECHANIC, N_ROLES, ROLES
 from ..core.states import N_STATES
+from ..core.status import ALIVE
 from ..core.teams import FIXED
 from .convert import (
     EVENTS_QOS,
@@ -254,8 +255,8 @@ class Behaviour(Node):
             m.marker_id = max(0, int(r[R_MARKER_ID]))
             self.p_marker.publish(m)
             s.marker_requests.append(m)
-        s.role_name = ROLES[int(r[R_ROLE])] if r[R_STATUS] == 0.0 else "NONE"
-        s.role = int(r[R_ROLE]) if r[R_STATUS] == 0.0 else Role.NONE
+        s.role_name = ROLES[int(r[R_ROLE])] if r[R_STATUS] == ALIVE else "NONE"
+        s.role = int(r[R_ROLE]) if r[R_STATUS] == ALIVE else Role.NONE
         s.fsa_state = FSA_NAMES[int(r[R_FSA])]
         s.holding_mine = bool(r[R_HOLDING] > 0.0)
         s.base_known = bool(r[R_BASE_KNOWN] > 0.0)

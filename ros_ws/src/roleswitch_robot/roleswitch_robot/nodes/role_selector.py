@@ -10,6 +10,7 @@ iteration k once its triggers, status and events are all in — a reproducible r
 """
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -38,7 +39,9 @@ from ..core.policy import PolicyError, load_policy, save_policy
 from ..core.robot import select_role_bits
 from ..core.roles import N_ROLES, ROLES, role_index
 from ..core.states import N_STATES, state_index, state_name
+from ..core.status import ALIVE
 from ..core.teams import FIXED, HANDCODED, QLEARN
+from ..vision.camera import Camera
 from .convert import ROLE_QOS, apply_reward_event, iteration_of
 from .diagnostics import OK, WARN, publish_diagnostics
 from .spin import core_params, param_descriptor, run_node, typed_param
@@ -75,6 +78,8 @@ class RoleSelector(Node):
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
         self.declare_parameter("save_path", "", d(description="save the table here on request and at shutdown"))
         self.declare_parameter("dt", defaults.dt, d(description="[s] per world iteration (stamps -> iterations)"))
+        self.declare_parameter("camera_hfov", math.degrees(Camera().hfov),
+                               d(description="[deg] the camera's field of view (a policy trained otherwise: warned)"))
         self.declare_parameter("lockstep", False, d(description="simulation: decide on the triggers, status and events "
                                                                 "stamped with the same iteration"))
         ctrl = typed_param(self, "controller", str).lower()
@@ -104,6 +109,7 @@ class RoleSelector(Node):
             except PolicyError as e:
                 raise SystemExit(f"role_selector: {e}") from None
             self.get_logger().info(f"policy {policy} loaded ({'learning' if typed_param(self, 'learning', bool) else 'frozen, greedy'})")
+            self._check_sensor(policy, typed_param(self, "camera_hfov", float))
         else:
             ql.init_q(self.q, self.params, self.states, 0)
         self.last_key: tuple[int, int] | None = None
@@ -121,6 +127,16 @@ class RoleSelector(Node):
         self.trial = typed_param(self, "trial", int)
         self.add_on_set_parameters_callback(self._set_live)
         publish_diagnostics(self, self._diagnostics)
+
+    def _check_sensor(self, policy: str, hfov_deg: float) -> None:
+        """Warn when the policy was trained with another sensor than this robot's camera."""
+        fov = self.provenance.get("sensor_fov_deg")
+        if fov is None:
+            self.get_logger().warning(f"policy {policy} does not say which sensor it was trained with (older than "
+                                      "sensor provenance: the paper's all-round sensor)")
+        elif abs(float(fov) - hfov_deg) > 0.5:
+            self.get_logger().warning(f"policy {policy} was trained with a {float(fov):g} deg sensor "
+                                      f"({self.provenance.get('sensor', '?')}); this robot's camera sees {hfov_deg:g} deg")
 
     def _set_live(self, params) -> SetParametersResult:
         """learning and exploration_rate while running (every other parameter is read-only)."""
@@ -148,7 +164,7 @@ class RoleSelector(Node):
         return level, message, {"triggers_age_s": age if age < 1e9 else -1.0,
                                 "decisions": int(self.r[R_QL_DECISIONS]), "explored": int(self.r[R_QL_EXPLORED]),
                                 "role": ROLES[int(self.r[R_ROLE])] if self.r[R_ROLE] < len(ROLES) else "NONE",
-                                "alive": bool(self.r[R_STATUS] == 0.0)}
+                                "alive": bool(self.r[R_STATUS] == ALIVE)}
 
     def _iteration_ready(self, key, b: dict) -> None:
         self._status(b[STATUS])
@@ -166,7 +182,7 @@ class RoleSelector(Node):
     def _event(self, msg: BehaviourEvent) -> None:
         if msg.event == BehaviourEvent.REPAIRED:
             ql.restart(self.r)          # as in the engine: a repaired robot starts deciding afresh
-            self.r[R_STATUS] = 0.0
+            self.r[R_STATUS] = ALIVE
         elif msg.event in (BehaviourEvent.KILLED, BehaviourEvent.STUCK):
             self.r[R_STATUS] = 1.0
         else:
@@ -183,19 +199,21 @@ class RoleSelector(Node):
         out.iteration = max(0, iteration_of(msg.header.stamp, self.dt))
         self.last_triggers_wall = time.monotonic()
         bits = trigger_bits(msg)
-        if self.r[R_STATUS] != 0.0:
+        if self.r[R_STATUS] != ALIVE:       # as the engine's dead robot: no decision, its events dropped
+            self.r[R_EV_DELIVERED] = self.r[R_EV_FIXED] = 0.0
             out.role, out.role_name, out.reason = Role.NONE, "NONE", "dead"
             self.last_role = out
             self.pub.publish(out)
             return
         explored = self.r[R_QL_EXPLORED]
         decisions_before = self.r[R_QL_DECISIONS]
+        held = int(self.r[R_ROLE])          # the state the learner is consulted in: (triggers, role held)
         role = int(select_role_bits(self.r, self.q, self.params, self.states, LEARNER_STREAM, bits))
         self.r[R_EV_DELIVERED] = 0.0
         self.r[R_EV_FIXED] = 0.0
         self.r[R_ROLE] = role
         out.role, out.role_name = role, ROLES[role]
-        out.state_name = state_name(state_index(bits, role))
+        out.state_name = state_name(state_index(bits, held))
         consulted = self.r[R_QL_DECISIONS] > decisions_before
         out.reason = REASONS[int(self.r[R_QL_REASON])] if consulted else ""
         out.explored = bool(self.r[R_QL_EXPLORED] > explored)

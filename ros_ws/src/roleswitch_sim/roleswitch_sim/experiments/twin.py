@@ -102,9 +102,18 @@ def _engine(a: argparse.Namespace) -> int:
     return 0
 
 
+def load_trace(path: str | Path) -> Trace:
+    """Trace.load, with a torn or foreign file said as a TraceError naming it."""
+    import zipfile
+    try:
+        return Trace.load(path)
+    except (zipfile.BadZipFile, EOFError, KeyError) as e:
+        raise TraceError(f"{path}: not a readable trace (torn or not a .npz): {e}") from None
+
+
 def _compare(a: argparse.Namespace) -> int:
     try:
-        ta, tb = Trace.load(a.a), Trace.load(a.b)
+        ta, tb = load_trace(a.a), load_trace(a.b)
     except TraceError as e:
         print(f"twin: {e}", file=sys.stderr)
         return 2

@@ -35,12 +35,13 @@ from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
-from roleswitch_msgs.msg import WorldStatus
+from roleswitch_msgs.msg import Triggers, WorldStatus
 from roleswitch_msgs.srv import SetDeadPole
 from roleswitch_robot.core.events import EV_DELIVERED, EV_FIXED, EV_INTERCEPTED, EV_KILLED, EV_STUCK, EVENT_NAMES
 from roleswitch_robot.core.teams import homogeneous_team
 from roleswitch_robot.files import atomic_path
-from roleswitch_robot.nodes.convert import bgr_to_image, sonar_to_cloud, stamp_of
+from roleswitch_robot.nodes.convert import bgr_to_image, iteration_of, sonar_to_cloud, stamp_of
+from roleswitch_robot.nodes.role_selector import trigger_bits
 from roleswitch_robot.nodes.diagnostics import Rate, publish_diagnostics
 from roleswitch_robot.nodes.spin import run_node
 from roleswitch_robot.vision import Camera, load_palette
@@ -51,6 +52,7 @@ from ..vision.render import Effects, Renderer, render_robot_view
 from ..world.picture import TrailRecorder, draw_world
 from ..world.state import Worlds
 from ..world.trace import Trace
+from .trigger_log import TriggerLog, triggers_path
 from . import world_messages as msgs
 from .robot_io import RobotIO
 from .world_sim_params import read_parameters
@@ -86,6 +88,12 @@ class WorldSim(Node):
         self.p_tf_static = self.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
         self.p_tf_static.publish(msgs.static_transforms([io.name for io in self.robots], self.camera.mount_height,
                                                         self.camera.tilt, stamp_of(0.0)))
+        if self.trace_path:     # the triggers each robot computed, beside the geometric ones (experiments transfer)
+            self.trigger_log = TriggerLog(self.n, self.spec.robot_params().array())
+            for io in self.robots:
+                self.create_subscription(Triggers, f"/{io.name}/triggers",
+                                         lambda m, i=io.index: self.trigger_log.robot(i, iteration_of(m.header.stamp, DT),
+                                                                                      trigger_bits(m)), 10)
         self.create_service(Trigger, "/world_sim/reset", self._reset_srv)
         self.create_service(SetDeadPole, "/world_sim/set_dead_pole", self._dead_pole_srv)
         self.enemy_cmd = (0.0, 0.0, -math.inf)
@@ -197,6 +205,8 @@ class WorldSim(Node):
         stamp = stamp_of(k * DT)
         first = only is None
         if first:
+            if self.trace_path:
+                self.trigger_log.world(k, w, 0)
             self.p_clock.publish(Clock(clock=stamp))
             self._publish_world_status(stamp)
             self.p_tf.publish(msgs.robot_transforms(w, 0, [io.name for io in self.robots], stamp))
@@ -280,6 +290,7 @@ class WorldSim(Node):
             self.get_logger().info(f"wrote {out / 'summary.json'} and {out / 'run.png'}")
         if self.trace_path:
             self.trace.save(self.trace_path)
+            self.trigger_log.save(triggers_path(self.trace_path))
             self.get_logger().info(f"wrote the trace of {len(self.trace)} iterations to {self.trace_path}")
         if self.exit_on_finish:
             rclpy.try_shutdown()

@@ -1,0 +1,260 @@
+"""Transfer, measured (issue 20): the shipped lab pair (learning off) on seeds 1..30 of the
+lab, in four conditions —
+
+    engine            the engine's twin of the graph's robot (the camera's field of view,
+                      sonar avoidance: experiments.twin)
+    graph_geometric   the node graph, lockstep, world_sim's geometric perception
+    graph_camera      the node graph, lockstep, rendered images through blob_detector
+    graph_real_camera the same through the real-camera model (camera_model real_camera)
+
+— each run to its end or 15,000 iterations. One row per (condition, seed) in OUT/runs.jsonl
+(a rerun resumes: rows of the same policies and code are kept); `report` writes the table
+and its verdicts, by the rule written in docs/REPRODUCTION.md before the run, into the
+doc between `<!-- transfer:begin -->` and `<!-- transfer:end -->`.
+
+    rs_run roleswitch_sim transfer run --out results/transfer          # ~1 h here
+    rs_run roleswitch_sim transfer report --out results/transfer --write-doc docs/REPRODUCTION.md
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from roleswitch_robot.files import atomic_path
+
+from ..nodes.trigger_log import UNKNOWN, triggers_path
+from ..world.trace import Trace, first_divergence
+from .stats import paired_difference, paired_ratio, wilson
+from .task import engine_version
+from .twin import load_trace, run_twin, twin_worlds
+
+ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])   # the checkout (scripts/)
+CONDITIONS = ("engine", "graph_geometric", "graph_camera", "graph_real_camera")
+GRAPH_ARGS = {"graph_geometric": ["--perception", "geometric"], "graph_camera": [],
+              "graph_real_camera": ["--camera-model", "real_camera"]}
+MAX_ITERATIONS = 15_000
+TRIGGERS = ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")
+BITS = (8, 4, 2, 1)
+SHARE_POINTS = 10.0      # the rule: each robot's mean role share within this many points of the engine's
+
+
+def policy_version(policies: Path) -> str:
+    h = hashlib.sha256()
+    for i in (1, 2):
+        h.update((policies / f"lab_robot{i}.yaml").read_bytes())
+    return h.hexdigest()[:12]
+
+
+def _shares(role_time: np.ndarray) -> list[list[float]]:
+    tot = role_time.sum(axis=1, keepdims=True).clip(min=1)
+    return (role_time / tot).round(4).tolist()
+
+
+def run_engine(seed: int, policies: Path, out: Path) -> dict:
+    w = twin_worlds("lab", 2, seed, "qlearn", str(policies), False, MAX_ITERATIONS)
+    t = Trace.new(source="engine", seed=seed)
+    t0 = time.perf_counter()
+    digest = run_twin(w, t)
+    t.save(out / "engine.npz")
+    c = w.counters(0)
+    return {"cleared": c["cleared"], "iterations": c["iterations"], "end": w.end_reason(0), "digest": digest,
+            "role_shares": _shares(w.role_time(0)), "deaths": c["deaths"], "intercepts": c["intercepts"],
+            "repairs": c["repairs"], "wall_s": round(time.perf_counter() - t0, 2)}
+
+
+def run_graph(condition: str, seed: int, policies: Path, out: Path, engine_trace: Path, composed: bool) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--policy", str(policies),
+           "--learning", "false", "--mode", "lockstep", "--seed", str(seed), "--max-iterations", str(MAX_ITERATIONS),
+           "--lockstep-timeout", "20", "--time-limit", "3600", "--exit-on-finish", "--out", str(out),
+           "--trace", str(out / "trace.npz"), *(["--composed"] if composed else []), *GRAPH_ARGS[condition]]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{condition} seed {seed}: sim.sh failed ({proc.returncode}):\n{proc.stdout[-3000:]}")
+    s = json.loads((out / "summary.json").read_text())
+    d = first_divergence(load_trace(engine_trace), load_trace(out / "trace.npz"))
+    row = {"cleared": s["cleared"], "iterations": s["iterations"], "end": s["end"], "digest": s["state_digest"],
+           "role_shares": [[s["role_shares"][f"robot{i}"][r] for r in ("FORAGER", "SOLDIER", "MECHANIC")]
+                           for i in (1, 2)],
+           "deaths": s["deaths"], "intercepts": s["intercepts"], "repairs": s["repairs"],
+           "lockstep_timeouts": s["lockstep_timeouts"], "equal_to_engine": d is None,
+           "first_divergence": None if d is None else d.iteration,
+           "divergence": None if d is None else str(d), "wall_s": round(time.perf_counter() - t0, 2)}
+    z = np.load(triggers_path(out / "trace.npz"))
+    row["trigger_counts"] = trigger_counts(z["geometric"], z["robot"])
+    return row
+
+
+def trigger_counts(geometric: np.ndarray, robot: np.ndarray) -> dict[str, list[int]]:
+    """Per trigger [TP, FP, FN, TN] of the robots' triggers against the geometric ones, over
+    every (iteration, live robot) both have."""
+    ok = (geometric != UNKNOWN) & (robot != UNKNOWN)
+    g, r = geometric[ok], robot[ok]
+    out = {}
+    for name, bit in zip(TRIGGERS, BITS):
+        gt, rt = (g & bit) > 0, (r & bit) > 0
+        out[name] = [int((gt & rt).sum()), int((~gt & rt).sum()), int((gt & ~rt).sum()), int((~gt & ~rt).sum())]
+    return out
+
+
+def load_rows(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def run(out: Path, seeds: list[int], conditions: list[str], policies: Path, composed: bool) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    runs = out / "runs.jsonl"
+    version = {"policies": policy_version(policies), "engine_version": engine_version()}
+    done = {(r["condition"], r["seed"]) for r in load_rows(runs)
+            if r["policies"] == version["policies"] and r["engine_version"] == version["engine_version"]}
+    todo = [(c, s) for s in seeds for c in conditions if (c, s) not in done]
+    print(f"transfer: {len(seeds)} seeds x {len(conditions)} conditions, {len(done)} rows kept, {len(todo)} to run "
+          f"(policies {version['policies']}, engine {version['engine_version']})", flush=True)
+    t0 = time.perf_counter()
+    for n, (cond, seed) in enumerate(todo):
+        d = out / f"seed{seed:02d}"
+        d.mkdir(parents=True, exist_ok=True)
+        if cond == "engine" or not (d / "engine.npz").exists():
+            erow = run_engine(seed, policies, d)
+            if cond == "engine":
+                row = erow
+        if cond != "engine":
+            row = run_graph(cond, seed, policies, d / cond, d / "engine.npz", composed)
+        row = {"condition": cond, "seed": seed, **version, **row}
+        with open(runs, "a") as f:
+            f.write(json.dumps(row) + "\n")
+        el = time.perf_counter() - t0
+        print(f"[{n + 1}/{len(todo)}] {cond} seed {seed}: {row['end']} after {row['iterations']} iterations"
+              + (f", equal to the engine" if row.get("equal_to_engine") else
+                 f", parts from the engine at {row['first_divergence']}" if cond != "engine" else "")
+              + f" ({row['wall_s']:.0f} s; {el / 60:.1f} min so far)", flush=True)
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Per condition: its numbers and the verdict of the rule (REPRODUCTION.md)."""
+    by = {c: {r["seed"]: r for r in rows if r["condition"] == c} for c in CONDITIONS}
+    eng = by["engine"]
+    out = {}
+    for c in CONDITIONS:
+        seeds = sorted(set(by[c]) & set(eng))
+        if len(seeds) < 2:
+            continue
+        rs = [by[c][s] for s in seeds]
+        es = [eng[s] for s in seeds]
+        k = sum(r["cleared"] for r in rs)
+        lo, hi = wilson(k, len(rs))
+        res = {"seeds": len(seeds), "cleared": k, "wilson95": [lo, hi],
+               "shares": np.mean([r["role_shares"] for r in rs], axis=0).tolist()}
+        if c != "engine":
+            dd = paired_difference([float(r["cleared"]) for r in rs], [float(e["cleared"]) for e in es])
+            ratio = paired_ratio([max(1, r["iterations"]) for r in rs], [max(1, e["iterations"]) for e in es])
+            eshare = np.mean([e["role_shares"] for e in es], axis=0)
+            gap = float(np.max(np.abs(np.array(res["shares"]) - eshare)) * 100.0)
+            div = [r["first_divergence"] if r["first_divergence"] is not None else r["iterations"] for r in rs]
+            counts = {t: np.sum([r["trigger_counts"][t] for r in rs], axis=0).tolist() for t in TRIGGERS}
+            res |= {"clear_difference": list(dd), "iterations_ratio": list(ratio), "share_gap_points": gap,
+                    "equal": sum(bool(r["equal_to_engine"]) for r in rs), "median_divergence": float(np.median(div)),
+                    "lockstep_timeouts": sum(int(r["lockstep_timeouts"] or 0) for r in rs),
+                    "triggers": {t: {"precision": _ratio(v[0], v[0] + v[1]), "recall": _ratio(v[0], v[0] + v[2])}
+                                 for t, v in counts.items()},
+                    "transfers": bool(dd[2] >= 0.0 and gap <= SHARE_POINTS)}
+        out[c] = res
+    return out
+
+
+def _ratio(a: int, b: int) -> float | None:
+    return a / b if b else None
+
+
+def table(summary: dict) -> str:
+    def pct(v): return "—" if v is None else f"{100 * v:.1f}"
+    lines = ["| condition | cleared (Wilson 95 %) | clear rate − engine (95 %) | iterations / engine (95 %) | "
+             "robot1 F/S/M % | robot2 F/S/M % | share gap | = engine | median first divergence | transfers |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for c, r in summary.items():
+        sh = [" / ".join(f"{100 * v:.0f}" for v in robot) for robot in r["shares"]]
+        if c == "engine":
+            lines.append(f"| {c} | {r['cleared']}/{r['seeds']} ({100 * r['wilson95'][0]:.0f}–{100 * r['wilson95'][1]:.0f} %) "
+                         f"| — | — | {sh[0]} | {sh[1]} | — | — | — | — |")
+            continue
+        d, q = r["clear_difference"], r["iterations_ratio"]
+        lines.append(f"| {c} | {r['cleared']}/{r['seeds']} ({100 * r['wilson95'][0]:.0f}–{100 * r['wilson95'][1]:.0f} %) "
+                     f"| {100 * d[0]:+.0f} pts [{100 * d[1]:+.0f}, {100 * d[2]:+.0f}] | {q[0]:.2f} [{q[1]:.2f}, {q[2]:.2f}] "
+                     f"| {sh[0]} | {sh[1]} | {r['share_gap_points']:.1f} pts | {r['equal']}/{r['seeds']} "
+                     f"| {r['median_divergence']:.0f} | **{'yes' if r['transfers'] else 'no'}** |")
+    trig = ["", "Camera triggers against the geometric ones in the same world states (precision / recall, %, "
+            "over every iteration and live robot):", "",
+            "| condition | " + " | ".join(TRIGGERS) + " |", "|---|" + "---|" * len(TRIGGERS)]
+    for c, r in summary.items():
+        if c in ("engine",) or "triggers" not in r:
+            continue
+        trig.append(f"| {c} | " + " | ".join(f"{pct(r['triggers'][t]['precision'])} / {pct(r['triggers'][t]['recall'])}"
+                                            for t in TRIGGERS) + " |")
+    return "\n".join(lines + trig)
+
+
+def write_doc(doc: Path, text: str) -> None:
+    begin, end = "<!-- transfer:begin -->", "<!-- transfer:end -->"
+    s = doc.read_text()
+    if begin not in s or end not in s:
+        raise SystemExit(f"transfer: {doc} has no {begin} ... {end} section")
+    i, j = s.index(begin) + len(begin), s.index(end)
+    with atomic_path(doc) as tmp:
+        tmp.write_text(s[:i] + "\n" + text + "\n" + s[j:])
+
+
+def _seeds(text: str) -> list[int]:
+    if "-" in text:
+        a, b = text.split("-", 1)
+        return list(range(int(a), int(b) + 1))
+    return [int(x) for x in text.split(",")]
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="transfer", description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run (or resume) the four conditions")
+    r.add_argument("--out", default="results/transfer")
+    r.add_argument("--seeds", default="1-30", help="'1-30' or '1,4,7'")
+    r.add_argument("--conditions", default=",".join(CONDITIONS))
+    r.add_argument("--policies", default=str(ROOT / "policies"))
+    r.add_argument("--separate", action="store_true", help="four processes per robot (default: --composed)")
+    p = sub.add_parser("report", help="the table and verdicts; --write-doc puts them into a markdown file")
+    p.add_argument("--out", default="results/transfer")
+    p.add_argument("--write-doc", default=None)
+    a = ap.parse_args(argv)
+    if a.cmd == "run":
+        conds = a.conditions.split(",")
+        bad = [c for c in conds if c not in CONDITIONS]
+        if bad:
+            print(f"transfer: unknown condition {bad[0]!r} (expected {', '.join(CONDITIONS)})", file=sys.stderr)
+            return 2
+        run(Path(a.out), _seeds(a.seeds), conds, Path(a.policies), not a.separate)
+        return 0
+    rows = load_rows(Path(a.out) / "runs.jsonl")
+    if not rows:
+        print(f"transfer: no runs in {a.out}", file=sys.stderr)
+        return 2
+    s = summarise(rows)
+    text = table(s)
+    with atomic_path(Path(a.out) / "summary.json") as tmp:
+        tmp.write_text(json.dumps(s, indent=2) + "\n")
+    print(text)
+    if a.write_doc:
+        write_doc(Path(a.write_doc), text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
