@@ -163,7 +163,7 @@ class Bot:
         self.r = new_robot_row(10.0, 10.0, 0.0, role, controller)
         self.r[R_FSA] = fsa.initial_state(role)
         self.q = np.zeros((N_STATES, 3))
-        self.states = _rng.stream_states(seed, [0])
+        self.states = _rng.stream_states(seed, [0, 1])   # its stream and its learner's
         ql.init_q(self.q, self.params, self.states, 0)
         ql.start_trial(self.r, 0, self.params)
         self.visited = np.zeros((32, 32), dtype=np.uint16)
@@ -172,7 +172,7 @@ class Bot:
     def step(self, blobs=(), obstacles=()):
         p = percept_from_blobs(blobs, obstacles, self.params)
         self.r[R_ITER] = self.it
-        robot_step(self.r, p, self.q, self.visited, self.params, self.states, 0)
+        robot_step(self.r, p, self.q, self.visited, self.params, self.states, 0, 1)
         self.r[R_EV_DELIVERED] = self.r[R_EV_FIXED] = self.r[R_EV_REPAIRED] = 0.0
         self.it += 1
         return self
