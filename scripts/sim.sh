@@ -87,8 +87,10 @@ trap 'stop_all; echo "sim.sh: stopped (interrupted)"; exit 130' INT TERM   # Ctr
 
 SIM_ARGS=(-p "map:=$MAP" -p "robots:=$ROBOTS" -p "mode:=$MODE" -p "rate_hz:=$RATE" -p "seed:=$SEED"
           -p "enemy:=$ENEMY" -p "time_limit:=$TIME_LIMIT" -p "max_iterations:=$MAX_ITERATIONS" -p "exit_on_finish:=$EXIT_ON_FINISH" -p "out_dir:=$OUT"
-          -p "perception:=$PERCEPTION" -p "trace_path:=$TRACE" -p "lockstep_timeout:=$LOCKSTEP_TIMEOUT"
-          -p "camera_model:=$CAMERA_MODEL")
+          -p "perception:=$PERCEPTION" -p "lockstep_timeout:=$LOCKSTEP_TIMEOUT")
+# (rcl refuses an empty `-p name:=`: the optional ones only when given)
+[ -n "$TRACE" ] && SIM_ARGS+=(-p "trace_path:=$TRACE")
+[ -n "$CAMERA_MODEL" ] && SIM_ARGS+=(-p "camera_model:=$CAMERA_MODEL")
 start world_sim "${RUN[@]}" roleswitch_sim world_sim --ros-args "${SIM_ARGS[@]}"
 SIM_PID="${PIDS[0]}"
 if [ -n "$RECORD" ]; then
