@@ -47,9 +47,11 @@ SHARE_POINTS = 10.0      # the rule: each robot's mean role share within this ma
 
 
 def policy_version(policies: Path) -> str:
+    """A hash of the pair's tables (not of the files: a rewrite with new provenance keeps it)."""
+    from roleswitch_robot.core.policy import load_policy
     h = hashlib.sha256()
     for i in (1, 2):
-        h.update((policies / f"lab_robot{i}.yaml").read_bytes())
+        h.update(load_policy(policies / f"lab_robot{i}.yaml")[0].tobytes())
     return h.hexdigest()[:12]
 
 
