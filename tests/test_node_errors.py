@@ -18,6 +18,8 @@ CASES = [   # package, executable, parameter, value, what stderr must say
     ("roleswitch_robot", "trigger_node", "safety_margin", "-3.0", "trigger_node: robot parameter safety_margin must be > 0, got -3.0"),
     ("roleswitch_robot", "role_selector", "exploration_rate", "2.0", "role_selector: robot parameter exploration_rate must be in [0, 1], got 2.0"),
     ("roleswitch_robot", "role_selector", "trial", "-1", "role_selector: parameter trial: expected an integer >= 0, got -1"),
+    ("roleswitch_robot", "role_selector", "robot_index", "0", "role_selector: parameter robot_index: expected an integer >= 1, got 0"),
+    ("roleswitch_robot", "behaviour", "robot_index", "0", "behaviour: parameter robot_index: expected an integer >= 1, got 0"),
     ("roleswitch_robot", "role_selector", "policy", "/nonexistent/p.yaml", "role_selector: /nonexistent/p.yaml: cannot read"),
     ("roleswitch_robot", "behaviour", "cmd_rate", "-1.0", "behaviour: parameter cmd_rate: expected a number > 0, got -1.0"),
     ("roleswitch_robot", "behaviour", "max_speed", "0.0", "behaviour: robot parameter max_speed must be > 0, got 0.0"),

@@ -14,6 +14,12 @@ import dataclasses
 import cv2
 import numpy as np
 
+# the mosaic's colour at (even, even), (even, odd), (odd, even), (odd, odd) -> OpenCV's name
+# for it (OpenCV names a pattern by the second row's second and third pixels)
+BAYER_CODES = {"RGGB": "BG", "BGGR": "RG", "GRBG": "GB", "GBRG": "GR"}
+DEMOSAIC = {"bilinear": "", "vng": "_VNG", "ea": "_EA"}
+_CHANNEL = {"B": 0, "G": 1, "R": 2}
+
 
 @dataclasses.dataclass(frozen=True)
 class CameraModel:
@@ -26,13 +32,21 @@ class CameraModel:
     noise_sigma: float = 0.0                    # [grey levels] sensor noise (up to 8)
     gamma: float = 1.0                          # out = in ** (1 / gamma)
     jpeg_quality: int = 0                       # 0 = raw; 50-90 as compressed image topics deliver
+    # what a given camera does its own way (the widened sweep varies them)
+    bayer_pattern: str = "RGGB"                 # the mosaic's phase against the pixel grid: RGGB, BGGR, GRBG, GBRG
+    demosaic: str = "bilinear"                  # bilinear | vng | ea (OpenCV's three demosaicing algorithms)
+    jpeg_offset: tuple[int, int] = (0, 0)       # [px] the 8x8 JPEG block grid shifted against the image (0-7)
+    distortion_k1: float = 0.0                  # radial lens distortion (barrel < 0), r' = r (1 + k1 r^2), r in half-widths
 
     def __post_init__(self) -> None:
         checks = (("blur_sigma", 0 <= self.blur_sigma <= 10), ("motion_blur", 0 <= self.motion_blur <= 50),
                   ("vignetting", 0 <= self.vignetting < 1), ("exposure", 0 < self.exposure <= 10),
                   ("white_balance", len(self.white_balance) == 3 and all(0 < g <= 5 for g in self.white_balance)),
                   ("noise_sigma", 0 <= self.noise_sigma <= 100), ("gamma", 0 < self.gamma <= 10),
-                  ("jpeg_quality", self.jpeg_quality == 0 or 1 <= self.jpeg_quality <= 100))
+                  ("jpeg_quality", self.jpeg_quality == 0 or 1 <= self.jpeg_quality <= 100),
+                  ("bayer_pattern", self.bayer_pattern in BAYER_CODES), ("demosaic", self.demosaic in DEMOSAIC),
+                  ("jpeg_offset", len(self.jpeg_offset) == 2 and all(0 <= int(v) <= 7 for v in self.jpeg_offset)),
+                  ("distortion_k1", -0.5 <= self.distortion_k1 <= 0.5))
         for name, ok in checks:
             if not ok:
                 raise ValueError(f"camera model {name}: out of range, got {getattr(self, name)!r}")
@@ -48,6 +62,8 @@ def degrade(img_bgr: np.ndarray, model: CameraModel, rng: np.random.Generator | 
         return img_bgr
     m = model
     f = img_bgr.astype(np.float32)
+    if m.distortion_k1:
+        f = _distort(f, m.distortion_k1)
     if m.blur_sigma > 0:
         f = cv2.GaussianBlur(f, (0, 0), m.blur_sigma)
     if m.motion_blur > 1:
@@ -62,15 +78,14 @@ def degrade(img_bgr: np.ndarray, model: CameraModel, rng: np.random.Generator | 
     r, g, b = m.white_balance
     f *= np.array([b, g, r], np.float32)                      # BGR order
     if m.bayer:
-        raw = np.empty((h, w), np.float32)                    # RGGB: R at (even, even), B at (odd, odd)
-        raw[0::2, 0::2] = f[0::2, 0::2, 2]
-        raw[0::2, 1::2] = f[0::2, 1::2, 1]
-        raw[1::2, 0::2] = f[1::2, 0::2, 1]
-        raw[1::2, 1::2] = f[1::2, 1::2, 0]
+        raw = np.empty((h, w), np.float32)                    # e.g. RGGB: R at (even, even), B at (odd, odd)
+        pat = m.bayer_pattern
+        for k, (r0, c0) in enumerate(((0, 0), (0, 1), (1, 0), (1, 1))):
+            raw[r0::2, c0::2] = f[r0::2, c0::2, _CHANNEL[pat[k]]]
         if m.noise_sigma > 0:
             raw += _rng(rng).normal(0.0, m.noise_sigma, raw.shape).astype(np.float32)
-        # OpenCV names Bayer patterns by the second row's first two pixels: RGGB is "BG"
-        f = cv2.cvtColor(np.clip(raw, 0, 255).astype(np.uint8), cv2.COLOR_BayerBG2BGR).astype(np.float32)
+        code = getattr(cv2, f"COLOR_Bayer{BAYER_CODES[pat]}2BGR{DEMOSAIC[m.demosaic]}")
+        f = cv2.cvtColor(np.clip(raw, 0, 255).astype(np.uint8), code).astype(np.float32)
     elif m.noise_sigma > 0:
         f += _rng(rng).normal(0.0, m.noise_sigma, f.shape).astype(np.float32)
     f = np.clip(f, 0, 255)
@@ -78,9 +93,23 @@ def degrade(img_bgr: np.ndarray, model: CameraModel, rng: np.random.Generator | 
         f = 255.0 * (f / 255.0) ** (1.0 / m.gamma)
     out = np.clip(f + 0.5, 0, 255).astype(np.uint8)
     if m.jpeg_quality:
-        ok, buf = cv2.imencode(".jpg", out, [cv2.IMWRITE_JPEG_QUALITY, int(m.jpeg_quality)])
-        out = cv2.imdecode(buf, cv2.IMREAD_COLOR)
+        dx, dy = (int(v) for v in m.jpeg_offset)     # the block grid starts dx, dy pixels before the image
+        padded = cv2.copyMakeBorder(out, dy, 0, dx, 0, cv2.BORDER_REPLICATE) if dx or dy else out
+        ok, buf = cv2.imencode(".jpg", padded, [cv2.IMWRITE_JPEG_QUALITY, int(m.jpeg_quality)])
+        out = cv2.imdecode(buf, cv2.IMREAD_COLOR)[dy:, dx:]
     return out
+
+
+def _distort(f: np.ndarray, k1: float) -> np.ndarray:
+    """Radial distortion about the centre: the pixel at radius r (in half-widths) shows
+    what an ideal lens shows at r (1 + k1 r^2)."""
+    h, w = f.shape[:2]
+    cx, cy, s = (w - 1) / 2, (h - 1) / 2, (w - 1) / 2
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    x, y = (xx - cx) / s, (yy - cy) / s
+    g = 1.0 + k1 * (x * x + y * y)
+    return cv2.remap(f, (x * g * s + cx).astype(np.float32), (y * g * s + cy).astype(np.float32), cv2.INTER_LINEAR,
+                     borderMode=cv2.BORDER_REPLICATE)
 
 
 def _rng(rng: np.random.Generator | None) -> np.random.Generator:

@@ -43,9 +43,19 @@ class Effects:
 
 
 class Renderer:
+    """supersample k > 1 paints at k times the resolution and averages down (INTER_AREA):
+    pole edges and band boundaries then cover pixels partly, as through a real lens and
+    sensor, instead of whole pixels; floor / wall: the background's colours."""
+
     def __init__(self, palette: Palette, camera: Camera = Camera(), effects: Effects | None = None,
-                 model: CameraModel | None = None) -> None:
-        self.palette, self.camera = palette, camera
+                 model: CameraModel | None = None, supersample: int = 1, floor_bgr=FLOOR_BGR,
+                 wall_bgr=WALL_BGR) -> None:
+        if not (isinstance(supersample, int) and 1 <= supersample <= 8):
+            raise ValueError(f"Renderer: supersample must be an integer in 1..8, got {supersample!r}")
+        self.palette, self.out_camera, self.supersample = palette, camera, supersample
+        self.camera = camera if supersample == 1 else dataclasses.replace(
+            camera, width=camera.width * supersample, height=camera.height * supersample)
+        self.floor_bgr, self.wall_bgr = tuple(floor_bgr), tuple(wall_bgr)
         self.effects = effects or Effects()
         self.model = model or CameraModel()
         self._bands = {kind: [palette.colour(c).bgr for c in code] for kind, code in palette.codes.items()}
@@ -58,7 +68,7 @@ class Renderer:
         img = np.empty((cam.height, cam.width, 3), np.uint8)
         horizon = cam.cy - cam.fy * math.tan(cam.tilt)    # the row of the horizon
         rows = np.arange(cam.height)[:, None]
-        img[:] = np.where(rows[..., None] < horizon, np.array(WALL_BGR, np.uint8), np.array(FLOOR_BGR, np.uint8))
+        img[:] = np.where(rows[..., None] < horizon, np.array(self.wall_bgr, np.uint8), np.array(self.floor_bgr, np.uint8))
         return img
 
     def _rect(self, img: np.ndarray, u0: float, u1: float, v0: float, v1: float, bgr) -> None:
@@ -92,6 +102,8 @@ class Renderer:
                 bh, z0 = p.band_height, p.base_height
                 bands = self._bands[kind]
                 self._draw(img, X, Y, r, [(z0 + (2 - k) * bh, z0 + (3 - k) * bh, bands[k]) for k in range(3)])
+        if self.supersample > 1:
+            img = cv2.resize(img, (self.out_camera.width, self.out_camera.height), interpolation=cv2.INTER_AREA)
         img = self._effects(img, frame)
         if not self.model.ideal:
             rng = self._rng if frame is None else np.random.default_rng((self.effects.seed, 7, *frame))

@@ -1,17 +1,24 @@
 """The detector under each camera degradation: single unoccluded poles within 8 m, every
 kind equally often, one degradation at a time at its worst setting (camera_model.WORST).
 
-    python -m roleswitch_sim.vision.sweep [--scenes 600] [--seed 1] [--palette FILE]
+    python -m roleswitch_sim.vision.sweep [--scenes 600] [--seed 1] [--palette FILE] [--widened]
 
 Then the same poles partly hidden by a post (no detection goal: no wrong code may be read).
 Per setting: the detection rate by distance band and by kind, the median bearing and range
 errors within 8 m, and false decodes (a detection of a kind not there, also on distractor
 scenes: non-palette patches and one- and two-band palette pieces). A pole counts as found
 when a detection of its kind lies within 2 deg of it.
+
+`--widened` varies, scene by scene, what the plain sweep holds fixed (issue 20: another
+renderer found misses it did not): anti-aliased pole edges (painted at 4x and averaged
+down, as a lens and sensor integrate), pole width and band height, the background's
+colours, the Bayer mosaic's phase against the pixel grid and the demosaicing algorithm,
+the JPEG block grid's offset, and radial lens distortion; one row per degradation family.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import statistics
 import sys
@@ -21,7 +28,7 @@ import numpy as np
 
 from roleswitch_robot.vision import BarcodeDetector, Camera, Palette, load_palette
 
-from .camera_model import WORST, CameraModel, degrade
+from .camera_model import BAYER_CODES, DEMOSAIC, WORST, CameraModel, degrade
 from .render import Pole, Renderer
 from .truth import paint_distractors, pole_truth
 
@@ -30,14 +37,16 @@ MATCH = math.radians(2.0)
 GOAL = 0.99
 
 
-def single_pole_scenes(n: int, seed: int, palette: Palette, camera: Camera) -> list[tuple[Pole, float]]:
-    """n scenes of one pole each (kinds in turn), 0.6-8 m away, fully inside the frame
-    (checked against the geometric truth), at a random sub-pixel position."""
+def single_pole_scenes(n: int, seed: int, palette: Palette, camera: Camera,
+                       kind_index: int = 0) -> list[tuple[Pole, float]]:
+    """n scenes of one pole each (kinds in turn, from the kind_index-th), 0.6-8 m away,
+    fully inside the frame (checked against the geometric truth), at a random sub-pixel
+    position."""
     rng = np.random.default_rng(seed)
     kinds = sorted(palette.codes)
     out = []
     while len(out) < n:
-        kind = kinds[len(out) % len(kinds)]
+        kind = kinds[(kind_index + len(out)) % len(kinds)]
         d = float(rng.uniform(0.6, 8.0))
         half = camera.hfov / 2 - math.atan2(palette.radius + 0.05, d) - math.radians(2)
         b = float(rng.uniform(-half, half))
@@ -111,6 +120,68 @@ def sweep(n_scenes: int = 600, seed: int = 1, palette: Palette | None = None, ca
     return out
 
 
+# what the widened sweep draws from, scene by scene
+POLE_SCALES = ((1.0, 1.0), (0.6, 1.0), (1.5, 1.0), (1.0, 0.7), (1.0, 1.4))   # (radius, band height) x the palette's
+BACKGROUNDS = (((60, 64, 70), (170, 172, 175)), ((40, 40, 40), (230, 230, 230)), ((70, 90, 110), (150, 160, 140)),
+               ((120, 110, 100), (90, 100, 120)))        # (floor, wall) BGR: ours, dark/bright, warm, cool
+WIDENED = {     # family -> a function of the scene's generator giving its CameraModel
+    "bayer + demosaic": lambda r: CameraModel(bayer=True, bayer_pattern=str(r.choice(list(BAYER_CODES))),
+                                              demosaic=str(r.choice(list(DEMOSAIC)))),
+    "jpeg 60": lambda r: CameraModel(jpeg_quality=60, jpeg_offset=(int(r.integers(8)), int(r.integers(8)))),
+    "jpeg 50": lambda r: CameraModel(jpeg_quality=50, jpeg_offset=(int(r.integers(8)), int(r.integers(8)))),
+    "lens distortion": lambda r: CameraModel(distortion_k1=float(r.uniform(-0.2, 0.05))),
+    "blur 1.5 px": lambda r: CameraModel(blur_sigma=1.5),
+    "real camera": lambda r: dataclasses.replace(WORST["real camera"], bayer_pattern=str(r.choice(list(BAYER_CODES))),
+                                                 demosaic=str(r.choice(list(DEMOSAIC))),
+                                                 jpeg_offset=(int(r.integers(8)), int(r.integers(8))),
+                                                 distortion_k1=float(r.uniform(-0.1, 0.0))),
+}
+
+
+def widened(n_scenes: int = 300, seed: int = 1, palette: Palette | None = None, camera: Camera | None = None,
+            families: dict | None = None, supersample: int = 4) -> dict[str, dict]:
+    """Per family: the detection rate of n single unoccluded poles within 8 m, each drawn
+    with its own pole size, background, sub-pixel position and camera (see the module
+    doc), by kind and by distance; false decodes."""
+    base = palette or load_palette()
+    camera = camera or Camera()
+    renderers: dict = {}
+    detectors: dict = {}
+    out = {}
+    for family, make in (families or WIDENED).items():
+        rng = np.random.default_rng([seed, len(family)])
+        by_band = {b: [0, 0] for b in BANDS}
+        by_kind: dict[str, list[int]] = {}
+        false = 0
+        for s in range(n_scenes):
+            size = int(rng.integers(len(POLE_SCALES)))
+            bg = int(rng.integers(len(BACKGROUNDS)))
+            rs, hs = POLE_SCALES[size]
+            pal = dataclasses.replace(base, radius=base.radius * rs, band_height=base.band_height * hs)
+            key = (size, bg)
+            if key not in renderers:
+                renderers[key] = Renderer(pal, camera, supersample=supersample, floor_bgr=BACKGROUNDS[bg][0],
+                                          wall_bgr=BACKGROUNDS[bg][1])
+            if size not in detectors:
+                detectors[size] = BarcodeDetector(pal, read_cut_ends=True)
+            (pole, bearing), = single_pole_scenes(1, int(rng.integers(2**31)), pal, camera, kind_index=s)
+            img = degrade(renderers[key].render(0.0, 0.0, 0.0, [pole]), make(rng), rng)
+            dets = detectors[size].detect(img, camera)
+            d = math.hypot(pole.x, pole.y)
+            band = next(b for b in BANDS if b[0] <= d < b[1])
+            k = by_kind.setdefault(pole.kind, [0, 0])
+            by_band[band][1] += 1
+            k[1] += 1
+            false += sum(1 for x in dets if x.kind != pole.kind or abs(x.bearing - bearing) >= 3 * MATCH)
+            if any(x.kind == pole.kind and abs(x.bearing - bearing) < MATCH for x in dets):
+                by_band[band][0] += 1
+                k[0] += 1
+        found = sum(h for h, _ in by_band.values())
+        out[family] = {"rate": found / max(1, n_scenes), "bands": by_band, "kinds": by_kind,
+                       "bearing_deg": float("nan"), "range_err": float("nan"), "false": false, "distractor_false": 0}
+    return out
+
+
 def print_table(results: dict[str, dict], out=sys.stdout) -> None:
     kinds = sorted(next(iter(results.values()))["kinds"])
     head = f"{'setting':<26}{'found':>8}" + "".join(f"{f'{a}-{b} m':>9}" for a, b in BANDS) + \
@@ -129,10 +200,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenes", type=int, default=600, help="single-pole scenes per setting (default 600)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--palette", default=None, help="palette YAML (default: the installed one)")
+    ap.add_argument("--widened", action="store_true", help="vary pole size, background, edges, mosaic phase, "
+                    "demosaicing, JPEG grid and lens distortion scene by scene")
     a = ap.parse_args(argv)
     if a.scenes < 1:
         ap.error(f"--scenes: expected >= 1, got {a.scenes}")
     cv2.setNumThreads(1)
+    if a.widened:
+        res = widened(a.scenes, a.seed, load_palette(a.palette))
+        print(f"# widened: {a.scenes} single poles within 8 m per family (seed {a.seed}), 320x240, anti-aliased; "
+              f"goal: >= {GOAL:.0%} found in every family, no false decode")
+        print_table(res)
+        return 0 if all(r["rate"] >= GOAL and r["false"] == 0 for r in res.values()) else 1
     res = sweep(a.scenes, a.seed, load_palette(a.palette), occlusion=True)
     print(f"# {a.scenes} single unoccluded poles within 8 m per setting (seed {a.seed}), 320x240; "
           f"goal: >= {GOAL:.0%} found at every setting")
