@@ -137,7 +137,7 @@ def test_robot_sh_on_stand_in_drivers_with_a_degraded_camera(rclpy_context, tmp_
             else:
                 assert r.role_name == held, (held, r.role_name)
             held = r.role_name
-        assert consulted >= 3, [(r.role_name, r.reason, r.state_name) for r in roles if r.reason]
+        assert consulted >= 2, [(r.role_name, r.reason, r.state_name) for r in roles if r.reason]   # start (the enemy may already be in view), then 10 m
         # cmd_vel flows at >= 10 Hz
         t1 = time.monotonic()
         rate = sum(1 for t, _, _ in cmds if t > t1 - 3.0) / 3.0

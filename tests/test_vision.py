@@ -157,7 +157,7 @@ def test_renderer_is_fast_enough_to_be_an_image_source():
 
 def test_triggers_from_images_agree_with_geometric_triggers():
     from roleswitch_sim.vision.agreement import agreement
-    lab = agreement("lab", "homogeneous", 2, 20000, 10, CAM, seed=1, runs=5)   # runs end when the lab is cleared
+    lab = agreement("lab", "homogeneous", 2, 20000, 2, CAM, seed=1, runs=5)   # runs end when the lab is cleared (~700 iterations: the lab robot sees the mine pole from 6 m)
     map1 = agreement("map1", "homogeneous", 6, 20000, 20, CAM, seed=1, runs=1)
     assert lab["samples"] > 2000 and map1["samples"] > 3000
     assert lab["rate"] >= 0.99 and map1["rate"] >= 0.99, (lab, map1)
