@@ -100,3 +100,23 @@ def test_stratified_geometric_mean_weighs_each_map_the_same():
     v, lo, hi = stratified_geometric_mean_ci([[1.0, 100.0], [1000.0] * 5])   # maps at 10 and 1000 -> 100
     assert v == pytest.approx(100.0) and lo <= v <= hi
     assert stratified_geometric_mean_ci([[5.0, 5.0]])[1:] == pytest.approx((5.0, 5.0))
+
+
+def test_rank_stability_finds_a_clear_winner_and_refuses_to_crown_a_lucky_one():
+    from roleswitch_sim.experiments.stats import rank_stability
+    rng = np.random.default_rng(4)
+    world = rng.normal(0.0, 1.0, 30)                       # what every cell shares about a world
+    base = np.exp(10.0 + world)
+    best = base * np.exp(-0.4 + rng.normal(0, 0.1, 30))    # clearly 33 % faster on every world
+    cells = {"a": base * np.exp(rng.normal(0, 0.1, 30)), "best": best, "c": base * np.exp(rng.normal(0, 0.1, 30))}
+    p = rank_stability(cells, resamples=4000)
+    assert p["best"] > 0.99 and abs(sum(p.values()) - 1.0) < 1e-12
+    # the same cells without a real difference: no cell is the best with confidence
+    tie = {n: base * np.exp(rng.normal(0, 0.3, 30)) for n in ("a", "b", "c", "d")}
+    q = rank_stability(tie, resamples=4000)
+    assert max(q.values()) < 0.9 and min(q.values()) > 0.0
+    # pairing: the world effect (sd 1, much larger than the 0.4 gap) does not hide the winner,
+    # which an unpaired bootstrap (each cell's worlds drawn apart) would
+    assert rank_stability({"base": base, "best": best}, resamples=2000)["best"] > 0.99
+    with pytest.raises(ValueError, match=">= 2 cells"):
+        rank_stability({"a": base})

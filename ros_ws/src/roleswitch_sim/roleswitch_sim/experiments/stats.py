@@ -110,3 +110,21 @@ def stratified_geometric_mean_ci(groups: Sequence[Sequence[float]], level: float
         raise ValueError("stratified_geometric_mean_ci: no groups")
     point, lo, hi = _bootstrap(logs, level, resamples, seed)
     return float(np.exp(point)), float(np.exp(lo)), float(np.exp(hi))
+
+
+def rank_stability(cells: dict[str, Sequence[float]], resamples: int = 10000, seed: int = 0) -> dict[str, float]:
+    """For cells (e.g. tuning cells) run on the same worlds — cells[name][i] the iterations
+    of world i — the bootstrap probability that each is the best (lowest geometric mean):
+    worlds are resampled jointly, so what all cells share about a world does not blur the
+    ranking. A winner whose probability is far below 1 was chosen by its worlds' luck."""
+    names = list(cells)
+    if len(names) < 2:
+        raise ValueError(f"rank_stability: need >= 2 cells, got {len(names)}")
+    logs = np.log(np.array([np.asarray(cells[n], float) for n in names]))
+    if logs.ndim != 2 or logs.shape[1] < 2:
+        raise ValueError("rank_stability: every cell needs the same >= 2 worlds")
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, logs.shape[1], (resamples, logs.shape[1]))
+    means = logs[:, idx].mean(axis=2)                 # (cells, resamples)
+    wins = np.bincount(np.argmin(means, axis=0), minlength=len(names))
+    return {n: float(w / resamples) for n, w in zip(names, wins)}
