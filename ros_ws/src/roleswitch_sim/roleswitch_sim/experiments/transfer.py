@@ -138,7 +138,7 @@ def run(out: Path, seeds: list[int], conditions: list[str], policies: Path, comp
             f.write(json.dumps(row) + "\n")
         el = time.perf_counter() - t0
         print(f"[{n + 1}/{len(todo)}] {cond} seed {seed}: {row['end']} after {row['iterations']} iterations"
-              + (f", equal to the engine" if row.get("equal_to_engine") else
+              + (", equal to the engine" if row.get("equal_to_engine") else
                  f", parts from the engine at {row['first_divergence']}" if cond != "engine" else "")
               + f" ({row['wall_s']:.0f} s; {el / 60:.1f} min so far)", flush=True)
 

@@ -41,8 +41,8 @@ from roleswitch_robot.core.events import EV_DELIVERED, EV_FIXED, EV_INTERCEPTED,
 from roleswitch_robot.core.teams import homogeneous_team
 from roleswitch_robot.files import atomic_path
 from roleswitch_robot.nodes.convert import bgr_to_image, iteration_of, sonar_to_cloud, stamp_of
-from roleswitch_robot.nodes.role_selector import trigger_bits
 from roleswitch_robot.nodes.diagnostics import Rate, publish_diagnostics
+from roleswitch_robot.nodes.role_selector import trigger_bits
 from roleswitch_robot.nodes.spin import run_node
 from roleswitch_robot.vision import Camera, load_palette
 
@@ -52,9 +52,9 @@ from ..vision.render import Effects, Renderer, render_robot_view
 from ..world.picture import TrailRecorder, draw_world
 from ..world.state import Worlds
 from ..world.trace import Trace
-from .trigger_log import TriggerLog, triggers_path
 from . import world_messages as msgs
 from .robot_io import RobotIO
+from .trigger_log import TriggerLog, triggers_path
 from .world_sim_params import read_parameters
 
 DT = 0.1     # [s] of sim time per iteration (the stamps, /clock)
