@@ -7,7 +7,7 @@
 #                  [--out DIR] [--record FILE.mcap] [--time-limit S] [--max-iterations N]
 #                  [--exit-on-finish] [--composed] [--perception camera|geometric]
 #                  [--controller qlearn|handcoded|fixed] [--trace FILE.npz] [--lockstep-timeout S]
-#                  [--camera-model NAME]
+#                  [--camera-model NAME] [--trials T] [--save DIR]
 #
 # --composed runs each robot's four nodes in one process (roleswitch_robot robot_stack):
 # the same nodes and topics, 1 + N processes instead of 1 + 4N (6 robots on 2 cores).
@@ -19,6 +19,10 @@
 #   paper's homogeneous switcher; fixed: FORAGER).
 # --camera-model NAME: render through a real camera's degradations (e.g. real_camera;
 #   roleswitch_sim.vision.camera_model.WORST).
+# --trials T: learn on the graph (lockstep): T trials, trial t in episode t + 1 of the
+#   world (the engine's training), every robot keeping its table; one line per trial in
+#   world_sim's log, OUT/curve.{csv,json,png}. --save DIR: each robot's table is saved to
+#   DIR/<map>_robot<N>.yaml after every trial and at the end (atomic).
 # --lockstep-timeout: step without a robot's answer after this long (0.5 s; a loaded
 #   machine may need more to keep a run reproducible: its summary counts the timeouts).
 # The robots get the map's robot parameters (`roleswitch_sim robot_params`: the engine's
@@ -27,7 +31,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MAP=lab; ROBOTS=2; POLICY=none; LEARNING=true; MODE=lockstep; RATE=10; SEED=1; ENEMY=scripted
 OUT=sim_out; RECORD=""; TIME_LIMIT=0; MAX_ITERATIONS=1000000; EXIT_ON_FINISH=false; COMPOSED=false
-PERCEPTION=camera; CONTROLLER=qlearn; TRACE=""; LOCKSTEP_TIMEOUT=0.5; CAMERA_MODEL=""
+PERCEPTION=camera; CONTROLLER=qlearn; TRACE=""; LOCKSTEP_TIMEOUT=0.5; CAMERA_MODEL=""; TRIALS=0; SAVE=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --map) MAP="$2"; shift 2 ;;
@@ -49,7 +53,9 @@ while [ $# -gt 0 ]; do
     --trace) TRACE="$2"; shift 2 ;;
     --lockstep-timeout) LOCKSTEP_TIMEOUT="$2"; shift 2 ;;
     --camera-model) CAMERA_MODEL="$2"; shift 2 ;;
-    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
+    --trials) TRIALS="$2"; shift 2 ;;
+    --save) SAVE="$2"; shift 2 ;;
+    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
     *) echo "sim.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -87,7 +93,7 @@ trap 'stop_all; echo "sim.sh: stopped (interrupted)"; exit 130' INT TERM   # Ctr
 
 SIM_ARGS=(-p "map:=$MAP" -p "robots:=$ROBOTS" -p "mode:=$MODE" -p "rate_hz:=$RATE" -p "seed:=$SEED"
           -p "enemy:=$ENEMY" -p "time_limit:=$TIME_LIMIT" -p "max_iterations:=$MAX_ITERATIONS" -p "exit_on_finish:=$EXIT_ON_FINISH" -p "out_dir:=$OUT"
-          -p "perception:=$PERCEPTION" -p "lockstep_timeout:=$LOCKSTEP_TIMEOUT")
+          -p "perception:=$PERCEPTION" -p "lockstep_timeout:=$LOCKSTEP_TIMEOUT" -p "trials:=$TRIALS")
 # (rcl refuses an empty `-p name:=`: the optional ones only when given)
 [ -n "$TRACE" ] && SIM_ARGS+=(-p "trace_path:=$TRACE")
 [ -n "$CAMERA_MODEL" ] && SIM_ARGS+=(-p "camera_model:=$CAMERA_MODEL")
@@ -102,6 +108,8 @@ for i in $(seq 1 "$ROBOTS"); do
           -p "robot_index:=$i")
   [ "$MODE" = lockstep ] && COMMON+=(-p "lockstep:=true")   # decide on one iteration's inputs: reproducible
   RS=("${COMMON[@]}" -p "learning:=$LEARNING" -p "controller:=$CONTROLLER")
+  MAP_NAME=${MAP##*/}; MAP_NAME=${MAP_NAME%.yaml}
+  if [ -n "$SAVE" ]; then RS+=(-p "save_path:=$SAVE/${MAP_NAME}_robot$i.yaml"); fi
   if [ "$POLICY" != none ]; then
     if [ -d "$POLICY" ]; then f="$POLICY/${MAP}_robot$i.yaml"; else f="${POLICY}_robot$i.yaml"; fi
     if [ -f "$f" ]; then RS+=(-p "policy:=$f"); else echo "sim.sh: no policy $f for robot$i: fresh table" >&2; fi

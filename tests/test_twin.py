@@ -276,3 +276,44 @@ def test_graph_runs_the_engines_robot_learning_from_fresh_tables(tmp_path, seed)
 def test_graph_runs_the_engines_robot_homogeneous(tmp_path, seed):
     s, line = run_sim_and_twin(tmp_path, seed, ["--controller", "handcoded"], {"controller": "handcoded"})
     print(line)
+
+
+@requires_ros
+def test_learning_on_the_graph_is_the_engines_training(tmp_path):
+    """Issue 21 item 2: sim.sh --trials 3 from fresh tables (geometric perception, lockstep)
+    is the engine's training of the same world: every trial's world state, the same
+    iterations per trial, the same final Q-tables (saved after every trial and at the end)."""
+    from roleswitch_robot.core.policy import load_policy
+    from roleswitch_robot.core.states import FEASIBLE_STATES
+    from roleswitch_sim.experiments.twin import train_twin, twin_worlds
+    from roleswitch_sim.world.trace import Trace, first_divergence
+
+    out, save = tmp_path / "train", tmp_path / "tables"
+    cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--seed", "10", "--composed",
+           "--mode", "lockstep", "--perception", "geometric", "--lockstep-timeout", "20", "--exit-on-finish",
+           "--learning", "true", "--trials", "3", "--save", str(save), "--out", str(out),
+           "--trace", str(out / "trace.npz"), "--max-iterations", "2500"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    try:
+        text = proc.communicate(timeout=600)[0]
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, 9)
+        text = proc.communicate()[0]
+    assert proc.returncode == 0, text + "".join(p.read_text()[-2000:] for p in (out / "logs").glob("*.log"))
+    summary = json.loads((out / "summary.json").read_text())
+    w = twin_worlds("lab", 2, 10, "qlearn", learning=True, max_iterations=2500)   # seed 10: three short trials
+    engine = Trace.new()
+    digest, results = train_twin(w, 3, engine)
+    assert [t["result"] for t in summary["trials"]] == results
+    assert first_divergence(engine, Trace.load(out / "trace.npz")) is None
+    assert summary["state_digest"] == digest and summary["lockstep_timeouts"] == 0
+    for i in range(2):
+        q, prov = load_policy(save / f"lab_robot{i + 1}.yaml")
+        feasible = list(FEASIBLE_STATES)
+        assert np.array_equal(q[feasible], w.Q[0, i][feasible]), i
+        assert prov["trial"] == 2 and prov["learning"] is True
+    log = (out / "logs" / "world_sim.log").read_text()
+    assert "trial 3/3:" in log and (out / "curve.csv").exists() and (out / "curve.png").exists()
+    rows = (out / "curve.csv").read_text().splitlines()
+    assert len(rows) == 4 and rows[0].startswith("trial,episode,iterations,result")
+    print(f"3 trials on the graph = the engine's training: {results}")

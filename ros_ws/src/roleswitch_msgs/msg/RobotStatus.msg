@@ -10,3 +10,4 @@ string colour                 # colour the robot shows: "blue" alive, "yellow" d
 bool holding_mine             # carrying a mine on the electromagnet
 uint64 iteration              # world iteration
 uint32 event_count            # BehaviourEvents the world published with this stamp (simulation; 0 on hardware)
+uint32 trial                  # simulation: the training trial this iteration belongs to (0 = the first)

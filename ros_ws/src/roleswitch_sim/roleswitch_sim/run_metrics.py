@@ -67,3 +67,41 @@ class RunMetrics:
                 "role_shares": {name: {ROLES[j]: round(float(shares[i, j]), 4) for j in range(len(ROLES))}
                                 for i, name in enumerate(names)},
                 "events": events}
+
+
+def write_curve(out, rows: list[dict]) -> None:
+    """A training's learning curve (one row per trial: world_sim with trials >= 1) as
+    curve.json, curve.csv and curve.png in folder `out` (each written atomically)."""
+    import csv
+    import io
+    import json
+    from pathlib import Path
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from roleswitch_robot.files import atomic_path
+    out = Path(out)
+    with atomic_path(out / "curve.json") as tmp:
+        tmp.write_text(json.dumps(rows, indent=1) + "\n")
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    n = len(rows[0]["role_shares"]) if rows else 0
+    w.writerow(["trial", "episode", "iterations", "result", "cleared", "deaths", "end",
+                *(f"robot{i + 1}_{r}" for i in range(n) for r in ROLES)])
+    for r in rows:
+        w.writerow([r["trial"], r["episode"], r["iterations"], r["result"], int(r["cleared"]), r["deaths"], r["end"],
+                    *(v for robot in r["role_shares"] for v in robot)])
+    with atomic_path(out / "curve.csv") as tmp:
+        tmp.write_text(buf.getvalue())
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot([r["trial"] + 1 for r in rows], [r["result"] for r in rows], "o-")
+    ax.set_yscale("log")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("iterations (the paper's metric)")
+    ax.set_title("learning on the node graph")
+    fig.tight_layout()
+    with atomic_path(out / "curve.png", suffix=".png") as tmp:
+        fig.savefig(tmp)
+    plt.close(fig)

@@ -28,7 +28,7 @@ from std_msgs.msg import Bool
 from roleswitch_msgs.msg import BehaviourEvent, BehaviourState, Blobs, MarkerRequest, RobotStatus, Role
 
 from ..core import rng
-from ..core.fsa import DROP, FSA_NAMES, MARKER_PLACE, MARKER_REMOVE, MOVE_TO_DEAD
+from ..core.fsa import DROP, FSA_NAMES, MARKER_PLACE, MARKER_REMOVE, MOVE_TO_DEAD, initial_state
 from ..core.layout import (
     R_BASE_KNOWN,
     R_BASE_X,
@@ -109,8 +109,9 @@ class Behaviour(Node):
         # Q-table (role_selector's): the wander draws what the engine's robot draws
         self.states = rng.stream_states(typed_param(self, "seed", int), [rng.robot_key(0, index - 1)])
         rng.skip(self.states, 0, N_STATES * N_ROLES)
-        self.r = new_robot_row(0.0, 0.0, 0.0, FORAGER, FIXED)
         self.visited = np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16)
+        self._reset_robot()
+        self.world_trial: int | None = None     # the world's trial (RobotStatus.trial), once seen
         self.blobs: Blobs | None = None
         self.pending_role: Role | None = None
         self.echoes: list[tuple[float, float]] = []
@@ -143,6 +144,13 @@ class Behaviour(Node):
         self.cmd_rate, self.decisions = Rate(), 0
         publish_diagnostics(self, self._diagnostics)
 
+    def _reset_robot(self) -> None:
+        """The robot as the engine starts a trial: a fresh row (memories, FSA in the start
+        role's first state), nothing visited; its random stream goes on."""
+        self.r = new_robot_row(0.0, 0.0, 0.0, FORAGER, FIXED)
+        self.r[R_FSA] = initial_state(FORAGER)
+        self.visited[:] = 0
+
     # ------------------------------------------------------------------ inputs
     def _gather(self, name: str):
         def put(msg) -> None:
@@ -152,9 +160,9 @@ class Behaviour(Node):
         return put
 
     def _iteration_ready(self, key, b: dict) -> None:
+        self._status(b[STATUS])          # first: a new trial resets the robot before its pose is read
         self._pose(b["pose"])
         self._sonar(b["sonar"])
-        self._status(b[STATUS])
         for e in b[EVENTS]:
             self._event(e)
         self.blobs = b["blobs"]
@@ -183,6 +191,11 @@ class Behaviour(Node):
         self.odom_frame = msg.header.frame_id or self.odom_frame   # the driver's name for the odom frame
 
     def _status(self, msg: RobotStatus) -> None:
+        if self.world_trial is None:
+            self.world_trial = int(msg.trial)
+        elif msg.trial != self.world_trial:      # the world's next trial (learning on the graph)
+            self.world_trial = int(msg.trial)
+            self._reset_robot()
         self.r[R_STATUS] = float(msg.state)
         self.r[R_HOLDING] = 1.0 if msg.holding_mine else 0.0
 

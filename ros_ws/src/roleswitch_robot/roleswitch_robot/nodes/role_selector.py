@@ -23,8 +23,10 @@ from roleswitch_msgs.msg import BehaviourEvent, RobotStatus, Role, Triggers
 from ..core import qlearner as ql
 from ..core import rng
 from ..core.layout import (
+    R_CONTROLLER,
     R_EV_DELIVERED,
     R_EV_FIXED,
+    R_QL_ALPHA,
     R_QL_DECISIONS,
     R_QL_EPS,
     R_QL_EXPLORED,
@@ -97,6 +99,7 @@ class RoleSelector(Node):
         # table), [1] its learner's (exploration); behaviour draws the wander from [0]
         self.states = rng.stream_states(typed_param(self, "seed", int),
                                         [rng.robot_key(0, self.index - 1), rng.learner_key(0, self.index - 1)])
+        self.start_role = role
         self.r = new_robot_row(0.0, 0.0, 0.0, role, CONTROLLERS[ctrl])
         ql.start_trial(self.r, typed_param(self, "trial", int, lambda t: t >= 0, "an integer >= 0"), self.params)   # (live changes: _set_live)
         self.q = np.zeros((N_STATES, N_ROLES))
@@ -124,7 +127,8 @@ class RoleSelector(Node):
                                      (lambda m, name=topic: self.sync.put(name, m)), depth)
         self.create_service(Trigger, "save_policy", self._save_srv)
         self.last_triggers_wall = -float("inf")
-        self.trial = typed_param(self, "trial", int)
+        self.trial = self.trial0 = typed_param(self, "trial", int)
+        self.world_trial: int | None = None     # the world's trial (RobotStatus.trial), once seen
         self.add_on_set_parameters_callback(self._set_live)
         publish_diagnostics(self, self._diagnostics)
 
@@ -177,7 +181,27 @@ class RoleSelector(Node):
             self.pub.publish(self.last_role)
 
     def _status(self, msg: RobotStatus) -> None:
+        if self.world_trial is None:
+            self.world_trial = int(msg.trial)
+        elif msg.trial != self.world_trial:
+            self._new_trial(int(msg.trial))
         self.r[R_STATUS] = float(msg.state)
+
+    def _new_trial(self, world_trial: int) -> None:
+        """The world began its next trial (learning on the graph): checkpoint the table, then
+        start the trial as the engine's reset does — a fresh decision process in the start
+        role, this trial's rates (rate * decay**trial); the table is kept."""
+        if self.save_path:
+            try:
+                self.save()
+            except (OSError, ValueError) as e:
+                self.get_logger().error(f"checkpoint not saved: {e}")
+        self.world_trial = world_trial
+        self.trial = self.trial0 + world_trial
+        self.r = new_robot_row(0.0, 0.0, 0.0, self.start_role, int(self.r[R_CONTROLLER]))
+        ql.start_trial(self.r, self.trial, self.params)
+        self.get_logger().info(f"trial {self.trial}: learning rate {self.r[R_QL_ALPHA]:.4g}, "
+                               f"exploration {self.r[R_QL_EPS]:.4g}")
 
     def _event(self, msg: BehaviourEvent) -> None:
         if msg.event == BehaviourEvent.REPAIRED:
@@ -221,8 +245,9 @@ class RoleSelector(Node):
         self.pub.publish(out)
 
     def save(self) -> str:
-        save_policy(self.save_path, self.q, self.provenance | {"robot_index": self.index,
-                                                               "source": "role_selector"})
+        save_policy(self.save_path, self.q, self.provenance | {"robot_index": self.index, "source": "role_selector",
+                                                               "trial": self.trial,
+                                                               "learning": bool(self.params[P_LEARNING] > 0)})
         return self.save_path
 
     def _save_srv(self, request, response):

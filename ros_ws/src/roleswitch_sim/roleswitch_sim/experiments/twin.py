@@ -67,15 +67,28 @@ def twin_worlds(map_name: str, robots: int, seed: int, controller: str = "qlearn
     return w
 
 
-def run_twin(w: Worlds, trace: Trace | None = None) -> str:
+def run_twin(w: Worlds, trace: Trace | None = None, digest=None) -> str:
     """Step world 0 to its end one iteration at a time; returns the run's state digest (the
-    one world_sim's summary.json gives)."""
-    digest = hashlib.blake2b(digest_size=12)
+    one world_sim's summary.json gives; `digest`: go on with an earlier run's)."""
+    digest = digest if digest is not None else hashlib.blake2b(digest_size=12)
     while not w.done[0]:
         w.step(1)
         d = trace.record(w, 0) if trace is not None else _digest(w)
         digest.update(bytes.fromhex(d))
     return digest.hexdigest()
+
+
+def train_twin(w: Worlds, trials: int, trace: Trace | None = None) -> tuple[str, list[int]]:
+    """The engine's training of world 0, as `sim.sh --trials T` runs it on the graph (and as
+    experiments.task trains): trial t in episode t + 1, the tables kept, the rates decayed
+    per trial. Returns the state digest over every trial and each trial's result."""
+    digest = hashlib.blake2b(digest_size=12)
+    results = []
+    for t in range(trials):
+        w.reset(trial=t, episode=t + 1)
+        run_twin(w, trace, digest)
+        results.append(int(w.result[0]))
+    return digest.hexdigest(), results
 
 
 def _digest(w: Worlds) -> str:
@@ -91,7 +104,11 @@ def _engine(a: argparse.Namespace) -> int:
         print(f"twin: {e}", file=sys.stderr)
         return 2
     trace = Trace.new(map=w.spec.name, robots=w.N, seed=a.seed, source="engine", controller=a.controller)
-    digest = run_twin(w, trace)
+    if a.trials:
+        digest, results = train_twin(w, a.trials, trace)
+        print(f"engine: training of {a.trials} trials: iterations (the paper's metric) {results}")
+    else:
+        digest = run_twin(w, trace)
     if a.out:
         trace.save(a.out)
     shares = w.role_time(0) / w.role_time(0).sum(axis=1, keepdims=True).clip(min=1)
@@ -136,6 +153,7 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--policy", default=None, help="as sim.sh's --policy (DIR or FILE_PREFIX)")
     e.add_argument("--learning", choices=("true", "false"), default="true")
     e.add_argument("--max-iterations", type=int, default=1_000_000)
+    e.add_argument("--trials", type=int, default=0, help="as sim.sh --trials: train T trials (episodes 1..T)")
     e.add_argument("--camera-hfov", type=float, default=math.degrees(CAMERA_HFOV), help="[deg] world_sim's")
     e.add_argument("--out", default="", help="trace file (.npz)")
     c = sub.add_parser("compare", help="where two traces part (exit 1), or that they are equal (exit 0)")

@@ -111,8 +111,9 @@ def geometric_blobs(worlds: Worlds, b: int, i: int, stamp, frame: str, camera) -
     return out
 
 
-def robot_status(worlds: Worlds, b: int, i: int, stamp, k: int) -> RobotStatus:
+def robot_status(worlds: Worlds, b: int, i: int, stamp, k: int, trial: int = 0) -> RobotStatus:
     st = RobotStatus()
+    st.trial = trial
     st.header.stamp = stamp
     status = worlds.robot_status(b)[i]
     st.state = int(status)

@@ -46,7 +46,7 @@ from roleswitch_robot.nodes.role_selector import trigger_bits
 from roleswitch_robot.nodes.spin import run_node
 from roleswitch_robot.vision import Camera, load_palette
 
-from ..run_metrics import RunMetrics
+from ..run_metrics import RunMetrics, write_curve
 from ..stepping import StepClock
 from ..vision.render import Effects, Renderer, render_robot_view
 from ..world.picture import TrailRecorder, draw_world
@@ -73,6 +73,10 @@ class WorldSim(Node):
         self.teleop = p["enemy"] == "teleop"
         self.exit_on_finish, self.out_dir = p["exit_on_finish"], p["out_dir"]
         self.geometric, self.trace_path = p["perception"] == "geometric", p["trace_path"]
+        # training on the graph (trials >= 1): trial t plays episode t + 1, as the engine's
+        # training does; stamps go on counting across trials (offset), so no node ever sees
+        # an iteration's stamp twice
+        self.trials, self.trial, self.offset, self.curve = p["trials"], 0, 0, []
         self.camera = Camera(width=p["camera_width"], height=p["camera_height"], hfov=math.radians(p["camera_hfov"]))
         self.renderer = Renderer(load_palette(p["palette"] or None), self.camera,
                                  Effects(noise_sigma=p["image_noise"], seed=self.seed), p["camera_model"])
@@ -116,6 +120,10 @@ class WorldSim(Node):
         # FORAGER, as every team's) and is never stepped (apply_rules only)
         self.w = Worlds(self.spec, homogeneous_team(self.n), 1, seed=self.seed, max_iterations=self.max_iterations,
                         fov=self.camera.hfov, teleop_enemy=self.teleop)
+        self.trial, self.offset, self.curve = 0, 0, []
+        if self.trials:
+            self.w.reset(trial=0, episode=1)
+        self.role_time_at_start = None
         for i, it in self.stuck_at.items():
             self.w.H[0, i] = it
         self.trails = TrailRecorder(self.w)
@@ -129,7 +137,34 @@ class WorldSim(Node):
 
     @property
     def iteration(self) -> int:
-        return int(self.w.iteration[0])
+        """The stamp's iteration: the world's, plus every earlier trial's (training)."""
+        return self.offset + int(self.w.iteration[0])
+
+    def _next_trial(self) -> bool:
+        """Training: the run just ended; log it, and start the next trial in the next
+        episode (False: there is none)."""
+        if not self.trials:
+            return False
+        c = self.w.counters(0)
+        done_time = self.metrics.role_time - (self.role_time_at_start if self.role_time_at_start is not None else 0)
+        shares = done_time / done_time.sum(axis=1, keepdims=True).clip(min=1)
+        row = {"trial": self.trial, "episode": self.trial + 1, "iterations": c["iterations"], "result": c["result"],
+               "cleared": c["cleared"], "deaths": c["deaths"], "end": self.w.end_reason(0),
+               "role_shares": shares.round(4).tolist()}
+        self.curve.append(row)
+        self.get_logger().info(f"trial {self.trial + 1}/{self.trials}: {row['end']} after {c['iterations']} iterations, "
+                               f"{c['mines_delivered']}/{self.w.n_mines} mines, {c['deaths']} deaths; roles (F/S/M %) "
+                               + "; ".join(f"{io.name} " + "/".join(f"{100 * v:.0f}" for v in shares[io.index])
+                                           for io in self.robots))
+        if self.trial + 1 >= self.trials:
+            return False
+        self.offset = self.iteration + 1
+        self.trial += 1
+        self.role_time_at_start = self.metrics.role_time.copy()
+        self.w.reset(trial=self.trial, episode=self.trial + 1)
+        self.trails = TrailRecorder(self.w)
+        self._publish_iteration()
+        return True
 
     def _on_answer(self, io: RobotIO, k: int) -> None:
         if self.clock.waiting:
@@ -142,6 +177,8 @@ class WorldSim(Node):
 
     def _tick(self) -> None:
         if self.w.done[0]:
+            if not self.finished_reported and self._next_trial():
+                return
             self._finish()
             return
         now = time.monotonic()
@@ -216,6 +253,8 @@ class WorldSim(Node):
         # every robot's frame first: vision is each robot's longest path, and its process can
         # start on it while this one publishes the small messages
         for io in targets:
+            if w.done[0]:
+                break               # a finished world is not perceived: no robot decides on it (the engine does not)
             frame = msgs.camera_frame(io.name)
             if self.geometric:      # the engine's own sensor: what its robot perceives, number for number
                 io.blobs.publish(msgs.geometric_blobs(w, 0, io.index, stamp, frame, self.camera))
@@ -230,7 +269,7 @@ class WorldSim(Node):
                     if m.event_name in LOGGED_EVENTS:
                         self.get_logger().info(f"iteration {k}: {io.name} {m.event_name}")
                     io.events.publish(m)
-            io.status.publish(msgs.robot_status(w, 0, io.index, stamp, k))
+            io.status.publish(msgs.robot_status(w, 0, io.index, stamp, int(w.iteration[0]), self.trial))
             io.pose.publish(msgs.odometry(w, 0, io.index, stamp, io.name))
             io.sonar.publish(sonar_to_cloud(sonar[io.index], w.sonar_angles, w.robot_radius, stamp,
                                             msgs.sonar_frame(io.name)))
@@ -265,9 +304,12 @@ class WorldSim(Node):
         return response
 
     def summary(self) -> dict:
-        return self.metrics.summary(self.w, 0, [io.name for io in self.robots], self.mode, self.seed,
-                                    time.monotonic() - self.clock.started, self.clock.timeouts,
-                                    {io.name: dict(sorted(io.event_counts.items())) for io in self.robots})
+        s = self.metrics.summary(self.w, 0, [io.name for io in self.robots], self.mode, self.seed,
+                                 time.monotonic() - self.clock.started, self.clock.timeouts,
+                                 {io.name: dict(sorted(io.event_counts.items())) for io in self.robots})
+        if self.trials:
+            s["trials"] = self.curve
+        return s
 
     def on_shutdown(self) -> None:
         for io in self.robots:
@@ -288,6 +330,9 @@ class WorldSim(Node):
             self.trails.sample()
             draw_world(self.w, out / "run.png", trails=self.trails.trails())
             self.get_logger().info(f"wrote {out / 'summary.json'} and {out / 'run.png'}")
+            if self.trials:
+                write_curve(out, self.curve)
+                self.get_logger().info(f"wrote the learning curve to {out / 'curve.csv'} and {out / 'curve.png'}")
         if self.trace_path:
             self.trace.save(self.trace_path)
             self.trigger_log.save(triggers_path(self.trace_path))

@@ -36,6 +36,8 @@ PARAMETERS = (   # name, default (its type is the parameter's), description
     ("camera_participants", True, "publish each robot's camera from its own DDS participant"),
     ("perception", "camera", "camera: render each robot's images (blob_detector finds the poles) | geometric: "
                              "publish each robot's blobs from the engine's own geometric sensor (no images)"),
+    ("trials", 0, "0: one run (episode 0); T >= 1: learn on the graph for T trials, trial t in episode t + 1 "
+                  "(the engine's training), the robots keeping their tables"),
     ("trace_path", "", "write every iteration's world state here (.npz) when the run ends ('' = none), "
                        "for `divergence compare`"),
 )
@@ -69,6 +71,8 @@ def read_parameters(node: Node) -> dict:
         p["camera_model"] = preset(p["camera_model"])
     except ValueError as e:
         raise SystemExit(f"{where} camera_model: {e}") from None
+    if p["trials"] < 0:
+        raise SystemExit(f"{where} trials must be >= 0, got {p['trials']}")
     if not 1 <= p["robots"] <= 50:
         raise SystemExit(f"{where} robots must be in 1..50, got {p['robots']}")
     for name, allowed in (("mode", MODES), ("enemy", ENEMIES), ("perception", PERCEPTIONS)):
