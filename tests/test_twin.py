@@ -222,6 +222,22 @@ n.destroy_node(); rclpy.shutdown()
 
 
 # ------------------------------------------------------------------ the graph is the engine
+def run_geometric_sim(out, seed: int, extra: list[str], timeout: float) -> dict:
+    """sim.sh on the lab with 2 robots, lockstep, geometric perception, to the run's end,
+    writing a trace; its summary.json (the logs when it failed)."""
+    cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--seed", str(seed),
+           "--mode", "lockstep", "--perception", "geometric", "--lockstep-timeout", "20", "--exit-on-finish",
+           "--out", str(out), "--trace", str(out / "trace.npz"), *extra]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    try:
+        text = proc.communicate(timeout=timeout)[0]
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, 9)
+        text = proc.communicate()[0]
+    assert proc.returncode == 0, text + "".join(p.read_text()[-2000:] for p in (out / "logs").glob("*.log"))
+    return json.loads((out / "summary.json").read_text())
+
+
 def run_sim_and_twin(tmp_path, seed: int, sim: list[str], twin: dict, composed: bool = True) -> tuple[dict, str]:
     """sim.sh in lockstep with geometric perception to the run's end, and the engine's
     twin; returns the graph's summary and the comparison's line."""
@@ -229,17 +245,7 @@ def run_sim_and_twin(tmp_path, seed: int, sim: list[str], twin: dict, composed: 
     from roleswitch_sim.world.trace import Trace, first_divergence
 
     out = tmp_path / f"sim{seed}"
-    cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--seed", str(seed),
-           "--mode", "lockstep", "--perception", "geometric", "--lockstep-timeout", "20", "--exit-on-finish",
-           "--out", str(out), "--trace", str(out / "trace.npz"), *(["--composed"] if composed else []), *sim]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
-    try:
-        text = proc.communicate(timeout=400)[0]
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, 9)
-        text = proc.communicate()[0]
-    assert proc.returncode == 0, text + "".join(p.read_text()[-2000:] for p in (out / "logs").glob("*.log"))
-    summary = json.loads((out / "summary.json").read_text())
+    summary = run_geometric_sim(out, seed, [*(["--composed"] if composed else []), *sim], timeout=400)
     w = twin_worlds("lab", 2, seed, **twin)
     engine = Trace.new()
     digest = run_twin(w, engine)
@@ -289,18 +295,8 @@ def test_learning_on_the_graph_is_the_engines_training(tmp_path):
     from roleswitch_sim.world.trace import Trace, first_divergence
 
     out, save = tmp_path / "train", tmp_path / "tables"
-    cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--seed", "10", "--composed",
-           "--mode", "lockstep", "--perception", "geometric", "--lockstep-timeout", "20", "--exit-on-finish",
-           "--learning", "true", "--trials", "3", "--save", str(save), "--out", str(out),
-           "--trace", str(out / "trace.npz"), "--max-iterations", "2500"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
-    try:
-        text = proc.communicate(timeout=600)[0]
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, 9)
-        text = proc.communicate()[0]
-    assert proc.returncode == 0, text + "".join(p.read_text()[-2000:] for p in (out / "logs").glob("*.log"))
-    summary = json.loads((out / "summary.json").read_text())
+    summary = run_geometric_sim(out, 10, ["--composed", "--learning", "true", "--trials", "3", "--save", str(save),
+                                          "--max-iterations", "2500"], timeout=600)
     w = twin_worlds("lab", 2, 10, "qlearn", learning=True, max_iterations=2500)   # seed 10: three short trials
     engine = Trace.new()
     digest, results = train_twin(w, 3, engine)
