@@ -7,7 +7,9 @@ the kernel kept every answer bit for bit (run it before and after, compare the l
 One line per map and team: the first 16 hex digits of a SHA-256 over every state array
 (robot rows up to R_GOAL_Y: the cached cos/sin fields after it may be added or moved;
 world rows up to N_W_HASHED: the teleop enemy's heading, added later, is never touched
-by the engine).
+by the engine; streams up to 2N + 1: the learners' own streams came after). A team whose
+robots never explore (fixed roles, the hand-coded team) prints the same line before and
+after issue 20; a learning team does not.
 """
 from __future__ import annotations
 
@@ -35,6 +37,8 @@ def state_hash(w: Worlds) -> str:
             a = a[:, :, :R_GOAL_Y + 1]
         elif name == "W":
             a = a[:, :N_W_HASHED]
+        elif name == "S":
+            a = a[:, :2 * w.N + 1]     # the streams that existed before the learners' own (issue 20)
         h.update(np.ascontiguousarray(a).tobytes())
     return h.hexdigest()[:16]
 

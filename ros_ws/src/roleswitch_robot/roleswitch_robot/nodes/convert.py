@@ -14,6 +14,7 @@ from sensor_msgs.msg import Image, PointCloud2, PointField
 
 from ..core.percept import KIND_NAMES
 from ..core.sonar import echo_of_point, sonar_points
+from ..core.states import trigger_bits as state_trigger_bits
 
 SONAR_FIELDS = ("x", "y", "z")
 # electromagnet: sent when it changes, so reliable and latched (a driver that starts late
@@ -80,7 +81,7 @@ def exact_yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
                 ww = math.nextafter(ww, cw * math.inf) if cw else ww
             if yaw_of_quaternion(0.0, 0.0, zz, ww) == yaw:
                 return 0.0, 0.0, zz, ww
-    return 0.0, 0.0, z, w          # not met in 10^5 headings tried (tests/test_graph_parts)
+    return 0.0, 0.0, z, w          # never reached in tests/test_twin.py's 24,006 headings
 
 
 def image_to_bgr(msg: Image) -> np.ndarray:
@@ -146,6 +147,11 @@ def cloud_to_echoes(msg: PointCloud2, radius: float, max_range: float) -> list[t
         if echo:
             out.append((bearing, d))
     return out
+
+
+def trigger_bits(msg) -> int:
+    """A Triggers message's four booleans as the core's trigger bits (DE*8 + II*4 + DD*2 + ID)."""
+    return state_trigger_bits(msg.detect_enemy, msg.is_invasion, msg.detect_dead, msg.is_dieoff)
 
 
 def blob_rows(msg) -> list[tuple[int, float, float, float, float]]:

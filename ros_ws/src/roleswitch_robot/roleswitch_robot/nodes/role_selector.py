@@ -44,7 +44,7 @@ from ..core.states import N_STATES, state_index, state_name
 from ..core.status import ALIVE
 from ..core.teams import FIXED, HANDCODED, QLEARN
 from ..vision.camera import Camera
-from .convert import ROLE_QOS, apply_reward_event, iteration_of
+from .convert import ROLE_QOS, apply_reward_event, iteration_of, trigger_bits
 from .diagnostics import OK, WARN, publish_diagnostics
 from .spin import core_params, param_descriptor, run_node, typed_param
 from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
@@ -54,12 +54,8 @@ Q_PARAMS = ("learning_rate", "learning_rate_decay", "exploration_rate", "explora
             "action_timeout", "reward_mine", "reward_fix")
 # RobotParams fields that are this node's alone (behaviour leaves them out: `learning` is a bool here)
 LEARNER_FIELDS = (*Q_PARAMS, "learning", "q_init_low", "q_init_high")
-LIVE = ("learning", "exploration_rate")
-LEARNER_STREAM = 1   # index into self.states   # the parameters `ros2 param set` changes while running
-
-
-def trigger_bits(msg: Triggers) -> int:
-    return int(msg.detect_enemy) * 8 + int(msg.is_invasion) * 4 + int(msg.detect_dead) * 2 + int(msg.is_dieoff)
+LIVE = ("learning", "exploration_rate")   # the parameters `ros2 param set` changes while running
+LEARNER_STREAM = 1   # index into self.states: the learner's stream (0: the robot's, for the initial table)
 
 
 class RoleSelector(Node):

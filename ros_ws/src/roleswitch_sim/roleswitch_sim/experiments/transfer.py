@@ -127,12 +127,10 @@ def run(out: Path, seeds: list[int], conditions: list[str], policies: Path, comp
     for n, (cond, seed) in enumerate(todo):
         d = out / f"seed{seed:02d}"
         d.mkdir(parents=True, exist_ok=True)
-        if cond == "engine" or not (d / "engine.npz").exists():
-            erow = run_engine(seed, policies, d)
-            if cond == "engine":
-                row = erow
-        if cond != "engine":
-            row = run_graph(cond, seed, policies, d / cond, d / "engine.npz", composed)
+        if cond != "engine" and not (d / "engine.npz").exists():
+            run_engine(seed, policies, d)            # the trace the graph runs are compared with
+        row = run_engine(seed, policies, d) if cond == "engine" else \
+            run_graph(cond, seed, policies, d / cond, d / "engine.npz", composed)
         row = {"condition": cond, "seed": seed, **version, **row}
         with open(runs, "a") as f:
             f.write(json.dumps(row) + "\n")

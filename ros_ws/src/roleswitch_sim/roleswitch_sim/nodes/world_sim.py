@@ -40,9 +40,8 @@ from roleswitch_msgs.srv import SetDeadPole
 from roleswitch_robot.core.events import EV_DELIVERED, EV_FIXED, EV_INTERCEPTED, EV_KILLED, EV_STUCK, EVENT_NAMES
 from roleswitch_robot.core.teams import homogeneous_team
 from roleswitch_robot.files import atomic_path
-from roleswitch_robot.nodes.convert import bgr_to_image, iteration_of, sonar_to_cloud, stamp_of
+from roleswitch_robot.nodes.convert import bgr_to_image, iteration_of, sonar_to_cloud, stamp_of, trigger_bits
 from roleswitch_robot.nodes.diagnostics import Rate, publish_diagnostics
-from roleswitch_robot.nodes.role_selector import trigger_bits
 from roleswitch_robot.nodes.spin import run_node
 from roleswitch_robot.vision import Camera, load_palette
 
