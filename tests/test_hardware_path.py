@@ -1,6 +1,7 @@
 """The hardware path: one robot's four nodes started by scripts/robot.sh, as on a Pioneer,
 fed by a stand-in for its drivers — p2os-shaped `pose` and `sonar/cloud`, and camera images
-through a degraded camera model (blur, Bayer mosaic, noise, JPEG) with `camera_info`."""
+through a degraded camera model (blur, Bayer mosaic, noise, JPEG, a barrel lens) with a
+`camera_info` that carries its calibration (an off-centre principal point, D)."""
 from __future__ import annotations
 
 import math
@@ -29,7 +30,7 @@ class Driver:
         from roleswitch_robot.vision import Camera, load_palette
         from roleswitch_sim.vision.render import Renderer
         self.node, self.model = node, model
-        self.camera = Camera()
+        self.camera = Camera(centre=(162.5, 118.0))      # another driver's calibration: off-centre, a real lens
         self.renderer = Renderer(load_palette(), self.camera)
         self.rng = np.random.default_rng(4)
         self.p_pose = node.create_publisher(Odometry, "/robot1/pose", 10)
@@ -56,8 +57,8 @@ class Driver:
         self.p_pose.publish(odom)
         self.p_sonar.publish(sonar_to_cloud(np.full(16, 5.0), np.asarray(SONAR_ANGLES), 0.25, stamp, "base_link"))
         if self.camera_on:
-            self.p_info.publish(camera_info(self.camera.camera_info(), stamp, "camera"))
-            img = degrade(self.renderer.render(0.0, 0.0, 0.0, self.poles), self.model, self.rng)
+            self.p_info.publish(camera_info(self.model.calibrated(self.camera).camera_info(), stamp, "camera"))
+            img = degrade(self.renderer.render(0.0, 0.0, 0.0, self.poles), self.model, self.rng, self.camera)
             self.p_image.publish(bgr_to_image(img, stamp, "camera"))
 
 
@@ -77,7 +78,7 @@ def test_robot_sh_on_stand_in_drivers_with_a_degraded_camera(rclpy_context, tmp_
     node = rclpy.create_node("stand_in_driver", context=rclpy_context)
     ex = SingleThreadedExecutor(context=rclpy_context)
     ex.add_node(node)
-    model = CameraModel(blur_sigma=1.0, bayer=True, noise_sigma=3.0, jpeg_quality=80)
+    model = CameraModel(blur_sigma=1.0, bayer=True, noise_sigma=3.0, jpeg_quality=80, distortion_k1=-0.12)
     driver = Driver(node, model)
     triggers: list[Triggers] = []
     roles: list[Role] = []

@@ -257,3 +257,79 @@ def test_palette_calibration_refuses_bad_input_in_one_line(tmp_path, capsys):
     assert main([str(tmp_path / "d"), "--out", str(tmp_path / "p.yaml")]) == 2
     assert "ENEMY_1.png: not an image OpenCV can read" in capsys.readouterr().err
     assert not (tmp_path / "p.yaml").exists()
+
+
+# --- issue 20 item 7: what a widened sweep found; images painted here by hand, not rendered
+
+def _paint_pole(img, kind, x, top, width, band):
+    """A pole of `kind` painted as three flat bands (BGR), columns x..x+width, rows top.."""
+    for k, name in enumerate(PAL.codes[kind]):
+        rgb = next(c.rgb for c in PAL.colours if c.name == name)
+        img[top + k * band:top + (k + 1) * band, x:x + width] = rgb[::-1]
+    return img
+
+
+def _backdrop(floor=40, wall=230):
+    img = np.full((240, 320, 3), wall, np.uint8)
+    img[120:] = floor
+    return img
+
+
+def test_a_horizon_line_in_a_band_colour_does_not_swallow_the_band():
+    # demosaicing a dark floor / bright wall edge paints the horizon 1 px tall in a palette
+    # colour; where it touched a MINE's blue middle band the band's core became the line
+    img = _paint_pole(_backdrop(), "MINE", 150, 102, 12, 12)
+    blue = next(c.rgb for c in PAL.colours if c.name == "BLUE")[::-1]
+    img[120] = blue                                     # the line crosses the middle band
+    dets = DET.detect(img, CAM)
+    assert [d.kind for d in dets] == ["MINE"], dets
+    img[119] = blue                                     # 2 px tall: still a line
+    assert [d.kind for d in DET.detect(img, CAM)] == ["MINE"]
+
+
+def test_a_speck_of_a_palette_colour_under_a_pole_does_not_hide_it():
+    img = _paint_pole(_backdrop(), "BASE", 150, 100, 10, 10)
+    colour = {c.name: c.rgb[::-1] for c in PAL.colours}
+    img[131:133, 152:158] = colour["YELLOW"]            # a JPEG block's few pixels under the bottom band,
+    img[133:135, 152:158] = colour["ORANGE"]            # over a floor of a near hue
+    assert [d.kind for d in DET.detect(img, CAM)] == ["BASE"]
+
+
+def test_a_one_pixel_fringe_column_is_not_read_as_a_pole():
+    img = _paint_pole(_backdrop(), "ROBOT_DEAD", 150, 100, 1, 10)   # 30 px tall, 1 px wide
+    assert DET.detect(img, CAM) == []
+    assert [d.kind for d in DET.detect(_paint_pole(img, "ROBOT_DEAD", 150, 100, 10, 10), CAM)] == ["ROBOT_DEAD"]
+
+
+def test_the_lens_calibration_round_trips_and_comes_from_camera_info():
+    lens = Camera(centre=(163.0, 118.5), distortion=(-0.2, 0.03, 0.001, -0.002, 0.0))
+    u, v = np.meshgrid(np.linspace(1, 319, 9), np.linspace(1, 239, 7))
+    du, dv = lens.distort(*lens.undistort(u, v))
+    assert np.abs(du - u).max() < 1e-6 and np.abs(dv - v).max() < 1e-6
+    info = lens.camera_info()
+    again = Camera.from_camera_info(info["width"], info["height"], info["k"], info["d"], info["distortion_model"])
+    assert again.distortion == lens.distortion and again.centre == pytest.approx(lens.centre)
+    assert again.fx == pytest.approx(lens.fx)
+    assert Camera.from_camera_info(320, 240, CAM.camera_info()["k"], [0.0] * 5) == CAM
+    with pytest.raises(ValueError, match="fx=.* and fy=.* differ"):
+        Camera.from_camera_info(320, 240, [200.0, 0, 159.5, 0, 150.0, 119.5, 0, 0, 1])
+    with pytest.raises(ValueError, match="distortion_model 'equidistant'"):
+        Camera.from_camera_info(320, 240, CAM.camera_info()["k"], [0.1, 0, 0, 0], "equidistant")
+
+
+def test_a_pole_seen_through_a_barrel_lens_is_placed_by_the_calibration():
+    from roleswitch_sim.vision.camera_model import CameraModel, degrade
+    model = CameraModel(distortion_k1=-0.2)
+    pole = at("ENEMY", 3.0, 32.0)                       # near the edge, where the lens bends most
+    img = degrade(view(pole), model, None, CAM)
+    (calibrated,) = DET.detect(img, model.calibrated(CAM))
+    assert math.degrees(calibrated.bearing) == pytest.approx(32.0, abs=0.3)
+    assert calibrated.range == pytest.approx(3.0, rel=0.03)
+    (naive,) = DET.detect(img, CAM)                     # the same image read as a pinhole's
+    assert abs(math.degrees(naive.bearing) - 32.0) > 2.0
+
+
+def test_the_widened_sweep_meets_the_goal_on_a_seed_it_was_not_diagnosed_on():
+    from roleswitch_sim.vision.sweep import widened
+    for family, r in widened(60, seed=5).items():
+        assert r["rate"] >= 0.97 and r["false"] == 0, (family, r)

@@ -46,15 +46,19 @@ class BlobDetector(Node):
         self.create_subscription(Image, "camera/image_raw", self._image, qos_profile_sensor_data)
 
     def _info(self, msg: CameraInfo) -> None:
-        fx = msg.k[0]
-        if not (msg.width >= 16 and msg.height >= 16 and fx > 0 and math.isfinite(fx)):
-            self.get_logger().warning(f"camera_info ignored: {msg.width}x{msg.height} fx={fx}", throttle_duration_sec=5)
+        try:
+            if not (msg.width >= 16 and msg.height >= 16):
+                raise ValueError(f"size {msg.width}x{msg.height} (expected >= 16x16)")
+            cam = Camera.from_camera_info(msg.width, msg.height, msg.k, msg.d, msg.distortion_model,
+                                          mount_height=self.mount, tilt=self.tilt)
+        except ValueError as e:
+            self.get_logger().warning(f"camera_info ignored: {e}", throttle_duration_sec=5)
             return
-        hfov = 2.0 * math.atan(0.5 * msg.width / fx)
-        cam = Camera(width=msg.width, height=msg.height, hfov=hfov, mount_height=self.mount, tilt=self.tilt)
         if cam != self.camera:
             self.camera = cam
-            self.get_logger().info(f"camera {msg.width}x{msg.height}, hfov {math.degrees(hfov):.1f} deg")
+            lens = f", distortion {list(cam.distortion)}" if cam.distortion else ""
+            centre = f", principal point ({cam.cx - 0.5:.1f}, {cam.cy - 0.5:.1f})" if cam.centre else ""
+            self.get_logger().info(f"camera {msg.width}x{msg.height}, hfov {math.degrees(cam.hfov):.1f} deg{centre}{lens}")
 
     def _image(self, msg: Image) -> None:
         if self.camera is None:

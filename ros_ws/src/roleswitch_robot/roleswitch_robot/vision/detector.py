@@ -90,6 +90,8 @@ class BarcodeDetector:
             for ch in range(3):
                 self._lut[ch][0, c.hsv_low[ch]:c.hsv_high[ch] + 1] |= np.uint8(1 << bit)
         self._names = [c.name for c in palette.colours]
+        self._vertical3 = np.ones((3, 1), np.uint8)
+        self._horizontal = np.ones((1, 16), np.uint8)
 
     @classmethod
     def from_yaml(cls, path: str | Path | None = None, **kw) -> BarcodeDetector:
@@ -107,7 +109,7 @@ class BarcodeDetector:
         for k in range(len(self._names)):
             if not present >> k & 1:
                 continue
-            mask = cv2.bitwise_and(bits, 1 << k)
+            mask = self._without_lines(cv2.bitwise_and(bits, 1 << k))
             # outer contours: ~30x faster than connectedComponentsWithStats at this size
             contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
             for c in contours:
@@ -118,6 +120,17 @@ class BarcodeDetector:
                 if band is not None:
                     out.append(band)
         return out
+
+    def _without_lines(self, mask: np.ndarray) -> np.ndarray:
+        """The mask without long thin horizontal lines: a demosaiced or JPEG-coded edge
+        between a dark floor and a bright wall paints the horizon 1-2 px tall in a palette
+        colour across the image, and where it touches a pole's band of that colour the
+        band's core became the line. No band of a pole within range is so thin and so
+        wide (bands are >= 3 px tall out to 8 m; a band 16 px wide is within 4 m)."""
+        tall = cv2.morphologyEx(mask, cv2.MORPH_OPEN, self._vertical3)     # pixels in vertical runs >= 3
+        thin = cv2.subtract(mask, tall)
+        line = cv2.morphologyEx(thin, cv2.MORPH_OPEN, self._horizontal)    # ... and horizontal runs >= 16
+        return cv2.subtract(mask, line) if cv2.countNonZero(line) else mask
 
     def _core(self, k: int, roi: np.ndarray, x: int, y: int) -> _Band | None:
         """The band inside a blob's bounding box without its fringe: a demosaiced or
@@ -141,10 +154,10 @@ class BarcodeDetector:
         leave unclassified pixels between bands), overlapping columns, similar widths, and
         another colour (a code's adjacent bands always differ: without this a far pole's top
         band, 2 px tall, would also reach past the middle band to the bottom one)."""
-        if a.colour == b.colour or abs(b.y - (a.y + a.h)) > max(2, a.h // 4 + 1):
+        if a.colour == b.colour or abs(b.y - (a.y + a.h)) > max(3, a.h // 4 + 1):
             return False
         overlap = min(a.x + a.w, b.x + b.w) - max(a.x, b.x)
-        return overlap >= 0.6 * min(a.w, b.w) and max(a.w, b.w) <= 1.7 * min(a.w, b.w) + 1
+        return overlap >= 0.6 * min(a.w, b.w) and max(a.w, b.w) <= 1.7 * min(a.w, b.w) + 2
 
     @staticmethod
     def _pairs(bands: list[_Band], test, reach: int) -> tuple[list[list[int]], list[list[int]]]:
@@ -190,7 +203,8 @@ class BarcodeDetector:
     def detect(self, image_bgr: np.ndarray, camera: Camera) -> list[Detection]:
         img = check_image(image_bgr, camera)
         bands = self._drop_transitions(self._bands(self.segment(img)), img.shape[0])
-        below, above = self._pairs(bands, self._stacked, 2)
+        below, above = self._pairs(bands, self._stacked, 3)
+        below, above = self._nearest(bands, below)
         out = []
         for i in range(len(bands)):
             if above[i]:
@@ -198,16 +212,46 @@ class BarcodeDetector:
             chain, ok = [i], True
             while below[chain[-1]]:
                 nxt = below[chain[-1]]
-                if len(nxt) != 1 or len(above[nxt[0]]) != 1 or len(chain) > 3:
+                if len(nxt) != 1 or len(above[nxt[0]]) != 1 or len(chain) > 4:
                     ok = False                      # branching or too long: ambiguous
                     break
                 chain.append(nxt[0])
+            if ok and len(chain) > 3:
+                chain = self._trim_specks([bands[k] for k in chain], chain)
             if ok and len(chain) == 3:
                 d = self._pole([bands[k] for k in chain], img, camera)
                 if d is not None:
                     out.append(d)
         out.sort(key=lambda d: d.range)
         return out
+
+    @staticmethod
+    def _nearest(bands: list[_Band], below: list[list[int]]) -> tuple[list[list[int]], list[list[int]]]:
+        """Each band's stacking candidates cut to those nearest below it (a speck a row
+        further down is not a second continuation); ties stay, and stay ambiguous."""
+        def gap(i: int, j: int) -> int:
+            return abs(bands[j].y - (bands[i].y + bands[i].h))
+        below = [[j for j in js if gap(i, j) == min(gap(i, k) for k in js)] for i, js in enumerate(below)]
+        above: list[list[int]] = [[] for _ in bands]
+        for i, js in enumerate(below):
+            for j in js:
+                above[j].append(i)
+        return below, above
+
+    @staticmethod
+    def _trim_specks(chain_bands: list[_Band], chain: list[int]) -> list[int]:
+        """A chain of four or five: drop end bands that are specks beside the others (a
+        JPEG block or a blurred floor of a near hue paints a few pixels of a palette colour
+        against a pole's end). Returns the chain unchanged when what is left is not three."""
+        while len(chain) > 3:
+            ends = (0, len(chain) - 1)
+            inner = sorted(b.area for b in chain_bands[1:-1])
+            small = [e for e in ends if 3 * chain_bands[e].area < inner[len(inner) // 2]]
+            if not small:
+                return chain
+            e = min(small, key=lambda e: chain_bands[e].area)
+            del chain[e], chain_bands[e]
+        return chain
 
     def _pole(self, chain: list[_Band], img: np.ndarray, camera: Camera) -> Detection | None:
         shape = img.shape
@@ -220,6 +264,9 @@ class BarcodeDetector:
         y0, y1 = chain[0].y, chain[-1].y + chain[-1].h
         if x0 <= 0 or x1 >= shape[1]:
             return None                             # cut by a side: its column (bearing) is unknown
+        p = self.palette
+        if 2 * max(b.w for b in chain) + 2 < (y1 - y0) * 2 * p.radius / (3 * p.band_height):
+            return None                             # under half a pole's width for its height: a demosaicing fringe
         cut = y0 <= 0 or y1 >= shape[0]             # so near that an end band leaves the frame
         if cut and not self.read_cut_ends:
             return None
@@ -234,7 +281,6 @@ class BarcodeDetector:
         # horizontal extent: the widest band (occlusion narrows bands, it does not widen them)
         widest = max(chain, key=lambda b: b.w)
         u = widest.x + 0.5 * widest.w
-        p = self.palette
         if cut:   # all three colours are seen; the range comes from the whole middle band
             top, bot, height = chain[1].top, chain[1].bottom, p.band_height
         else:     # the pole's ends, to a tenth of a pixel (where the colour is half the band's)
@@ -242,13 +288,15 @@ class BarcodeDetector:
             top = _edge(img, cols, chain[0], y0, up=True)
             bot = _edge(img, cols, chain[2], y1, up=False)
             height = p.pole_height
-        t_top, t_bot = camera.tan_elevation(u, top), camera.tan_elevation(u, bot)
+        # through the lens's calibration (camera_info D) to the pinhole's pixels
+        (u_top, v_top), (u_bot, v_bot) = camera.undistort(u, top), camera.undistort(u, bot)
+        t_top, t_bot = camera.tan_elevation(u_top, v_top), camera.tan_elevation(u_bot, v_bot)
         if t_top - t_bot <= 1e-9:
             return None
         rng = height / (t_top - t_bot)
         fill = sum(b.area for b in chain) / sum(b.w * b.h for b in chain)
         even = min(whole) / max(whole) * (0.5 if cut else 1.0)
-        return Detection(kind, code, camera.bearing(u, 0.5 * (y0 + y1)), float(rng),  # type: ignore[arg-type]
+        return Detection(kind, code, camera.bearing(*camera.undistort(u, 0.5 * (y0 + y1))), float(rng),  # type: ignore[arg-type]
                          (x0, y0, x1 - x0, y1 - y0), sum(b.area for b in chain),
                          float(max(0.0, min(1.0, fill * even))))
 

@@ -247,7 +247,7 @@ class WorldSim(Node):
             self._publish_world_status(stamp)
             self.p_tf.publish(msgs.robot_transforms(w, 0, [io.name for io in self.robots], stamp))
         sonar = w.sonar(0)
-        info = self.camera.camera_info()
+        info = self.renderer.model.calibrated(self.camera).camera_info()     # the lens, as a calibration gives it
         targets = self.robots if only is None else only
         # every robot's frame first: vision is each robot's longest path, and its process can
         # start on it while this one publishes the small messages

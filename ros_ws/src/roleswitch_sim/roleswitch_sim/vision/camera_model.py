@@ -14,6 +14,8 @@ import dataclasses
 import cv2
 import numpy as np
 
+from roleswitch_robot.vision import Camera
+
 # the mosaic's colour at (even, even), (even, odd), (odd, even), (odd, odd) -> OpenCV's name
 # for it (OpenCV names a pattern by the second row's second and third pixels)
 BAYER_CODES = {"RGGB": "BG", "BGGR": "RG", "GRBG": "GB", "GBRG": "GR"}
@@ -36,7 +38,7 @@ class CameraModel:
     bayer_pattern: str = "RGGB"                 # the mosaic's phase against the pixel grid: RGGB, BGGR, GRBG, GBRG
     demosaic: str = "bilinear"                  # bilinear | vng | ea (OpenCV's three demosaicing algorithms)
     jpeg_offset: tuple[int, int] = (0, 0)       # [px] the 8x8 JPEG block grid shifted against the image (0-7)
-    distortion_k1: float = 0.0                  # radial lens distortion (barrel < 0), r' = r (1 + k1 r^2), r in half-widths
+    distortion_k1: float = 0.0                  # radial lens distortion (barrel < 0): plumb_bob k1, as camera_info's D[0]
 
     def __post_init__(self) -> None:
         checks = (("blur_sigma", 0 <= self.blur_sigma <= 10), ("motion_blur", 0 <= self.motion_blur <= 50),
@@ -55,15 +57,22 @@ class CameraModel:
     def ideal(self) -> bool:
         return self == CameraModel()
 
+    def calibrated(self, camera: Camera) -> Camera:
+        """`camera` as its calibration (camera_info) describes it behind this model's lens."""
+        return dataclasses.replace(camera, distortion=(self.distortion_k1,)) if self.distortion_k1 else camera
 
-def degrade(img_bgr: np.ndarray, model: CameraModel, rng: np.random.Generator | None = None) -> np.ndarray:
-    """The image `model`'s camera would deliver of the ideal `img_bgr` (uint8 BGR)."""
+
+def degrade(img_bgr: np.ndarray, model: CameraModel, rng: np.random.Generator | None = None,
+            camera: Camera | None = None) -> np.ndarray:
+    """The image `model`'s camera would deliver of the ideal `img_bgr` (uint8 BGR) that the
+    pinhole `camera` (default: the standard camera at the image's size) saw."""
     if model.ideal:
         return img_bgr
     m = model
     f = img_bgr.astype(np.float32)
     if m.distortion_k1:
-        f = _distort(f, m.distortion_k1)
+        h, w = f.shape[:2]
+        f = _distort(f, m.calibrated(camera or Camera(width=w, height=h)))
     if m.blur_sigma > 0:
         f = cv2.GaussianBlur(f, (0, 0), m.blur_sigma)
     if m.motion_blur > 1:
@@ -100,15 +109,14 @@ def degrade(img_bgr: np.ndarray, model: CameraModel, rng: np.random.Generator | 
     return out
 
 
-def _distort(f: np.ndarray, k1: float) -> np.ndarray:
-    """Radial distortion about the centre: the pixel at radius r (in half-widths) shows
-    what an ideal lens shows at r (1 + k1 r^2)."""
+def _distort(f: np.ndarray, lens: Camera) -> np.ndarray:
+    """What a lens with `lens.distortion` delivers: each delivered pixel shows the ideal
+    picture where the pinhole would have put it (the calibration's own model, so the
+    detector's undistortion of camera_info's D inverts it)."""
     h, w = f.shape[:2]
-    cx, cy, s = (w - 1) / 2, (h - 1) / 2, (w - 1) / 2
-    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
-    x, y = (xx - cx) / s, (yy - cy) / s
-    g = 1.0 + k1 * (x * x + y * y)
-    return cv2.remap(f, (x * g * s + cx).astype(np.float32), (y * g * s + cy).astype(np.float32), cv2.INTER_LINEAR,
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float64) + 0.5          # pixel centres
+    u, v = lens.undistort(xx, yy)
+    return cv2.remap(f, (u - 0.5).astype(np.float32), (v - 0.5).astype(np.float32), cv2.INTER_LINEAR,
                      borderMode=cv2.BORDER_REPLICATE)
 
 

@@ -54,7 +54,8 @@ class Renderer:
             raise ValueError(f"Renderer: supersample must be an integer in 1..8, got {supersample!r}")
         self.palette, self.out_camera, self.supersample = palette, camera, supersample
         self.camera = camera if supersample == 1 else dataclasses.replace(
-            camera, width=camera.width * supersample, height=camera.height * supersample)
+            camera, width=camera.width * supersample, height=camera.height * supersample,
+            centre=None if camera.centre is None else (camera.centre[0] * supersample, camera.centre[1] * supersample))
         self.floor_bgr, self.wall_bgr = tuple(floor_bgr), tuple(wall_bgr)
         self.effects = effects or Effects()
         self.model = model or CameraModel()
@@ -107,7 +108,7 @@ class Renderer:
         img = self._effects(img, frame)
         if not self.model.ideal:
             rng = self._rng if frame is None else np.random.default_rng((self.effects.seed, 7, *frame))
-            img = degrade(img, self.model, rng)
+            img = degrade(img, self.model, rng, self.out_camera)
         return img
 
     def _draw(self, img, X, Y, r, spans) -> None:
