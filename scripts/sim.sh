@@ -7,7 +7,7 @@
 #                  [--out DIR] [--record FILE.mcap] [--time-limit S] [--max-iterations N]
 #                  [--exit-on-finish] [--composed] [--perception camera|geometric]
 #                  [--controller qlearn|handcoded|fixed] [--trace FILE.npz] [--lockstep-timeout S]
-#                  [--camera-model NAME] [--trials T] [--save DIR]
+#                  [--camera-model NAME] [--trials T] [--save DIR] [--resume]
 #
 # --composed runs each robot's four nodes in one process (roleswitch_robot robot_stack):
 # the same nodes and topics, 1 + N processes instead of 1 + 4N (6 robots on 2 cores).
@@ -22,7 +22,10 @@
 # --trials T: learn on the graph (lockstep): T trials, trial t in episode t + 1 of the
 #   world (the engine's training), every robot keeping its table; one line per trial in
 #   world_sim's log, OUT/curve.{csv,json,png}. --save DIR: each robot's table is saved to
-#   DIR/<map>_robot<N>.yaml after every trial and at the end (atomic).
+#   DIR/<map>_robot<N>.yaml after every trial and at the end (atomic), and every process
+#   checkpoints at every trial boundary in DIR/checkpoints/trial_K/ (tables, trial
+#   counters, random streams, the curve so far). --resume: go on from the last complete
+#   checkpoint there (after a crash or Ctrl-C; a torn file is named and skipped).
 # --lockstep-timeout: step without a robot's answer after this long (0.5 s; a loaded
 #   machine may need more to keep a run reproducible: its summary counts the timeouts).
 # The robots get the map's robot parameters (`roleswitch_sim robot_params`: the engine's
@@ -31,7 +34,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MAP=lab; ROBOTS=2; POLICY=none; LEARNING=true; MODE=lockstep; RATE=10; SEED=1; ENEMY=scripted
 OUT=sim_out; RECORD=""; TIME_LIMIT=0; MAX_ITERATIONS=1000000; EXIT_ON_FINISH=false; COMPOSED=false
-PERCEPTION=camera; CONTROLLER=qlearn; TRACE=""; LOCKSTEP_TIMEOUT=0.5; CAMERA_MODEL=""; TRIALS=0; SAVE=""
+PERCEPTION=camera; CONTROLLER=qlearn; TRACE=""; LOCKSTEP_TIMEOUT=0.5; CAMERA_MODEL=""; TRIALS=0; SAVE=""; RESUME=false
 while [ $# -gt 0 ]; do
   case "$1" in
     --map) MAP="$2"; shift 2 ;;
@@ -55,7 +58,8 @@ while [ $# -gt 0 ]; do
     --camera-model) CAMERA_MODEL="$2"; shift 2 ;;
     --trials) TRIALS="$2"; shift 2 ;;
     --save) SAVE="$2"; shift 2 ;;
-    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
+    --resume) RESUME=true; shift ;;
+    -h|--help) sed -n '2,33p' "$0"; exit 0 ;;
     *) echo "sim.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -68,6 +72,19 @@ mkdir -p "$OUT/logs"
 PARAMS="$ROOT/ros_ws/src/roleswitch_robot/roleswitch_robot/config/robot.yaml"
 MAP_PARAMS="$OUT/robot_params.yaml"     # the map's robot, as the engine runs it
 python -m roleswitch_sim.nodes.robot_params --map "$MAP" --out "$MAP_PARAMS" || exit 2
+CKPT=""; FIRST_TRIAL=0
+if [ "$TRIALS" != 0 ] && [ -n "$SAVE" ]; then CKPT="$SAVE/checkpoints"; fi
+if [ "$RESUME" = true ]; then
+  [ -n "$CKPT" ] || { echo "sim.sh: --resume needs --trials T and --save DIR (where the checkpoints are)" >&2; exit 2; }
+  FIRST_TRIAL=$(python -m roleswitch_robot.checkpoint resume-point "$CKPT" --robots "$ROBOTS") || exit 2
+  if [ "$FIRST_TRIAL" = 0 ]; then
+    echo "sim.sh: no usable checkpoint in $CKPT: starting from trial 1" >&2
+  elif [ "$FIRST_TRIAL" -ge "$TRIALS" ]; then
+    echo "sim.sh: the checkpoints in $CKPT are at trial $((FIRST_TRIAL + 1)) of $TRIALS: nothing left to run" >&2; exit 2
+  else
+    echo "sim.sh: resuming from trial $((FIRST_TRIAL + 1)) of $TRIALS (checkpoint $CKPT/trial_$FIRST_TRIAL)"
+  fi
+fi
 if command -v ros2 >/dev/null 2>&1; then RUN=(ros2 run); else RUN=("$ROOT/scripts/rs-run"); fi
 PIDS=(); NAMES=()
 
@@ -97,6 +114,7 @@ SIM_ARGS=(-p "map:=$MAP" -p "robots:=$ROBOTS" -p "mode:=$MODE" -p "rate_hz:=$RAT
 # (rcl refuses an empty `-p name:=`: the optional ones only when given)
 [ -n "$TRACE" ] && SIM_ARGS+=(-p "trace_path:=$TRACE")
 [ -n "$CAMERA_MODEL" ] && SIM_ARGS+=(-p "camera_model:=$CAMERA_MODEL")
+[ -n "$CKPT" ] && SIM_ARGS+=(-p "checkpoint_dir:=$CKPT" -p "first_trial:=$FIRST_TRIAL")
 start world_sim "${RUN[@]}" roleswitch_sim world_sim --ros-args "${SIM_ARGS[@]}"
 SIM_PID="${PIDS[0]}"
 if [ -n "$RECORD" ]; then
@@ -110,7 +128,14 @@ for i in $(seq 1 "$ROBOTS"); do
   RS=("${COMMON[@]}" -p "learning:=$LEARNING" -p "controller:=$CONTROLLER")
   MAP_NAME=${MAP##*/}; MAP_NAME=${MAP_NAME%.yaml}
   if [ -n "$SAVE" ]; then RS+=(-p "save_path:=$SAVE/${MAP_NAME}_robot$i.yaml"); fi
-  if [ "$POLICY" != none ]; then
+  if [ -n "$CKPT" ]; then
+    COMMON+=(-p "checkpoint_dir:=$CKPT"); RS+=(-p "checkpoint_dir:=$CKPT")
+  fi
+  if [ "$FIRST_TRIAL" != 0 ]; then      # the checkpoint is the policy; behaviour's stream goes on
+    RS+=(-p "policy:=$CKPT/trial_$FIRST_TRIAL/robot$i.yaml")
+    COMMON+=(-p "resume_from:=$CKPT/trial_$FIRST_TRIAL/robot$i.behaviour.json")
+    RS+=(-p "resume_from:=$CKPT/trial_$FIRST_TRIAL/robot$i.behaviour.json")
+  elif [ "$POLICY" != none ]; then
     if [ -d "$POLICY" ]; then f="$POLICY/${MAP}_robot$i.yaml"; else f="${POLICY}_robot$i.yaml"; fi
     if [ -f "$f" ]; then RS+=(-p "policy:=$f"); else echo "sim.sh: no policy $f for robot$i: fresh table" >&2; fi
   fi
@@ -141,6 +166,11 @@ check_nodes() {
       rc=0; wait "$pid" 2>/dev/null || rc=$?
       ENDED[$pid]=1; FAILED=1
       echo "sim.sh: ${NAMES[$k]} (PID $pid) ended by itself with exit code $rc; log: $OUT/logs/${NAMES[$k]}.log" >&2
+      if [ -n "$CKPT" ]; then     # training: the rest would not be the robots' own learning
+        stop_all
+        echo "sim.sh: training stopped; rerun the same command with --resume to go on from the last checkpoint in $CKPT" >&2
+        exit 1
+      fi
     fi
   done
 }

@@ -10,6 +10,8 @@ import os
 import random
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -313,3 +315,75 @@ def test_learning_on_the_graph_is_the_engines_training(tmp_path):
     rows = (out / "curve.csv").read_text().splitlines()
     assert len(rows) == 4 and rows[0].startswith("trial,episode,iterations,result")
     print(f"3 trials on the graph = the engine's training: {results}")
+
+
+def _descendants(root: int, *words: str) -> list[int]:
+    """PIDs of the processes under `root` (this test's sim.sh) whose command line has every
+    one of `words`."""
+    parent, cmd = {}, {}
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            parent[int(d.name)] = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmd[int(d.name)] = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except (OSError, IndexError, ValueError):
+            continue
+
+    def under(pid: int) -> bool:
+        while pid > 1:
+            pid = parent.get(pid, 0)
+            if pid == root:
+                return True
+        return False
+    return [pid for pid in cmd if under(pid) and all(w in cmd[pid] for w in words)]
+
+
+@requires_ros
+def test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tables(tmp_path):
+    """Issue 21 item 4: kill -9 of robot 1's role_selector in the middle of trial 2 stops the
+    training; the rerun with --resume says where it resumes (a torn later checkpoint is
+    named and skipped) and ends with the engine's tables of an uninterrupted training."""
+    from roleswitch_robot import checkpoint as ck
+    from roleswitch_robot.core.policy import load_policy
+    from roleswitch_robot.core.states import FEASIBLE_STATES
+    from roleswitch_sim.experiments.twin import train_twin, twin_worlds
+
+    save, ckpt = tmp_path / "tables", tmp_path / "tables" / "checkpoints"
+    cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--seed", "10",
+           "--mode", "lockstep", "--perception", "geometric", "--lockstep-timeout", "20", "--exit-on-finish",
+           "--learning", "true", "--trials", "3", "--save", str(save), "--max-iterations", "2500"]
+    first = subprocess.Popen([*cmd, "--out", str(tmp_path / "a")], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                             text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 300
+        while ck.resume_point(ckpt, 2)[0] < 1:
+            assert first.poll() is None and time.monotonic() < deadline, "no trial-1 checkpoint"
+            time.sleep(0.2)
+        victims = _descendants(first.pid, "role_selector", "__ns:=/robot1")
+        assert len(victims) == 1, victims
+        os.kill(victims[0], 9)
+        text = first.communicate(timeout=60)[0]
+    finally:
+        if first.poll() is None:
+            os.killpg(first.pid, 9)
+            first.communicate()
+    assert first.returncode == 1 and "rerun the same command with --resume" in text, text
+    assert ck.resume_point(ckpt, 2)[0] == 1
+    torn = ck.trial_dir(ckpt, 2)                           # a later checkpoint a disk tore
+    torn.mkdir(exist_ok=True)
+    (torn / "world.json").write_text('{"next_trial": 2, "robo')
+    out = tmp_path / "b"
+    summary = run_geometric_sim(out, 10, ["--learning", "true", "--trials", "3", "--save", str(save),
+                                          "--max-iterations", "2500", "--resume"], timeout=600)
+    log = (out / "logs" / "world_sim.log").read_text()
+    assert "resuming from" in log and "trial 2 of 3" in log, log[-2000:]
+    w = twin_worlds("lab", 2, 10, "qlearn", learning=True, max_iterations=2500)
+    _, results = train_twin(w, 3, None)
+    assert [t["result"] for t in summary["trials"]] == results      # the curve: trial 1's row from the checkpoint
+    for i in range(2):
+        q, prov = load_policy(save / f"lab_robot{i + 1}.yaml")
+        feasible = list(FEASIBLE_STATES)
+        assert np.array_equal(q[feasible], w.Q[0, i][feasible]), i
+        assert prov["trial"] == 2
+    print(f"killed in trial 2, resumed from the trial-2 checkpoint: {results}, tables equal")

@@ -27,6 +27,7 @@ from std_msgs.msg import Bool
 
 from roleswitch_msgs.msg import BehaviourEvent, BehaviourState, Blobs, MarkerRequest, RobotStatus, Role
 
+from .. import checkpoint
 from ..core import rng
 from ..core.fsa import DROP, FSA_NAMES, MARKER_PLACE, MARKER_REMOVE, MOVE_TO_DEAD, initial_state
 from ..core.layout import (
@@ -98,6 +99,9 @@ class Behaviour(Node):
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
         self.declare_parameter("lockstep", False, d(description="simulation: decide on the inputs stamped with the "
                                                                 "same iteration (reproducible runs)"))
+        self.declare_parameter("checkpoint_dir", "", d(description="learning on the graph: checkpoint the random "
+                                                       "stream here at every trial boundary ('' = none)"))
+        self.declare_parameter("resume_from", "", d(description="a behaviour checkpoint to resume its stream from"))
         self.params = core_params(self, lambda: defaults.replace(
             **{name: typed_param(self, name, float) for name in fields}).array())
         self.dt = typed_param(self, "dt", float)
@@ -109,6 +113,14 @@ class Behaviour(Node):
         # Q-table (role_selector's): the wander draws what the engine's robot draws
         self.states = rng.stream_states(typed_param(self, "seed", int), [rng.robot_key(0, index - 1)])
         rng.skip(self.states, 0, N_STATES * N_ROLES)
+        self.index, self.checkpoint_dir = index, typed_param(self, "checkpoint_dir", str)
+        resume = typed_param(self, "resume_from", str)
+        if resume:
+            try:
+                trial, self.states[0] = checkpoint.load_behaviour(resume)
+            except checkpoint.CheckpointError as e:
+                raise SystemExit(f"behaviour: parameter resume_from: {e}") from None
+            self.get_logger().info(f"resuming from checkpoint {resume}: trial {trial}, its random stream")
         self.visited = np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16)
         self._reset_robot()
         self.world_trial: int | None = None     # the world's trial (RobotStatus.trial), once seen
@@ -195,6 +207,11 @@ class Behaviour(Node):
             self.world_trial = int(msg.trial)
         elif msg.trial != self.world_trial:      # the world's next trial (learning on the graph)
             self.world_trial = int(msg.trial)
+            if self.checkpoint_dir:
+                try:
+                    checkpoint.save_behaviour(self.checkpoint_dir, self.world_trial, self.index, int(self.states[0]))
+                except OSError as e:
+                    self.get_logger().error(f"checkpoint not written: {e}")
             self._reset_robot()
         self.r[R_STATUS] = float(msg.state)
         self.r[R_HOLDING] = 1.0 if msg.holding_mine else 0.0

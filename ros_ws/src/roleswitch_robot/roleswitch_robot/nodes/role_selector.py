@@ -5,8 +5,11 @@ Parameters: controller (qlearn | handcoded | fixed), role (start / fixed role), 
 (a policy YAML to load; '' = a fresh table), learning (keep learning, or greedy frozen
 table: pure transfer), the Q-learning rates, trial (decays apply rate * decay**trial),
 seed and robot_index (its random stream), save_path (where the table is saved on the
-`save_policy` service and at shutdown; '' = not saved), lockstep (simulation: decide
-iteration k once its triggers, status and events are all in — a reproducible run).
+`save_policy` service and at shutdown; '' = not saved), checkpoint_dir (learning on the
+graph: the table and the learner's stream state at every trial boundary, see
+roleswitch_robot.checkpoint; a policy that is such a checkpoint resumes its trial and
+stream), lockstep (simulation: decide iteration k once its triggers, status and events
+are all in — a reproducible run).
 """
 from __future__ import annotations
 
@@ -20,6 +23,7 @@ from std_srvs.srv import Trigger
 
 from roleswitch_msgs.msg import BehaviourEvent, RobotStatus, Role, Triggers
 
+from .. import checkpoint
 from ..core import qlearner as ql
 from ..core import rng
 from ..core.layout import (
@@ -75,6 +79,8 @@ class RoleSelector(Node):
         self.declare_parameter("seed", 1, d(description="random seed"))
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
         self.declare_parameter("save_path", "", d(description="save the table here on request and at shutdown"))
+        self.declare_parameter("checkpoint_dir", "", d(description="learning on the graph: checkpoint table, trial "
+                                                       "and random stream here at every trial boundary ('' = none)"))
         self.declare_parameter("dt", defaults.dt, d(description="[s] per world iteration (stamps -> iterations)"))
         self.declare_parameter("camera_hfov", math.degrees(Camera().hfov),
                                d(description="[deg] the camera's field of view (a policy trained otherwise: warned)"))
@@ -96,10 +102,10 @@ class RoleSelector(Node):
         self.states = rng.stream_states(typed_param(self, "seed", int),
                                         [rng.robot_key(0, self.index - 1), rng.learner_key(0, self.index - 1)])
         self.start_role = role
-        self.r = new_robot_row(0.0, 0.0, 0.0, role, CONTROLLERS[ctrl])
-        ql.start_trial(self.r, typed_param(self, "trial", int, lambda t: t >= 0, "an integer >= 0"), self.params)   # (live changes: _set_live)
+        self.trial0 = typed_param(self, "trial", int, lambda t: t >= 0, "an integer >= 0")
         self.q = np.zeros((N_STATES, N_ROLES))
         self.save_path = typed_param(self, "save_path", str)
+        self.checkpoint_dir = typed_param(self, "checkpoint_dir", str)
         self.provenance: dict = {}
         policy = typed_param(self, "policy", str)
         if policy:
@@ -107,10 +113,19 @@ class RoleSelector(Node):
                 self.q, self.provenance = load_policy(policy)
             except PolicyError as e:
                 raise SystemExit(f"role_selector: {e}") from None
+            if "learner" in self.provenance:        # a checkpoint: its trial and the learner's stream go on
+                try:
+                    _, _, self.trial0, self.states[LEARNER_STREAM] = checkpoint.load_learner(policy)
+                except checkpoint.CheckpointError as e:
+                    raise SystemExit(f"role_selector: {e}") from None
+                self.provenance.pop("learner")
+                self.get_logger().info(f"resuming from checkpoint {policy}: trial {self.trial0}, its random stream")
             self.get_logger().info(f"policy {policy} loaded ({'learning' if typed_param(self, 'learning', bool) else 'frozen, greedy'})")
             self._check_sensor(policy, typed_param(self, "camera_hfov", float))
         else:
             ql.init_q(self.q, self.params, self.states, 0)
+        self.r = new_robot_row(0.0, 0.0, 0.0, role, CONTROLLERS[ctrl])
+        ql.start_trial(self.r, self.trial0, self.params)   # (live changes: _set_live)
         self.last_key: tuple[int, int] | None = None
         self.last_role: Role | None = None
         self.pub = self.create_publisher(Role, "role", ROLE_QOS)
@@ -123,8 +138,9 @@ class RoleSelector(Node):
                                      (lambda m, name=topic: self.sync.put(name, m)), depth)
         self.create_service(Trigger, "save_policy", self._save_srv)
         self.last_triggers_wall = -float("inf")
-        self.trial = self.trial0 = typed_param(self, "trial", int)
+        self.trial = self.trial0
         self.world_trial: int | None = None     # the world's trial (RobotStatus.trial), once seen
+        self.world_trial0 = 0                   # ... and the first one seen (a resumed world starts at K)
         self.add_on_set_parameters_callback(self._set_live)
         publish_diagnostics(self, self._diagnostics)
 
@@ -178,7 +194,7 @@ class RoleSelector(Node):
 
     def _status(self, msg: RobotStatus) -> None:
         if self.world_trial is None:
-            self.world_trial = int(msg.trial)
+            self.world_trial = self.world_trial0 = int(msg.trial)
         elif msg.trial != self.world_trial:
             self._new_trial(int(msg.trial))
         self.r[R_STATUS] = float(msg.state)
@@ -193,7 +209,14 @@ class RoleSelector(Node):
             except (OSError, ValueError) as e:
                 self.get_logger().error(f"checkpoint not saved: {e}")
         self.world_trial = world_trial
-        self.trial = self.trial0 + world_trial
+        self.trial = self.trial0 + world_trial - self.world_trial0
+        if self.checkpoint_dir:
+            try:
+                path = checkpoint.save_learner(self.checkpoint_dir, world_trial, self.index, self.q,
+                                               self._provenance(), int(self.states[LEARNER_STREAM]))
+                self.get_logger().info(f"checkpoint {path}")
+            except (OSError, ValueError) as e:
+                self.get_logger().error(f"checkpoint not written: {e}")
         self.r = new_robot_row(0.0, 0.0, 0.0, self.start_role, int(self.r[R_CONTROLLER]))
         ql.start_trial(self.r, self.trial, self.params)
         self.get_logger().info(f"trial {self.trial}: learning rate {self.r[R_QL_ALPHA]:.4g}, "
@@ -240,10 +263,12 @@ class RoleSelector(Node):
         self.last_role = out
         self.pub.publish(out)
 
+    def _provenance(self) -> dict:
+        return self.provenance | {"robot_index": self.index, "source": "role_selector", "trial": self.trial,
+                                  "learning": bool(self.params[P_LEARNING] > 0)}
+
     def save(self) -> str:
-        save_policy(self.save_path, self.q, self.provenance | {"robot_index": self.index, "source": "role_selector",
-                                                               "trial": self.trial,
-                                                               "learning": bool(self.params[P_LEARNING] > 0)})
+        save_policy(self.save_path, self.q, self._provenance())
         return self.save_path
 
     def _save_srv(self, request, response):

@@ -26,6 +26,7 @@ import math
 import time
 from pathlib import Path
 
+import numpy as np
 import rclpy
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
@@ -37,6 +38,7 @@ from visualization_msgs.msg import MarkerArray
 
 from roleswitch_msgs.msg import Triggers, WorldStatus
 from roleswitch_msgs.srv import SetDeadPole
+from roleswitch_robot import checkpoint
 from roleswitch_robot.core.events import EV_DELIVERED, EV_FIXED, EV_INTERCEPTED, EV_KILLED, EV_STUCK, EVENT_NAMES
 from roleswitch_robot.core.teams import homogeneous_team
 from roleswitch_robot.files import atomic_path
@@ -76,6 +78,7 @@ class WorldSim(Node):
         # training does; stamps go on counting across trials (offset), so no node ever sees
         # an iteration's stamp twice
         self.trials, self.trial, self.offset, self.curve = p["trials"], 0, 0, []
+        self.first_trial, self.checkpoint_dir = p["first_trial"], p["checkpoint_dir"]
         self.camera = Camera(width=p["camera_width"], height=p["camera_height"], hfov=math.radians(p["camera_hfov"]))
         self.renderer = Renderer(load_palette(p["palette"] or None), self.camera,
                                  Effects(noise_sigma=p["image_noise"], seed=self.seed), p["camera_model"])
@@ -119,9 +122,11 @@ class WorldSim(Node):
         # FORAGER, as every team's) and is never stepped (apply_rules only)
         self.w = Worlds(self.spec, homogeneous_team(self.n), 1, seed=self.seed, max_iterations=self.max_iterations,
                         fov=self.camera.hfov, teleop_enemy=self.teleop)
-        self.trial, self.offset, self.curve = 0, 0, []
+        self.trial, self.offset, self.curve = self.first_trial, 0, []
         if self.trials:
-            self.w.reset(trial=0, episode=1)
+            self.w.reset(trial=self.trial, episode=self.trial + 1)
+        if self.first_trial:
+            self._resume(checkpoint.world_path(self.checkpoint_dir, self.first_trial))
         self.role_time_at_start = None
         for i, it in self.stuck_at.items():
             self.w.H[0, i] = it
@@ -138,6 +143,25 @@ class WorldSim(Node):
     def iteration(self) -> int:
         """The stamp's iteration: the world's, plus every earlier trial's (training)."""
         return self.offset + int(self.w.iteration[0])
+
+    def _carried_streams(self) -> list[int]:
+        """The random streams that go on from trial to trial (robots', learners'); the world's
+        and the hazards' start afresh in every episode."""
+        n = self.n
+        return [int(v) for v in self.w.S[0, 1:n + 1]] + [int(v) for v in self.w.S[0, 2 * n + 1:3 * n + 1]]
+
+    def _resume(self, path) -> None:
+        try:
+            doc = checkpoint.load_world(path)
+            if doc["robots"] != self.n or len(doc["streams"]) != 2 * self.n:
+                raise checkpoint.CheckpointError(f"{path}: written for {doc['robots']} robots, this world has {self.n}")
+        except checkpoint.CheckpointError as e:
+            raise SystemExit(f"world_sim: cannot resume: {e}") from None
+        n, streams = self.n, np.array(doc["streams"], dtype=np.uint64)
+        self.w.S[0, 1:n + 1], self.w.S[0, 2 * n + 1:3 * n + 1] = streams[:n], streams[n:]
+        self.curve = list(doc["curve"])
+        self.get_logger().info(f"resuming from {path}: trial {self.trial + 1} of {self.trials} "
+                               f"({len(self.curve)} trials done)")
 
     def _next_trial(self) -> bool:
         """Training: the run just ended; log it, and start the next trial in the next
@@ -161,6 +185,12 @@ class WorldSim(Node):
         self.trial += 1
         self.role_time_at_start = self.metrics.role_time.copy()
         self.w.reset(trial=self.trial, episode=self.trial + 1)
+        if self.checkpoint_dir:     # before any robot hears of the trial: theirs follow
+            try:
+                path = checkpoint.save_world(self.checkpoint_dir, self.trial, self.n, self._carried_streams(), self.curve)
+                self.get_logger().info(f"checkpoint {path}")
+            except OSError as e:
+                self.get_logger().error(f"checkpoint not written: {e}")
         self.trails = TrailRecorder(self.w)
         self._publish_iteration()
         return True

@@ -38,6 +38,9 @@ PARAMETERS = (   # name, default (its type is the parameter's), description
                              "publish each robot's blobs from the engine's own geometric sensor (no images)"),
     ("trials", 0, "0: one run (episode 0); T >= 1: learn on the graph for T trials, trial t in episode t + 1 "
                   "(the engine's training), the robots keeping their tables"),
+    ("first_trial", 0, "training: start at this trial (resume: the world, its streams and the curve so far from "
+                       "checkpoint_dir/trial_K/world.json)"),
+    ("checkpoint_dir", "", "training: write the world's checkpoint here at every trial boundary ('' = none)"),
     ("trace_path", "", "write every iteration's world state here (.npz) when the run ends ('' = none), "
                        "for `divergence compare`"),
 )
@@ -73,6 +76,9 @@ def read_parameters(node: Node) -> dict:
         raise SystemExit(f"{where} camera_model: {e}") from None
     if p["trials"] < 0:
         raise SystemExit(f"{where} trials must be >= 0, got {p['trials']}")
+    if p["first_trial"] and not (0 < p["first_trial"] < p["trials"] and p["checkpoint_dir"]):
+        raise SystemExit(f"{where} first_trial {p['first_trial']}: needs trials > first_trial (got {p['trials']}) "
+                         f"and a checkpoint_dir to resume from")
     if not 1 <= p["robots"] <= 50:
         raise SystemExit(f"{where} robots must be in 1..50, got {p['robots']}")
     for name, allowed in (("mode", MODES), ("enemy", ENEMIES), ("perception", PERCEPTIONS)):
