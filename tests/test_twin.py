@@ -224,6 +224,23 @@ n.destroy_node(); rclpy.shutdown()
 
 
 # ------------------------------------------------------------------ the graph is the engine
+def stop_sim(proc: subprocess.Popen) -> None:
+    """Stop a sim.sh we started as Ctrl-C would (its trap ends every node it started, each
+    in its own process group), then SIGKILL by PID whatever of it is left."""
+    import signal
+    nodes = _descendants(proc.pid)
+    proc.send_signal(signal.SIGTERM)
+    try:
+        proc.wait(15)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+    for pid in nodes:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
 def run_geometric_sim(out, seed: int, extra: list[str], timeout: float) -> dict:
     """sim.sh on the lab with 2 robots, lockstep, geometric perception, to the run's end,
     writing a trace; its summary.json (the logs when it failed)."""
@@ -234,7 +251,7 @@ def run_geometric_sim(out, seed: int, extra: list[str], timeout: float) -> dict:
     try:
         text = proc.communicate(timeout=timeout)[0]
     except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, 9)
+        stop_sim(proc)
         text = proc.communicate()[0]
     assert proc.returncode == 0, text + "".join(p.read_text()[-2000:] for p in (out / "logs").glob("*.log"))
     return json.loads((out / "summary.json").read_text())
@@ -366,7 +383,7 @@ def test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tab
         text = first.communicate(timeout=60)[0]
     finally:
         if first.poll() is None:
-            os.killpg(first.pid, 9)
+            stop_sim(first)
             first.communicate()
     assert first.returncode == 1 and "rerun the same command with --resume" in text, text
     assert ck.resume_point(ckpt, 2)[0] == 1
