@@ -28,9 +28,12 @@ from pathlib import Path
 
 import numpy as np
 
+import roleswitch_robot.vision as robot_vision
+from roleswitch_robot.core.jit import source_hash
 from roleswitch_robot.files import atomic_path
 
 from ..nodes.trigger_log import UNKNOWN, triggers_path
+from ..vision import render as sim_vision
 from ..world.trace import Trace, first_divergence
 from .stats import paired_difference, paired_ratio, wilson
 from .task import engine_version
@@ -114,12 +117,35 @@ def load_rows(path: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
 
 
+CAMERA_CONDITIONS = ("graph_camera", "graph_real_camera")
+
+
+def vision_version() -> str:
+    """12 hex digits over the camera's code (renderer, camera model, detector, palette): a
+    camera condition's rows are kept only for the vision they were measured with."""
+    return source_hash(Path(robot_vision.__file__).parent, Path(sim_vision.__file__).parent,
+                       robot_vision.DEFAULT_PALETTE)[:12]
+
+
+def current(rows: list[dict], policies: Path) -> list[dict]:
+    """The rows of these policies, this engine and (camera conditions) this vision; the
+    last row of a (condition, seed) wins."""
+    version = {"policies": policy_version(policies), "engine_version": engine_version()}
+    vision = vision_version()
+    keep = {}
+    for r in rows:
+        if r["policies"] == version["policies"] and r["engine_version"] == version["engine_version"] and \
+                (r["condition"] not in CAMERA_CONDITIONS or r.get("vision_version") == vision):
+            keep[(r["condition"], r["seed"])] = r
+    return list(keep.values())
+
+
 def run(out: Path, seeds: list[int], conditions: list[str], policies: Path, composed: bool) -> None:
     out.mkdir(parents=True, exist_ok=True)
     runs = out / "runs.jsonl"
-    version = {"policies": policy_version(policies), "engine_version": engine_version()}
-    done = {(r["condition"], r["seed"]) for r in load_rows(runs)
-            if r["policies"] == version["policies"] and r["engine_version"] == version["engine_version"]}
+    version = {"policies": policy_version(policies), "engine_version": engine_version(),
+               "vision_version": vision_version()}
+    done = {(r["condition"], r["seed"]) for r in current(load_rows(runs), policies)}
     todo = [(c, s) for s in seeds for c in conditions if (c, s) not in done]
     print(f"transfer: {len(seeds)} seeds x {len(conditions)} conditions, {len(done)} rows kept, {len(todo)} to run "
           f"(policies {version['policies']}, engine {version['engine_version']})", flush=True)
@@ -233,6 +259,7 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("report", help="the table and verdicts; --write-doc puts them into a markdown file")
     p.add_argument("--out", default="results/transfer")
     p.add_argument("--write-doc", default=None)
+    p.add_argument("--policies", default=str(ROOT / "policies"), help="report the rows of these policies")
     a = ap.parse_args(argv)
     if a.cmd == "run":
         conds = a.conditions.split(",")
@@ -242,10 +269,14 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         run(Path(a.out), _seeds(a.seeds), conds, Path(a.policies), not a.separate)
         return 0
-    rows = load_rows(Path(a.out) / "runs.jsonl")
+    every = load_rows(Path(a.out) / "runs.jsonl")
+    rows = current(every, Path(a.policies))
     if not rows:
-        print(f"transfer: no runs in {a.out}", file=sys.stderr)
+        print(f"transfer: no runs of these policies, engine and vision in {a.out}", file=sys.stderr)
         return 2
+    if len(rows) < len(every):
+        print(f"transfer: {len(every) - len(rows)} older rows left out (other policies, engine or vision, "
+              "or a rerun of the same condition and seed)", file=sys.stderr)
     s = summarise(rows)
     text = table(s)
     with atomic_path(Path(a.out) / "summary.json") as tmp:
