@@ -4,6 +4,12 @@
 #
 #   scripts/robot.sh [--ns /robot1] [--index 1] [--policy FILE] [--learning false]
 #                    [--driver p2os|rosaria] [--camera TOPIC] [--params FILE]
+#                    [--save FILE] [--checkpoint-every N]
+#
+# Learning on the robot (--learning true --save FILE): the table, trial and random stream
+#   are saved to FILE every N decisions (--checkpoint-every, default 25), at every trial end
+#   (operator.sh key T tells every robot's learner) and at shutdown. Rerun the same command
+#   after a crash: an existing FILE is the checkpoint it resumes from (it says so).
 #
 # --driver p2os (default): p2os2 already uses our names (cmd_vel, pose, sonar/cloud).
 # --driver rosaria: cmd_vel, pose and sonar/cloud are remapped to RosAria/cmd_vel,
@@ -14,7 +20,7 @@
 # Discovery: LOCALHOST unless you export ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET before.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-NS=/robot1; INDEX=1; POLICY=""; LEARNING=false; DRIVER=p2os; CAMERA=camera/image_raw
+NS=/robot1; INDEX=1; POLICY=""; LEARNING=false; DRIVER=p2os; CAMERA=camera/image_raw; SAVE=""; EVERY=25
 PARAMS="$ROOT/ros_ws/src/roleswitch_robot/roleswitch_robot/config/robot.yaml"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -25,7 +31,9 @@ while [ $# -gt 0 ]; do
     --driver) DRIVER="$2"; shift 2 ;;
     --camera) CAMERA="$2"; shift 2 ;;
     --params) PARAMS="$2"; shift 2 ;;
-    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    --save) SAVE="$2"; shift 2 ;;
+    --checkpoint-every) EVERY="$2"; shift 2 ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "robot.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -49,7 +57,15 @@ stop_all() {
   wait 2>/dev/null || true
 }
 trap stop_all INT TERM EXIT
+case "$EVERY" in ''|*[!0-9]*) echo "robot.sh: --checkpoint-every must be a number >= 0, got '$EVERY'" >&2; exit 2 ;; esac
 RS=("${COMMON[@]}" -p "learning:=$LEARNING")
+if [ -n "$SAVE" ]; then
+  RS+=(-p "save_path:=$SAVE" -p "checkpoint_every:=$EVERY")
+  if [ -f "$SAVE" ] && [ "$LEARNING" = true ]; then
+    echo "robot.sh: $SAVE exists: resuming from it (its table, trial, decisions and random stream)"
+    POLICY="$SAVE"
+  fi
+fi
 [ -n "$POLICY" ] && RS+=(-p "policy:=$POLICY")
 setsid "${RUN[@]}" roleswitch_robot blob_detector "${COMMON[@]}" -r "camera/image_raw:=$CAMERA" \
   -r "camera/camera_info:=$CAM_INFO" & PIDS+=("$!")

@@ -166,3 +166,94 @@ def test_robot_sh_on_stand_in_drivers_with_a_degraded_camera(rclpy_context, tmp_
     finally:
         end_script(proc, pids, interrupt_first=15)
         node.destroy_node()
+
+
+@requires_ros
+def test_learning_on_the_robot_checkpoints_marks_trials_and_resumes_after_kill_9(rclpy_context, tmp_path):
+    """Issue 21 item 5: robot.sh --learning true --save F on the stand-in drivers: the table
+    changes in the states it visits, is checkpointed every N decisions, the operator's
+    trial_end starts the next trial (checkpointed), and after kill -9 of role_selector the
+    same command resumes from F having lost at most N decisions."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import Empty
+
+    from roleswitch_msgs.msg import Role
+    from roleswitch_robot.core import qlearner as ql
+    from roleswitch_robot.core import rng
+    from roleswitch_robot.core.params import RobotParams
+    from roleswitch_robot.core.policy import load_policy
+    from roleswitch_robot.core.states import N_STATES, parse_state
+    from roleswitch_robot.nodes.convert import ROLE_QOS
+    from roleswitch_sim.vision.camera_model import CameraModel
+    from roleswitch_sim.vision.render import Pole
+
+    every = 3
+    node = rclpy.create_node("stand_in_driver", context=rclpy_context)
+    ex = SingleThreadedExecutor(context=rclpy_context)
+    ex.add_node(node)
+    driver = Driver(node, CameraModel())
+    roles: list[Role] = []
+    node.create_subscription(Role, "/robot1/role", roles.append, ROLE_QOS)
+    p_trial_end = node.create_publisher(Empty, "/trial_end", 10)
+    save = tmp_path / "robot1_learned.yaml"
+    cmd = ["bash", str(ROBOT_SH), "--ns", "/robot1", "--index", "1", "--learning", "true", "--save", str(save),
+           "--checkpoint-every", str(every)]
+
+    def consulted() -> list[Role]:
+        return [r for r in roles if r.reason]
+
+    def learner() -> dict:
+        return load_policy(save)[1]["learner"] if save.exists() else {}
+
+    def drive_until(seconds: float, until) -> bool:
+        """Show and hide an enemy 2 m ahead every second (its triggers change: decisions)."""
+        end, k = time.monotonic() + seconds, 0
+        while time.monotonic() < end:
+            driver.poles = [Pole("ENEMY", 2.0, 0.0)] if (k // 50) % 2 == 0 else []
+            ex.spin_once(timeout_sec=0.02)
+            k += 1
+            if until():
+                return True
+        return False
+
+    procs, pids, every_pid = [], [], []
+    try:
+        procs.append(subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                      start_new_session=True))
+        pids = [int(p) for p in re.search(r"PIDs ([\d ]+)\)", procs[0].stdout.readline()).group(1).split()]
+        every_pid += pids
+        assert drive_until(90, lambda: learner().get("decisions", 0) >= 2 * every), (len(consulted()), learner())
+        p_trial_end.publish(Empty())                      # the operator's key T
+        assert drive_until(20, lambda: learner().get("next_trial") == 1), learner()
+        n_at_mark = learner()["decisions"]
+        assert drive_until(60, lambda: learner().get("decisions", 0) >= n_at_mark + 2 * every), learner()
+        os.kill(pids[2], 9)                               # role_selector (robot.sh's third)
+        made = len(consulted())
+        ck = learner()
+        assert ck["next_trial"] == 1 and made - ck["decisions"] <= every, (made, ck)
+        # the table moved in the states it visited, away from the fresh table of its stream
+        q, _ = load_policy(save)
+        q0 = np.zeros((N_STATES, 3))
+        ql.init_q(q0, RobotParams().array(), rng.stream_states(1, [rng.robot_key(0, 0)]), 0)
+        visited = {parse_state(r.state_name) for r in consulted()}
+        assert any(not np.array_equal(q[s], q0[s]) for s in visited), visited
+        end_script(procs[0], pids)
+        # the same command again: it resumes from the checkpoint and says so
+        procs.append(subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                      start_new_session=True))
+        first = procs[1].stdout.readline()
+        assert "exists: resuming from it" in first, first
+        line = procs[1].stdout.readline()
+        pids = [int(p) for p in re.search(r"PIDs ([\d ]+)\)", line).group(1).split()]
+        every_pid += pids
+        import select
+        deadline, said, fd = time.monotonic() + 60, "", procs[1].stdout.fileno()
+        while "resuming from checkpoint" not in said and time.monotonic() < deadline:
+            if select.select([fd], [], [], 0.2)[0]:
+                said += os.read(fd, 65536).decode(errors="replace")
+        assert f"trial 1, {ck['decisions']} decisions" in said, said[-2000:]
+    finally:
+        for proc in procs:
+            end_script(proc, every_pid, interrupt_first=10)
+        node.destroy_node()

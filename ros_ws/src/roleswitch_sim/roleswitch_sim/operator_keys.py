@@ -22,6 +22,7 @@ HELP = """\
     space     stop
     p         place the dead-robot pole, or remove it if it stands
     R         reset the world (capital: not pressed by accident)
+    T         trial ended: every robot's learner starts its next trial (robots: reset the world by hand)
     h or ?    this help
 """
 
@@ -31,7 +32,7 @@ MOVES = {"i": (1, 0), "o": (1, -1), "u": (1, 1), "j": (0, 1), "l": (0, -1),
 # key -> (linear factor, angular factor)
 SPEEDS = {"q": (1.1, 1.1), "z": (1 / 1.1, 1 / 1.1), "w": (1.1, 1.0), "x": (1 / 1.1, 1.0),
           "e": (1.0, 1.1), "c": (1.0, 1 / 1.1)}
-ACTIONS = {"p": "toggle_pole", "R": "reset", "h": "help", "?": "help"}
+ACTIONS = {"p": "toggle_pole", "R": "reset", "T": "trial_end", "h": "help", "?": "help"}
 
 
 @dataclass

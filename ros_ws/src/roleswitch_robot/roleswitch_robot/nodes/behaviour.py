@@ -23,7 +23,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import PointCloud2
-from std_msgs.msg import Bool
+from std_msgs.msg import Bool, Empty
 
 from roleswitch_msgs.msg import BehaviourEvent, BehaviourState, Blobs, MarkerRequest, RobotStatus, Role
 
@@ -142,6 +142,7 @@ class Behaviour(Node):
         self.p_marker = self.create_publisher(MarkerRequest, "marker_request", 10)
         self.p_state = self.create_publisher(BehaviourState, "behaviour_state", 10)
         self.p_event = self.create_publisher(BehaviourEvent, "events", EVENTS_QOS) if self.self_report else None
+        self.create_subscription(Empty, "/trial_end", self._trial_end, 10)   # the operator's "trial ended" (robots)
         for msg_type, topic, name, direct, qos in (
                 (Blobs, "blobs", "blobs", self._blobs, 10), (Role, "role", "role", self._role, 10),
                 (PointCloud2, "sonar/cloud", "sonar", self._sonar, qos_profile_sensor_data),
@@ -155,6 +156,12 @@ class Behaviour(Node):
         self.create_timer(0.5 * self.cmd_period, self._watchdog)
         self.cmd_rate, self.decisions = Rate(), 0
         publish_diagnostics(self, self._diagnostics)
+
+    def _trial_end(self, _msg: Empty) -> None:
+        if self.sync is not None:
+            return                         # lockstep: the world's trials are the trials
+        self.get_logger().info("trial ended by the operator: the robot starts afresh in its start role")
+        self._reset_robot()
 
     def _reset_robot(self) -> None:
         """The robot as the engine starts a trial: a fresh row (memories, FSA in the start

@@ -19,6 +19,7 @@ import time
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
+from std_msgs.msg import Empty
 from std_srvs.srv import Trigger
 
 from roleswitch_msgs.msg import BehaviourEvent, RobotStatus, Role, Triggers
@@ -79,6 +80,9 @@ class RoleSelector(Node):
         self.declare_parameter("seed", 1, d(description="random seed"))
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
         self.declare_parameter("save_path", "", d(description="save the table here on request and at shutdown"))
+        self.declare_parameter("checkpoint_every", 0, d(description="learning on a robot: save the table, trial "
+                                                        "and stream to save_path every N decisions (0 = only at "
+                                                        "trial ends and shutdown)"))
         self.declare_parameter("checkpoint_dir", "", d(description="learning on the graph: checkpoint table, trial "
                                                        "and random stream here at every trial boundary ('' = none)"))
         self.declare_parameter("dt", defaults.dt, d(description="[s] per world iteration (stamps -> iterations)"))
@@ -106,6 +110,8 @@ class RoleSelector(Node):
         self.q = np.zeros((N_STATES, N_ROLES))
         self.save_path = typed_param(self, "save_path", str)
         self.checkpoint_dir = typed_param(self, "checkpoint_dir", str)
+        self.checkpoint_every = typed_param(self, "checkpoint_every", int, lambda n: n >= 0, "an integer >= 0")
+        self.decisions = 0       # over the robot's life (checkpointed): R_QL_DECISIONS counts one trial's
         self.provenance: dict = {}
         policy = typed_param(self, "policy", str)
         if policy:
@@ -118,8 +124,9 @@ class RoleSelector(Node):
                     _, _, self.trial0, self.states[LEARNER_STREAM] = checkpoint.load_learner(policy)
                 except checkpoint.CheckpointError as e:
                     raise SystemExit(f"role_selector: {e}") from None
-                self.provenance.pop("learner")
-                self.get_logger().info(f"resuming from checkpoint {policy}: trial {self.trial0}, its random stream")
+                self.decisions = int(self.provenance.pop("learner").get("decisions", 0))
+                self.get_logger().info(f"resuming from checkpoint {policy}: trial {self.trial0}, "
+                                       f"{self.decisions} decisions, its random stream")
             self.get_logger().info(f"policy {policy} loaded ({'learning' if typed_param(self, 'learning', bool) else 'frozen, greedy'})")
             self._check_sensor(policy, typed_param(self, "camera_hfov", float))
         else:
@@ -137,6 +144,8 @@ class RoleSelector(Node):
             self.create_subscription(msg_type, topic, direct if self.sync is None else
                                      (lambda m, name=topic: self.sync.put(name, m)), depth)
         self.create_service(Trigger, "save_policy", self._save_srv)
+        # on robots: the operator's "trial ended" (operator.sh key t) reaches every learner
+        self.create_subscription(Empty, "/trial_end", self._trial_end, 10)
         self.last_triggers_wall = -float("inf")
         self.trial = self.trial0
         self.world_trial: int | None = None     # the world's trial (RobotStatus.trial), once seen
@@ -199,20 +208,33 @@ class RoleSelector(Node):
             self._new_trial(int(msg.trial))
         self.r[R_STATUS] = float(msg.state)
 
+    def _trial_end(self, _msg: Empty) -> None:
+        """The operator ended the trial (the world is reset by hand): as a world's next trial."""
+        if self.sync is not None:
+            self.get_logger().warning("trial_end ignored: in lockstep the world's trials are the trials")
+            return
+        self.get_logger().info(f"trial {self.trial} ended by the operator")
+        self._begin_trial(self.trial + 1, checkpoint_index=None)
+
     def _new_trial(self, world_trial: int) -> None:
         """The world began its next trial (learning on the graph): checkpoint the table, then
         start the trial as the engine's reset does — a fresh decision process in the start
         role, this trial's rates (rate * decay**trial); the table is kept."""
+        self.world_trial = world_trial
+        self._begin_trial(self.trial0 + world_trial - self.world_trial0, checkpoint_index=world_trial)
+
+    def _begin_trial(self, trial: int, checkpoint_index: int | None) -> None:
+        """Trial `trial` begins: save (save_path; checkpoint_dir/trial_K when given), then
+        a fresh decision process in the start role with this trial's rates."""
+        self.trial = trial
         if self.save_path:
             try:
                 self.save()
             except (OSError, ValueError) as e:
                 self.get_logger().error(f"checkpoint not saved: {e}")
-        self.world_trial = world_trial
-        self.trial = self.trial0 + world_trial - self.world_trial0
-        if self.checkpoint_dir:
+        if self.checkpoint_dir and checkpoint_index is not None:
             try:
-                path = checkpoint.save_learner(self.checkpoint_dir, world_trial, self.index, self.q,
+                path = checkpoint.save_learner(self.checkpoint_dir, checkpoint_index, self.index, self.q,
                                                self._provenance(), int(self.states[LEARNER_STREAM]))
                 self.get_logger().info(f"checkpoint {path}")
             except (OSError, ValueError) as e:
@@ -258,6 +280,14 @@ class RoleSelector(Node):
         out.role, out.role_name = role, ROLES[role]
         out.state_name = state_name(state_index(bits, held))
         consulted = self.r[R_QL_DECISIONS] > decisions_before
+        if consulted:
+            self.decisions += 1
+            if self.checkpoint_every and self.save_path and self.decisions % self.checkpoint_every == 0 \
+                    and self.params[P_LEARNING] > 0:
+                try:
+                    self.save()
+                except (OSError, ValueError) as e:
+                    self.get_logger().error(f"checkpoint not saved: {e}", throttle_duration_sec=10)
         out.reason = REASONS[int(self.r[R_QL_REASON])] if consulted else ""
         out.explored = bool(self.r[R_QL_EXPLORED] > explored)
         self.last_role = out
@@ -268,7 +298,10 @@ class RoleSelector(Node):
                                   "learning": bool(self.params[P_LEARNING] > 0)}
 
     def save(self) -> str:
-        save_policy(self.save_path, self.q, self._provenance())
+        """The table as a policy that is also a checkpoint (provenance.learner: the trial, the
+        decisions so far and the learner's stream): loading it goes on where it stopped."""
+        save_policy(self.save_path, self.q, self._provenance() | {"learner": {
+            "next_trial": int(self.trial), "stream": int(self.states[LEARNER_STREAM]), "decisions": self.decisions}})
         return self.save_path
 
     def _save_srv(self, request, response):

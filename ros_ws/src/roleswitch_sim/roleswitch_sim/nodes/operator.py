@@ -2,7 +2,8 @@
 removes the dead-robot pole, resets the world, and shows a live status line.
 
 Keys (teleop_twist_keyboard's layout, `operator_keys.HELP`): u i o / j k l / m , . drive,
-q z w x e c change speeds, p toggles the pole, R resets, h helps, Ctrl-C quits (and stops
+q z w x e c change speeds, p toggles the pole, R resets, T ends a trial (every robot's
+learner and behaviour on /trial_end: learning on robots), h helps, Ctrl-C quits (and stops
 the enemy). Publishes geometry_msgs/Twist on `enemy_topic` (/enemy/cmd_vel: world_sim with
 `enemy:=teleop`, or a real AmigoBot's driver) at `rate_hz` while a command is held; calls
 /world_sim/set_dead_pole and /world_sim/reset (simulation only: with real robots a person
@@ -23,6 +24,7 @@ import tty
 
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
+from std_msgs.msg import Empty
 from std_srvs.srv import Trigger
 
 from roleswitch_msgs.msg import BehaviourState, WorldStatus
@@ -71,6 +73,7 @@ class Operator(Node):
             tty.setcbreak(self.keys.fileno())     # keys one by one, no echo; Ctrl-C still a signal
         self.keys_open = True
         self.p_enemy = self.create_publisher(Twist, p["enemy_topic"], 10)
+        self.p_trial_end = self.create_publisher(Empty, "/trial_end", 10)
         self.c_pole = self.create_client(SetDeadPole, "/world_sim/set_dead_pole")
         self.c_reset = self.create_client(Trigger, "/world_sim/reset")
         self.world: dict | None = None
@@ -111,6 +114,11 @@ class Operator(Node):
             self._call(self.c_pole, SetDeadPole.Request(present=present, x=self.pole_xy[0], y=self.pole_xy[1]))
         elif what == "reset":
             self._call(self.c_reset, Trigger.Request())
+        elif what == "trial_end":
+            n = self.p_trial_end.get_subscription_count()
+            self.p_trial_end.publish(Empty())
+            self._say(f"trial ended: told {n} learner and behaviour node(s); reset the world by hand" if n else
+                      "trial ended, but no robot listens on /trial_end (is robot.sh running, on this ROS_DOMAIN_ID?)")
         elif what == "help":
             self._say(HELP.rstrip())
 
