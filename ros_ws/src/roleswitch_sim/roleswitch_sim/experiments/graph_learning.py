@@ -1,0 +1,167 @@
+"""Learning on the node graph through the cameras, against the engine's band (issue 21
+item 3; the rule is in docs/REPRODUCTION.md, "Learning on the graph", written before the run).
+
+    rs_run roleswitch_sim graph_learning run --out results/graph_learning      # engine band + graph training
+    rs_run roleswitch_sim graph_learning report --out results/graph_learning --write-doc docs/REPRODUCTION.md
+
+`run`: the engine's twin of the graph's robots (camera field of view, sonar avoidance) on
+the lab trains 2 robots from fresh tables for T trials in world 0 of each of seeds 1..E
+(trial t in episode t + 1, as sim.sh --trials does); then the node graph trains through
+rendered images (`sim.sh --trials T`, lockstep, camera perception, blob_detector) in
+world 0 of seed 1. Resumable: the engine's band is kept in engine.json; the graph's
+training resumes from its checkpoints (sim.sh --resume). `report`: the curve of the graph
+against the engine's pointwise 95 % band (plot), the rule's verdict.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from roleswitch_robot.files import atomic_path
+
+from .twin import train_twin, twin_worlds
+
+ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])
+TRIALS, ENGINE_SEEDS, GRAPH_SEED = 30, 50, 1
+MAX_ITERATIONS = 15_000          # per trial, as the transfer runs
+INSIDE_TRIALS = 27               # the rule: the graph's result inside the band on >= 27 of 30 trials
+LATE = slice(20, 30)             # ... and its geometric mean over trials 21-30 inside the engine's band of those
+
+
+def engine_band(seeds: int, trials: int, progress=print) -> list[list[int]]:
+    """results[s][t]: iterations of trial t of the engine's training in world 0 of seed s + 1."""
+    out = []
+    for s in range(1, seeds + 1):
+        w = twin_worlds("lab", 2, s, "qlearn", learning=True, max_iterations=MAX_ITERATIONS)
+        out.append(train_twin(w, trials, None)[1])
+        progress(f"engine: seed {s}/{seeds}: {out[-1][:5]}...")
+    return out
+
+
+def graph_training(out: Path, trials: int, seed: int) -> list[dict]:
+    """sim.sh --trials through the cameras (resumes from its checkpoints); the curve's rows."""
+    cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--seed", str(seed),
+           "--mode", "lockstep", "--composed", "--learning", "true", "--trials", str(trials),
+           "--save", str(out / "tables"), "--max-iterations", str(MAX_ITERATIONS), "--lockstep-timeout", "20",
+           "--exit-on-finish", "--out", str(out / "graph")]
+    if (out / "tables" / "checkpoints").exists():
+        cmd.append("--resume")
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"sim.sh failed ({proc.returncode}):\n{proc.stdout[-3000:]}")
+    return json.loads((out / "graph" / "curve.json").read_text())
+
+
+def verdict(engine: list[list[int]], graph: list[int]) -> dict:
+    """The pre-registered rule (REPRODUCTION.md): inside the engine's pointwise 95 % band on
+    >= 27 of 30 trials, and the late geometric mean inside the band of the engine's."""
+    e = np.array(engine, float)
+    lo, hi = np.percentile(e, 2.5, axis=0), np.percentile(e, 97.5, axis=0)
+    g = np.array(graph, float)
+    inside = int(np.sum((g >= lo) & (g <= hi)))
+    late_e = np.exp(np.log(e[:, LATE]).mean(axis=1))
+    late_g = float(np.exp(np.log(g[LATE]).mean()))
+    late_lo, late_hi = (float(v) for v in np.percentile(late_e, [2.5, 97.5]))
+    return {"trials": len(graph), "inside": inside, "band_lo": lo.tolist(), "band_hi": hi.tolist(),
+            "engine_median": np.median(e, axis=0).tolist(), "late_graph": late_g, "late_band": [late_lo, late_hi],
+            "late_engine_median": float(np.median(late_e)),
+            "learns_like_the_engine": bool(inside >= INSIDE_TRIALS and late_lo <= late_g <= late_hi)}
+
+
+def plot(path: Path, v: dict, graph: list[int]) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t = np.arange(1, len(graph) + 1)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.fill_between(t, v["band_lo"], v["band_hi"], color="0.85", label=f"engine, {ENGINE_SEEDS} trainings: 95 % band")
+    ax.plot(t, v["engine_median"], color="0.4", lw=1, label="engine median")
+    ax.plot(t, graph, "o-", color="C0", ms=3, label="node graph through the cameras (seed 1)")
+    ax.set_yscale("log")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("iterations (capped at 15,000)")
+    ax.set_title("Learning on the graph vs the engine (lab, 2 robots)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    with atomic_path(path, suffix=".png") as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+
+
+def table(v: dict) -> str:
+    word = "**yes**" if v["learns_like_the_engine"] else "**no**"
+    return (f"| trials inside the engine's 95 % band | geometric mean, trials 21-30: graph | engine band "
+            f"(median) | learns like the engine |\n|---|---|---|---|\n"
+            f"| {v['inside']} of {v['trials']} (rule: >= {INSIDE_TRIALS}) | {v['late_graph']:.0f} | "
+            f"{v['late_band'][0]:.0f}-{v['late_band'][1]:.0f} ({v['late_engine_median']:.0f}) | {word} |\n\n"
+            f"![learning on the graph](results/graph_learning/curve.png)")
+
+
+def write_doc(doc: Path, text: str) -> None:
+    begin, end = "<!-- graph_learning:begin -->", "<!-- graph_learning:end -->"
+    s = doc.read_text()
+    if begin not in s or end not in s:
+        raise SystemExit(f"graph_learning: {doc} has no {begin} ... {end} section")
+    i, j = s.index(begin) + len(begin), s.index(end)
+    with atomic_path(doc) as tmp:
+        tmp.write_text(s[:i] + "\n" + text + "\n" + s[j:])
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="graph_learning", description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="the engine's band, then the graph's training (resumable)")
+    r.add_argument("--out", default="results/graph_learning")
+    r.add_argument("--trials", type=int, default=TRIALS)
+    r.add_argument("--engine-seeds", type=int, default=ENGINE_SEEDS)
+    p = sub.add_parser("report", help="the plot and the verdict; --write-doc puts them into a markdown file")
+    p.add_argument("--out", default="results/graph_learning")
+    p.add_argument("--write-doc", default=None)
+    a = ap.parse_args(argv)
+    out = Path(a.out)
+    if a.cmd == "run":
+        if a.trials < 1 or a.engine_seeds < 2:
+            ap.error(f"--trials >= 1 and --engine-seeds >= 2 expected, got {a.trials}, {a.engine_seeds}")
+        out.mkdir(parents=True, exist_ok=True)
+        band = out / "engine.json"
+        if not band.exists():
+            t0 = time.perf_counter()
+            res = engine_band(a.engine_seeds, a.trials, lambda m: print(m, flush=True))
+            with atomic_path(band) as tmp:
+                tmp.write_text(json.dumps({"trials": a.trials, "seeds": a.engine_seeds, "results": res}) + "\n")
+            print(f"graph_learning: engine band in {time.perf_counter() - t0:.0f} s", flush=True)
+        t0 = time.perf_counter()
+        rows = graph_training(out, a.trials, GRAPH_SEED)
+        print(f"graph_learning: {len(rows)} trials on the graph in {(time.perf_counter() - t0) / 60:.1f} min",
+              flush=True)
+        return 0
+    try:
+        engine = json.loads((out / "engine.json").read_text())["results"]
+        rows = json.loads((out / "graph" / "curve.json").read_text())
+    except (OSError, ValueError, KeyError) as e:
+        print(f"graph_learning: nothing to report in {out}: {e}", file=sys.stderr)
+        return 2
+    graph = [int(r["result"]) for r in rows]
+    if len(graph) != len(engine[0]):
+        print(f"graph_learning: the graph ran {len(graph)} trials, the engine {len(engine[0])}", file=sys.stderr)
+        return 2
+    v = verdict(engine, graph)
+    with atomic_path(out / "summary.json") as tmp:
+        tmp.write_text(json.dumps(v | {"graph": graph}, indent=1) + "\n")
+    plot(out / "curve.png", v, graph)
+    text = table(v)
+    print(text)
+    if a.write_doc:
+        write_doc(Path(a.write_doc), text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
