@@ -85,3 +85,4 @@ def test_the_graph_learning_rule_on_curves_with_a_known_answer():
     stuck = [3000] * 30                                    # never learns: late trials far above the band
     v = verdict(engine, stuck)
     assert not v["learns_like_the_engine"] and v["late_graph"] > v["late_band"][1]
+

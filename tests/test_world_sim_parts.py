@@ -294,3 +294,19 @@ def test_compile_profile_attributes_compile_time_to_functions():
     assert {"_outer", "_inner"} <= set(names)
     assert names["_outer"][0] >= names["_inner"][0] and names["_outer"][1] <= names["_outer"][0]
     assert "_outer" in listener.table()
+
+
+def test_a_realtime_world_that_falls_behind_names_the_robots_and_the_stage():
+    from roleswitch_sim.run_metrics import RunMetrics
+    m = RunMetrics(3)
+    for k in range(50):                      # robot3 misses every other step; answers take 80 ms
+        m.world_step(0.004)
+        m.answer(k, k, 0.08, True, 2)
+        m.missed_robots([2] if k % 2 else [])
+    line = m.behind(["robot1", "robot2", "robot3"], 0.1)
+    assert "robot3 25" in line and "robot1" not in line and "answers take 80-80 ms" in line, line
+    assert m.behind(["robot1", "robot2", "robot3"], 0.1) is None        # a fresh window: nothing missed
+    for _ in range(10):                      # world_sim itself is the slow stage
+        m.world_step(0.09)
+        m.missed_robots([0])
+    assert "world_sim's own step takes 90 ms" in m.behind(["robot1", "robot2", "robot3"], 0.1)

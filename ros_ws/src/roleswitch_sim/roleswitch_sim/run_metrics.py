@@ -20,14 +20,51 @@ class RunMetrics:
         self.late = 0                       # ... of which came later (the rest never came: lost frames)
         self.role_time = np.zeros((n_robots, len(ROLES)))
         self.digest = hashlib.blake2b(digest_size=12)
+        # realtime: who falls behind, and where the period goes
+        self.missed_by_robot = np.zeros(n_robots, np.int64)
+        self.latency_by_robot: list[list[float]] = [[] for _ in range(n_robots)]
+        self.step_s: list[float] = []       # [s] world_sim's own work per step (rules, render, publish)
+        self.window_missed = np.zeros(n_robots, np.int64)   # since the last behind() report
+        self.window_steps = 0
 
-    def answer(self, k: int, current: int, latency: float, realtime: bool) -> None:
+    def answer(self, k: int, current: int, latency: float, realtime: bool, robot: int | None = None) -> None:
         """A robot answered iteration k while the world is at `current` (running, not
         starting up), `latency` s after that iteration's sensors were first sent."""
         if k < current and realtime:
             self.late += 1
         if k == current:
             self.latencies.append(latency)
+            if robot is not None:
+                self.latency_by_robot[robot].append(latency)
+
+    def missed_robots(self, robots: list[int]) -> None:
+        """Realtime: these robots had no fresh answer at this step."""
+        for i in robots:
+            self.missed_by_robot[i] += 1
+            self.window_missed[i] += 1
+
+    def world_step(self, seconds: float) -> None:
+        self.step_s.append(seconds)
+        self.window_steps += 1
+
+    def behind(self, names: list[str], period: float) -> str | None:
+        """Realtime, called every few seconds: one line naming the robots that missed steps
+        since the last call and where the period went (None: all kept up); resets the window."""
+        steps, missed = self.window_steps, self.window_missed.copy()
+        self.window_missed[:] = 0
+        self.window_steps = 0
+        if not steps or not missed.any():
+            return None
+        work = float(np.median(self.step_s[-steps:])) if self.step_s else 0.0
+        who = ", ".join(f"{names[i]} {missed[i]}" for i in np.flatnonzero(missed))
+        lat = [float(np.median(self.latency_by_robot[i][-50:])) * 1e3 for i in np.flatnonzero(missed)
+               if self.latency_by_robot[i]]
+        stage = (f"world_sim's own step takes {1e3 * work:.0f} ms of the {1e3 * period:.0f} ms period"
+                 if work > 0.5 * period else
+                 f"the robots' answers take {min(lat):.0f}-{max(lat):.0f} ms (median) of the {1e3 * period:.0f} ms period"
+                 if lat else "the robots' answers did not come")
+        return (f"realtime behind: of {steps} steps, missed answers — {who}; {stage}: "
+                "those robots drove on stale commands")
 
     def stepping(self, worlds: Worlds, b: int, roles: list[int]) -> None:
         """World b is about to step: roles[i] is the role robot i runs (or NO_ROLE); the
@@ -62,6 +99,13 @@ class RunMetrics:
                 "latency_ms_p99": round(1e3 * float(np.percentile(lat, 99)), 2) if lat else None,
                 "missed_deadlines": self.missed if realtime else None,
                 "late_answers": self.late if realtime else None,
+                "missed_by_robot": {name: int(self.missed_by_robot[i]) for i, name in enumerate(names)}
+                if realtime else None,
+                "answer_ms_p50_by_robot": {name: round(1e3 * float(np.median(self.latency_by_robot[i])), 2)
+                                           if self.latency_by_robot[i] else None for i, name in enumerate(names)}
+                if realtime else None,
+                "world_step_ms_p50": round(1e3 * float(np.median(self.step_s)), 2) if self.step_s else None,
+                "world_step_ms_p99": round(1e3 * float(np.percentile(self.step_s, 99)), 2) if self.step_s else None,
                 "lockstep_timeouts": None if realtime else lockstep_timeouts,
                 "state_digest": self.digest.hexdigest(),
                 "role_shares": {name: {ROLES[j]: round(float(shares[i, j]), 4) for j in range(len(ROLES))}

@@ -111,8 +111,11 @@ class WorldSim(Node):
         publish_diagnostics(self, self._diagnostics)
         # lockstep steps on the last answer (in its callback); this timer only watches the
         # timeouts and re-sends, so it can be slow: every wake-up of the executor costs.
-        self.create_timer(1.0 / p["rate_hz"] if self.mode == "realtime" else 0.02, self._tick)
+        self.rate_hz = p["rate_hz"]
+        self.create_timer(1.0 / self.rate_hz if self.mode == "realtime" else 0.02, self._tick)
         self.create_timer(1.0, lambda: self.p_markers.publish(msgs.world_markers(self.w, 0, trails=self.trails.trails())))
+        if self.mode == "realtime":     # a world that cannot keep its rate says so while it runs
+            self.create_timer(5.0, self._report_behind)
         self.get_logger().info(f"map {self.spec.name}, {self.n} robots, {self.mode}, enemy "
                                f"{'teleop' if self.teleop else 'scripted'}, seed {self.seed}")
 
@@ -198,7 +201,8 @@ class WorldSim(Node):
     def _on_answer(self, io: RobotIO, k: int) -> None:
         if self.clock.waiting:
             return
-        self.metrics.answer(k, self.iteration, time.monotonic() - self.clock.sent_first, self.mode == "realtime")
+        self.metrics.answer(k, self.iteration, time.monotonic() - self.clock.sent_first, self.mode == "realtime",
+                            io.index)
         if k == self.iteration and not self.w.done[0] and self.clock.all_answered(
                 [k if r is io else r.answered for r in self.robots], k):
             io.answered = k
@@ -238,8 +242,11 @@ class WorldSim(Node):
     def _advance(self, fresh: list[bool]) -> None:
         k = self.iteration
         alive = self.w.alive(0)
-        missed = sum(1 for io in self.robots if alive[io.index] and io.answered < k) \
-            if self.mode == "realtime" and k > 0 else 0
+        t0 = time.monotonic()
+        behind = [io.index for io in self.robots if alive[io.index] and io.answered < k] \
+            if self.mode == "realtime" and k > 0 else []
+        missed = len(behind)
+        self.metrics.missed_robots(behind)
         for io in self.robots:
             if self.mode == "lockstep":
                 io.take_answer(fresh[io.index])
@@ -257,6 +264,13 @@ class WorldSim(Node):
         if self.iteration % 10 == 0:
             self.trails.sample()
         self._publish_iteration()
+        if self.mode == "realtime":
+            self.metrics.world_step(time.monotonic() - t0)
+
+    def _report_behind(self) -> None:
+        line = self.metrics.behind([io.name for io in self.robots], 1.0 / self.rate_hz)
+        if line:
+            self.get_logger().warning(line)
 
     def _diagnostics(self):
         return msgs.world_diagnostics(self.w, 0, self.metrics, self.clock, self.mode, self.step_rate.per_second())
