@@ -26,6 +26,7 @@ import numpy as np
 
 from roleswitch_robot.files import atomic_path
 
+from .report import replace_section
 from .twin import train_twin, twin_worlds
 
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])
@@ -105,13 +106,7 @@ def table(v: dict) -> str:
 
 
 def write_doc(doc: Path, text: str) -> None:
-    begin, end = "<!-- graph_learning:begin -->", "<!-- graph_learning:end -->"
-    s = doc.read_text()
-    if begin not in s or end not in s:
-        raise SystemExit(f"graph_learning: {doc} has no {begin} ... {end} section")
-    i, j = s.index(begin) + len(begin), s.index(end)
-    with atomic_path(doc) as tmp:
-        tmp.write_text(s[:i] + "\n" + text + "\n" + s[j:])
+    replace_section(doc, "graph_learning", text)
 
 
 def main(argv: list[str] | None = None) -> int:

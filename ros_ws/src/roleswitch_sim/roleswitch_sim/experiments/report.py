@@ -19,6 +19,19 @@ SUMMARY_FIELDS = GROUP + ("runs", "cleared", "cleared_low", "cleared_high", "geo
                           "mean_intercepts")
 
 
+def replace_section(doc: str | Path, name: str, text: str) -> None:
+    """Replace what stands between `<!-- name:begin -->` and `<!-- name:end -->` in the
+    markdown file `doc` with `text` (atomically); SystemExit names a missing marker."""
+    doc = Path(doc)
+    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+    s = doc.read_text()
+    if begin not in s or end not in s:
+        raise SystemExit(f"{name}: {doc} has no {begin} ... {end} section")
+    i, j = s.index(begin) + len(begin), s.index(end)
+    with atomic_path(doc) as tmp:
+        tmp.write_text(s[:i] + "\n" + text + "\n" + s[j:])
+
+
 def summarise(rows: Sequence[dict]) -> list[dict]:
     """One line per cell: completion with its Wilson interval, the geometric mean of
     iterations with a bootstrap interval, capped and all-dead runs apart."""

@@ -35,6 +35,7 @@ from roleswitch_robot.files import atomic_path
 from ..nodes.trigger_log import UNKNOWN, triggers_path
 from ..vision import render as sim_vision
 from ..world.trace import Trace, first_divergence
+from .report import replace_section
 from .stats import paired_difference, paired_ratio, wilson
 from .task import engine_version
 from .twin import load_trace, run_twin, twin_worlds
@@ -231,13 +232,7 @@ def table(summary: dict) -> str:
 
 
 def write_doc(doc: Path, text: str) -> None:
-    begin, end = "<!-- transfer:begin -->", "<!-- transfer:end -->"
-    s = doc.read_text()
-    if begin not in s or end not in s:
-        raise SystemExit(f"transfer: {doc} has no {begin} ... {end} section")
-    i, j = s.index(begin) + len(begin), s.index(end)
-    with atomic_path(doc) as tmp:
-        tmp.write_text(s[:i] + "\n" + text + "\n" + s[j:])
+    replace_section(doc, "transfer", text)
 
 
 def _seeds(text: str) -> list[int]:
