@@ -404,3 +404,12 @@ def test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tab
         assert np.array_equal(q[feasible], w.Q[0, i][feasible]), i
         assert prov["trial"] == 2
     print(f"killed in trial 2, resumed from the trial-2 checkpoint: {results}, tables equal")
+
+
+def test_world_0_of_the_engines_band_is_the_graphs_world():
+    """graph_learning's band steps worlds 0..E-1 at once; world 0 must be twin_worlds' own."""
+    from roleswitch_sim.experiments.graph_learning import engine_band
+    from roleswitch_sim.experiments.twin import train_twin, twin_worlds
+    alone = train_twin(twin_worlds("lab", 2, 1, "qlearn", learning=True, max_iterations=15_000), 2, None)[1]
+    band = engine_band(3, 2, seed=1, progress=lambda m: None)
+    assert band[0] == alone and band[1] != alone, (band, alone)

@@ -5,10 +5,10 @@ item 3; the rule is in docs/REPRODUCTION.md, "Learning on the graph", written be
     rs_run roleswitch_sim graph_learning report --out results/graph_learning --write-doc docs/REPRODUCTION.md
 
 `run`: the engine's twin of the graph's robots (camera field of view, sonar avoidance) on
-the lab trains 2 robots from fresh tables for T trials in world 0 of each of seeds 1..E
-(trial t in episode t + 1, as sim.sh --trials does); then the node graph trains through
-rendered images (`sim.sh --trials T`, lockstep, camera perception, blob_detector) in
-world 0 of seed 1. Resumable: the engine's band is kept in engine.json; the graph's
+the lab trains 2 robots from fresh tables for T trials in each of worlds 0..E-1 of seed 1
+(trial t in episode t + 1, as sim.sh --trials does; a world's run depends on its seed and
+world number only); then the node graph trains through rendered images (`sim.sh --trials
+T`, lockstep, camera perception, blob_detector) in world 0 of seed 1, the engine's first. Resumable: the engine's band is kept in engine.json; the graph's
 training resumes from its checkpoints (sim.sh --resume). `report`: the curve of the graph
 against the engine's pointwise 95 % band (plot), the rule's verdict.
 """
@@ -27,23 +27,27 @@ import numpy as np
 from roleswitch_robot.files import atomic_path
 
 from .report import replace_section
-from .twin import train_twin, twin_worlds
+from .twin import twin_worlds
 
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])
-TRIALS, ENGINE_SEEDS, GRAPH_SEED = 30, 50, 1
+TRIALS, ENGINE_WORLDS, GRAPH_SEED = 30, 50, 1
 MAX_ITERATIONS = 15_000          # per trial, as the transfer runs
 INSIDE_TRIALS = 27               # the rule: the graph's result inside the band on >= 27 of 30 trials
 LATE = slice(20, 30)             # ... and its geometric mean over trials 21-30 inside the engine's band of those
 
 
-def engine_band(seeds: int, trials: int, progress=print) -> list[list[int]]:
-    """results[s][t]: iterations of trial t of the engine's training in world 0 of seed s + 1."""
-    out = []
-    for s in range(1, seeds + 1):
-        w = twin_worlds("lab", 2, s, "qlearn", learning=True, max_iterations=MAX_ITERATIONS)
-        out.append(train_twin(w, trials, None)[1])
-        progress(f"engine: seed {s}/{seeds}: {out[-1][:5]}...")
-    return out
+def engine_band(worlds: int, trials: int, seed: int = GRAPH_SEED, progress=print) -> list[list[int]]:
+    """results[w][t]: iterations of trial t of the engine's training in world w of `seed`
+    (world 0 is the graph's world), all worlds stepped at once."""
+    w = twin_worlds("lab", 2, seed, "qlearn", learning=True, max_iterations=MAX_ITERATIONS, worlds=worlds)
+    out = np.zeros((worlds, trials), np.int64)
+    for t in range(trials):
+        w.reset(trial=t, episode=t + 1)
+        while not w.done.all():
+            w.step(500)
+        out[:, t] = w.result
+        progress(f"engine: trial {t + 1}/{trials}: median {int(np.median(out[:, t]))} iterations")
+    return out.tolist()
 
 
 def graph_training(out: Path, trials: int, seed: int) -> list[dict]:
@@ -82,7 +86,7 @@ def plot(path: Path, v: dict, graph: list[int]) -> None:
     import matplotlib.pyplot as plt
     t = np.arange(1, len(graph) + 1)
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.fill_between(t, v["band_lo"], v["band_hi"], color="0.85", label=f"engine, {ENGINE_SEEDS} trainings: 95 % band")
+    ax.fill_between(t, v["band_lo"], v["band_hi"], color="0.85", label=f"engine, {ENGINE_WORLDS} trainings: 95 % band")
     ax.plot(t, v["engine_median"], color="0.4", lw=1, label="engine median")
     ax.plot(t, graph, "o-", color="C0", ms=3, label="node graph through the cameras (seed 1)")
     ax.set_yscale("log")
@@ -115,22 +119,23 @@ def main(argv: list[str] | None = None) -> int:
     r = sub.add_parser("run", help="the engine's band, then the graph's training (resumable)")
     r.add_argument("--out", default="results/graph_learning")
     r.add_argument("--trials", type=int, default=TRIALS)
-    r.add_argument("--engine-seeds", type=int, default=ENGINE_SEEDS)
+    r.add_argument("--engine-worlds", type=int, default=ENGINE_WORLDS)
     p = sub.add_parser("report", help="the plot and the verdict; --write-doc puts them into a markdown file")
     p.add_argument("--out", default="results/graph_learning")
     p.add_argument("--write-doc", default=None)
     a = ap.parse_args(argv)
     out = Path(a.out)
     if a.cmd == "run":
-        if a.trials < 1 or a.engine_seeds < 2:
-            ap.error(f"--trials >= 1 and --engine-seeds >= 2 expected, got {a.trials}, {a.engine_seeds}")
+        if a.trials < 1 or a.engine_worlds < 2:
+            ap.error(f"--trials >= 1 and --engine-worlds >= 2 expected, got {a.trials}, {a.engine_worlds}")
         out.mkdir(parents=True, exist_ok=True)
         band = out / "engine.json"
         if not band.exists():
             t0 = time.perf_counter()
-            res = engine_band(a.engine_seeds, a.trials, lambda m: print(m, flush=True))
+            res = engine_band(a.engine_worlds, a.trials, progress=lambda m: print(m, flush=True))
             with atomic_path(band) as tmp:
-                tmp.write_text(json.dumps({"trials": a.trials, "seeds": a.engine_seeds, "results": res}) + "\n")
+                tmp.write_text(json.dumps({"trials": a.trials, "worlds": a.engine_worlds, "seed": GRAPH_SEED,
+                                           "results": res}) + "\n")
             print(f"graph_learning: engine band in {time.perf_counter() - t0:.0f} s", flush=True)
         t0 = time.perf_counter()
         rows = graph_training(out, a.trials, GRAPH_SEED)

@@ -52,18 +52,20 @@ def policy_file(policy: str, map_name: str, i: int) -> Path:
 
 def twin_worlds(map_name: str, robots: int, seed: int, controller: str = "qlearn", policy: str | None = None,
                 learning: bool = True, max_iterations: int = 1_000_000, hfov: float = CAMERA_HFOV,
-                params: RobotParams | None = None) -> Worlds:
-    """World 0 of `seed` with the graph's robots (see the module doc). params: the robots'
+                params: RobotParams | None = None, worlds: int = 1) -> Worlds:
+    """World 0 of `seed` with the graph's robots (see the module doc); worlds > 1: worlds
+    0..worlds-1 of `seed` at once (each the same world it is alone). params: the robots'
     parameters (default: the map's robot, as sim.sh gives the nodes)."""
     spec = load_map(map_name)
     p = (params or spec.robot_params()).replace(learning=1.0 if learning else 0.0)
-    w = Worlds(spec, team_of(controller, robots), 1, seed=seed, params=p, max_iterations=max_iterations,
+    w = Worlds(spec, team_of(controller, robots), worlds, seed=seed, params=p, max_iterations=max_iterations,
                fov=hfov, sonar_percept=True)
     if policy and controller == "qlearn":
         for i in range(robots):
             f = policy_file(policy, spec.name, i)
             if f.exists():                  # sim.sh: no file for robot N -> a fresh table
-                w.set_q_table(0, i, load_policy(f)[0])
+                for b in range(worlds):
+                    w.set_q_table(b, i, load_policy(f)[0])
     return w
 
 
