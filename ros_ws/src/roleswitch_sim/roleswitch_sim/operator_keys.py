@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from roleswitch_robot.core.roles import ROLES
-from roleswitch_robot.core.status import STATUS_NAMES
+from roleswitch_robot.core.status import ALIVE, STATUS_NAMES
 
 HELP = """\
     u i o     forward-left  forward  forward-right
@@ -21,6 +21,8 @@ HELP = """\
     q / z     all speeds x1.1 / /1.1;  w / x linear only;  e / c turning only
     space     stop
     p         place the dead-robot pole, or remove it if it stands
+    E         teleop: take the enemy out of the arena (hidden: unseen, harmless; the keys still
+              carry it), or put it back where it is (an intercept takes it out, too)
     R         reset the world (capital: not pressed by accident)
     T         trial ended: every robot's learner starts its next trial (robots: reset the world by hand)
     h or ?    this help
@@ -32,7 +34,7 @@ MOVES = {"i": (1, 0), "o": (1, -1), "u": (1, 1), "j": (0, 1), "l": (0, -1),
 # key -> (linear factor, angular factor)
 SPEEDS = {"q": (1.1, 1.1), "z": (1 / 1.1, 1 / 1.1), "w": (1.1, 1.0), "x": (1 / 1.1, 1.0),
           "e": (1.0, 1.1), "c": (1.0, 1 / 1.1)}
-ACTIONS = {"p": "toggle_pole", "R": "reset", "T": "trial_end", "h": "help", "?": "help"}
+ACTIONS = {"p": "toggle_pole", "E": "toggle_enemy", "R": "reset", "T": "trial_end", "h": "help", "?": "help"}
 
 
 @dataclass
@@ -66,7 +68,7 @@ class Teleop:
 @dataclass
 class RobotView:
     """What the status line shows of one robot."""
-    state: int = 0              # RobotStatus.state (ALIVE, KILLED, STUCK)
+    state: int = ALIVE          # RobotStatus.state (ALIVE, KILLED, STUCK)
     role: str = ""              # the role it runs ('' unknown)
     fsa_state: str = ""
 
@@ -92,7 +94,7 @@ def status_line(world: dict | None, robots: dict[str, RobotView], teleop: Teleop
             parts.append("CLEARED" if world["cleared"] else "FINISHED")
     for name in sorted(robots, key=_natural):
         r = robots[name]
-        if r.state != 0:
+        if r.state != ALIVE:
             parts.append(f"{name} {STATUS_NAMES[r.state] if r.state < len(STATUS_NAMES) else r.state}")
         else:
             parts.append(f"{name} {r.role or '?'}/{r.fsa_state or '?'}")

@@ -2,7 +2,8 @@
 removes the dead-robot pole, resets the world, and shows a live status line.
 
 Keys (teleop_twist_keyboard's layout, `operator_keys.HELP`): u i o / j k l / m , . drive,
-q z w x e c change speeds, p toggles the pole, R resets, T ends a trial (every robot's
+q z w x e c change speeds, p toggles the pole, E takes the teleop enemy out of the arena
+or puts it back (/world_sim/set_enemy_shown), R resets, T ends a trial (every robot's
 learner and behaviour on /trial_end: learning on robots), h helps, Ctrl-C quits (and stops
 the enemy). Publishes geometry_msgs/Twist on `enemy_topic` (/enemy/cmd_vel: world_sim with
 `enemy:=teleop`, or a real AmigoBot's driver) at `rate_hz` while a command is held; calls
@@ -25,10 +26,11 @@ import tty
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
 from std_msgs.msg import Empty
-from std_srvs.srv import Trigger
+from std_srvs.srv import SetBool, Trigger
 
 from roleswitch_msgs.msg import BehaviourState, WorldStatus
 from roleswitch_msgs.srv import SetDeadPole
+from roleswitch_robot.core.status import ALIVE
 from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
 
 from ..operator_keys import HELP, RobotView, Teleop, role_name, status_line
@@ -76,6 +78,8 @@ class Operator(Node):
         self.p_trial_end = self.create_publisher(Empty, "/trial_end", 10)
         self.c_pole = self.create_client(SetDeadPole, "/world_sim/set_dead_pole")
         self.c_reset = self.create_client(Trigger, "/world_sim/reset")
+        self.c_enemy = self.create_client(SetBool, "/world_sim/set_enemy_shown")
+        self.intercepts: int | None = None
         self.world: dict | None = None
         self.robots: dict[str, RobotView] = {}
         self.create_subscription(WorldStatus, "/world_status", self._on_world, 10)
@@ -112,6 +116,9 @@ class Operator(Node):
         elif what == "toggle_pole":
             present = not (self.world is not None and self.world["dead_pole"])
             self._call(self.c_pole, SetDeadPole.Request(present=present, x=self.pole_xy[0], y=self.pole_xy[1]))
+        elif what == "toggle_enemy":
+            shown = self.world is not None and self.world["enemy_active"]
+            self._call(self.c_enemy, SetBool.Request(data=not shown))
         elif what == "reset":
             self._call(self.c_reset, Trigger.Request())
         elif what == "trial_end":
@@ -142,11 +149,15 @@ class Operator(Node):
         self.world = {"iteration": m.iteration, "mines_left": m.mines_left, "mines_total": m.mines_total,
                       "enemy_active": m.enemy_active, "enemy_x": m.enemy_pose.x, "enemy_y": m.enemy_pose.y,
                       "dead_pole": m.dead_pole, "finished": m.finished, "cleared": m.cleared}
+        if self.intercepts is not None and m.intercepts > self.intercepts:
+            self._say(f"a soldier intercepted the enemy at ({m.enemy_pose.x:.1f}, {m.enemy_pose.y:.1f}): "
+                      "it is out of the arena (teleop: E puts it back)")
+        self.intercepts = m.intercepts
         for i, name in enumerate(m.robot_names):
             view = self._watch(name)
-            view.state = m.robot_states[i] if i < len(m.robot_states) else 0
+            view.state = m.robot_states[i] if i < len(m.robot_states) else ALIVE
             if i < len(m.robot_roles):
-                view.role = role_name(m.robot_roles[i]) if view.state == 0 else ""
+                view.role = role_name(m.robot_roles[i]) if view.state == ALIVE else ""
 
     def _watch(self, name: str) -> RobotView:
         if name not in self.robots:
