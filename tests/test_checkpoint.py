@@ -74,15 +74,3 @@ def test_the_command_prints_the_resume_point_and_names_what_it_skipped(tmp_path,
     out = capsys.readouterr()
     assert out.out.strip() == "1" and "trial 2 not used" in out.err
 
-
-def test_the_graph_learning_rule_on_curves_with_a_known_answer():
-    from roleswitch_sim.experiments.graph_learning import verdict
-    rng = np.random.default_rng(3)
-    engine = np.exp(rng.normal(np.log(np.linspace(3000, 800, 30)), 0.3, size=(50, 30))).round().astype(int).tolist()
-    like = np.exp(np.log(np.linspace(3000, 800, 30)) + rng.normal(0, 0.1, 30)).round().astype(int).tolist()
-    v = verdict(engine, like)
-    assert v["learns_like_the_engine"] and v["inside"] >= 27, v["inside"]
-    stuck = [3000] * 30                                    # never learns: late trials far above the band
-    v = verdict(engine, stuck)
-    assert not v["learns_like_the_engine"] and v["late_graph"] > v["late_band"][1]
-

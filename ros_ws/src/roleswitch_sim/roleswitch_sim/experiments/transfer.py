@@ -235,6 +235,19 @@ def write_doc(doc: Path, text: str) -> None:
     replace_section(doc, "transfer", text)
 
 
+def compare_pairs(rows_a: list[dict], rows_b: list[dict], condition: str) -> dict:
+    """Two pairs in one condition on the same seeds: cleared of each, and the paired
+    difference of clear rates b - a (bootstrap 95 %); `better` = its interval above 0."""
+    a = {r["seed"]: r for r in rows_a if r["condition"] == condition}
+    b = {r["seed"]: r for r in rows_b if r["condition"] == condition}
+    seeds = sorted(set(a) & set(b))
+    if len(seeds) < 2:
+        raise SystemExit(f"transfer compare: fewer than 2 common seeds in {condition}")
+    d = paired_difference([float(b[s]["cleared"]) for s in seeds], [float(a[s]["cleared"]) for s in seeds])
+    return {"condition": condition, "seeds": len(seeds), "cleared_a": sum(a[s]["cleared"] for s in seeds),
+            "cleared_b": sum(b[s]["cleared"] for s in seeds), "difference": list(d), "better": bool(d[1] > 0.0)}
+
+
 def _seeds(text: str) -> list[int]:
     if "-" in text:
         a, b = text.split("-", 1)
@@ -255,7 +268,21 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="results/transfer")
     p.add_argument("--write-doc", default=None)
     p.add_argument("--policies", default=str(ROOT / "policies"), help="report the rows of these policies")
+    c = sub.add_parser("compare", help="two pairs in one condition: the paired difference of clear rates")
+    c.add_argument("--a", required=True, help="runs folder of pair A (e.g. results/transfer)")
+    c.add_argument("--a-policies", default=str(ROOT / "policies"))
+    c.add_argument("--b", required=True, help="runs folder of pair B")
+    c.add_argument("--b-policies", required=True)
+    c.add_argument("--condition", default="graph_camera", choices=CONDITIONS)
     a = ap.parse_args(argv)
+    if a.cmd == "compare":
+        res = compare_pairs(current(load_rows(Path(a.a) / "runs.jsonl"), Path(a.a_policies)),
+                            current(load_rows(Path(a.b) / "runs.jsonl"), Path(a.b_policies)), a.condition)
+        d = res["difference"]
+        print(f"{a.condition}, {res['seeds']} seeds: A ({a.a_policies}) cleared {res['cleared_a']}, B ({a.b_policies}) "
+              f"cleared {res['cleared_b']}; B - A {100 * d[0]:+.0f} points [{100 * d[1]:+.0f}, {100 * d[2]:+.0f}]; "
+              f"B transfers better: {'yes' if res['better'] else 'no'}")
+        return 0
     if a.cmd == "run":
         conds = a.conditions.split(",")
         bad = [c for c in conds if c not in CONDITIONS]
