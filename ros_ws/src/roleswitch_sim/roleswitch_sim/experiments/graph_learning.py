@@ -74,7 +74,9 @@ def verdict(engine: list[list[int]], graph: list[int]) -> dict:
     late_e = np.exp(np.log(e[:, LATE]).mean(axis=1))
     late_g = float(np.exp(np.log(g[LATE]).mean()))
     late_lo, late_hi = (float(v) for v in np.percentile(late_e, [2.5, 97.5]))
-    return {"trials": len(graph), "inside": inside, "band_lo": lo.tolist(), "band_hi": hi.tolist(),
+    dead = 1_000_000
+    return {"trials": len(graph), "inside": inside,
+            "all_dead_late_graph": int(np.sum(g[LATE] >= dead)), "all_dead_late_engine": float(np.mean(e[:, LATE] >= dead)), "band_lo": lo.tolist(), "band_hi": hi.tolist(),
             "engine_median": np.median(e, axis=0).tolist(), "late_graph": late_g, "late_band": [late_lo, late_hi],
             "late_engine_median": float(np.median(late_e)),
             "learns_like_the_engine": bool(inside >= INSIDE_TRIALS and late_lo <= late_g <= late_hi)}
@@ -91,7 +93,7 @@ def plot(path: Path, v: dict, graph: list[int]) -> None:
     ax.plot(t, graph, "o-", color="C0", ms=3, label="node graph through the cameras (seed 1)")
     ax.set_yscale("log")
     ax.set_xlabel("trial")
-    ax.set_ylabel("iterations (capped at 15,000)")
+    ax.set_ylabel("iterations (the paper's metric: all dead = 1,000,000)")
     ax.set_title("Learning on the graph vs the engine (lab, 2 robots)")
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -106,6 +108,8 @@ def table(v: dict) -> str:
             f"(median) | learns like the engine |\n|---|---|---|---|\n"
             f"| {v['inside']} of {v['trials']} (rule: >= {INSIDE_TRIALS}) | {v['late_graph']:.0f} | "
             f"{v['late_band'][0]:.0f}-{v['late_band'][1]:.0f} ({v['late_engine_median']:.0f}) | {word} |\n\n"
+            f"All robots dead in trials 21-30: graph {v['all_dead_late_graph']} of 10, engine "
+            f"{100 * v['all_dead_late_engine']:.0f} % of its trainings' trials.\n\n"
             f"![learning on the graph](results/graph_learning/curve.png)")
 
 
