@@ -33,7 +33,7 @@ fi
 bash "$ROOT/scripts/setup.sh"
 # shellcheck source=/dev/null
 source "$ROOT/scripts/env.sh"
-python -m roleswitch_sim.warmup
+python -m roleswitch_sim.tools.warmup
 rm -rf "$OUT"; mkdir -p "$OUT"; : > "$OUT/$MARK"
 bash "$ROOT/scripts/sim.sh" --map lab --robots 2 --policy "$ROOT/policies" --learning false --mode lockstep \
   --seed "$SEED" --out "$OUT" --record "$OUT/demo.mcap" --max-iterations "$MAX_IT" --time-limit "$GUARD" --exit-on-finish

@@ -17,7 +17,7 @@ while [ $# -gt 0 ]; do
 done
 # shellcheck source=/dev/null
 source "$ROOT/scripts/env.sh"
-python -m roleswitch_sim.warmup
+python -m roleswitch_sim.tools.warmup
 ticks() {  # ticks PID...: CPU clock ticks (user + system) of each live PID, "pid:ticks" words
   local pid
   for pid in "$@"; do

@@ -9,5 +9,5 @@ source scripts/env.sh
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST   # tests never leave the machine
 # compile the numba kernels up front, engine and node kernels at once (2 cores): ~3 min on a
 # fresh machine, a few seconds from the cache afterwards
-python -m roleswitch_sim.warmup --all
+python -m roleswitch_sim.tools.warmup --all
 exec python -m pytest tests "$@"

@@ -23,7 +23,7 @@ LAB_YAML = ROOT / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "maps
 @pytest.fixture(scope="module", autouse=True)
 def warm_kernels():
     """Compile / load every kernel the nodes call once, before any node starts."""
-    from roleswitch_sim.warmup import warm
+    from roleswitch_sim.tools.warmup import warm
     warm()
 
 
@@ -68,7 +68,7 @@ class Observer:
         from rclpy.node import Node
 
         from roleswitch_msgs.msg import BehaviourEvent, Role, WorldStatus
-        from roleswitch_robot.nodes.convert import EVENTS_QOS, ROLE_QOS
+        from roleswitch_robot.ros.convert import EVENTS_QOS, ROLE_QOS
         self.node = Node("observer", context=ctx)
         self.ex = SingleThreadedExecutor(context=ctx)
         self.ex.add_node(self.node)
@@ -197,7 +197,7 @@ def test_real_time_mode_runs_on_drivers_topics(processes, rclpy_context, tmp_pat
     from std_msgs.msg import Bool
 
     from roleswitch_msgs.msg import Role, WorldStatus
-    from roleswitch_robot.nodes.convert import MAGNET_QOS
+    from roleswitch_robot.ros.convert import MAGNET_QOS
     obs = Observer(rclpy_context)
     seen_world_roles = {1: set(), 2: set()}
     published_roles = {1: set(), 2: set()}
@@ -277,7 +277,7 @@ def test_policy_transfer_role_selector_decides_as_the_engine(processes, rclpy_co
     from roleswitch_robot.core.robot import select_role_bits
     from roleswitch_robot.core.teams import qlearn_team
     from roleswitch_robot.core.triggers import trigger_bits_of
-    from roleswitch_robot.nodes.convert import stamp_of
+    from roleswitch_robot.ros.convert import stamp_of
     from roleswitch_sim.experiments.task import Task, run_task
     from roleswitch_sim.world.maps import load_map
     from roleswitch_sim.world.state import Worlds
@@ -372,7 +372,7 @@ def test_sim_sh_records_mcap_and_ctrl_c_stops_exactly_its_processes(tmp_path):
     for t in ("/world_status", "/robot1/cmd_vel", "/robot2/pose", "/robot1/blobs", "/robot2/role",
               "/robot1/camera/image_raw", "/robot2/sonar/cloud"):
         assert topics.get(t, 0) > 0, (t, topics)
-    from roleswitch_sim.views import referenced_topics
+    from roleswitch_sim.tools.views import referenced_topics
     assert referenced_topics(2) <= set(topics), referenced_topics(2) - set(topics)   # the shipped views see data
     # Foxglove / RViz can place everything: /tf and /tf_static resolve every header's frame
     parent, frames = {}, set()

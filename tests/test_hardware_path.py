@@ -45,7 +45,7 @@ class Driver:
     def tick(self) -> None:
         from nav_msgs.msg import Odometry
 
-        from roleswitch_robot.nodes.convert import bgr_to_image, sonar_to_cloud, stamp_of
+        from roleswitch_robot.ros.convert import bgr_to_image, sonar_to_cloud, stamp_of
         from roleswitch_sim.nodes.world_messages import camera_info
         from roleswitch_sim.vision.camera_model import degrade
         from roleswitch_sim.world.sensing import SONAR_ANGLES
@@ -84,7 +84,7 @@ def test_robot_sh_on_stand_in_drivers_with_a_degraded_camera(rclpy_context, tmp_
     roles: list[Role] = []
     cmds: list[tuple[float, float, float]] = []
     node.create_subscription(Triggers, "/robot1/triggers", triggers.append, 10)
-    from roleswitch_robot.nodes.convert import ROLE_QOS
+    from roleswitch_robot.ros.convert import ROLE_QOS
     node.create_subscription(Role, "/robot1/role", roles.append, ROLE_QOS)   # late match: still the first one
     node.create_subscription(Twist, "/robot1/cmd_vel", lambda m: cmds.append((time.monotonic(), m.linear.x, m.angular.z)), 50)
 
@@ -184,7 +184,7 @@ def test_learning_on_the_robot_checkpoints_marks_trials_and_resumes_after_kill_9
     from roleswitch_robot.core.params import RobotParams
     from roleswitch_robot.core.policy import load_policy
     from roleswitch_robot.core.states import N_STATES, parse_state
-    from roleswitch_robot.nodes.convert import ROLE_QOS
+    from roleswitch_robot.ros.convert import ROLE_QOS
     from roleswitch_sim.vision.camera_model import CameraModel
     from roleswitch_sim.vision.render import Pole
 

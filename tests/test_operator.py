@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 from conftest import ROOT, RS_RUN, requires_ros, spin_until
-from roleswitch_sim.operator_keys import RobotView, Teleop, status_line
+from roleswitch_sim.nodes.operator_keys import RobotView, Teleop, status_line
 
 LAB_YAML = ROOT / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "maps" / "lab.yaml"
 

@@ -1,4 +1,4 @@
-"""Lockstep input gathering (roleswitch_robot.nodes.stamp_sync): pure Python, no ROS."""
+"""Lockstep input gathering (roleswitch_robot.ros.stamp_sync): pure Python, no ROS."""
 from __future__ import annotations
 
 import itertools
@@ -6,7 +6,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from roleswitch_robot.nodes.stamp_sync import StampSync
+from roleswitch_robot.ros.stamp_sync import StampSync
 
 
 def msg(k: int, **fields):

@@ -25,7 +25,7 @@ POLICIES = ROOT / "policies"
 
 # ------------------------------------------------------------------ exact channels (no ROS)
 def test_a_pose_quaternion_decodes_to_the_worlds_heading_bit_for_bit():
-    from roleswitch_robot.nodes.convert import exact_yaw_quaternion, yaw_of_quaternion
+    from roleswitch_robot.ros.convert import exact_yaw_quaternion, yaw_of_quaternion
     rnd = random.Random(5)
     headings = [rnd.uniform(-math.pi, math.pi) for _ in range(20000)]
     headings += [s * m * rnd.random() for s in (1, -1) for m in (1e-3, 1e-9, 1e-300) for _ in range(500)]
@@ -97,7 +97,7 @@ def test_geometric_blobs_fold_to_the_engines_percept():
     occlusion, six robots), iteration after iteration."""
     pytest.importorskip("roleswitch_msgs.msg")
     from roleswitch_robot.core.percept import add_obstacle, fold_blobs, new_percept
-    from roleswitch_robot.nodes.convert import blob_rows, cloud_to_echoes, sonar_to_cloud, stamp_of
+    from roleswitch_robot.ros.convert import blob_rows, cloud_to_echoes, sonar_to_cloud, stamp_of
     from roleswitch_robot.vision import Camera
     from roleswitch_sim.experiments.twin import twin_worlds
     from roleswitch_sim.nodes.world_messages import geometric_blobs

@@ -9,7 +9,7 @@ import sys
 import yaml
 
 from conftest import ROOT
-from roleswitch_sim.views import foxglove_layout, referenced_topics, rviz_config
+from roleswitch_sim.tools.views import foxglove_layout, referenced_topics, rviz_config
 
 CONFIG = ROOT / "ros_ws" / "src" / "roleswitch_sim" / "config"
 
@@ -36,7 +36,7 @@ def test_views_scale_with_the_team_and_name_frames_and_topics_a_viewer_needs():
 
 
 def test_the_views_cli_writes_both_files_and_refuses_a_bad_team_size(tmp_path):
-    cmd = [sys.executable, "-m", "roleswitch_sim.views", "--out", str(tmp_path)]
+    cmd = [sys.executable, "-m", "roleswitch_sim.tools.views", "--out", str(tmp_path)]
     assert subprocess.run(cmd + ["--robots", "3"], capture_output=True, text=True, timeout=60).returncode == 0
     assert (tmp_path / "roleswitch.rviz").read_text() == rviz_config(3)
     bad = subprocess.run(cmd + ["--robots", "0"], capture_output=True, text=True, timeout=60)

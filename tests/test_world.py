@@ -448,7 +448,7 @@ def test_sensing_and_collisions_with_kept_near_tables_match_the_whole_obstacle_t
 
 
 def test_state_hashes_tell_runs_apart_and_repeat():
-    from roleswitch_sim.state_hashes import state_hash
+    from roleswitch_sim.tools.state_hashes import state_hash
     runs = []
     for seed in (3, 3, 4):
         w = Worlds(load_map("lab"), parse_team("qlearn"), 2, seed=seed)
@@ -490,7 +490,7 @@ def test_the_world_cli_answers_bad_input_in_one_line(args, says):
 
 
 def test_phase_profile_times_the_engines_own_functions(capsys):
-    from roleswitch_sim import phase_profile
+    from roleswitch_sim.tools import phase_profile
     assert phase_profile.main(["--map", "lab", "--iterations", "50", "--reps", "200"]) == 0
     out = capsys.readouterr().out
     for phase in ("full iteration", "sense", "decide (robot_step)", "world rules", "world alone"):

@@ -11,8 +11,8 @@ from conftest import requires_ros
 from roleswitch_robot.core.layout import R_STATUS
 from roleswitch_robot.core.status import ALIVE, STUCK
 from roleswitch_robot.core.teams import homogeneous_team
-from roleswitch_sim.run_metrics import RunMetrics
-from roleswitch_sim.stepping import StepClock
+from roleswitch_sim.nodes.run_metrics import RunMetrics
+from roleswitch_sim.nodes.stepping import StepClock
 from roleswitch_sim.world.maps import load_map
 from roleswitch_sim.world.state import Worlds
 
@@ -141,7 +141,7 @@ def test_message_builders_carry_the_world():
 
     from roleswitch_msgs.msg import BehaviourEvent, Role
     from roleswitch_robot.core.events import EV_FIXED, EV_PICKED
-    from roleswitch_robot.nodes.convert import stamp_of
+    from roleswitch_robot.ros.convert import stamp_of
     from roleswitch_sim.nodes import world_messages as msgs
     w = _lab()
     stamp = stamp_of(1.0)
@@ -182,7 +182,7 @@ def test_message_builders_carry_the_world():
 @requires_ros
 def test_the_blob_overlay_outlines_every_blob_in_the_images_header():
     from roleswitch_msgs.msg import Blob, Blobs
-    from roleswitch_robot.nodes.convert import OVERLAY_RGB, blobs_to_image_marker, stamp_of
+    from roleswitch_robot.ros.convert import OVERLAY_RGB, blobs_to_image_marker, stamp_of
     msg = Blobs()
     msg.header.stamp, msg.header.frame_id = stamp_of(2.5), "robot1/camera"
     msg.blobs = [Blob(kind=Blob.KIND_ENEMY, x=10, y=20, width=4, height=30),
@@ -229,7 +229,7 @@ def _rotate(q, v):
 
 @requires_ros
 def test_transforms_link_every_frame_to_the_world_and_the_camera_looks_ahead():
-    from roleswitch_robot.nodes.convert import stamp_of
+    from roleswitch_robot.ros.convert import stamp_of
     from roleswitch_sim.nodes import world_messages as msgs
     w = _lab()
     names = ["robot1", "robot2"]
@@ -274,7 +274,7 @@ def test_compile_profile_attributes_compile_time_to_functions():
     import numba
     from numba.core import event
 
-    from roleswitch_sim.compile_profile import CompileTimes
+    from roleswitch_sim.tools.compile_profile import CompileTimes
 
     @numba.njit(cache=False)
     def _inner(x):
@@ -297,7 +297,7 @@ def test_compile_profile_attributes_compile_time_to_functions():
 
 
 def test_a_realtime_world_that_falls_behind_names_the_robots_and_the_stage():
-    from roleswitch_sim.run_metrics import RunMetrics
+    from roleswitch_sim.nodes.run_metrics import RunMetrics
     m = RunMetrics(3)
     for k in range(50):                      # robot3 misses every other step; answers take 80 ms
         m.world_step(0.004)

@@ -62,7 +62,7 @@ from ..core.roles import FORAGER, MECHANIC, N_ROLES, ROLES
 from ..core.states import N_STATES
 from ..core.status import ALIVE
 from ..core.teams import FIXED
-from .convert import (
+from ..ros.convert import (
     EVENTS_QOS,
     MAGNET_QOS,
     MessageError,
@@ -72,10 +72,10 @@ from .convert import (
     iteration_of,
     yaw_of_quaternion,
 )
-from .diagnostics import OK, WARN, Rate, publish_diagnostics
+from ..ros.diagnostics import OK, WARN, Rate, publish_diagnostics
+from ..ros.spin import core_params, param_descriptor, positive_param, run_node, typed_param
+from ..ros.stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 from .role_selector import LEARNER_FIELDS
-from .spin import core_params, param_descriptor, positive_param, run_node, typed_param
-from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 
 
 class Behaviour(Node):

@@ -17,9 +17,9 @@ from visualization_msgs.msg import ImageMarker
 
 from roleswitch_msgs.msg import Blob, Blobs
 
+from ..ros.convert import MessageError, blobs_to_image_marker, image_to_bgr
+from ..ros.spin import param_descriptor, positive_param, run_node, typed_param
 from ..vision import BarcodeDetector, Camera, ImageError, PaletteError
-from .convert import MessageError, blobs_to_image_marker, image_to_bgr
-from .spin import param_descriptor, positive_param, run_node, typed_param
 
 
 class BlobDetector(Node):

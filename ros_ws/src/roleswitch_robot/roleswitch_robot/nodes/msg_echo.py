@@ -10,7 +10,7 @@ import re
 from rclpy.node import Node
 
 import roleswitch_msgs.msg as rsm
-from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
+from roleswitch_robot.ros.spin import param_descriptor, run_node, typed_param
 
 MESSAGE_TYPES = (rsm.Blob, rsm.Blobs, rsm.Triggers, rsm.Role, rsm.BehaviourEvent,
                  rsm.BehaviourState, rsm.RobotStatus, rsm.WorldStatus, rsm.MarkerRequest)

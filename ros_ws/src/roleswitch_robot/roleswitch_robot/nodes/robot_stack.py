@@ -18,10 +18,10 @@ from functools import partial
 
 from rclpy.utilities import remove_ros_args
 
+from ..ros.spin import run_nodes
 from .behaviour import Behaviour
 from .blob_detector import BlobDetector
 from .role_selector import RoleSelector
-from .spin import run_nodes
 from .trigger_node import TriggerNode
 
 

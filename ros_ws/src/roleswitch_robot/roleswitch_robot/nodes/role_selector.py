@@ -48,11 +48,11 @@ from ..core.roles import N_ROLES, ROLES, role_index
 from ..core.states import N_STATES, state_index, state_name
 from ..core.status import ALIVE
 from ..core.teams import FIXED, HANDCODED, QLEARN
+from ..ros.convert import ROLE_QOS, apply_reward_event, iteration_of, trigger_bits
+from ..ros.diagnostics import OK, WARN, publish_diagnostics
+from ..ros.spin import core_params, param_descriptor, run_node, typed_param
+from ..ros.stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 from ..vision.camera import Camera
-from .convert import ROLE_QOS, apply_reward_event, iteration_of, trigger_bits
-from .diagnostics import OK, WARN, publish_diagnostics
-from .spin import core_params, param_descriptor, run_node, typed_param
-from .stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 
 CONTROLLERS = {"fixed": FIXED, "handcoded": HANDCODED, "qlearn": QLEARN}
 Q_PARAMS = ("learning_rate", "learning_rate_decay", "exploration_rate", "exploration_decay", "discount",

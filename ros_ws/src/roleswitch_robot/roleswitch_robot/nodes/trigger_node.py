@@ -12,8 +12,8 @@ from roleswitch_msgs.msg import Blobs, Triggers
 from ..core.params import P_DETECT_RANGE, RobotParams
 from ..core.percept import DD_SUM, EN_SUM, fold_blobs, new_percept
 from ..core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
-from .convert import blob_rows
-from .spin import core_params, param_descriptor, run_node, typed_param
+from ..ros.convert import blob_rows
+from ..ros.spin import core_params, param_descriptor, run_node, typed_param
 
 
 class TriggerNode(Node):

@@ -100,7 +100,7 @@ def ensure_engine(say: Callable[[str], None] = print) -> None:
     global _ENGINE_READY
     if _ENGINE_READY:
         return
-    from ..warmup import COLD_ENGINE_SECONDS, warm_engine
+    from ..tools.warmup import COLD_ENGINE_SECONDS, warm_engine
     say(f"engine: loading from the numba cache, or compiling it (a cold cache: ~{COLD_ENGINE_SECONDS} s, "
         "once per machine)")
     say(f"engine: ready in {warm_engine():.1f} s")
@@ -108,7 +108,7 @@ def ensure_engine(say: Callable[[str], None] = print) -> None:
 
 
 def _warm_worker() -> float:
-    from ..warmup import warm_engine
+    from ..tools.warmup import warm_engine
     return warm_engine()
 
 

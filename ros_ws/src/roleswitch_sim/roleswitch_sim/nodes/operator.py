@@ -31,9 +31,9 @@ from std_srvs.srv import SetBool, Trigger
 from roleswitch_msgs.msg import BehaviourState, WorldStatus
 from roleswitch_msgs.srv import SetDeadPole
 from roleswitch_robot.core.status import ALIVE
-from roleswitch_robot.nodes.spin import param_descriptor, run_node, typed_param
+from roleswitch_robot.ros.spin import param_descriptor, run_node, typed_param
 
-from ..operator_keys import HELP, RobotView, Teleop, role_name, status_line
+from .operator_keys import HELP, RobotView, Teleop, role_name, status_line
 
 PARAMETERS = (   # name, default, description
     ("enemy_topic", "/enemy/cmd_vel", "where the enemy's velocity commands go"),

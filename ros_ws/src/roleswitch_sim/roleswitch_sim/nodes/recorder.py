@@ -18,7 +18,7 @@ from mcap.writer import CompressionType, Writer
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
-from roleswitch_robot.nodes.spin import param_descriptor, positive_param, run_node, typed_param
+from roleswitch_robot.ros.spin import param_descriptor, positive_param, run_node, typed_param
 
 BUILTIN = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
            "int64", "uint64", "string", "wstring"}

@@ -18,7 +18,7 @@ from std_msgs.msg import Bool
 from roleswitch_msgs.msg import BehaviourEvent, BehaviourState, Blobs, MarkerRequest, RobotStatus, Role
 from roleswitch_robot.core.layout import MARKER_PLACE, MARKER_REMOVE
 from roleswitch_robot.core.roles import NO_ROLE, ROLES
-from roleswitch_robot.nodes.convert import EVENTS_QOS, MAGNET_QOS, iteration_of
+from roleswitch_robot.ros.convert import EVENTS_QOS, MAGNET_QOS, iteration_of
 
 from ..world.layout import ID_MARKER0
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 from rclpy.node import Node
 
 from roleswitch_msgs.msg import WorldStatus
-from roleswitch_robot.nodes.spin import param_descriptor, positive_param, run_node, typed_param
+from roleswitch_robot.ros.spin import param_descriptor, positive_param, run_node, typed_param
 
 
 class SimInfo(Node):

@@ -12,7 +12,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from roleswitch_msgs.msg import BehaviourEvent, Blob, Blobs, RobotStatus, Role, WorldStatus
 from roleswitch_robot.core.events import EVENT_NAMES, MESSAGE_EVENTS
 from roleswitch_robot.core.status import COLOURS, is_alive
-from roleswitch_robot.nodes.convert import exact_yaw_quaternion
+from roleswitch_robot.ros.convert import exact_yaw_quaternion
 
 from ..world.layout import M_STATE, M_X, M_Y, MINE_DELIVERED
 from ..world.state import Worlds
@@ -241,7 +241,7 @@ def world_markers(worlds: Worlds, b: int, stamp=None, trails=None) -> MarkerArra
 
 def world_diagnostics(worlds: Worlds, b: int, metrics, clock, mode: str, iterations_per_s: float):
     """world_sim's /diagnostics status: (level, message, values)."""
-    from roleswitch_robot.nodes.diagnostics import OK, WARN
+    from roleswitch_robot.ros.diagnostics import OK, WARN
     recent = sorted(metrics.latencies[-50:])
     values = {"iteration": int(worlds.iteration[b]), "iterations_per_s": iterations_per_s, "mode": mode,
               "lockstep_timeouts": clock.timeouts, "late_answers": metrics.late, "missed_deadlines": metrics.missed,

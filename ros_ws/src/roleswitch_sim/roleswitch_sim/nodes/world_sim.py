@@ -42,19 +42,19 @@ from roleswitch_robot import checkpoint
 from roleswitch_robot.core.events import EV_DELIVERED, EV_FIXED, EV_INTERCEPTED, EV_KILLED, EV_STUCK, EVENT_NAMES
 from roleswitch_robot.core.teams import homogeneous_team
 from roleswitch_robot.files import atomic_path
-from roleswitch_robot.nodes.convert import bgr_to_image, iteration_of, sonar_to_cloud, stamp_of, trigger_bits
-from roleswitch_robot.nodes.diagnostics import Rate, publish_diagnostics
-from roleswitch_robot.nodes.spin import run_node
+from roleswitch_robot.ros.convert import bgr_to_image, iteration_of, sonar_to_cloud, stamp_of, trigger_bits
+from roleswitch_robot.ros.diagnostics import Rate, publish_diagnostics
+from roleswitch_robot.ros.spin import run_node
 from roleswitch_robot.vision import Camera, load_palette
 
-from ..run_metrics import RunMetrics, write_curve
-from ..stepping import StepClock
 from ..vision.render import Effects, Renderer, render_robot_view
 from ..world.picture import TrailRecorder, draw_world
 from ..world.state import Worlds
 from ..world.trace import Trace
 from . import world_messages as msgs
 from .robot_io import RobotIO
+from .run_metrics import RunMetrics, write_curve
+from .stepping import StepClock
 from .trigger_log import TriggerLog, triggers_path
 from .world_sim_params import read_parameters
 

@@ -6,12 +6,12 @@ import math
 
 from rclpy.node import Node
 
-from roleswitch_robot.nodes.spin import param_descriptor, typed_param
+from roleswitch_robot.ros.spin import param_descriptor, typed_param
 from roleswitch_robot.vision import Camera
 
-from ..stepping import MODES
 from ..vision.camera_model import preset
 from ..world.maps import MapError, load_map
+from .stepping import MODES
 
 ENEMIES = ("scripted", "teleop")
 PERCEPTIONS = ("camera", "geometric")

@@ -1,8 +1,8 @@
 """Compile (or load from the on-disk cache) every core function the ROS nodes call, so a
 node started afterwards answers at once instead of compiling first.
 
-    python -m roleswitch_sim.warmup          # the node kernels
-    python -m roleswitch_sim.warmup --all    # and the fast engine, in a second process at the same time
+    python -m roleswitch_sim.tools.warmup          # the node kernels
+    python -m roleswitch_sim.tools.warmup --all    # and the fast engine, in a second process at the same time
 
 numba compiles on one core, so `--all` compiles both at once on two cores. Times on a
 cold cache here are in docs/PERFORMANCE.md (compile time). scripts/test.sh runs it
@@ -32,8 +32,8 @@ def warm() -> float:
     from roleswitch_robot.core.teams import QLEARN, homogeneous_team
     from roleswitch_robot.core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
 
-    from .world.maps import load_map
-    from .world.state import Worlds
+    from ..world.maps import load_map
+    from ..world.state import Worlds
 
     params = RobotParams().array()
     states = rng.stream_states(1, [1])
@@ -59,8 +59,8 @@ def warm_engine() -> float:
     t0 = time.perf_counter()
     from roleswitch_robot.core.teams import homogeneous_team
 
-    from .world.maps import load_map
-    from .world.state import Worlds
+    from ..world.maps import load_map
+    from ..world.state import Worlds
     Worlds(load_map("lab"), homogeneous_team(2), 1, 1).step(2)
     return time.perf_counter() - t0
 
@@ -85,12 +85,12 @@ def main(argv: list[str] | None = None) -> int:
     import sys
     argv = sys.argv[1:] if argv is None else argv
     if argv not in ([], ["--all"], ["--engine"]):
-        print("usage: python -m roleswitch_sim.warmup [--all | --engine]", file=sys.stderr)
+        print("usage: python -m roleswitch_sim.tools.warmup [--all | --engine]", file=sys.stderr)
         return 2
     if argv == ["--engine"]:
         print(f"warmup: engine ready in {warm_engine():.1f} s", flush=True)
         return 0
-    engine = subprocess.Popen([sys.executable, "-m", "roleswitch_sim.warmup", "--engine"]) if argv else None
+    engine = subprocess.Popen([sys.executable, "-m", "roleswitch_sim.tools.warmup", "--engine"]) if argv else None
     try:
         print(f"warmup: loading or compiling the node kernels (cold cache: ~{COLD_NODES_SECONDS} s)"
               + (f" and the engine (~{COLD_ENGINE_SECONDS} s, in a second process)" if engine else ""), flush=True)

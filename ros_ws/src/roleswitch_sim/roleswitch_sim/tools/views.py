@@ -1,6 +1,6 @@
 """Viewer set-ups for a running graph or its MCAP: an RViz 2 config and a Foxglove layout.
 
-    python -m roleswitch_sim.views [--robots 2] [--out DIR]
+    python -m roleswitch_sim.tools.views [--robots 2] [--out DIR]
 
 writes DIR/roleswitch.rviz and DIR/foxglove_layout.json for robots /robot1..N (the files
 shipped in ros_ws/src/roleswitch_sim/config/ are this command's output for 2 robots, the
@@ -60,7 +60,7 @@ def rviz_config(robots: int) -> str:
         },
         "Window Geometry": {"Width": 1400, "Height": 900},
     }
-    return "# roleswitch: RViz 2 config (python -m roleswitch_sim.views writes it)\n" + \
+    return "# roleswitch: RViz 2 config (python -m roleswitch_sim.tools.views writes it)\n" + \
         yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
 
 
@@ -108,7 +108,7 @@ def referenced_topics(robots: int) -> set[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m roleswitch_sim.views", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m roleswitch_sim.tools.views", description=__doc__.split("\n\n")[0])
     ap.add_argument("--robots", type=int, default=2, help="robots /robot1..N (default 2)")
     ap.add_argument("--out", type=Path, default=Path("."), help="folder to write into (default .)")
     a = ap.parse_args(argv)

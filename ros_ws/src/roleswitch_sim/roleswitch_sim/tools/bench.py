@@ -18,9 +18,9 @@ import numba
 
 from roleswitch_robot.core.teams import parse_team
 
-from .world.layout import WP_FROZEN_COMMANDS
-from .world.maps import load_map
-from .world.state import Worlds
+from ..world.layout import WP_FROZEN_COMMANDS
+from ..world.maps import load_map
+from ..world.state import Worlds
 
 
 def measure(map_name: str, team: str, batch: int, iterations: int, repeats: int, seed: int = 1,

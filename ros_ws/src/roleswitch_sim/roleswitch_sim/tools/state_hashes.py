@@ -1,7 +1,7 @@
 """state_hashes: a digest of the engine's state after long runs, to show that a change to
 the kernel kept every answer bit for bit (run it before and after, compare the lines).
 
-    python -m roleswitch_sim.state_hashes [--maps map6,map1,map2,map5,lab]
+    python -m roleswitch_sim.tools.state_hashes [--maps map6,map1,map2,map5,lab]
         [--teams homogeneous,qlearn,3/1/2] [--worlds 8] [--iterations 20000] [--seed 11]
 
 One line per map and team: the first 16 hex digits of a SHA-256 over every state array
@@ -22,9 +22,9 @@ import numpy as np
 from roleswitch_robot.core.layout import R_GOAL_Y
 from roleswitch_robot.core.teams import parse_team
 
-from .world.layout import N_W_HASHED
-from .world.maps import load_map
-from .world.state import Worlds
+from ..world.layout import N_W_HASHED
+from ..world.maps import load_map
+from ..world.state import Worlds
 
 STATE_ARRAYS = ("R", "P", "Q", "V", "M", "K", "W", "H", "S")
 

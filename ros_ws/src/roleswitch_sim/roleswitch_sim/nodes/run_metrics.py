@@ -9,8 +9,8 @@ import numpy as np
 
 from roleswitch_robot.core.roles import ROLES
 
-from .world.state import Worlds
-from .world.trace import digest_of, world_rows
+from ..world.state import Worlds
+from ..world.trace import digest_of, world_rows
 
 
 class RunMetrics:

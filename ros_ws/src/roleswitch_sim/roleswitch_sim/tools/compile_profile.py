@@ -1,6 +1,6 @@
 """compile_profile: where numba's compile time goes, per function (numba's compile events).
 
-    NUMBA_CACHE_DIR=/tmp/cold python -m roleswitch_sim.compile_profile roleswitch_sim.warmup --engine
+    NUMBA_CACHE_DIR=/tmp/cold python -m roleswitch_sim.tools.compile_profile roleswitch_sim.tools.warmup --engine
 
 Runs the given module as `python -m MODULE ARGS...` would, with a listener on numba's
 "numba:compile" events, and prints per compiled function its self time (its own compile,
@@ -51,7 +51,7 @@ class CompileTimes(event.Listener):
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if not argv or argv[0].startswith("-"):
-        print("usage: python -m roleswitch_sim.compile_profile MODULE [ARGS...]", file=sys.stderr)
+        print("usage: python -m roleswitch_sim.tools.compile_profile MODULE [ARGS...]", file=sys.stderr)
         return 2
     listener = CompileTimes()
     event.register("numba:compile", listener)

@@ -1,7 +1,7 @@
 """phase_profile: time each phase of the world iteration separately (a profile of the
 compiled kernel, which sampling profilers see only as native addresses).
 
-    python -m roleswitch_sim.phase_profile [--map map1] [--iterations 3000]
+    python -m roleswitch_sim.tools.phase_profile [--map map1] [--iterations 3000]
 
 Runs one world single-threaded to a mid-run state, then repeats each phase on that state
 and reports ns per robot-step and its share.
@@ -14,10 +14,10 @@ import time
 from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.teams import parse_team
 
-from .world import geometry, rules, sensing
-from .world.jit import COMPILED, njit, njit_once, set_cache_scope
-from .world.maps import load_map
-from .world.state import Worlds
+from ..world import geometry, rules, sensing
+from ..world.jit import COMPILED, njit, njit_once, set_cache_scope
+from ..world.maps import load_map
+from ..world.state import Worlds
 
 set_cache_scope(*COMPILED, __file__)   # these loops call the world's compiled modules
 

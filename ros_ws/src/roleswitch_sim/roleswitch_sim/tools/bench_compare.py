@@ -1,6 +1,6 @@
 """bench_compare: the engine of another commit against this one, side by side.
 
-    python -m roleswitch_sim.bench_compare --base REV [--rounds 3] [bench flags...]
+    python -m roleswitch_sim.tools.bench_compare --base REV [--rounds 3] [bench flags...]
 
 Checks REV out into a git worktree under .cache/bench-compare/<rev>/ (kept, with its
 numba cache, so a second comparison with the same REV compiles nothing; delete the
@@ -28,8 +28,10 @@ def _src_path(tree: Path) -> str:
 
 def _bench(tree: Path, cache: Path, args: list[str]) -> dict[tuple[str, str], float]:
     env = dict(os.environ, PYTHONPATH=_src_path(tree), NUMBA_CACHE_DIR=str(cache))
-    out = subprocess.run([sys.executable, "-m", "roleswitch_sim.bench", *args], env=env, capture_output=True,
-                         text=True, cwd=tree)
+    # the bench's module where that tree has it (tools/ since issue 22; the package's top before)
+    moved = (tree / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "tools" / "bench.py").exists()
+    module = "roleswitch_sim.tools.bench" if moved else "roleswitch_sim.bench"
+    out = subprocess.run([sys.executable, "-m", module, *args], env=env, capture_output=True, text=True, cwd=tree)
     if out.returncode != 0:
         raise SystemExit(f"bench_compare: bench failed in {tree}:\n{out.stderr[-3000:]}")
     lines = [ln for ln in out.stdout.splitlines() if ln and not ln.startswith("#")]

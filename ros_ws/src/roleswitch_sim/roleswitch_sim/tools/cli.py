@@ -1,0 +1,35 @@
+"""The developers' tools, one entry point: `rs_run roleswitch_sim tools NAME [ARGS]`
+(or `python -m roleswitch_sim.tools NAME [ARGS]`); `tools NAME --help` for each.
+
+    bench            engine throughput (robot-steps/s) on a map
+    bench_compare    this tree's engine against another commit's, side by side
+    compile_profile  where numba's compile time goes
+    phase_profile    time each phase of the world's step (rules.RULE_ORDER)
+    state_hashes     digests of the engine's state after fixed runs (behaviour-neutral changes keep them)
+    warmup           compile or load every kernel (--all: the engine too)
+    views            write the shipped RViz config and Foxglove layout
+"""
+from __future__ import annotations
+
+import importlib
+import sys
+
+TOOLS = ("bench", "bench_compare", "compile_profile", "phase_profile", "state_hashes", "warmup", "views")
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(__doc__)
+        return 0 if argv else 2
+    name, rest = argv[0], argv[1:]
+    if name not in TOOLS:
+        print(f"tools: unknown tool {name!r}; expected one of {', '.join(TOOLS)}", file=sys.stderr)
+        return 2
+    sys.argv = [f"tools {name}", *rest]
+    out = importlib.import_module(f"{__package__}.{name}").main(rest)
+    return int(out or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
