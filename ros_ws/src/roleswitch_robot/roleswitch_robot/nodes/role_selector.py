@@ -46,7 +46,7 @@ from ..core.policy import PolicyError, load_policy, save_policy
 from ..core.robot import select_role_bits
 from ..core.roles import N_ROLES, ROLES, role_index
 from ..core.states import N_STATES, state_index, state_name
-from ..core.status import ALIVE
+from ..core.status import ALIVE, KILLED, STUCK
 from ..core.teams import FIXED, HANDCODED, QLEARN
 from ..ros.convert import ROLE_QOS, apply_reward_event, iteration_of, trigger_bits
 from ..ros.diagnostics import OK, WARN, publish_diagnostics
@@ -248,8 +248,10 @@ class RoleSelector(Node):
         if msg.event == BehaviourEvent.REPAIRED:
             ql.restart(self.r)          # as in the engine: a repaired robot starts deciding afresh
             self.r[R_STATUS] = ALIVE
-        elif msg.event in (BehaviourEvent.KILLED, BehaviourEvent.STUCK):
-            self.r[R_STATUS] = 1.0
+        elif msg.event == BehaviourEvent.KILLED:
+            self.r[R_STATUS] = KILLED
+        elif msg.event == BehaviourEvent.STUCK:
+            self.r[R_STATUS] = STUCK
         else:
             apply_reward_event(self.r, msg.event)
 
