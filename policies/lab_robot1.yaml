@@ -40,7 +40,7 @@ provenance:
   exploration_decay: 1.0
   discount: 0.8
   reward_fn: R4
-  code_version: 609c854
+  code_version: d4e506b
   world: 19
   training_trials: 30
   learning_rate_decay: 0.9
