@@ -39,6 +39,17 @@ class Driver:
         self.p_info = node.create_publisher(CameraInfo, "/robot1/camera/camera_info", qos_profile_sensor_data)
         self.poles: list = []
         self.camera_on = True
+        # the lens as camera_model draws it, its remap maps made once (at 10 Hz a frame has
+        # no time to make them); the rest of the model applied per frame
+        import dataclasses
+
+        import cv2
+        lens = model.calibrated(self.camera)
+        yy, xx = np.mgrid[0:self.camera.height, 0:self.camera.width].astype(np.float64) + 0.5
+        u, v = lens.undistort(xx, yy)
+        maps = ((u - 0.5).astype(np.float32), (v - 0.5).astype(np.float32))
+        self._through_lens = lambda img: cv2.remap(img, *maps, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        self.flat_model = dataclasses.replace(model, distortion_k1=0.0)
         self.k = 0
         node.create_timer(0.1, self.tick)
 
@@ -58,7 +69,7 @@ class Driver:
         self.p_sonar.publish(sonar_to_cloud(np.full(16, 5.0), np.asarray(SONAR_ANGLES), 0.25, stamp, "base_link"))
         if self.camera_on:
             self.p_info.publish(camera_info(self.model.calibrated(self.camera).camera_info(), stamp, "camera"))
-            img = degrade(self.renderer.render(0.0, 0.0, 0.0, self.poles), self.model, self.rng, self.camera)
+            img = degrade(self._through_lens(self.renderer.render(0.0, 0.0, 0.0, self.poles)), self.flat_model, self.rng)
             self.p_image.publish(bgr_to_image(img, stamp, "camera"))
 
 

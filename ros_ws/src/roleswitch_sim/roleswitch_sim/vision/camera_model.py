@@ -10,7 +10,6 @@ same frames.
 from __future__ import annotations
 
 import dataclasses
-import functools
 
 import cv2
 import numpy as np
@@ -114,16 +113,11 @@ def _distort(f: np.ndarray, lens: Camera) -> np.ndarray:
     """What a lens with `lens.distortion` delivers: each delivered pixel shows the ideal
     picture where the pinhole would have put it (the calibration's own model, so the
     detector's undistortion of camera_info's D inverts it)."""
-    mx, my = _lens_maps(lens, *f.shape[:2])
-    return cv2.remap(f, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-
-
-@functools.lru_cache(maxsize=8)
-def _lens_maps(lens: Camera, h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
-    """cv2.remap's maps for a lens (once per lens and size: a video stream reuses them)."""
+    h, w = f.shape[:2]
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float64) + 0.5          # pixel centres
     u, v = lens.undistort(xx, yy)
-    return (u - 0.5).astype(np.float32), (v - 0.5).astype(np.float32)
+    return cv2.remap(f, (u - 0.5).astype(np.float32), (v - 0.5).astype(np.float32), cv2.INTER_LINEAR,
+                     borderMode=cv2.BORDER_REPLICATE)
 
 
 def _rng(rng: np.random.Generator | None) -> np.random.Generator:
