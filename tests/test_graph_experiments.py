@@ -25,3 +25,15 @@ def test_comparing_two_pairs_in_one_condition_is_paired_by_seed():
     res = compare_pairs(a, b, "graph_camera")
     assert (res["cleared_a"], res["cleared_b"]) == (10, 20) and res["better"] and res["difference"][0] > 0.3
     assert not compare_pairs(b, a, "graph_camera")["better"]
+
+
+def test_a_training_never_replaces_a_pair_shipped_for_another_sensor(tmp_path):
+    from roleswitch_robot.core.policy import load_policy
+    from roleswitch_sim.experiments.policies import write_policies
+    q = [np.zeros((48, 3)), np.ones((48, 3))]
+    write_policies(tmp_path, "lab", q, {"sensor": "camera"})            # the shipped camera pair
+    written = write_policies(tmp_path, "lab", q[::-1], {"sensor": "all_round"})
+    assert written[0] == tmp_path / "all_round" / "lab_robot1.yaml"
+    assert load_policy(tmp_path / "lab_robot1.yaml")[1]["sensor"] == "camera"
+    again = write_policies(tmp_path, "lab", q, {"sensor": "camera"})   # the same sensor: replaced in place
+    assert again[0] == tmp_path / "lab_robot1.yaml"

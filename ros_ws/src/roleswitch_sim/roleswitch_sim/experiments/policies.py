@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from roleswitch_robot.core.policy import save_policy
+from roleswitch_robot.core.policy import PolicyError, load_policy, save_policy
 from roleswitch_robot.core.roles import ROLES
 from roleswitch_robot.core.states import COMMON_STATES, FEASIBLE_STATES
 
@@ -106,11 +106,28 @@ def code_version() -> str:
         return "unknown"
 
 
+def pair_folder(out_dir: str | Path, map_name: str, sensor: str) -> Path:
+    """Where a pair trained with `sensor` is written: `out_dir`, unless the pair there for
+    this map was trained with another sensor — then `out_dir/<sensor>/`. A training never
+    replaces a pair shipped for another sensor (the lab's shipped pair is the camera's since
+    issue 20; the protocol's all-round §7 pair goes to policies/all_round/)."""
+    first = Path(out_dir) / f"{map_name}_robot1.yaml"
+    if first.exists():
+        try:
+            there = load_policy(first)[1].get("sensor") or "all_round"
+        except PolicyError:
+            there = sensor                # a broken file is replaced, as before
+        if there != sensor:
+            return Path(out_dir) / sensor
+    return Path(out_dir)
+
+
 def write_policies(out_dir: str | Path, map_name: str, qs: Sequence[np.ndarray], provenance: dict) -> list[Path]:
-    """policies/<map>_robot<N>.yaml, one per robot, atomically."""
+    """<folder>/<map>_robot<N>.yaml, one per robot, atomically; the folder: pair_folder."""
     paths = []
+    folder = pair_folder(out_dir, map_name, provenance.get("sensor") or "all_round")
     for i, q in enumerate(qs):
-        p = Path(out_dir) / f"{map_name}_robot{i + 1}.yaml"
+        p = folder / f"{map_name}_robot{i + 1}.yaml"
         save_policy(p, q, provenance | {"map": map_name, "team_size": len(qs), "robot_index": i + 1,
                                         "code_version": code_version()})
         paths.append(p)
