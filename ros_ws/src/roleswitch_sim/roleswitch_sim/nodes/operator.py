@@ -131,6 +131,10 @@ class Operator(Node):
 
     def _call(self, client, request) -> None:
         if not client.service_is_ready():
+            if client is self.c_enemy and self.world is not None:     # world_sim runs, without it
+                self._say(f"no {client.srv_name} service: this world_sim cannot take the enemy out of the "
+                          "arena yet (its world side is issue 21, item 7)")
+                return
             self._say(f"no {client.srv_name} service: is world_sim running? (with real robots: by hand)")
             return
         client.call_async(request).add_done_callback(
