@@ -75,10 +75,32 @@ def _check_trial(doc: dict, k: int, path: Path) -> None:
 
 
 # ---- role_selector
-def save_learner(root: str | Path, k: int, robot_index: int, q, provenance: dict, stream: int) -> Path:
-    path = learner_path(root, k, robot_index)
-    save_policy(path, q, provenance | {"learner": {"next_trial": int(k), "stream": int(stream)}})
-    return path
+def save_learner_policy(path: str | Path, q, provenance: dict, next_trial: int, stream: int,
+                        decisions: int = 0) -> Path:
+    """The table as a policy whose provenance.learner (next trial, learner stream state,
+    decisions so far) lets a role_selector that loads it go on where this one stopped."""
+    save_policy(path, q, provenance | {"learner": {"next_trial": int(next_trial), "stream": int(stream),
+                                                   "decisions": int(decisions)}})
+    return Path(path)
+
+
+def save_learner(root: str | Path, k: int, robot_index: int, q, provenance: dict, stream: int,
+                 decisions: int = 0) -> Path:
+    """role_selector's checkpoint at the start of trial k (root/trial_k/robotN.yaml)."""
+    return save_learner_policy(learner_path(root, k, robot_index), q, provenance, k, stream, decisions)
+
+
+def learner_state(provenance: dict, src: str | Path) -> tuple[int, int, int]:
+    """(next trial, learner stream state, decisions) of a loaded policy's provenance.learner;
+    CheckpointError naming `src` when it is not a checkpoint or a field is bad."""
+    learner = provenance.get("learner")
+    if not isinstance(learner, dict) or "next_trial" not in learner or "stream" not in learner:
+        raise CheckpointError(f"{src}: a policy, not a checkpoint (no provenance.learner with next_trial, stream)")
+    k, decisions = learner["next_trial"], learner.get("decisions", 0)
+    for name, v in (("next_trial", k), ("decisions", decisions)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            raise CheckpointError(f"{src}: provenance.learner.{name}: expected an integer >= 0, got {v!r}")
+    return k, _u64(learner["stream"], f"{src}: provenance.learner.stream"), decisions
 
 
 def load_learner(path: str | Path) -> tuple[Any, dict, int, int]:
@@ -87,13 +109,8 @@ def load_learner(path: str | Path) -> tuple[Any, dict, int, int]:
         q, prov = load_policy(path)
     except PolicyError as e:
         raise CheckpointError(str(e)) from None
-    learner = prov.get("learner")
-    if not isinstance(learner, dict) or "next_trial" not in learner or "stream" not in learner:
-        raise CheckpointError(f"{path}: a policy, not a checkpoint (no provenance.learner with next_trial, stream)")
-    k = learner["next_trial"]
-    if isinstance(k, bool) or not isinstance(k, int) or k < 0:
-        raise CheckpointError(f"{path}: provenance.learner.next_trial: expected an integer >= 0, got {k!r}")
-    return q, prov, k, _u64(learner["stream"], f"{path}: provenance.learner.stream")
+    k, stream, _ = learner_state(prov, path)
+    return q, prov, k, stream
 
 
 # ---- behaviour

@@ -42,7 +42,7 @@ from ..core.layout import (
     new_robot_row,
 )
 from ..core.params import P_EXPLORATION_DECAY, P_EXPLORATION_RATE, P_LEARNING, RobotParams
-from ..core.policy import PolicyError, load_policy, save_policy
+from ..core.policy import PolicyError, load_policy
 from ..core.robot import select_role_bits
 from ..core.roles import N_ROLES, ROLES, role_index
 from ..core.states import N_STATES, state_index, state_name
@@ -121,10 +121,11 @@ class RoleSelector(Node):
                 raise SystemExit(f"role_selector: {e}") from None
             if "learner" in self.provenance:        # a checkpoint: its trial and the learner's stream go on
                 try:
-                    _, _, self.trial0, self.states[LEARNER_STREAM] = checkpoint.load_learner(policy)
+                    self.trial0, self.states[LEARNER_STREAM], self.decisions = \
+                        checkpoint.learner_state(self.provenance, policy)
                 except checkpoint.CheckpointError as e:
                     raise SystemExit(f"role_selector: {e}") from None
-                self.decisions = int(self.provenance.pop("learner").get("decisions", 0))
+                self.provenance.pop("learner")
                 self.get_logger().info(f"resuming from checkpoint {policy}: trial {self.trial0}, "
                                        f"{self.decisions} decisions, its random stream")
             self.get_logger().info(f"policy {policy} loaded ({'learning' if typed_param(self, 'learning', bool) else 'frozen, greedy'})")
@@ -144,7 +145,7 @@ class RoleSelector(Node):
             self.create_subscription(msg_type, topic, direct if self.sync is None else
                                      (lambda m, name=topic: self.sync.put(name, m)), depth)
         self.create_service(Trigger, "save_policy", self._save_srv)
-        # on robots: the operator's "trial ended" (operator.sh key t) reaches every learner
+        # on robots: the operator's "trial ended" (operator.sh key T) reaches every learner
         self.create_subscription(Empty, "/trial_end", self._trial_end, 10)
         self.last_triggers_wall = -float("inf")
         self.trial = self.trial0
@@ -235,7 +236,7 @@ class RoleSelector(Node):
         if self.checkpoint_dir and checkpoint_index is not None:
             try:
                 path = checkpoint.save_learner(self.checkpoint_dir, checkpoint_index, self.index, self.q,
-                                               self._provenance(), int(self.states[LEARNER_STREAM]))
+                                               self._provenance(), int(self.states[LEARNER_STREAM]), self.decisions)
                 self.get_logger().info(f"checkpoint {path}")
             except (OSError, ValueError) as e:
                 self.get_logger().error(f"checkpoint not written: {e}")
@@ -302,8 +303,8 @@ class RoleSelector(Node):
     def save(self) -> str:
         """The table as a policy that is also a checkpoint (provenance.learner: the trial, the
         decisions so far and the learner's stream): loading it goes on where it stopped."""
-        save_policy(self.save_path, self.q, self._provenance() | {"learner": {
-            "next_trial": int(self.trial), "stream": int(self.states[LEARNER_STREAM]), "decisions": self.decisions}})
+        checkpoint.save_learner_policy(self.save_path, self.q, self._provenance(), self.trial,
+                                       int(self.states[LEARNER_STREAM]), self.decisions)
         return self.save_path
 
     def _save_srv(self, request, response):

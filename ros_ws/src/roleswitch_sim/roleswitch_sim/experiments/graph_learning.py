@@ -26,7 +26,7 @@ import numpy as np
 
 from roleswitch_robot.files import atomic_path
 
-from .report import replace_section
+from .report import publish
 from .twin import twin_worlds
 
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])
@@ -113,10 +113,6 @@ def table(v: dict) -> str:
             f"![learning on the graph](results/graph_learning/curve.png)")
 
 
-def write_doc(doc: Path, text: str) -> None:
-    replace_section(doc, "graph_learning", text)
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="graph_learning", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -157,13 +153,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"graph_learning: the graph ran {len(graph)} trials, the engine {len(engine[0])}", file=sys.stderr)
         return 2
     v = verdict(engine, graph)
-    with atomic_path(out / "summary.json") as tmp:
-        tmp.write_text(json.dumps(v | {"graph": graph}, indent=1) + "\n")
     plot(out / "curve.png", v, graph)
-    text = table(v)
-    print(text)
-    if a.write_doc:
-        write_doc(Path(a.write_doc), text)
+    publish(out, v | {"graph": graph}, table(v), a.write_doc, "graph_learning")
     return 0
 
 

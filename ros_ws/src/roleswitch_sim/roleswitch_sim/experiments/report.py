@@ -32,6 +32,17 @@ def replace_section(doc: str | Path, name: str, text: str) -> None:
         tmp.write_text(s[:i] + "\n" + text + "\n" + s[j:])
 
 
+def publish(folder: str | Path, summary: dict, text: str, doc: str | Path | None, section: str) -> None:
+    """A report's outputs: folder/summary.json (atomically), `text` printed, and `text` put
+    into the marked `section` of the markdown file `doc` when one is given."""
+    import json
+    with atomic_path(Path(folder) / "summary.json") as tmp:
+        tmp.write_text(json.dumps(summary, indent=1) + "\n")
+    print(text)
+    if doc:
+        replace_section(doc, section, text)
+
+
 def summarise(rows: Sequence[dict]) -> list[dict]:
     """One line per cell: completion with its Wilson interval, the geometric mean of
     iterations with a bootstrap interval, capped and all-dead runs apart."""

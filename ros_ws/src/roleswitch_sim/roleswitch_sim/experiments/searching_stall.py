@@ -15,7 +15,6 @@ import json
 
 import numpy as np
 
-from roleswitch_robot.core.layout import R_X, R_Y
 from roleswitch_robot.core.roles import FORAGER
 
 from ..world.maps import load_map
@@ -42,7 +41,7 @@ def replay(map_name: str, team: str, world: int, seed: int):
     samples = []
     while not w.done[0]:
         w.step(SAMPLE)
-        samples.append(np.stack([w.R[0, :, R_X], w.R[0, :, R_Y]], axis=1))
+        samples.append(w.robot_poses(0)[:, :2])
     return w, np.array(samples)
 
 

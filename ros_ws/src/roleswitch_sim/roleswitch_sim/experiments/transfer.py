@@ -30,12 +30,11 @@ import numpy as np
 
 import roleswitch_robot.vision as robot_vision
 from roleswitch_robot.core.jit import source_hash
-from roleswitch_robot.files import atomic_path
 
 from ..nodes.trigger_log import UNKNOWN, triggers_path
 from ..vision import render as sim_vision
 from ..world.trace import Trace, first_divergence
-from .report import replace_section
+from .report import publish, replace_section
 from .stats import paired_difference, paired_ratio, wilson
 from .task import engine_version
 from .twin import load_trace, run_twin, twin_worlds
@@ -231,10 +230,6 @@ def table(summary: dict) -> str:
     return "\n".join(lines + trig)
 
 
-def write_doc(doc: Path, text: str) -> None:
-    replace_section(doc, "transfer", text)
-
-
 def compare_pairs(rows_a: list[dict], rows_b: list[dict], condition: str) -> dict:
     """Two pairs in one condition on the same seeds: cleared of each, and the paired
     difference of clear rates b - a (bootstrap 95 %); `better` = its interval above 0."""
@@ -268,20 +263,26 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="results/transfer")
     p.add_argument("--write-doc", default=None)
     p.add_argument("--policies", default=str(ROOT / "policies"), help="report the rows of these policies")
+    p.add_argument("--section", default="transfer", help="the marked section of --write-doc (<!-- NAME:begin -->)")
     c = sub.add_parser("compare", help="two pairs in one condition: the paired difference of clear rates")
     c.add_argument("--a", required=True, help="runs folder of pair A (e.g. results/transfer)")
     c.add_argument("--a-policies", default=str(ROOT / "policies"))
     c.add_argument("--b", required=True, help="runs folder of pair B")
     c.add_argument("--b-policies", required=True)
     c.add_argument("--condition", default="graph_camera", choices=CONDITIONS)
+    c.add_argument("--write-doc", default=None, help="also put the line into this markdown file's --section")
+    c.add_argument("--section", default="camera_pair_compare")
     a = ap.parse_args(argv)
     if a.cmd == "compare":
         res = compare_pairs(current(load_rows(Path(a.a) / "runs.jsonl"), Path(a.a_policies)),
                             current(load_rows(Path(a.b) / "runs.jsonl"), Path(a.b_policies)), a.condition)
         d = res["difference"]
-        print(f"{a.condition}, {res['seeds']} seeds: A ({a.a_policies}) cleared {res['cleared_a']}, B ({a.b_policies}) "
-              f"cleared {res['cleared_b']}; B - A {100 * d[0]:+.0f} points [{100 * d[1]:+.0f}, {100 * d[2]:+.0f}]; "
-              f"B transfers better: {'yes' if res['better'] else 'no'}")
+        line = (f"{a.condition}, {res['seeds']} seeds: A ({a.a_policies}) cleared {res['cleared_a']}, B "
+                f"({a.b_policies}) cleared {res['cleared_b']}; B - A {100 * d[0]:+.0f} points "
+                f"[{100 * d[1]:+.0f}, {100 * d[2]:+.0f}]; B transfers better: {'yes' if res['better'] else 'no'}")
+        print(line)
+        if a.write_doc:
+            replace_section(a.write_doc, a.section, f"`transfer compare`: {line}")
         return 0
     if a.cmd == "run":
         conds = a.conditions.split(",")
@@ -301,11 +302,7 @@ def main(argv: list[str] | None = None) -> int:
               "or a rerun of the same condition and seed)", file=sys.stderr)
     s = summarise(rows)
     text = table(s)
-    with atomic_path(Path(a.out) / "summary.json") as tmp:
-        tmp.write_text(json.dumps(s, indent=2) + "\n")
-    print(text)
-    if a.write_doc:
-        write_doc(Path(a.write_doc), text)
+    publish(a.out, s, text, a.write_doc, a.section)
     return 0
 
 
