@@ -258,12 +258,40 @@ def test_pool_workers_end_when_experiments_is_killed(tmp_path):
 
 def test_resuming_after_an_engine_change_reruns_instead_of_mixing(tmp_path, monkeypatch):
     from roleswitch_sim.experiments import task as task_mod
+    from roleswitch_sim.experiments import version
     t = Task("teams", "map3", "homogeneous", 2, 1, 2, max_iterations=300)
     store = RunStore(tmp_path)
     rows = run_task(t)
-    assert rows[0]["engine_version"] == task_mod.engine_version() and len(rows[0]["engine_version"]) == 12
+    assert rows[0]["engine_version"] == task_mod.engine_version("map3") and len(rows[0]["engine_version"]) == 12
     store.add(t, rows)
     assert RunStore(tmp_path).done(t)
     seed = t.stream_seed()
-    monkeypatch.setattr(task_mod, "_ENGINE_VERSION", "0123456789ab")     # as if the engine's sources changed
+    monkeypatch.setattr(version, "_memo", {})
+    monkeypatch.setattr(version, "probe", lambda map_name: "0123456789ab")   # as if map3's behaviour changed
+    monkeypatch.setenv("ROLESWITCH_CACHE_DIR", str(tmp_path / "cache"))
     assert not RunStore(tmp_path).done(t) and t.stream_seed() == seed    # rerun, on the same worlds
+
+
+def test_the_engine_version_is_the_behaviour_of_a_map_not_the_text(tmp_path, monkeypatch):
+    """experiments.version: the version is a digest of the probe's runs on that map, cached
+    per source hash; the probe repeats bit for bit, tells maps apart and moves with a rule
+    (here: the visited map's arena, the searching-stall fix)."""
+    import dataclasses
+
+    from roleswitch_sim.experiments import task as task_mod
+    from roleswitch_sim.experiments import version
+    monkeypatch.setenv("ROLESWITCH_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(version, "_memo", {})
+    a = version.engine_version("map4")
+    assert a == version.probe("map4") and len(a) == 12 and a != version.probe("map3")
+    cache = json.loads((tmp_path / "engine_versions.json").read_text())
+    assert cache == {f"{version.source_hash()}|map4": a}
+    with monkeypatch.context() as m:
+        calls = []
+        m.setattr(version, "probe", lambda name: calls.append(name) or "x")
+        m.setattr(version, "_memo", {})
+        assert version.engine_version("map4") == a and calls == []        # from the cache, no probe
+    real = task_mod.Task.robot_params
+    monkeypatch.setattr(task_mod.Task, "robot_params",
+                        lambda self: dataclasses.replace(real(self), arena_width=0.0, arena_height=0.0))
+    assert version.probe("map4") != a

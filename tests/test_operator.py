@@ -45,7 +45,7 @@ def test_status_line_names_iteration_mines_enemy_pole_and_each_robot():
     robots = {"robot10": RobotView(0, "SOLDIER", "INTERCEPT"), "robot2": RobotView(1, "", ""),
               "robot1": RobotView(0, "FORAGER", "EXPLORE")}
     line = status_line(world, robots, Teleop(), 400)
-    assert line.startswith("it 1234 | mines 3/4 left | enemy hunting (2.0,1.0) | pole up")
+    assert line.startswith("it 1234 | mines 3/4 left | enemy in the arena (2.0,1.0) | pole up")
     # robots in natural order, dead ones with their cause
     assert "robot1 FORAGER/EXPLORE | robot2 KILLED | robot10 SOLDIER/INTERCEPT" in line
     assert status_line(None, {}, Teleop(), 400).startswith("no /world_status")
@@ -108,12 +108,9 @@ def test_the_console_drives_the_enemy_toggles_the_pole_resets_and_quits_cleanly(
     from rclpy.executors import SingleThreadedExecutor
 
     from roleswitch_msgs.msg import WorldStatus
-    doc = yaml.safe_load(LAB_YAML.read_text())
-    doc["enemy"].update(first_wait=5, wait=5)        # hunting at once, so it can be driven
-    lab = tmp_path / "lab_operator.yaml"
-    lab.write_text(yaml.safe_dump(doc))
+    assert yaml.safe_load(LAB_YAML.read_text())["enemy"]["first_wait"] >= 100   # the script's wait, ignored
     processes.run("roleswitch_sim", "world_sim", params={
-        "map": str(lab), "robots": 1, "mode": "realtime", "rate_hz": 10.0, "enemy": "teleop",
+        "map": "lab", "robots": 1, "mode": "realtime", "rate_hz": 10.0, "enemy": "teleop",
         "startup_timeout": 0.5, "camera_participants": False}, log=tmp_path / "world_sim.log")
     node = rclpy.create_node("operator_test_observer", context=rclpy_context)
     ex = SingleThreadedExecutor(context=rclpy_context)
@@ -122,6 +119,7 @@ def test_the_console_drives_the_enemy_toggles_the_pole_resets_and_quits_cleanly(
     node.create_subscription(WorldStatus, "/world_status", lambda m: last.append(m), 10)
     assert spin_until(node, lambda: last and last[-1].iteration > 20, 60, ex), \
         "world_sim never ran: " + (tmp_path / "world_sim.log").read_text()[-2000:]
+    assert last[-1].enemy_active                         # the operator's from the first second
     console = Console()
     try:
         assert console.wait_for("mines 4/4 left", 60), console.text[-2000:]
@@ -135,6 +133,18 @@ def test_the_console_drives_the_enemy_toggles_the_pole_resets_and_quits_cleanly(
         assert 0.2 < x0 - x1 < 0.2 * 2.2, (x0, x1)        # 0.2 m/s for ~1.5 s of sim time (10 Hz = real time)
         spin_until(node, lambda: False, 0.6, ex)
         assert last[-1].enemy_pose.x == pytest.approx(x1, abs=0.02)          # stopped by k
+        console.type("E")                                                    # out of the arena
+        assert spin_until(node, lambda: not last[-1].enemy_active, 10, ex), console.text[-1000:]
+        assert console.wait_for("enemy out of the arena at", 10), console.text[-1000:]
+        console.type(",")                                                    # carried while hidden
+        assert console.wait_for("it moves, unseen and harmless (E puts it back)", 10), console.text[-1000:]
+        spin_until(node, lambda: False, 1.0, ex)
+        console.type("k")
+        spin_until(node, lambda: False, 0.5, ex)
+        assert last[-1].enemy_pose.x < x1 - 0.1 and not last[-1].enemy_active
+        console.type("E")                                                    # back in, where it stands
+        assert spin_until(node, lambda: last[-1].enemy_active, 10, ex), console.text[-1000:]
+        assert console.wait_for("enemy in the arena at", 10)
         assert not last[-1].dead_pole
         console.type("p")
         assert spin_until(node, lambda: last[-1].dead_pole, 10, ex), console.text[-1000:]

@@ -441,6 +441,30 @@ def test_visited_map_cells_wrap_like_a_modulo():
     assert r[R_TH] == r2[R_TH] and r[R_X] != r2[R_X] and r[R_Y] != r2[R_Y]
 
 
+def test_avoid_past_near_a_wall_pushes_into_it_only_when_the_arena_is_unknown():
+    """docs/MODEL.md, 'the searching stall': in a corner cell whose inside neighbours are
+    visited, the literal sum (cells beyond the walls never visited) pushes the robot into the
+    corner; with the arena known those cells count as the robot's own and the push is out,
+    towards the less visited inside. In the middle of the arena both rules agree bit for bit."""
+    from roleswitch_robot.core.layout import VISITED_CELLS
+    from roleswitch_robot.core.params import RobotParams
+    from roleswitch_robot.core.schemas import avoid_past
+    n = VISITED_CELLS
+    unknown, known = RobotParams().array(), RobotParams(arena_width=60.0, arena_height=45.0).array()
+    visited = np.zeros((n, n), np.uint16)
+    visited[0, 0], visited[1, 0], visited[0, 1], visited[1, 1] = 400, 30, 30, 10    # pinned in cell (0, 0)
+    r = new_robot_row(1.0, 1.0, 0.0, FORAGER, 0)                      # heading +x: robot frame = world frame
+    into = avoid_past(r, visited, unknown)
+    out = avoid_past(r, visited, known)
+    assert into[0] < 0.0 and into[1] < 0.0, into                      # towards x < 0, y < 0: the walls
+    assert out[0] > 0.0 and out[1] > 0.0, out                         # back into the arena
+    rng = np.random.default_rng(2)
+    visited = rng.integers(0, 50, (n, n)).astype(np.uint16)
+    for x, y in ((30.0, 22.0), (3.1, 40.9), (57.9, 2.1)):             # every neighbour cell inside
+        r = new_robot_row(x, y, 0.4, FORAGER, 0)
+        assert avoid_past(r, visited, unknown) == avoid_past(r, visited, known)
+
+
 def test_the_heading_cache_follows_the_heading():
     from roleswitch_robot.core.layout import R_COS_TH, R_SIN_TH, R_TH
     from roleswitch_robot.core.robot import cache_heading

@@ -559,6 +559,34 @@ def test_the_marker_jam_stalls_under_the_literal_rule_and_clears_with_marker_pat
     assert fixed["end"] == "cleared" and fixed["mines_delivered"] == 21, fixed
 
 
+def test_the_searching_stall_pins_a_lone_forager_in_a_corner_only_when_the_arena_is_unknown():
+    """docs/MODEL.md, 'the searching stall', replayed both ways: one forager started by a
+    corner of map 2 (no hazards, no enemy), 16 worlds, 60,000 iterations. With the visited
+    map blind to the arena (cells beyond the walls count as never visited) some world pins
+    its forager in a corner; with the arena known (the map's robot) none does."""
+    import dataclasses
+
+    from roleswitch_robot.core.teams import parse_team
+    from roleswitch_sim.world.maps import load_map
+    from roleswitch_sim.world.state import Worlds
+    spec = load_map("map2")
+    spec = dataclasses.replace(spec, start_x=1.5, start_y=1.5, hazard_max_interval=10 ** 9,
+                               enemy_first_wait=10 ** 8, enemy_wait=10 ** 8)
+    share = {}
+    for rule, p in (("blind", spec.robot_params().replace(arena_width=0.0, arena_height=0.0)),
+                    ("arena", spec.robot_params())):
+        w = Worlds(spec, parse_team("1/0/0", 1), 16, seed=3, params=p, max_iterations=10 ** 7)
+        inside = []
+        for _ in range(60):
+            w.step(1000)
+            xy = np.array([w.robot_poses(b)[0, :2] for b in range(w.B)])
+            inside.append((np.minimum(xy[:, 0], spec.width - xy[:, 0]) < 2.0)
+                          & (np.minimum(xy[:, 1], spec.height - xy[:, 1]) < 2.0))
+        share[rule] = np.mean(inside, axis=0)
+    assert share["blind"].max() > 0.5, share["blind"]
+    assert share["arena"].max() < 0.2, share["arena"]
+
+
 def test_the_enemy_is_a_parameter_of_the_world_seen_range_and_speed():
     """Worlds.set_enemy (the enemy study): the seen range decides whether a hunting enemy
     15 m away is in a robot's percept; a faster enemy kills more fixed foragers on the same

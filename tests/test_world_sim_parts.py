@@ -120,18 +120,46 @@ def test_named_read_outs_match_the_state():
 
 
 def test_the_teleop_enemy_keeps_its_heading_in_its_own_slot():
-    from roleswitch_sim.world.layout import ENEMY_HUNT, W_EN_HEADING, W_EN_MODE, W_EN_TX, W_EN_TY, W_EN_X, W_EN_Y
+    from roleswitch_sim.world.layout import W_EN_HEADING, W_EN_TX, W_EN_TY, W_EN_X, W_EN_Y
     w = Worlds(load_map("lab"), homogeneous_team(2), 1, seed=1, teleop_enemy=True)
     w.W[0, W_EN_X], w.W[0, W_EN_Y] = 2.0, 1.5
-    w.move_teleop_enemy(0, 0.5, 1.0, 0.1)
-    assert w.enemy_pose(0) == (2.0, 1.5)           # hidden (waiting): a human cannot drive it yet
-    w.W[0, W_EN_MODE] = ENEMY_HUNT
     retreat = (w.W[0, W_EN_TX], w.W[0, W_EN_TY])
     w.move_teleop_enemy(0, 0.5, 1.0, 0.1)          # heading 0: along +x
     w.move_teleop_enemy(0, 0.5, 0.0, 0.1)          # heading 0.1 rad
     x, y = w.enemy_pose(0)
     assert x == pytest.approx(2.0 + 0.05 + 0.05 * math.cos(0.1)) and y == pytest.approx(1.5 + 0.05 * math.sin(0.1))
     assert w.W[0, W_EN_HEADING] == pytest.approx(0.1) and (w.W[0, W_EN_TX], w.W[0, W_EN_TY]) == retreat
+
+
+def test_the_teleop_enemy_obeys_the_human_shown_hidden_and_taken_out_by_an_intercept():
+    """Issue 21 item 7: the human's enemy is in the arena from the start (the map's scripted
+    wait does not apply), moves whether shown or hidden, stays hidden until shown (no timer),
+    and a soldier's intercept takes it out where it stands; a scripted enemy refuses."""
+    from roleswitch_robot.core.layout import R_ROLE, R_X, R_Y
+    from roleswitch_robot.core.roles import SOLDIER
+    spec = load_map("lab")
+    assert spec.enemy_first_wait >= 100
+    w = Worlds(spec, homogeneous_team(2), 1, seed=1, teleop_enemy=True)
+    w.reset()
+    assert w.enemy_active(0)
+    w.set_enemy_shown(0, False)
+    x0, y0 = w.enemy_pose(0)
+    w.move_teleop_enemy(0, 0.5, 0.0, 0.1)
+    assert w.enemy_pose(0) != (x0, y0)             # carried while hidden
+    for _ in range(spec.enemy_first_wait + spec.enemy_wait + 10):
+        w.apply_rules(0)
+    assert not w.enemy_active(0)                    # no script brings it back
+    w.set_enemy_shown(0, True)
+    assert w.enemy_active(0)
+    ex, ey = w.enemy_pose(0)
+    w.R[0, 0, R_ROLE] = SOLDIER
+    w.R[0, 0, R_X], w.R[0, 0, R_Y] = ex + 0.5, ey    # within the 1 m intercept radius
+    w.R[0, 1, R_X], w.R[0, 1, R_Y] = ex + 3.0, ey
+    w.apply_rules(0)
+    assert not w.enemy_active(0) and w.enemy_pose(0) == (ex, ey) and w.counters(0)["intercepts"] == 1
+    scripted = Worlds(spec, homogeneous_team(2), 1, seed=1)
+    with pytest.raises(ValueError, match="scripted"):
+        scripted.set_enemy_shown(0, True)
 
 
 # ---------------------------------------------------------------- message builders

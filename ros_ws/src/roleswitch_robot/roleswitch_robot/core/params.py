@@ -61,6 +61,10 @@ class RobotParams:
     marker_patience: float = 50.0     # [iterations] no progress towards the marker for this long (5 s) while
                                       # within marker_crowd counts as near it; 0 = only near_marker (the jam)
     marker_crowd: float = 1.0         # [m] within this of the marker, others may block the last 0.1 m
+    # --- the arena the visited map knows (docs/MODEL.md "the searching stall") ---
+    arena_width: float = 0.0          # [m] odom x extent of the arena, walls at 0 and this; 0 = unknown
+    arena_height: float = 0.0         # [m] odom y extent; AVOID_PAST treats cells outside as neither
+                                      # visited nor unvisited (0 = unknown: every cell counts as it is)
 
     def array(self) -> np.ndarray:
         """The parameter vector the kernels read (P_* order), after checking every value
@@ -87,7 +91,8 @@ POSITIVE = {"detect_range", "safety_margin", "mine_range", "max_speed", "max_tur
             "past_cell", "near_marker", "pickup_reach", "base_drop_radius", "fix_reach", "wander_persistence",
             "enemy_track_timeout", "action_timeout"}
 NON_NEGATIVE = {"turn_gain", "avoid_gain", "avoid_safety", "wander_gain", "move_to_gain", "avoid_past_gain",
-                "herd_gain", "herd_wander_gain", "herd_distance", "marker_offset", "marker_patience", "marker_crowd"}
+                "herd_gain", "herd_wander_gain", "herd_distance", "marker_offset", "marker_patience", "marker_crowd",
+                "arena_width", "arena_height"}
 UNIT = {"learning_rate", "learning_rate_decay", "exploration_rate", "exploration_decay", "discount"}
 FLAGS = {"learning", "use_markers"}
 
@@ -146,7 +151,9 @@ P_LEARNING = 34
 P_USE_MARKERS = 35
 P_MARKER_PATIENCE = 36
 P_MARKER_CROWD = 37
-N_PARAMS = 38
+P_ARENA_WIDTH = 38
+P_ARENA_HEIGHT = 39
+N_PARAMS = 40
 
 # Reward functions of Table 3: (reward for a fixed robot, reward for a collected mine).
 REWARD_FUNCTIONS = {"R1": (50.0, 10.0), "R2": (20.0, 10.0), "R3": (20.0, 20.0), "R4": (10.0, 20.0), "R5": (10.0, 50.0)}

@@ -10,7 +10,8 @@ import numpy as np
 from . import rng as _rng
 from .jit import njit
 from .layout import R_COS_TH, R_SIN_TH, R_WANDER_COS, R_WANDER_DIR, R_WANDER_SIN, R_WANDER_T, R_X, R_Y
-from .params import P_DT, P_MAX_SPEED, P_MAX_TURN, P_PAST_CELL, P_TURN_GAIN, P_WANDER_PERSISTENCE
+from .params import (P_ARENA_HEIGHT, P_ARENA_WIDTH, P_DT, P_MAX_SPEED, P_MAX_TURN, P_PAST_CELL, P_TURN_GAIN,
+                     P_WANDER_PERSISTENCE)
 from .percept import OB_VX, OB_VY
 
 _SLOW_RADIUS = 0.5  # [m] MOVE_TO's pull fades linearly inside this distance (stops overshoot)
@@ -103,13 +104,26 @@ def mark_visited(r: np.ndarray, visited: np.ndarray, params: np.ndarray) -> None
 
 @njit
 def avoid_past(r: np.ndarray, visited: np.ndarray, params: np.ndarray) -> tuple[float, float]:
-    """Away from the visited neighbour cells, weighted by how often each was visited."""
+    """Away from the visited neighbour cells, weighted by how often each was visited.
+
+    A neighbour cell wholly outside the arena (when the arena is known) counts as visited
+    as often as the robot's own cell: it is no place to go, so it neither pulls (never
+    visited) nor pushes. Counted as 0, it pulled a robot near a wall into the wall, for
+    ever in a corner (docs/MODEL.md "the searching stall")."""
     n = visited.shape[0]
     i, j = past_cell(r[R_X], r[R_Y], params, n)
+    width, height, cell = params[P_ARENA_WIDTH], params[P_ARENA_HEIGHT], params[P_PAST_CELL]
+    bounded = width > 0.0 and height > 0.0
+    fi, fj = int(math.floor(r[R_X] / cell)), int(math.floor(r[R_Y] / cell))
+    own = float(visited[i, j])
     vx = vy = 0.0
     total = 1.0
     for di, dj, ux, uy in _NEIGHBOURS:
-        c = float(visited[wrap_cell(i + di, n), wrap_cell(j + dj, n)])
+        if bounded and ((fi + di + 1) * cell <= 0.0 or (fi + di) * cell >= width
+                        or (fj + dj + 1) * cell <= 0.0 or (fj + dj) * cell >= height):
+            c = own
+        else:
+            c = float(visited[wrap_cell(i + di, n), wrap_cell(j + dj, n)])
         vx -= c * ux
         vy -= c * uy
         total += c

@@ -96,7 +96,7 @@ class Task:
         """key() and the engine's version: a run of older code is not taken as done.
         (The random streams come from key() alone, so the same seed still means the same
         worlds.)"""
-        return self.key() + "|" + engine_version()
+        return self.key() + "|" + engine_version(self.map)
 
     def stream_seed(self) -> int:
         """The worlds' seed: the global seed and the map only (paired worlds across tasks)."""
@@ -126,23 +126,12 @@ class Task:
         return p
 
 
-_ENGINE_VERSION: str | None = None
-
-
-def engine_version() -> str:
-    """12 hex digits over every source that decides a run's numbers: the robot core, the
-    world package (rules, state, maps) and this module. It goes into every run row and
-    into the resume key, so resuming after an engine change reruns instead of mixing."""
-    global _ENGINE_VERSION
-    if _ENGINE_VERSION is None:
-        from pathlib import Path
-
-        from roleswitch_robot.core import jit as core_jit
-        pkg = Path(__file__).resolve().parents[1]
-        _ENGINE_VERSION = hashlib.sha256((core_jit.source_hash(Path(core_jit.__file__).parent, pkg / "world", __file__)
-                                          + core_jit.source_hash(pkg / "maps", pattern="*.yaml"))
-                                         .encode()).hexdigest()[:12]
-    return _ENGINE_VERSION
+def engine_version(map_name: str) -> str:
+    """The engine's behaviour version on a map (experiments.version): it goes into every
+    run row and into the resume key, so resuming after an engine change reruns what the
+    change moved instead of mixing."""
+    from .version import engine_version as behaviour_version
+    return behaviour_version(map_name)
 
 
 def fsa_shares(worlds, b: int) -> list[dict[str, float]]:
@@ -178,7 +167,7 @@ def _row(task: Task, worlds, b: int, spec, training: int, mode: str | None, curv
         "fsa_shares": fsa_shares(worlds, b) if worlds.end_reason(b) == "cap" else None,
         "role_shares": role_shares(worlds, b) if task.team_size <= 2 else None,
         "training_curve": curve,
-        "engine_version": engine_version(), "wall_s": round(wall / worlds.B, 4),
+        "engine_version": engine_version(task.map), "wall_s": round(wall / worlds.B, 4),
     }
 
 

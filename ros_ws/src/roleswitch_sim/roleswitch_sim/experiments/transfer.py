@@ -130,7 +130,7 @@ def vision_version() -> str:
 def current(rows: list[dict], policies: Path) -> list[dict]:
     """The rows of these policies, this engine and (camera conditions) this vision; the
     last row of a (condition, seed) wins."""
-    version = {"policies": policy_version(policies), "engine_version": engine_version()}
+    version = {"policies": policy_version(policies), "engine_version": engine_version("lab")}
     vision = vision_version()
     keep = {}
     for r in rows:
@@ -143,7 +143,7 @@ def current(rows: list[dict], policies: Path) -> list[dict]:
 def run(out: Path, seeds: list[int], conditions: list[str], policies: Path, composed: bool) -> None:
     out.mkdir(parents=True, exist_ok=True)
     runs = out / "runs.jsonl"
-    version = {"policies": policy_version(policies), "engine_version": engine_version(),
+    version = {"policies": policy_version(policies), "engine_version": engine_version("lab"),
                "vision_version": vision_version()}
     done = {(r["condition"], r["seed"]) for r in current(load_rows(runs), policies)}
     todo = [(c, s) for s in seeds for c in conditions if (c, s) not in done]

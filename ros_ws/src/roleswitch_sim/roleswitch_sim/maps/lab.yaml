@@ -13,7 +13,10 @@ enemy:                                      # an AmigoBot driven by a human in t
   intercept_radius: 0.6   # [m] the operator removes it before robots touch it
   kill_radius: 0.1        # [m]
 sensing: {range: 30.0, mine_range: 6.0}     # [m] no markers on real robots: the mine pole is visible from anywhere
-robot: {mine_range: 6.0, use_markers: 0.0}  # the real robots of section 7: the mine pole seen across the lab, no markers
+# the real robots of section 7: the mine pole seen across the lab, no markers; and no arena in
+# the visited map (arena_width/height 0): a real robot's odom frame starts where it stands, not
+# at the lab's corner, so robot.sh's robots know no arena, and their twin here knows none either
+robot: {mine_range: 6.0, use_markers: 0.0, arena_width: 0.0, arena_height: 0.0}
 dead_pole: {enabled: true, x: 2.4, y: 3.2}  # [m] where the operator places the dead-robot pole
 patches:
   - {x: 4.1, y: 0.9, radius: 0.3, mines: 4, marked: false}   # metal objects on the platform around the mine pole

@@ -86,6 +86,7 @@ class Operator(Node):
         for name in (r for r in p["robots"] if r):
             self._watch(name.strip("/"))
         self.warned_no_listener = False
+        self.warned_hidden = False
         self.create_timer(0.02, self._read_keys)
         self.create_timer(1.0 / p["rate_hz"], self._send_held)
         self.create_timer(p["status_period"], self._draw)
@@ -109,6 +110,9 @@ class Operator(Node):
         what = self.teleop.press(key)
         if what in ("moved", "speed"):
             self._send_held()
+            if self.world is not None and not self.world["enemy_active"] and not self.warned_hidden:
+                self.warned_hidden = True       # it moves, unseen: say so once, not on every key
+                self._say("the enemy is out of the arena: it moves, unseen and harmless (E puts it back)")
             if not self.warned_no_listener and self.p_enemy.get_subscription_count() == 0:
                 self.warned_no_listener = True
                 self._say(f"nobody listens on {self.p_enemy.topic_name}: start world_sim with enemy:=teleop "
@@ -131,10 +135,6 @@ class Operator(Node):
 
     def _call(self, client, request) -> None:
         if not client.service_is_ready():
-            if client is self.c_enemy and self.world is not None:     # world_sim runs, without it
-                self._say(f"no {client.srv_name} service: this world_sim cannot take the enemy out of the "
-                          "arena yet (its world side is issue 21, item 7)")
-                return
             self._say(f"no {client.srv_name} service: is world_sim running? (with real robots: by hand)")
             return
         client.call_async(request).add_done_callback(
@@ -157,6 +157,8 @@ class Operator(Node):
             self._say(f"a soldier intercepted the enemy at ({m.enemy_pose.x:.1f}, {m.enemy_pose.y:.1f}): "
                       "it is out of the arena (teleop: E puts it back)")
         self.intercepts = m.intercepts
+        if m.enemy_active:
+            self.warned_hidden = False
         for i, name in enumerate(m.robot_names):
             view = self._watch(name)
             view.state = m.robot_states[i] if i < len(m.robot_states) else ALIVE

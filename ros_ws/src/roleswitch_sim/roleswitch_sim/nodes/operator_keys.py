@@ -87,7 +87,7 @@ def status_line(world: dict | None, robots: dict[str, RobotView], teleop: Teleop
     else:
         parts.append(f"it {world['iteration']}")
         parts.append(f"mines {world['mines_left']}/{world['mines_total']} left")
-        parts.append("enemy " + ("hunting" if world["enemy_active"] else "waiting")
+        parts.append("enemy " + ("in the arena" if world["enemy_active"] else "out of the arena")
                      + f" ({world['enemy_x']:.1f},{world['enemy_y']:.1f})")
         parts.append("pole " + ("up" if world["dead_pole"] else "off"))
         if world["finished"]:

@@ -6,7 +6,7 @@ Per robot namespace (/robot1, /robot2, ...): publishes camera/image_raw + camera
 with the robot's role: the world needs to know who is a SOLDIER or a MECHANIC) and, in
 real time, cmd_vel, electromagnet and marker_request, as a robot's drivers would.
 Global: world_status, /clock, world_markers (RViz MarkerArray),
-services reset and set_dead_pole, and /enemy/cmd_vel when `enemy:=teleop`.
+services reset, set_dead_pole and set_enemy_shown (teleop), and /enemy/cmd_vel when `enemy:=teleop`.
 
 Modes: `realtime` steps at `rate_hz` on the latest cmd_vel / electromagnet /
 marker_request and the role of the latest answer; `lockstep` advances as soon as every robot, dead or alive, has answered
@@ -32,7 +32,7 @@ from geometry_msgs.msg import Twist
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from std_srvs.srv import Trigger
+from std_srvs.srv import SetBool, Trigger
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
@@ -102,6 +102,7 @@ class WorldSim(Node):
                                                                                       trigger_bits(m)), 10)
         self.create_service(Trigger, "/world_sim/reset", self._reset_srv)
         self.create_service(SetDeadPole, "/world_sim/set_dead_pole", self._dead_pole_srv)
+        self.create_service(SetBool, "/world_sim/set_enemy_shown", self._enemy_shown_srv)
         self.enemy_cmd = (0.0, 0.0, -math.inf)
         if self.teleop:
             self.create_subscription(Twist, "/enemy/cmd_vel", self._enemy_cmd, 10)
@@ -343,6 +344,19 @@ class WorldSim(Node):
         self.w.set_dead_pole(0, request.present, x, y)
         response.success = True
         response.message = f"dead-robot pole {'placed at' if request.present else 'removed from'} ({x:.2f}, {y:.2f})"
+        self.get_logger().info(response.message)
+        return response
+
+    def _enemy_shown_srv(self, request, response):
+        if not self.teleop:
+            response.success = False
+            response.message = ("the enemy is scripted here: start world_sim with enemy:=teleop to put it in and "
+                                "take it out by hand")
+            return response
+        self.w.set_enemy_shown(0, request.data)
+        x, y = self.w.enemy_pose(0)
+        response.success = True
+        response.message = f"enemy {'in the arena' if request.data else 'out of the arena'} at ({x:.1f}, {y:.1f})"
         self.get_logger().info(response.message)
         return response
 

@@ -14,33 +14,13 @@ after issue 20; a learning team does not.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import sys
 
-import numpy as np
-
-from roleswitch_robot.core.layout import R_GOAL_Y
 from roleswitch_robot.core.teams import parse_team
 
-from ..world.layout import N_W_HASHED
 from ..world.maps import load_map
+from ..world.run import state_digest as state_hash
 from ..world.state import Worlds
-
-STATE_ARRAYS = ("R", "P", "Q", "V", "M", "K", "W", "H", "S")
-
-
-def state_hash(w: Worlds) -> str:
-    h = hashlib.sha256()
-    for name in STATE_ARRAYS:
-        a = getattr(w, name)
-        if name == "R":
-            a = a[:, :, :R_GOAL_Y + 1]
-        elif name == "W":
-            a = a[:, :N_W_HASHED]
-        elif name == "S":
-            a = a[:, :2 * w.N + 1]     # the streams that existed before the learners' own (issue 20)
-        h.update(np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()[:16]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -73,8 +73,8 @@ class MapSpec:
 
     def robot_params(self) -> RobotParams:
         """The robots of this map (engine and node graph alike): RobotParams with the map's
-        `robot:` section applied."""
-        return RobotParams().replace(**dict(self.robot))
+        `robot:` section applied; the visited map knows the arena (odom = world here)."""
+        return RobotParams(arena_width=self.width, arena_height=self.height).replace(**dict(self.robot))
 
     @property
     def mines_total(self) -> int:

@@ -370,12 +370,13 @@ def enemy(R, M, wp, Wb, E, states) -> None:
 
 @njit
 def teleop_enemy(R, M, wp, Wb, E, states) -> None:
-    """A human drives the enemy (its pose is written from /enemy/cmd_vel): the world only
-    removes it on an intercept and applies its kills; after a kill it stays where it is."""
+    """A human drives the enemy (its pose is written from /enemy/cmd_vel) and shows or hides
+    it (Worlds.set_enemy_shown): hidden (ENEMY_WAIT) it is unseen and harmless, and stays
+    hidden until shown, with no timer. Shown, a soldier close enough intercepts it and the
+    world takes it out of the arena where it stands (the paper's operator "removes the
+    enemy after an intercept"; showing it again is the operator's key); a robot it touches
+    is killed, and it stays where it is."""
     if Wb[W_EN_MODE] == ENEMY_WAIT:
-        Wb[W_EN_TIMER] -= 1.0
-        if Wb[W_EN_TIMER] <= 0.0:
-            Wb[W_EN_MODE] = ENEMY_HUNT
         return
     ic2 = wp[WP_INTERCEPT] * wp[WP_INTERCEPT]
     k2 = wp[WP_KILL] * wp[WP_KILL]
@@ -387,7 +388,8 @@ def teleop_enemy(R, M, wp, Wb, E, states) -> None:
         if R[i, R_ROLE] == SOLDIER and d2 <= ic2:
             Wb[W_INTERCEPTS] += 1.0
             E[i, EV_INTERCEPTED] += 1.0
-            relocate_enemy(Wb, wp, states)
+            Wb[W_EN_MODE] = ENEMY_WAIT
+            Wb[W_EN_TARGET] = -1.0
             return
         if d2 <= k2:
             die(i, KILLED, R, M, wp, Wb, E)

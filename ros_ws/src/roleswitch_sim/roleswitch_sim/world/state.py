@@ -69,6 +69,7 @@ from .geometry import new_near_tables
 from .layout import (
     END_NAMES,
     END_STOPPED,
+    ENEMY_HUNT,
     ENEMY_WAIT,
     EVENT_NAMES,
     K_ACTIVE,
@@ -297,6 +298,8 @@ class Worlds:
             w = self.W[b]
             w[W_EN_X], w[W_EN_Y] = spec.enemy_x, spec.enemy_y
             w[W_EN_MODE], w[W_EN_TIMER], w[W_EN_TARGET] = ENEMY_WAIT, self.wp[WP_EN_FIRST_WAIT], -1
+            if self.wp[WP_EN_TELEOP] > 0.0:    # a human's enemy is in the arena from the start, no script
+                w[W_EN_MODE], w[W_EN_TIMER] = ENEMY_HUNT, 0.0
             w[W_TRIAL] = self.trial
             w[W_POLE_X], w[W_POLE_Y] = spec.dead_pole_x, spec.dead_pole_y
             w[W_DEAD_POLE] = 0.0
@@ -456,14 +459,21 @@ class Worlds:
 
     def move_teleop_enemy(self, b: int, v: float, omega: float, dt: float) -> None:
         """A human drives the enemy (unicycle, heading in W_EN_HEADING), kept in the arena;
-        a hidden (waiting) enemy does not move."""
+        a hidden enemy moves too (a person carries the AmigoBot to where it comes back)."""
         w = self.W[b]
-        if w[W_EN_MODE] == ENEMY_WAIT:
-            return
         th = w[W_EN_HEADING]
         w[W_EN_X] = min(max(w[W_EN_X] + v * math.cos(th) * dt, 0.0), self.spec.width)
         w[W_EN_Y] = min(max(w[W_EN_Y] + v * math.sin(th) * dt, 0.0), self.spec.height)
         w[W_EN_HEADING] = th + omega * dt
+
+    def set_enemy_shown(self, b: int, shown: bool) -> None:
+        """Put the teleop enemy into the arena (seen, dangerous) or take it out (unseen,
+        harmless) where it stands; a scripted enemy keeps its script (ValueError)."""
+        if self.wp[WP_EN_TELEOP] <= 0.0:
+            raise ValueError("the enemy is scripted: only a teleop enemy (teleop_enemy=True) is shown or hidden by hand")
+        self.W[b, W_EN_MODE] = ENEMY_HUNT if shown else ENEMY_WAIT
+        self.W[b, W_EN_TIMER] = 0.0
+        self.W[b, W_EN_TARGET] = -1.0
 
     def events(self, b: int = 0) -> list[tuple[str, int]]:
         """World b's events of its last iteration, as (event name, robot index) pairs

@@ -1,0 +1,106 @@
+"""The engine's version of a map: a digest of what the engine *does* there, not of its text.
+
+Every run row carries it and the resume key includes it, so a resumed protocol reruns what
+an engine change moved and keeps what it did not. It is computed by the behaviour probe:
+a handful of short tasks on the map (fixed, hand-coded and learning teams, training and
+greedy evaluation, both sensors, another enemy, other learning rates and reward), each
+run with the protocol's own `run_task`, and a SHA-256 over their rows and final states.
+A change that keeps every probe bit for bit (a rename, a new layout table, a faster
+kernel) keeps the version, and the committed results stay current; a change of the
+rules on one map (say the lab's) marks just that map's rows stale.
+
+The probe is a sample: a change whose effect never shows within its runs would go
+unseen; it covers every rule the protocol uses within 20,000 iterations of each map
+(enemy attacks, hazards, repairs, markers, deliveries, training). Versions are cached per
+source hash (the robot core, the world package, maps, experiments/task.py and this
+file) in ENGINE_VERSIONS, so the probe runs once per machine and source.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+PROBE_SEED = 11
+PROBE_ITERATIONS = 20000
+PROBE_WORLDS = 3
+_UNSTABLE = ("wall_s", "engine_version")      # row fields that are not behaviour
+_probing = False
+_memo: dict[str, str] = {}
+
+
+def _cache_file() -> Path:
+    base = os.environ.get("ROLESWITCH_CACHE_DIR") or os.path.dirname(
+        os.environ.get("NUMBA_CACHE_DIR") or str(Path.home() / ".cache" / "roleswitch-numba"))
+    return Path(base) / "engine_versions.json"
+
+
+def source_hash() -> str:
+    """16 hex digits over every source that can change a run's numbers."""
+    from roleswitch_robot.core import jit as core_jit
+    pkg = Path(__file__).resolve().parents[1]
+    return hashlib.sha256((core_jit.source_hash(Path(core_jit.__file__).parent, pkg / "world",
+                                                pkg / "experiments" / "task.py", __file__)
+                           + core_jit.source_hash(pkg / "maps", pattern="*.yaml")).encode()).hexdigest()[:16]
+
+
+def probe_tasks(map_name: str) -> list:
+    from .task import Task
+    common = {"experiment": "probe", "map": map_name, "seed": PROBE_SEED, "trials": PROBE_WORLDS,
+              "max_iterations": PROBE_ITERATIONS}
+    return [Task(team="het_3_1_2", team_size=6, **common),
+            Task(team="homogeneous", team_size=6, **common),
+            Task(team="qlearn", team_size=6, training_trials=2, **common),
+            Task(team="qlearn", team_size=2, training_trials=2, sensor="camera", reward_fn="R1", learning_rate=0.3,
+                 exploration_rate=0.3, exploration_decay=0.9, learning_rate_decay=0.95, **common),
+            Task(team="het_2_2_2", team_size=6, enemy_speed=0.75, enemy_seen_range=10.0, **common)]
+
+
+def probe(map_name: str) -> str:
+    """12 hex digits over the probe's rows and final states on `map_name`."""
+    global _probing
+    from ..world.run import state_digest
+    from .task import run_task
+    h = hashlib.sha256()
+    _probing = True
+    try:
+        for task in probe_tasks(map_name):
+            rows, worlds = run_task(task, return_worlds=True)
+            for row in rows:
+                h.update(json.dumps({k: v for k, v in row.items() if k not in _UNSTABLE}, sort_keys=True).encode())
+            h.update(state_digest(worlds).encode())
+    finally:
+        _probing = False
+    return h.hexdigest()[:12]
+
+
+def engine_version(map_name: str) -> str:
+    """The behaviour version of the engine on `map_name` (a shipped map's name or a map
+    file), from the cache when this source was probed before on this machine."""
+    if _probing:
+        return "probe"
+    key = f"{source_hash()}|{_map_key(map_name)}"
+    if key in _memo:
+        return _memo[key]
+    path = _cache_file()
+    try:
+        cached = json.loads(path.read_text())
+    except (OSError, ValueError):
+        cached = {}
+    if key not in cached:
+        cached = dict(cached, **{key: probe(map_name)})
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(cached, indent=1, sort_keys=True))
+        os.replace(tmp, path)
+    _memo[key] = cached[key]
+    return _memo[key]
+
+
+def _map_key(map_name: str) -> str:
+    """A shipped map by name; a map file by its bytes (an edited file is another map)."""
+    p = Path(map_name)
+    if p.suffix in (".yaml", ".yml") and p.is_file():
+        return hashlib.sha256(p.read_bytes()).hexdigest()[:16]
+    return map_name
