@@ -293,5 +293,5 @@ def test_the_engine_version_is_the_behaviour_of_a_map_not_the_text(tmp_path, mon
         assert version.engine_version("map4") == a and calls == []        # from the cache, no probe
     real = task_mod.Task.robot_params
     monkeypatch.setattr(task_mod.Task, "robot_params",
-                        lambda self: dataclasses.replace(real(self), arena_width=0.0, arena_height=0.0))
+                        lambda self: dataclasses.replace(real(self), arena_width=60.0, arena_height=45.0))
     assert version.probe("map4") != a

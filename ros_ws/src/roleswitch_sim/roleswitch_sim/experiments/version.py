@@ -46,7 +46,7 @@ def source_hash() -> str:
 
 
 def probe_tasks(map_name: str) -> list:
-    from .task import Task
+    from roleswitch_sim.experiments.task import Task
     common = {"experiment": "probe", "map": map_name, "seed": PROBE_SEED, "trials": PROBE_WORLDS,
               "max_iterations": PROBE_ITERATIONS}
     return [Task(team="het_3_1_2", team_size=6, **common),
@@ -57,11 +57,37 @@ def probe_tasks(map_name: str) -> list:
             Task(team="het_2_2_2", team_size=6, enemy_speed=0.75, enemy_seen_range=10.0, **common)]
 
 
+STATE_ARRAYS = ("R", "P", "Q", "V", "M", "K", "W", "H", "S")
+
+
+def state_digest(w) -> str:
+    """16 hex digits of a SHA-256 over every state array of the worlds: robot rows up to
+    R_GOAL_Y (the cached cos/sin fields after it may be added or moved), world rows up to
+    N_W_HASHED (the teleop enemy's heading, added later, is never touched by the engine),
+    streams up to 2N + 1 (the learners' own streams came after)."""
+    import numpy as np
+
+    from roleswitch_robot.core.layout import R_GOAL_Y
+    from roleswitch_sim.world.layout import N_W_HASHED
+    h = hashlib.sha256()
+    for name in STATE_ARRAYS:
+        a = getattr(w, name)
+        if name == "R":
+            a = a[:, :, :R_GOAL_Y + 1]
+        elif name == "W":
+            a = a[:, :N_W_HASHED]
+        elif name == "S":
+            a = a[:, :2 * w.N + 1]
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()[:16]
+
+
 def probe(map_name: str) -> str:
-    """12 hex digits over the probe's rows and final states on `map_name`."""
+    """12 hex digits over the probe's rows and final states on `map_name`. Only Task,
+    run_task and the state arrays are used, so this file also probes an older tree
+    (`python version.py --maps ...` with that tree's packages on PYTHONPATH)."""
     global _probing
-    from ..world.run import state_digest
-    from .task import run_task
+    from roleswitch_sim.experiments.task import run_task
     h = hashlib.sha256()
     _probing = True
     try:
@@ -104,3 +130,33 @@ def _map_key(map_name: str) -> str:
     if p.suffix in (".yaml", ".yml") and p.is_file():
         return hashlib.sha256(p.read_bytes()).hexdigest()[:16]
     return map_name
+
+
+def probe_tree(tree: str | Path, maps: list[str]) -> dict[str, str]:
+    """The probe of another checkout (e.g. the commit a results file was run with): this
+    file run against that tree's packages, in a subprocess; {map: version}."""
+    import subprocess
+    import sys
+    src = Path(tree).resolve() / "ros_ws" / "src"
+    if not (src / "roleswitch_sim" / "roleswitch_sim").is_dir():
+        raise ValueError(f"{tree}: not a roleswitch checkout (no ros_ws/src/roleswitch_sim)")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(str(src / p) for p in ("roleswitch_robot", "roleswitch_sim")),
+               NUMBA_CACHE_DIR=os.path.join(os.path.dirname(_cache_file()), "numba_probe_trees"))
+    out = subprocess.run([sys.executable, __file__, "--maps", ",".join(maps)], env=env, capture_output=True,
+                         text=True, cwd=str(src), check=False)
+    if out.returncode != 0:
+        raise RuntimeError(f"probing {tree} failed:\n{out.stderr[-2000:]}")
+    return dict(line.split() for line in out.stdout.splitlines() if line.strip())
+
+
+if __name__ == "__main__":       # the probe of whatever tree is on PYTHONPATH (probe_tree)
+    import argparse
+    ap = argparse.ArgumentParser(description="print each map's behaviour probe")
+    ap.add_argument("--maps", required=True)
+    try:        # this tree's own version module: its rows must not probe again from inside the probe
+        from roleswitch_sim.experiments import version as _own
+        _own._probing = True
+    except ImportError:     # a tree from before behaviour versions
+        pass
+    for name in ap.parse_args().maps.split(","):
+        print(name, probe(name), flush=True)

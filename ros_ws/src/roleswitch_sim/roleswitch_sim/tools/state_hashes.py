@@ -18,8 +18,8 @@ import sys
 
 from roleswitch_robot.core.teams import parse_team
 
+from ..experiments.version import state_digest as state_hash
 from ..world.maps import load_map
-from ..world.run import state_digest as state_hash
 from ..world.state import Worlds
 
 

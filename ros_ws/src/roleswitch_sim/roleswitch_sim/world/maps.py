@@ -73,8 +73,17 @@ class MapSpec:
 
     def robot_params(self) -> RobotParams:
         """The robots of this map (engine and node graph alike): RobotParams with the map's
-        `robot:` section applied; the visited map knows the arena (odom = world here)."""
-        return RobotParams(arena_width=self.width, arena_height=self.height).replace(**dict(self.robot))
+        `robot:` section applied. The visited map does not know the arena yet (the literal
+        AVOID_PAST, which every committed result was run with): `with_known_arena` gives the
+        searching-stall fix, the default once the protocol has been regenerated with it."""
+        return RobotParams().replace(**dict(self.robot))
+
+    def with_known_arena(self, params: RobotParams) -> RobotParams:
+        """`params` whose visited map knows this arena (odom = world in simulation), unless
+        the map's `robot:` section says otherwise (the lab's robots know none)."""
+        own = dict(self.robot)
+        return params.replace(arena_width=own.get("arena_width", self.width),
+                              arena_height=own.get("arena_height", self.height))
 
     @property
     def mines_total(self) -> int:

@@ -8,32 +8,6 @@ from .state import Worlds
 CHUNK = 2000  # iterations per kernel call: small enough for a responsive progress bar
 
 
-STATE_ARRAYS = ("R", "P", "Q", "V", "M", "K", "W", "H", "S")
-
-
-def state_digest(w: Worlds) -> str:
-    """16 hex digits of a SHA-256 over every state array of the worlds: robot rows up to
-    R_GOAL_Y (the cached cos/sin fields after it may be added or moved), world rows up to
-    N_W_HASHED (the teleop enemy's heading, added later, is never touched by the engine),
-    streams up to 2N + 1 (the learners' own streams came after)."""
-    import hashlib
-
-    from roleswitch_robot.core.layout import R_GOAL_Y
-
-    from .layout import N_W_HASHED
-    h = hashlib.sha256()
-    for name in STATE_ARRAYS:
-        a = getattr(w, name)
-        if name == "R":
-            a = a[:, :, :R_GOAL_Y + 1]
-        elif name == "W":
-            a = a[:, :N_W_HASHED]
-        elif name == "S":
-            a = a[:, :2 * w.N + 1]
-        h.update(np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()[:16]
-
-
 def run_to_end(worlds: Worlds, progress=None) -> None:
     """Step until every world is done (cleared, all dead, or the cap)."""
     while not worlds.done.all():
