@@ -295,3 +295,37 @@ def test_the_engine_version_is_the_behaviour_of_a_map_not_the_text(tmp_path, mon
     monkeypatch.setattr(task_mod.Task, "robot_params",
                         lambda self: dataclasses.replace(real(self), arena_width=60.0, arena_height=45.0))
     assert version.probe("map4") != a
+
+
+def test_migrate_relabels_only_rows_it_can_rebuild_on_maps_whose_behaviour_did_not_change():
+    """experiments.migrate: a row group is rebuilt into its task and checked against the
+    hash it was stored under (key + old version); rows of a map whose probe differs, or
+    whose task cannot be rebuilt, stay as they are."""
+    import hashlib
+
+    from roleswitch_sim.experiments import migrate
+    from roleswitch_sim.experiments.task import engine_version
+    t = Task("teams", "map3", "homogeneous", 2, 1, 2, max_iterations=300)
+    rows = run_task(t)
+    old = "0123456789ab"
+    stored = hashlib.sha256((t.key() + "|" + old).encode()).hexdigest()[:16]
+    rows = [dict(r, engine_version=old, task=stored) for r in rows]
+    assert migrate.rebuild(rows, stored, old) is None          # its cap (300) is not one a row can say
+    t = Task("teams", "map3", "homogeneous", 2, 1, 2, max_iterations=10_000)
+    rows = run_task(t)
+    stored = hashlib.sha256((t.key() + "|" + old).encode()).hexdigest()[:16]
+    rows = [dict(r, engine_version=old, task=stored) for r in rows]
+    assert migrate.rebuild(rows, stored, old) == t
+    out, counts = migrate.migrate(rows, {"map3": True})
+    assert counts["relabelled"] == 2 and all(r["engine_version"] == engine_version("map3") for r in out)
+    assert _stored_under(out, t)
+    out, counts = migrate.migrate(rows, {"map3": False})
+    assert counts == {"relabelled": 0, "other_behaviour": 2, "not_rebuilt": 0, "current": 0} and out == rows
+    tampered = [dict(r, task="ffffffffffffffff") for r in rows]
+    out, counts = migrate.migrate(tampered, {"map3": True})
+    assert counts["not_rebuilt"] == 2 and out == tampered
+
+
+def _stored_under(rows, task) -> bool:
+    from roleswitch_sim.experiments.runner import task_hash
+    return all(r["task"] == task_hash(task) for r in rows)
