@@ -442,6 +442,7 @@ def width_markdown(rows) -> list[str]:
                        ("tuned (Fig. 6)", lambda c: c["experiment"] == "tuned"),
                        ("tune, stage 1", lambda c: c["experiment"] == "tune" and c["tag"] == "stage1"),
                        ("tune, stage 2", lambda c: c["experiment"] == "tune" and c["tag"] == "stage2"),
+                       ("tune, stage 3", lambda c: c["experiment"] == "tune" and c["tag"] == "stage3"),
                        ("sweep (Fig. 7)", lambda c: c["experiment"] == "sweep"),
                        ("enemy study", lambda c: c["experiment"] == "enemy")):
         cs = [c for c in cells if pick(c)]
@@ -476,7 +477,41 @@ def tuning_markdown(rows, tune_best) -> list[str]:
         n2 = len(next(iter(s2))[2]) if s2 else 0
         lines.append(f"| {m} | {len(s1)} × {n1} | {rank} of {len(s1)} | {len(s2)} × {n2} | {best} | "
                      f"{_geo_text(ours)} | {_geo_text(pap)} |")
+    finals = [(m, v) for m in _maps(tune) if (v := finalists_verdict(tune, m))]
+    if finals:
+        lines += ["", "Stage 3, the finalists (stage 2's best two) on more tuning worlds; the rule, written before "
+                  "its run: the lower geometric mean wins; it *separates* when the paired 95 % interval of "
+                  "runner-up / winner lies above 1.", "",
+                  "| map | worlds | winner [95 %] | runner-up [95 %] | runner-up / winner [95 %] | "
+                  "P(winner best) | separates |", "|---|---|---|---|---|---|---|"]
+        for m, v in finals:
+            lo, hi = v["ratio"][1], v["ratio"][2]
+            lines.append(f"| {m} | {v['worlds']} | {v['winner']} {_geo_text(v['winner_geo'])} | {v['runner_up']} "
+                         f"{_geo_text(v['runner_up_geo'])} | {v['ratio'][0]:.2f} [{lo:.2f}, {hi:.2f}] | "
+                         f"{v['p_best']:.2f} | {'yes' if v['separates'] else 'no'} |")
     return lines + [""]
+
+
+def finalists_verdict(tune_rows, m: str) -> dict | None:
+    """Stage 3 of map m as data: the winner and runner-up (cells), their geometric means,
+    the paired ratio runner-up / winner on the same worlds with its interval, the bootstrap
+    probability that the winner is the better (stats.rank_stability) and whether the
+    interval lies above 1. None without a stage 3 of two cells."""
+    s3 = tune_scores(tune_rows, m, "stage3")
+    if len(s3) < 2:
+        return None
+    by_world: dict[tuple, dict[int, int]] = {}
+    for r in tune_rows:
+        if r["map"] == m and r.get("tag") == "stage3" and r.get("mode") == "learning":
+            c = (r["learning_rate"], r["exploration_rate"], r["exploration_decay"], r["learning_rate_decay"])
+            by_world.setdefault(c, {})[r["world"]] = r["iterations"]
+    (win, win_geo, _), (run, run_geo, _) = s3[0], s3[1]
+    worlds = sorted(set(by_world[win]) & set(by_world[run]))
+    a, b = [by_world[run][w] for w in worlds], [by_world[win][w] for w in worlds]
+    ratio = stats.paired_ratio(a, b)
+    p_best = stats.rank_stability({"winner": b, "runner_up": a})["winner"]
+    return {"worlds": len(worlds), "winner": win, "runner_up": run, "winner_geo": win_geo, "runner_up_geo": run_geo,
+            "ratio": ratio, "p_best": p_best, "separates": ratio[1] > 1.0}
 
 
 def _geo_text(g) -> str:

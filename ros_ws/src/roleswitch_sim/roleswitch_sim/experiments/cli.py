@@ -32,7 +32,7 @@ from .task import SENSORS
 SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "enemy", "curves", "policy", "all", "report")
 FULL = {"worlds": 30, "training_trials": 30}
 QUICK = {"worlds": 3, "training_trials": 2, "maps": ("map3", "map4"), "max_iterations": 200_000,
-         "tune_worlds": (2, 3), "sweep_worlds": 2, "sweep_training": 1, "enemy_worlds": 2, "enemy_training": 1,
+         "tune_worlds": (2, 3, 4), "sweep_worlds": 2, "sweep_training": 1, "enemy_worlds": 2, "enemy_training": 1,
          "policy_trainings": 4, "enemy_maps": ("map4",), "curve_trials": 3}
 RESULTS_BEGIN, RESULTS_END = "<!-- results:begin -->", "<!-- results:end -->"
 # the experiments that are a list of tasks and nothing more: subcommand -> (tasks of a plan, progress label)
@@ -252,7 +252,9 @@ def _cells(best: dict | None) -> dict | None:
 
 def tune(plan: grid.Plan, store: RunStore, a, pool, planned: set[str]) -> dict[str, grid.Cell]:
     """Staged tuning: stage 1 over every cell on a few tuning worlds; the best
-    STAGE2_CELLS of each map (quick: 1) and the paper's cell on more; the best of stage 2."""
+    STAGE2_CELLS of each map (quick: 1) and the paper's cell on more; stage 2's best two
+    (the finalists) on more again; the best of stage 3 (claims.tuning_verdicts says
+    whether it separates from the runner-up)."""
     s1 = grid.tune_tasks(plan, 1)
     _run(s1, store, a, "tune stage 1 (Table 2)", pool)
     planned |= {task_hash(t) for t in s1}
@@ -263,7 +265,12 @@ def tune(plan: grid.Plan, store: RunStore, a, pool, planned: set[str]) -> dict[s
     _run(s2, store, a, "tune stage 2", pool)
     planned |= {task_hash(t) for t in s2}
     rows = _rows(store, planned)
-    return {m: claims.tune_scores(rows, m, "stage2")[0][0] for m in plan.maps}
+    finalists = {m: [c for c, _, _ in claims.tune_scores(rows, m, "stage2")[:grid.STAGE3_CELLS]] for m in plan.maps}
+    s3 = grid.tune_tasks(plan, 3, finalists)
+    _run(s3, store, a, "tune stage 3 (the finalists)", pool)
+    planned |= {task_hash(t) for t in s3}
+    rows = _rows(store, planned)
+    return {m: claims.tune_scores(rows, m, "stage3")[0][0] for m in plan.maps}
 
 
 def write_results(doc: Path, text: str) -> None:

@@ -43,6 +43,7 @@ TUNE_EXPLORATION_RATES = (0.1, 0.3)
 TUNE_EXPLORATION_DECAYS = (0.1, 0.98, 0.9995)
 TUNE_ALPHA_DECAYS = (0.9, 1.0)
 STAGE2_CELLS = 4             # the best stage-1 cells that go on to stage 2 (with the paper's)
+STAGE3_CELLS = 2             # the finalists: stage 2's best two, on stage 3's worlds (issue 23)
 QUICK_TUNE: tuple[Cell, ...] = ((0.1, 0.3, 0.98, 0.9), (0.3, 0.1, 0.9995, 1.0))
 SWEEP_REWARDS = ("R1", "R2", "R3", "R4", "R5")
 SWEEP_SIZES = (2, 4, 6, 8, 10, 12)             # Figure 7
@@ -63,7 +64,7 @@ class Plan:
     seed: int
     max_iterations: int = 1_000_000
     quick: bool = False
-    tune_worlds: tuple[int, int] = (4, 12)      # tuning worlds in stage 1, stage 2
+    tune_worlds: tuple[int, int, int] = (4, 12, 36)   # tuning worlds in stage 1, 2, 3 (the finalists)
     sweep_worlds: int = 6
     sweep_training: int = 10
     enemy_worlds: int = 10
@@ -110,13 +111,16 @@ def _cells_with_paper(plan: Plan, m: str, cells) -> list[Cell]:
 
 def tune_tasks(plan: Plan, stage: int = 1, best: dict[str, list[Cell]] | None = None) -> list[Task]:
     """Stage 1: every cell (and the map's Table 2 cell) on tune_worlds[0] tuning worlds;
-    stage 2: `best` (each map's best stage-1 cells) and the Table 2 cell on tune_worlds[1]."""
+    stage 2: `best` (each map's best stage-1 cells) and the Table 2 cell on tune_worlds[1];
+    stage 3: `best` (each map's two best stage-2 cells, the finalists) on tune_worlds[2]."""
     n = plan.tune_worlds[stage - 1]
     out = []
     for m in plan.maps:
         cells = tune_grid(plan.quick) if stage == 1 else (best or {}).get(m, [])
+        if stage < 3:
+            cells = _cells_with_paper(plan, m, cells)
         out += [_q(plan, "tune", m, "qlearn", 6, c, worlds=n, first_world=TUNING_FIRST_WORLD, tag=f"stage{stage}")
-                for c in _cells_with_paper(plan, m, cells)]
+                for c in cells]
     return out
 
 
