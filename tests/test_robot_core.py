@@ -490,3 +490,21 @@ def test_robot_parameters_are_range_checked_by_name():
             P.RobotParams().replace(**{name: bad}).array()
     with pytest.raises(ValueError, match="q_init_low"):
         P.RobotParams(q_init_low=3.0, q_init_high=2.0).array()
+
+
+def test_the_row_views_name_every_slot_and_write_through():
+    """core.row: a node reads and writes the core's rows by name; every slot of each layout
+    has exactly one name, generated from its constant, and writes land in the array."""
+    from roleswitch_robot.core import layout, percept
+    from roleswitch_robot.core.row import ParamRow, PerceptRow, RobotRow
+    assert sorted(RobotRow._slots.values()) == list(range(layout.N_ROBOT))
+    assert sorted(ParamRow._slots.values()) == list(range(pm.N_PARAMS))
+    assert sorted(PerceptRow._slots.values()) == list(range(percept.N_PERCEPT))
+    assert list(ParamRow._slots) == [f.name for f in dataclasses.fields(pm.RobotParams)]
+    r = new_robot_row(1.0, 2.0, 0.5, FORAGER, 0)
+    row = RobotRow(r)
+    row.fsa, row.ql_eps = 3, 0.25
+    assert (r[R_FSA], r[layout.R_QL_EPS], row.x, row.th) == (3.0, 0.25, 1.0, 0.5)
+    p = pm.RobotParams().array()
+    ParamRow(p).learning = 0.0
+    assert p[pm.P_LEARNING] == 0.0 and ParamRow(p).detect_range == 30.0

@@ -106,3 +106,55 @@ def test_package_xml_declares_every_import(package):
 def test_the_fsa_time_slots_follow_the_fsa_states():
     from roleswitch_robot.core.fsa import FSA_NAMES
     assert layout.R_FSA_T9 - layout.R_FSA_T0 + 1 == len(FSA_NAMES) and layout.R_FSA_T9 < layout.R_MK_BEST < layout.N_ROBOT
+
+
+# ---------------------------------------------------------------- state by name (issue 22)
+_LAYOUT_MODULES = ("core.layout", "core.params", "core.percept", "world.layout")
+_COLUMN = ("R_", "W_", "WP_", "M_", "K_", "P_", "OB_", "EN_", "DD_", "MI_", "MK_", "BA_", "RB_")
+_STATE_ARRAYS = {"R", "P", "Q", "V", "M", "K", "W", "H", "S", "E", "wp", "params"}
+# Still indexing by column, each with why it waits (a test of its own will hold them too):
+PENDING = {
+    # vision's files are hashed into the camera rows' version: an edit reruns ~1 h of camera runs
+    "roleswitch_sim/roleswitch_sim/vision/agreement.py", "roleswitch_sim/roleswitch_sim/vision/render.py",
+    # times the rule kernels one by one on the raw arrays (it is the engine's own profiler)
+    "roleswitch_sim/roleswitch_sim/tools/phase_profile.py",
+}
+
+
+def _column_uses(path) -> list[str]:
+    import ast
+    tree = ast.parse(path.read_text())
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.endswith(_LAYOUT_MODULES):
+            out += [f"{path.name}:{node.lineno} imports {a.name}" for a in node.names
+                    if a.name.startswith(_COLUMN) and a.name.isupper()]
+        if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Attribute) \
+                and node.value.attr in _STATE_ARRAYS and isinstance(node.slice, ast.Tuple):
+            out.append(f"{path.name}:{node.lineno} indexes .{node.value.attr}[...] by column")
+    return out
+
+
+def test_nothing_outside_the_engine_reads_state_by_a_layout_column():
+    """Issue 22: nodes, experiments and tools read and write world and robot state through
+    named functions of world/ (Worlds) and the robot core, never by a layout constant or a
+    column subscript of a state array; the files still waiting are listed, with why."""
+    src = ROOT / "ros_ws" / "src"
+    found, pending_seen = [], set()
+    for path in sorted(src.rglob("*.py")):
+        rel = path.relative_to(src).as_posix()
+        if "/core/" in rel or "/world/" in rel or "/test" in rel or rel.endswith("setup.py"):
+            continue
+        uses = _column_uses(path)
+        if rel in PENDING:
+            pending_seen.add(rel)
+        elif uses:
+            found += [f"{rel}: {u}" for u in uses]
+    assert not found, "\n".join(found)
+    assert pending_seen == PENDING, PENDING - pending_seen       # a file renamed or fixed: update the list
+
+
+def test_the_column_rule_catches_a_new_use(tmp_path):
+    bad = tmp_path / "bad.py"
+    bad.write_text("from roleswitch_sim.world.layout import W_EN_X\n\ndef f(w):\n    return w.H[0, 1]\n")
+    assert len(_column_uses(bad)) == 2

@@ -448,12 +448,11 @@ def test_sensing_and_collisions_with_kept_near_tables_match_the_whole_obstacle_t
 
 
 def test_state_hashes_tell_runs_apart_and_repeat():
-    from roleswitch_sim.tools.state_hashes import state_hash
     runs = []
     for seed in (3, 3, 4):
         w = Worlds(load_map("lab"), parse_team("qlearn"), 2, seed=seed)
         w.step(300)
-        runs.append(state_hash(w))
+        runs.append(w.digest())
     assert runs[0] == runs[1] != runs[2]
 
 

@@ -10,8 +10,16 @@ import numpy as np
 from . import rng as _rng
 from .jit import njit
 from .layout import R_COS_TH, R_SIN_TH, R_WANDER_COS, R_WANDER_DIR, R_WANDER_SIN, R_WANDER_T, R_X, R_Y
-from .params import (P_ARENA_HEIGHT, P_ARENA_WIDTH, P_DT, P_MAX_SPEED, P_MAX_TURN, P_PAST_CELL, P_TURN_GAIN,
-                     P_WANDER_PERSISTENCE)
+from .params import (
+    P_ARENA_HEIGHT,
+    P_ARENA_WIDTH,
+    P_DT,
+    P_MAX_SPEED,
+    P_MAX_TURN,
+    P_PAST_CELL,
+    P_TURN_GAIN,
+    P_WANDER_PERSISTENCE,
+)
 from .percept import OB_VX, OB_VY
 
 _SLOW_RADIUS = 0.5  # [m] MOVE_TO's pull fades linearly inside this distance (stops overshoot)

@@ -31,27 +31,6 @@ from .. import checkpoint
 from ..core import rng
 from ..core.fsa import DROP, FSA_NAMES, MARKER_PLACE, MARKER_REMOVE, MOVE_TO_DEAD, initial_state
 from ..core.layout import (
-    R_BASE_KNOWN,
-    R_BASE_X,
-    R_BASE_Y,
-    R_EV_DELIVERED,
-    R_EV_FIXED,
-    R_EV_REPAIRED,
-    R_FSA,
-    R_HOLDING,
-    R_ITER,
-    R_MAGNET,
-    R_MARKER_CMD,
-    R_MARKER_ID,
-    R_MARKER_X,
-    R_MARKER_Y,
-    R_ROLE,
-    R_STATUS,
-    R_TH,
-    R_V,
-    R_W,
-    R_X,
-    R_Y,
     VISITED_CELLS,
     new_robot_row,
 )
@@ -59,6 +38,7 @@ from ..core.params import RobotParams
 from ..core.percept import add_obstacle, fold_blobs, new_percept
 from ..core.robot import begin_step, behave, update_memory
 from ..core.roles import FORAGER, MECHANIC, N_ROLES, ROLES
+from ..core.row import RobotRow
 from ..core.states import N_STATES
 from ..core.status import ALIVE
 from ..core.teams import FIXED
@@ -157,6 +137,11 @@ class Behaviour(Node):
         self.cmd_rate, self.decisions = Rate(), 0
         publish_diagnostics(self, self._diagnostics)
 
+    @property
+    def row(self) -> RobotRow:
+        """The core's row of this robot, by name."""
+        return RobotRow(self.r)
+
     def _trial_end(self, _msg: Empty) -> None:
         if self.sync is not None:
             return                         # lockstep: the world's trials are the trials
@@ -167,7 +152,7 @@ class Behaviour(Node):
         """The robot as the engine starts a trial: a fresh row (memories, FSA in the start
         role's first state), nothing visited; its random stream goes on."""
         self.r = new_robot_row(0.0, 0.0, 0.0, FORAGER, FIXED)
-        self.r[R_FSA] = initial_state(FORAGER)
+        self.row.fsa = initial_state(FORAGER)
         self.visited[:] = 0
 
     # ------------------------------------------------------------------ inputs
@@ -206,7 +191,7 @@ class Behaviour(Node):
         if not all(math.isfinite(v) for v in (p.x, p.y, yaw)):
             self.get_logger().warning("pose with NaN skipped", throttle_duration_sec=5)
             return
-        self.r[R_X], self.r[R_Y], self.r[R_TH] = p.x, p.y, yaw
+        self.row.x, self.row.y, self.row.th = p.x, p.y, yaw
         self.odom_frame = msg.header.frame_id or self.odom_frame   # the driver's name for the odom frame
 
     def _status(self, msg: RobotStatus) -> None:
@@ -220,8 +205,8 @@ class Behaviour(Node):
                 except OSError as e:
                     self.get_logger().error(f"checkpoint not written: {e}")
             self._reset_robot()
-        self.r[R_STATUS] = float(msg.state)
-        self.r[R_HOLDING] = 1.0 if msg.holding_mine else 0.0
+        self.row.status = float(msg.state)
+        self.row.holding = 1.0 if msg.holding_mine else 0.0
 
     def _event(self, msg: BehaviourEvent) -> None:
         apply_reward_event(self.r, msg.event)
@@ -243,63 +228,64 @@ class Behaviour(Node):
 
     def _decide(self, msg: Role, b: Blobs) -> None:
         r = self.r
-        r[R_ITER] = float(iteration_of(msg.header.stamp, self.dt))
-        before_fsa, before_role = int(r[R_FSA]), int(r[R_ROLE])
+        row = RobotRow(r)
+        row.iter = float(iteration_of(msg.header.stamp, self.dt))
+        before_fsa, before_role = int(row.fsa), int(row.role)
         if begin_step(r):
             p = new_percept()
             fold_blobs(p, blob_rows(b), self.params)
             for bearing, dist in self.echoes:
                 add_obstacle(p, bearing, dist, self.params)
             update_memory(r, p)
-            role = int(msg.role) if msg.role < len(ROLES) else int(r[R_ROLE])
+            role = int(msg.role) if msg.role < len(ROLES) else int(row.role)
             behave(r, p, role, self.params, self.visited, self.states, 0)
         self._self_report(before_fsa, before_role)
-        r[R_EV_DELIVERED] = r[R_EV_FIXED] = r[R_EV_REPAIRED] = 0.0
+        row.ev_delivered = row.ev_fixed = row.ev_repaired = 0.0
         self.cmd = Twist()
-        self.cmd.linear.x, self.cmd.angular.z = float(r[R_V]), float(r[R_W])
+        self.cmd.linear.x, self.cmd.angular.z = float(row.v), float(row.w)
         self._publish_commands(msg)
 
     def _self_report(self, before_fsa: int, before_role: int) -> None:
         """On a real robot nobody else knows: a drop at the base / a bump of a dead robot."""
         if self.p_event is None:
             return
-        r = self.r
+        row = self.row
         ev = None
-        if before_fsa == DROP and r[R_MAGNET] == 0.0:
+        if before_fsa == DROP and row.magnet == 0.0:
             ev = BehaviourEvent.MINE_DELIVERED
-        elif before_fsa == MOVE_TO_DEAD and before_role == MECHANIC and int(r[R_FSA]) != MOVE_TO_DEAD:
+        elif before_fsa == MOVE_TO_DEAD and before_role == MECHANIC and int(row.fsa) != MOVE_TO_DEAD:
             ev = BehaviourEvent.ROBOT_FIXED
         if ev is not None:
             e = BehaviourEvent()
             e.header.stamp = self.get_clock().now().to_msg()
             e.event = ev
             e.event_name = "MINE_DELIVERED" if ev == BehaviourEvent.MINE_DELIVERED else "ROBOT_FIXED"
-            e.iteration = int(r[R_ITER])
+            e.iteration = int(row.iter)
             self.p_event.publish(e)
 
     def _publish_commands(self, role_msg: Role) -> None:
-        r = self.r
+        row = self.row
         self.decisions += 1
         self._send_cmd()
-        self._send_magnet(bool(r[R_MAGNET] > 0.0))
+        self._send_magnet(bool(row.magnet > 0.0))
         s = BehaviourState()
         s.header = role_msg.header       # the answer to this iteration (lockstep)
-        if r[R_MARKER_CMD] in (MARKER_PLACE, MARKER_REMOVE):
+        if row.marker_cmd in (MARKER_PLACE, MARKER_REMOVE):
             m = MarkerRequest()
             m.header.stamp, m.header.frame_id = role_msg.header.stamp, self.odom_frame
-            m.action = MarkerRequest.PLACE if r[R_MARKER_CMD] == MARKER_PLACE else MarkerRequest.REMOVE
-            m.position.x, m.position.y = float(r[R_MARKER_X]), float(r[R_MARKER_Y])
-            m.marker_id = max(0, int(r[R_MARKER_ID]))
+            m.action = MarkerRequest.PLACE if row.marker_cmd == MARKER_PLACE else MarkerRequest.REMOVE
+            m.position.x, m.position.y = float(row.marker_x), float(row.marker_y)
+            m.marker_id = max(0, int(row.marker_id))
             self.p_marker.publish(m)
             s.marker_requests.append(m)
-        s.role_name = ROLES[int(r[R_ROLE])] if r[R_STATUS] == ALIVE else "NONE"
-        s.role = int(r[R_ROLE]) if r[R_STATUS] == ALIVE else Role.NONE
-        s.fsa_state = FSA_NAMES[int(r[R_FSA])]
-        s.holding_mine = bool(r[R_HOLDING] > 0.0)
-        s.base_known = bool(r[R_BASE_KNOWN] > 0.0)
-        s.base_memory.x, s.base_memory.y = float(r[R_BASE_X]), float(r[R_BASE_Y])
+        s.role_name = ROLES[int(row.role)] if row.status == ALIVE else "NONE"
+        s.role = int(row.role) if row.status == ALIVE else Role.NONE
+        s.fsa_state = FSA_NAMES[int(row.fsa)]
+        s.holding_mine = bool(row.holding > 0.0)
+        s.base_known = bool(row.base_known > 0.0)
+        s.base_memory.x, s.base_memory.y = float(row.base_x), float(row.base_y)
         s.cmd = self.cmd
-        s.electromagnet = bool(r[R_MAGNET] > 0.0)
+        s.electromagnet = bool(row.magnet > 0.0)
         self.last_state = s
         self.p_state.publish(s)
 
@@ -321,7 +307,7 @@ class Behaviour(Node):
         elif rate < 0.5 / self.cmd_period:
             level, message = WARN, "cmd_vel slower than half of cmd_rate"
         return level, message, {"perception_age_s": age if age < 1e9 else -1.0, "cmd_vel_hz": rate,
-                                "decisions": self.decisions, "role": int(self.r[R_ROLE])}
+                                "decisions": self.decisions, "role": int(self.row.role)}
 
     def _send_magnet(self, on: bool) -> None:
         if on != self.magnet_sent:

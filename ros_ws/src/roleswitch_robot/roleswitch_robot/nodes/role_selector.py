@@ -28,23 +28,14 @@ from .. import checkpoint
 from ..core import qlearner as ql
 from ..core import rng
 from ..core.layout import (
-    R_CONTROLLER,
-    R_EV_DELIVERED,
-    R_EV_FIXED,
-    R_QL_ALPHA,
-    R_QL_DECISIONS,
-    R_QL_EPS,
-    R_QL_EXPLORED,
-    R_QL_REASON,
-    R_ROLE,
-    R_STATUS,
     REASONS,
     new_robot_row,
 )
-from ..core.params import P_EXPLORATION_DECAY, P_EXPLORATION_RATE, P_LEARNING, RobotParams
+from ..core.params import RobotParams
 from ..core.policy import PolicyError, load_policy
 from ..core.robot import select_role_bits
 from ..core.roles import N_ROLES, ROLES, role_index
+from ..core.row import ParamRow, RobotRow
 from ..core.states import N_STATES, state_index, state_name
 from ..core.status import ALIVE, KILLED, STUCK
 from ..core.teams import FIXED, HANDCODED, QLEARN
@@ -164,6 +155,11 @@ class RoleSelector(Node):
             self.get_logger().warning(f"policy {policy} was trained with a {float(fov):g} deg sensor "
                                       f"({self.provenance.get('sensor', '?')}); this robot's camera sees {hfov_deg:g} deg")
 
+    @property
+    def row(self) -> RobotRow:
+        """The core's row of this robot, by name."""
+        return RobotRow(self.r)
+
     def _set_live(self, params) -> SetParametersResult:
         """learning and exploration_rate while running (every other parameter is read-only)."""
         for p in params:
@@ -177,10 +173,10 @@ class RoleSelector(Node):
                                                reason=f"exploration_rate must be a number in [0, 1], got {p.value!r}")
         for p in params:
             if p.name == "learning":
-                self.params[P_LEARNING] = 1.0 if p.value else 0.0
+                ParamRow(self.params).learning = 1.0 if p.value else 0.0
             elif p.name == "exploration_rate":
-                self.params[P_EXPLORATION_RATE] = float(p.value)     # this trial's rate, decayed as at start-up
-                self.r[R_QL_EPS] = float(p.value) * self.params[P_EXPLORATION_DECAY] ** self.trial
+                ParamRow(self.params).exploration_rate = float(p.value)     # this trial's rate, decayed as at start-up
+                self.row.ql_eps = float(p.value) * ParamRow(self.params).exploration_decay ** self.trial
             self.get_logger().info(f"parameter {p.name} set to {p.value!r}")
         return SetParametersResult(successful=True)
 
@@ -188,9 +184,9 @@ class RoleSelector(Node):
         age = time.monotonic() - self.last_triggers_wall
         level, message = (OK, "running") if age < 1.0 else (WARN, "no triggers for a second")
         return level, message, {"triggers_age_s": age if age < 1e9 else -1.0,
-                                "decisions": int(self.r[R_QL_DECISIONS]), "explored": int(self.r[R_QL_EXPLORED]),
-                                "role": ROLES[int(self.r[R_ROLE])] if self.r[R_ROLE] < len(ROLES) else "NONE",
-                                "alive": bool(self.r[R_STATUS] == ALIVE)}
+                                "decisions": int(self.row.ql_decisions), "explored": int(self.row.ql_explored),
+                                "role": ROLES[int(self.row.role)] if self.row.role < len(ROLES) else "NONE",
+                                "alive": bool(self.row.status == ALIVE)}
 
     def _iteration_ready(self, key, b: dict) -> None:
         self._status(b[STATUS])
@@ -207,7 +203,7 @@ class RoleSelector(Node):
             self.world_trial = self.world_trial0 = int(msg.trial)
         elif msg.trial != self.world_trial:
             self._new_trial(int(msg.trial))
-        self.r[R_STATUS] = float(msg.state)
+        self.row.status = float(msg.state)
 
     def _trial_end(self, _msg: Empty) -> None:
         """The operator ended the trial (the world is reset by hand): as a world's next trial."""
@@ -240,19 +236,19 @@ class RoleSelector(Node):
                 self.get_logger().info(f"checkpoint {path}")
             except (OSError, ValueError) as e:
                 self.get_logger().error(f"checkpoint not written: {e}")
-        self.r = new_robot_row(0.0, 0.0, 0.0, self.start_role, int(self.r[R_CONTROLLER]))
+        self.r = new_robot_row(0.0, 0.0, 0.0, self.start_role, int(self.row.controller))
         ql.start_trial(self.r, self.trial, self.params)
-        self.get_logger().info(f"trial {self.trial}: learning rate {self.r[R_QL_ALPHA]:.4g}, "
-                               f"exploration {self.r[R_QL_EPS]:.4g}")
+        self.get_logger().info(f"trial {self.trial}: learning rate {self.row.ql_alpha:.4g}, "
+                               f"exploration {self.row.ql_eps:.4g}")
 
     def _event(self, msg: BehaviourEvent) -> None:
         if msg.event == BehaviourEvent.REPAIRED:
             ql.restart(self.r)          # as in the engine: a repaired robot starts deciding afresh
-            self.r[R_STATUS] = ALIVE
+            self.row.status = ALIVE
         elif msg.event == BehaviourEvent.KILLED:
-            self.r[R_STATUS] = KILLED
+            self.row.status = KILLED
         elif msg.event == BehaviourEvent.STUCK:
-            self.r[R_STATUS] = STUCK
+            self.row.status = STUCK
         else:
             apply_reward_event(self.r, msg.event)
 
@@ -267,38 +263,38 @@ class RoleSelector(Node):
         out.iteration = max(0, iteration_of(msg.header.stamp, self.dt))
         self.last_triggers_wall = time.monotonic()
         bits = trigger_bits(msg)
-        if self.r[R_STATUS] != ALIVE:       # as the engine's dead robot: no decision, its events dropped
-            self.r[R_EV_DELIVERED] = self.r[R_EV_FIXED] = 0.0
+        if self.row.status != ALIVE:       # as the engine's dead robot: no decision, its events dropped
+            self.row.ev_delivered = self.row.ev_fixed = 0.0
             out.role, out.role_name, out.reason = Role.NONE, "NONE", "dead"
             self.last_role = out
             self.pub.publish(out)
             return
-        explored = self.r[R_QL_EXPLORED]
-        decisions_before = self.r[R_QL_DECISIONS]
-        held = int(self.r[R_ROLE])          # the state the learner is consulted in: (triggers, role held)
+        explored = self.row.ql_explored
+        decisions_before = self.row.ql_decisions
+        held = int(self.row.role)          # the state the learner is consulted in: (triggers, role held)
         role = int(select_role_bits(self.r, self.q, self.params, self.states, LEARNER_STREAM, bits))
-        self.r[R_EV_DELIVERED] = 0.0
-        self.r[R_EV_FIXED] = 0.0
-        self.r[R_ROLE] = role
+        self.row.ev_delivered = 0.0
+        self.row.ev_fixed = 0.0
+        self.row.role = role
         out.role, out.role_name = role, ROLES[role]
         out.state_name = state_name(state_index(bits, held))
-        consulted = self.r[R_QL_DECISIONS] > decisions_before
+        consulted = self.row.ql_decisions > decisions_before
         if consulted:
             self.decisions += 1
             if self.checkpoint_every and self.save_path and self.decisions % self.checkpoint_every == 0 \
-                    and self.params[P_LEARNING] > 0:
+                    and ParamRow(self.params).learning > 0:
                 try:
                     self.save()
                 except (OSError, ValueError) as e:
                     self.get_logger().error(f"checkpoint not saved: {e}", throttle_duration_sec=10)
-        out.reason = REASONS[int(self.r[R_QL_REASON])] if consulted else ""
-        out.explored = bool(self.r[R_QL_EXPLORED] > explored)
+        out.reason = REASONS[int(self.row.ql_reason)] if consulted else ""
+        out.explored = bool(self.row.ql_explored > explored)
         self.last_role = out
         self.pub.publish(out)
 
     def _provenance(self) -> dict:
         return self.provenance | {"robot_index": self.index, "source": "role_selector", "trial": self.trial,
-                                  "learning": bool(self.params[P_LEARNING] > 0)}
+                                  "learning": bool(ParamRow(self.params).learning > 0)}
 
     def save(self) -> str:
         """The table as a policy that is also a checkpoint (provenance.learner: the trial, the

@@ -9,8 +9,9 @@ from rclpy.node import Node
 
 from roleswitch_msgs.msg import Blobs, Triggers
 
-from ..core.params import P_DETECT_RANGE, RobotParams
-from ..core.percept import DD_SUM, EN_SUM, fold_blobs, new_percept
+from ..core.params import RobotParams
+from ..core.percept import fold_blobs, new_percept
+from ..core.row import ParamRow, PerceptRow
 from ..core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
 from ..ros.convert import blob_rows
 from ..ros.spin import core_params, param_descriptor, run_node, typed_param
@@ -37,8 +38,8 @@ class TriggerNode(Node):
         t.header = msg.header
         t.detect_enemy, t.is_invasion = bool(detect_enemy(p)), bool(is_invasion(p, self.params))
         t.detect_dead, t.is_dieoff = bool(detect_dead(p)), bool(is_dieoff(p, self.params))
-        t.enemy_sum, t.dead_sum = float(p[EN_SUM]), float(p[DD_SUM])
-        t.threshold, t.detect_range = float(threshold(self.params)), float(self.params[P_DETECT_RANGE])
+        t.enemy_sum, t.dead_sum = PerceptRow(p).en_sum, PerceptRow(p).dd_sum
+        t.threshold, t.detect_range = float(threshold(self.params)), float(ParamRow(self.params).detect_range)
         self.pub.publish(t)
 
 

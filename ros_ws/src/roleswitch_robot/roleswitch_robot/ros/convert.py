@@ -175,13 +175,14 @@ def apply_reward_event(r: np.ndarray, event: int) -> bool:
     in the engine); True when it was one of them."""
     from roleswitch_msgs.msg import BehaviourEvent
 
-    from ..core.layout import R_EV_DELIVERED, R_EV_FIXED, R_EV_REPAIRED
+    from ..core.row import RobotRow
+    row = RobotRow(r)
     if event == BehaviourEvent.MINE_DELIVERED:
-        r[R_EV_DELIVERED] += 1.0
+        row.ev_delivered += 1.0
     elif event == BehaviourEvent.ROBOT_FIXED:
-        r[R_EV_FIXED] += 1.0
+        row.ev_fixed += 1.0
     elif event == BehaviourEvent.REPAIRED:
-        r[R_EV_REPAIRED] = 1.0
+        row.ev_repaired = 1.0
     else:
         return False
     return True

@@ -425,7 +425,7 @@ def results_markdown(rows: Sequence[dict], tune_best: dict | None = None) -> str
     lines += sweep_markdown(rows)
     lines += enemy_markdown(rows)
     lines += policy_markdown(rows)
-    lines += width_markdown(rows)
+    lines += width_markdown(rows) + cost_markdown(rows)
     return "\n".join(lines) + "\n"
 
 
@@ -453,6 +453,25 @@ def width_markdown(rows) -> list[str]:
         n = sorted({c["runs"] for c in cs})
         lines.append(f"| {name} | {len(cs)} | {', '.join(map(str, n))} | {ratio_w:.2f} | {100 * wil:.0f} points |")
     return lines + [""] if len(lines) > 5 else []
+
+
+def cost_markdown(rows) -> list[str]:
+    """What each experiment cost the machine that ran it: core-minutes, the sum of its
+    tasks' wall times (each task runs on one core; a learning task's greedy rows carry its
+    whole time), from the rows' own `wall_s`."""
+    per: dict[str, float] = {}
+    for r in rows:
+        if r.get("mode") in (None, "greedy") and r.get("wall_s") is not None:
+            per[r["experiment"]] = per.get(r["experiment"], 0.0) + r["wall_s"]
+    if not per:
+        return []
+    lines = ["### What the protocol cost", "",
+             "Core-minutes of the machine that ran these rows (the sum of its tasks' wall times, from `wall_s`); "
+             "on 2 cores the wall clock is about half. docs/PERFORMANCE.md relates machines by their bench.", "",
+             "| experiment | core-minutes |", "|---|---|"]
+    lines += [f"| {e} | {m / 60:,.0f} |" for e, m in sorted(per.items(), key=lambda x: -x[1])]
+    lines.append(f"| all | {sum(per.values()) / 60:,.0f} |")
+    return lines + [""]
 
 
 def tuning_markdown(rows, tune_best) -> list[str]:

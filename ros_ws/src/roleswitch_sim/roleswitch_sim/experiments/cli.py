@@ -148,7 +148,7 @@ def run_policy(plan: grid.Plan, maps: tuple[str, ...], store: RunStore, out: Pat
             ensure_engine()
             rows, worlds = run_task(task, return_worlds=True)
             b, evidence = choose_pair(rows, store.rows + rows)
-            qs = [worlds.Q[b, i].copy() for i in range(task.team_size)]
+            qs = list(worlds.q_tables()[b])
             greedy = next(r for r in rows if r["mode"] == "greedy" and r["trial"] == b)
             prov = {"seed": task.seed, "world": greedy["world"], "trials": task.training_trials,
                     "training_trials": task.training_trials,

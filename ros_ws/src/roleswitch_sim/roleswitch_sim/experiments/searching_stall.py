@@ -3,7 +3,10 @@ and where its foragers spend their time (near a wall, pinned in a corner, in whi
 the arena), with the world drawn at the end.
 
     python -m roleswitch_sim.experiments.searching_stall [--map map2] [--team 2/2/2] [--world 1]
-        [--seed 2003] [--png stall.png]
+        [--seed 2003] [--known-arena] [--png stall.png]
+
+--known-arena replays it with the fix (docs/MODEL.md "the searching stall": the visited
+map knows the arena); without it, with the maps' default (the literal AVOID_PAST).
 
 The run is the protocol's own (experiments.task: the same worlds, episode and streams as
 Figure 5's row of that map, team and world).
@@ -27,14 +30,16 @@ SAMPLE = 1000      # iterations between position samples
 CORNER = 2.0       # [m] a corner is the 2 x 2 m square at each of the arena's four corners
 
 
-def replay(map_name: str, team: str, world: int, seed: int):
+def replay(map_name: str, team: str, world: int, seed: int, known_arena: bool = False):
     """The Figure 5 run of (map, team, world) stepped in SAMPLE chunks; (worlds, samples),
     samples[k, i] = robot i's (x, y) after (k + 1) * SAMPLE iterations. The worlds are
     built as experiments.task.run_task builds them (kept in step by hand: task.py is part
     of the engine's version, so it is not edited for a diagnostic)."""
     task = Task(experiment="teams", map=map_name, team=f"het_{team.replace('/', '_')}", team_size=6, seed=seed,
                 trials=1, first_world=world)
-    w = Worlds(load_map(task.map), task.make_team(), 1, seed=task.stream_seed(), params=task.robot_params(),
+    spec = load_map(task.map)
+    params = spec.with_known_arena(task.robot_params()) if known_arena else task.robot_params()
+    w = Worlds(spec, task.make_team(), 1, seed=task.stream_seed(), params=params,
                max_iterations=task.max_iterations, world_ids=[world], **sensor_config(task.sensor))
     w.set_enemy(task.enemy_speed, task.enemy_seen_range)
     w.reset(trial=0, episode=EVALUATION_EPISODE)
@@ -62,11 +67,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--team", default="2/2/2", choices=("3/1/2", "2/2/2"))
     ap.add_argument("--world", type=int, default=1)
     ap.add_argument("--seed", type=int, default=2003, help="the protocol's --seed")
+    ap.add_argument("--known-arena", action="store_true", help="with the fix: the visited map knows the arena")
     ap.add_argument("--png", default=None)
     a = ap.parse_args(argv)
     if a.world < 0:
         ap.error(f"--world must be >= 0, got {a.world}")
-    w, samples = replay(a.map, a.team, a.world, a.seed)
+    w, samples = replay(a.map, a.team, a.world, a.seed, a.known_arena)
     r = results(w)[0]
     foragers = [i for i in range(w.N) if int(w.team.arrays()[1][i]) == FORAGER]
     at = where(samples[:, foragers], w.spec.width, w.spec.height)

@@ -196,8 +196,6 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
     """Train (learning teams) and evaluate one task; one dict per evaluated run (learning
     teams: two per world, `mode` learning and greedy). With return_worlds, also return the
     Worlds as they were after training (Q-tables of the trained team; for policies)."""
-    from roleswitch_robot.core.params import P_EXPLORATION_RATE, P_LEARNING
-
     from ..world.maps import load_map
     from ..world.run import run_to_end
     from ..world.state import Worlds
@@ -209,14 +207,14 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
                     world_ids=range(task.first_world, task.first_world + task.trials), **sensor_config(task.sensor))
     worlds.set_enemy(task.enemy_speed, task.enemy_seen_range)
     training = task.training_trials if task.learning else 0
-    initial_q = worlds.Q.copy()
+    initial_q = worlds.q_tables()
     curves: list[list[int]] = [[] for _ in range(worlds.B)]
     for t in range(training):
         worlds.reset(trial=t, episode=t + 1)
         run_to_end(worlds)
         for b in range(worlds.B):
             curves[b].append(int(worlds.result[b]))
-    trained_q = worlds.Q.copy()
+    trained_q = worlds.q_tables()
     worlds.reset(trial=training, episode=EVALUATION_EPISODE)
     run_to_end(worlds)
     wall = time.perf_counter() - t0
@@ -225,9 +223,8 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
         return (rows, worlds) if return_worlds else rows
     rows = [_row(task, worlds, b, spec, training, "learning", curves[b], wall) for b in range(worlds.B)]
     # the same episode again from the trained tables, greedy and frozen (transfer to a robot)
-    worlds.Q[:] = trained_q
-    worlds.params[:, :, P_LEARNING] = 0.0
-    worlds.params[:, :, P_EXPLORATION_RATE] = 0.0
+    worlds.set_q_tables(trained_q)
+    worlds.freeze_learning()
     worlds.reset(trial=training, episode=EVALUATION_EPISODE)
     run_to_end(worlds)
     wall = time.perf_counter() - t0
@@ -237,6 +234,6 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
             row["policy"], row["visited"] = policy_strings(trained_q[b], initial_q[b])
     rows += greedy
     if return_worlds:
-        worlds.Q[:] = trained_q
+        worlds.set_q_tables(trained_q)
         return rows, worlds
     return rows

@@ -57,29 +57,12 @@ def probe_tasks(map_name: str) -> list:
             Task(team="het_2_2_2", team_size=6, enemy_speed=0.75, enemy_seen_range=10.0, **common)]
 
 
-STATE_ARRAYS = ("R", "P", "Q", "V", "M", "K", "W", "H", "S")
-
-
 def state_digest(w) -> str:
-    """16 hex digits of a SHA-256 over every state array of the worlds: robot rows up to
-    R_GOAL_Y (the cached cos/sin fields after it may be added or moved), world rows up to
-    N_W_HASHED (the teleop enemy's heading, added later, is never touched by the engine),
-    streams up to 2N + 1 (the learners' own streams came after)."""
-    import numpy as np
-
-    from roleswitch_robot.core.layout import R_GOAL_Y
-    from roleswitch_sim.world.layout import N_W_HASHED
-    h = hashlib.sha256()
-    for name in STATE_ARRAYS:
-        a = getattr(w, name)
-        if name == "R":
-            a = a[:, :, :R_GOAL_Y + 1]
-        elif name == "W":
-            a = a[:, :N_W_HASHED]
-        elif name == "S":
-            a = a[:, :2 * w.N + 1]
-        h.update(np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()[:16]
+    """Worlds.digest(); a tree from before it has the same digest as tools.state_hashes."""
+    if hasattr(w, "digest"):
+        return w.digest()
+    from roleswitch_sim.tools.state_hashes import state_hash  # trees of issue 20 to c606bd9
+    return state_hash(w)
 
 
 def probe(map_name: str) -> str:

@@ -14,7 +14,6 @@ from roleswitch_robot.core.events import EVENT_NAMES, MESSAGE_EVENTS
 from roleswitch_robot.core.status import COLOURS, is_alive
 from roleswitch_robot.ros.convert import exact_yaw_quaternion
 
-from ..world.layout import M_STATE, M_X, M_Y, MINE_DELIVERED
 from ..world.state import Worlds
 
 WORLD_FRAME = "world"     # the arena; each robot's odom frame starts there (identity in simulation)
@@ -207,10 +206,8 @@ def world_markers(worlds: Worlds, b: int, stamp=None, trails=None) -> MarkerArra
     add("base", 0, spec.base_x, spec.base_y, spec.base_radius, (0.2, 0.4, 1.0), 0.05)
     for k, (x, y, r) in enumerate(worlds.obstacles):
         add("obstacles", k, x, y, r, (0.4, 0.4, 0.45), 1.0)
-    mines = worlds.mines(b)
-    for m in range(worlds.n_mines):
-        if mines[m, M_STATE] != MINE_DELIVERED:
-            add("mines", m, mines[m, M_X], mines[m, M_Y], 0.05, (0.9, 0.5, 0.0), 0.05)
+    for m, x, y in worlds.mines_not_delivered(b):
+        add("mines", m, x, y, 0.05, (0.9, 0.5, 0.0), 0.05)
     for k, x, y in worlds.active_markers(b):
         add("markers", k, x, y, 0.08, (0.0, 0.8, 0.0), 0.5)
     alive, poses = worlds.alive(b), worlds.robot_poses(b)

@@ -26,7 +26,6 @@ import math
 import time
 from pathlib import Path
 
-import numpy as np
 import rclpy
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
@@ -133,7 +132,7 @@ class WorldSim(Node):
             self._resume(checkpoint.world_path(self.checkpoint_dir, self.first_trial))
         self.role_time_at_start = None
         for i, it in self.stuck_at.items():
-            self.w.H[0, i] = it
+            self.w.set_hazard_at(0, i, it)
         self.trails = TrailRecorder(self.w)
         self.trace = Trace.new(map=self.spec.name, robots=self.n, seed=self.seed, source="world_sim",
                                perception="geometric" if self.geometric else "camera", mode=self.mode)
@@ -151,8 +150,7 @@ class WorldSim(Node):
     def _carried_streams(self) -> list[int]:
         """The random streams that go on from trial to trial (robots', learners'); the world's
         and the hazards' start afresh in every episode."""
-        n = self.n
-        return [int(v) for v in self.w.S[0, 1:n + 1]] + [int(v) for v in self.w.S[0, 2 * n + 1:3 * n + 1]]
+        return self.w.carried_streams(0)
 
     def _resume(self, path) -> None:
         try:
@@ -161,8 +159,7 @@ class WorldSim(Node):
                 raise checkpoint.CheckpointError(f"{path}: written for {doc['robots']} robots, this world has {self.n}")
         except checkpoint.CheckpointError as e:
             raise SystemExit(f"world_sim: cannot resume: {e}") from None
-        n, streams = self.n, np.array(doc["streams"], dtype=np.uint64)
-        self.w.S[0, 1:n + 1], self.w.S[0, 2 * n + 1:3 * n + 1] = streams[:n], streams[n:]
+        self.w.set_carried_streams(0, doc["streams"])
         self.curve = list(doc["curve"])
         self.get_logger().info(f"resuming from {path}: trial {self.trial + 1} of {self.trials} "
                                f"({len(self.curve)} trials done)")

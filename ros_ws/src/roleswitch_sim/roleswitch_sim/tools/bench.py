@@ -18,7 +18,6 @@ import numba
 
 from roleswitch_robot.core.teams import parse_team
 
-from ..world.layout import WP_FROZEN_COMMANDS
 from ..world.maps import load_map
 from ..world.state import Worlds
 
@@ -31,7 +30,7 @@ def measure(map_name: str, team: str, batch: int, iterations: int, repeats: int,
         w = Worlds(spec, parse_team(team, 6), batch, seed=seed + r)
         if world_only:               # robots drive on with the commands they had after 500 iterations
             w.step(500)
-            w.wp[WP_FROZEN_COMMANDS] = 1.0
+            w.freeze_commands()
         before = float(w.iteration.sum())
         t0 = time.perf_counter()
         w.step(iterations)

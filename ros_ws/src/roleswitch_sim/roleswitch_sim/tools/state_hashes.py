@@ -18,7 +18,6 @@ import sys
 
 from roleswitch_robot.core.teams import parse_team
 
-from ..experiments.version import state_digest as state_hash
 from ..world.maps import load_map
 from ..world.state import Worlds
 
@@ -35,7 +34,7 @@ def main(argv: list[str] | None = None) -> int:
         for team in a.teams.split(","):
             w = Worlds(load_map(map_name), parse_team(team, 6), a.worlds, seed=a.seed)
             w.step(a.iterations)
-            print(f"{map_name:<6} {team:<12} {state_hash(w)}  (iterations {w.iteration.min()}-"
+            print(f"{map_name:<6} {team:<12} {w.digest()}  (iterations {w.iteration.min()}-"
                   f"{w.iteration.max()})", flush=True)
     return 0
 

@@ -34,26 +34,10 @@ import numpy as np
 
 from roleswitch_robot.core import qlearner as ql
 from roleswitch_robot.core import rng as _rng
-from roleswitch_robot.core.fsa import FSA_NAMES, initial_state
+from roleswitch_robot.core.fsa import initial_state
 from roleswitch_robot.core.layout import (
-    MARKER_NONE,
     N_ROBOT,
     R_FSA,
-    R_FSA_T0,
-    R_HOLDING,
-    R_MAGNET,
-    R_MARKER_CMD,
-    R_MARKER_ID,
-    R_MARKER_X,
-    R_MARKER_Y,
-    R_ROLE,
-    R_ROLE_T0,
-    R_STATUS,
-    R_TH,
-    R_V,
-    R_W,
-    R_X,
-    R_Y,
     VISITED_CELLS,
     new_robot_row,
 )
@@ -61,17 +45,13 @@ from roleswitch_robot.core.params import N_PARAMS, RobotParams
 from roleswitch_robot.core.percept import N_PERCEPT
 from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.states import N_STATES
-from roleswitch_robot.core.status import ALIVE
 from roleswitch_robot.core.teams import Team
 
+from .access import WorldsAccess
 from .driver import step_worlds
-from .geometry import new_near_tables
 from .layout import (
-    END_NAMES,
-    END_STOPPED,
     ENEMY_HUNT,
     ENEMY_WAIT,
-    EVENT_NAMES,
     K_ACTIVE,
     K_X,
     K_Y,
@@ -82,33 +62,20 @@ from .layout import (
     MAX_MARKERS,
     MINE_GROUND,
     N_EV,
-    N_SONAR,
     N_W,
     N_WP,
     W_CLEARED,
     W_DEAD_POLE,
-    W_DEATHS,
-    W_DELIVERED,
     W_DONE,
-    W_EN_HEADING,
     W_EN_MODE,
     W_EN_TARGET,
     W_EN_TIMER,
     W_EN_X,
     W_EN_Y,
-    W_END,
-    W_INTERCEPTS,
     W_ITER,
-    W_KILLS,
-    W_LAST_DELIVERY,
-    W_MARKERS_PLACED,
-    W_MARKERS_REMOVED,
-    W_PICKED,
     W_POLE_X,
     W_POLE_Y,
-    W_REPAIRS,
     W_RESULT,
-    W_STUCK,
     W_TRIAL,
     WP_BASE_R,
     WP_BASE_X,
@@ -141,7 +108,6 @@ from .layout import (
 )
 from .maps import MapSpec
 from .rules import hazard_delay, hazard_stream, world_rules
-from .sensing import B_ID, B_KIND, B_RANGE, B_X, B_Y, BLOB_ROWS, SONAR_ANGLES, sense_blobs, sonar_ranges
 
 HAZARD_STREAM0 = 512        # the key of slot 0's hazard stream in an episode (teams up to 511 robots)
 LAYOUT_STREAM = 1023        # the key of an episode's mine-layout stream
@@ -190,7 +156,7 @@ def start_positions(spec: MapSpec, n: int) -> np.ndarray:
     return out
 
 
-class Worlds:
+class Worlds(WorldsAccess):
     """B worlds of one map and one team, as arrays (see layout.py).
 
     fov: the blob sensor's field of view [rad] (2*pi = all round, as MissionLab's);
@@ -336,175 +302,3 @@ class Worlds:
     @property
     def cleared(self) -> np.ndarray:
         return self.W[:, W_CLEARED] > 0.0
-
-    def counters(self, b: int = 0) -> dict[str, int]:
-        """World b's running totals."""
-        w = self.W[b]
-        return {"iterations": int(w[W_ITER]), "result": int(w[W_RESULT]), "cleared": bool(w[W_CLEARED] > 0),
-                "mines_delivered": int(w[W_DELIVERED]), "mines_picked": int(w[W_PICKED]),
-                "deaths": int(w[W_DEATHS]), "kills": int(w[W_KILLS]), "stuck": int(w[W_STUCK]),
-                "repairs": int(w[W_REPAIRS]), "intercepts": int(w[W_INTERCEPTS]),
-                "markers_placed": int(w[W_MARKERS_PLACED]), "markers_removed": int(w[W_MARKERS_REMOVED]),
-                "last_delivery": int(w[W_LAST_DELIVERY])}
-
-    def end_reason(self, b: int = 0) -> str:
-        """Why world b ended: 'cleared', 'all_dead', 'cap' (the iteration cap), 'stopped'
-        (end_run), or 'running'."""
-        return END_NAMES[int(self.W[b, W_END])]
-
-    def fsa_time(self, b: int = 0) -> np.ndarray:
-        """(N, len(FSA_NAMES)) iterations each robot of world b spent alive in each FSA state."""
-        return self.R[b, :, R_FSA_T0:R_FSA_T0 + len(FSA_NAMES)].copy()
-
-    def role_time(self, b: int = 0) -> np.ndarray:
-        """(N, 3) iterations each robot of world b spent alive in each role."""
-        return self.R[b, :, R_ROLE_T0:R_ROLE_T0 + N_ROLES].copy()
-
-    def robot_status(self, b: int = 0) -> np.ndarray:
-        """(N,) each robot's status (core.status: ALIVE, KILLED, STUCK)."""
-        return self.R[b, :, R_STATUS].copy()
-
-    def alive(self, b: int = 0) -> np.ndarray:
-        return self.R[b, :, R_STATUS] == ALIVE
-
-    def robot_poses(self, b: int = 0) -> np.ndarray:
-        """(N, 3) x, y [m], heading [rad] of world b's robots."""
-        return self.R[b][:, [R_X, R_Y, R_TH]].copy()
-
-    def robot_commands(self, b: int = 0) -> np.ndarray:
-        """(N, 2) each robot's command of its last decision: v [m/s], omega [rad/s]."""
-        return self.R[b][:, [R_V, R_W]].copy()
-
-    def holding(self, b: int = 0) -> np.ndarray:
-        """(N,) bool: the robot's electromagnet holds a mine."""
-        return self.R[b, :, R_HOLDING] > 0.0
-
-    @property
-    def robot_radius(self) -> float:
-        return float(self.wp[WP_ROBOT_RADIUS])
-
-    def robot_roles(self, b: int = 0) -> np.ndarray:
-        return self.R[b, :, R_ROLE].astype(np.int64)
-
-    def enemy_pose(self, b: int = 0) -> tuple[float, float]:
-        return float(self.W[b, W_EN_X]), float(self.W[b, W_EN_Y])
-
-    def enemy_mode(self, b: int = 0) -> int:
-        """layout.ENEMY_WAIT (hidden at the edge), ENEMY_HUNT or ENEMY_RETREAT."""
-        return int(self.W[b, W_EN_MODE])
-
-    def enemy_active(self, b: int = 0) -> bool:
-        return self.enemy_mode(b) != ENEMY_WAIT
-
-    def mines_left(self, b: int = 0) -> int:
-        return self.n_mines - int(self.W[b, W_DELIVERED])
-
-    def mines(self, b: int = 0) -> np.ndarray:
-        """(mines, 4) x, y, state, carrier of world b's mines (layout M_*)."""
-        return self.M[b].copy()
-
-    def active_markers(self, b: int = 0) -> list[tuple[int, float, float]]:
-        """(slot, x, y) of world b's markers that stand."""
-        K = self.K[b]
-        return [(int(k), float(K[k, K_X]), float(K[k, K_Y])) for k in np.flatnonzero(K[:, K_ACTIVE] > 0.0)]
-
-    def dead_pole(self, b: int = 0) -> tuple[bool, float, float]:
-        """Whether the operator's dead-robot pole stands, and where."""
-        w = self.W[b]
-        return bool(w[W_DEAD_POLE] > 0.0), float(w[W_POLE_X]), float(w[W_POLE_Y])
-
-    # ------------------------------------------------------------------ named writes
-    def set_dead_pole(self, b: int, present: bool, x: float, y: float) -> None:
-        self.W[b, W_DEAD_POLE] = 1.0 if present else 0.0
-        self.W[b, W_POLE_X], self.W[b, W_POLE_Y] = x, y
-
-    def set_command(self, b: int, i: int, v: float, omega: float, magnet: bool, role: int | None = None,
-                    marker: tuple[float, float, float, float] | None = None) -> None:
-        """Robot i's commands for world b's next apply_rules, as its drivers would take
-        them: velocity, electromagnet, the role it runs (None: unchanged) and a marker
-        request (command MARKER_PLACE / MARKER_REMOVE, x, y, marker id or -1 = nearest)."""
-        r = self.R[b, i]
-        r[R_V], r[R_W] = v, omega
-        r[R_MAGNET] = 1.0 if magnet else 0.0
-        if role is not None:
-            r[R_ROLE] = role
-        r[R_MARKER_CMD] = MARKER_NONE
-        if marker is not None:
-            r[R_MARKER_CMD], r[R_MARKER_X], r[R_MARKER_Y], r[R_MARKER_ID] = marker
-
-    def set_q_table(self, b: int, i: int, q: np.ndarray) -> None:
-        """Robot i of world b plays from table q (48 x 3; a loaded policy)."""
-        q = np.asarray(q, dtype=np.float64)
-        if q.shape != self.Q.shape[2:]:
-            raise ValueError(f"a Q-table has shape {self.Q.shape[2:]}, got {q.shape}")
-        self.Q[b, i] = q
-
-    def set_enemy(self, speed: float | None = None, seen_range: float | None = None) -> None:
-        """Change the enemy of every world (the enemy study): its speed [m/s] and the range
-        [m] at which robots see it (at most the pole sensing range); None keeps the map's."""
-        if speed is not None:
-            if not (math.isfinite(speed) and speed > 0.0):
-                raise ValueError(f"enemy speed must be > 0 m/s, got {speed}")
-            self.wp[WP_EN_SPEED] = speed
-        if seen_range is not None:
-            if not (math.isfinite(seen_range) and 0.0 < seen_range <= self.wp[WP_SENSE]):
-                raise ValueError(f"enemy seen range must be in (0, {self.wp[WP_SENSE]:g}] m, got {seen_range}")
-            self.wp[WP_EN_SENSE] = seen_range
-
-    def end_run(self, b: int = 0) -> None:
-        """Stop world b where it is (a wall-clock limit): its result is the iterations done."""
-        self.W[b, W_DONE] = 1.0
-        self.W[b, W_RESULT] = self.W[b, W_ITER]
-        self.W[b, W_END] = END_STOPPED
-
-    def move_teleop_enemy(self, b: int, v: float, omega: float, dt: float) -> None:
-        """A human drives the enemy (unicycle, heading in W_EN_HEADING), kept in the arena;
-        a hidden enemy moves too (a person carries the AmigoBot to where it comes back)."""
-        w = self.W[b]
-        th = w[W_EN_HEADING]
-        w[W_EN_X] = min(max(w[W_EN_X] + v * math.cos(th) * dt, 0.0), self.spec.width)
-        w[W_EN_Y] = min(max(w[W_EN_Y] + v * math.sin(th) * dt, 0.0), self.spec.height)
-        w[W_EN_HEADING] = th + omega * dt
-
-    def set_enemy_shown(self, b: int, shown: bool) -> None:
-        """Put the teleop enemy into the arena (seen, dangerous) or take it out (unseen,
-        harmless) where it stands; a scripted enemy keeps its script (ValueError)."""
-        if self.wp[WP_EN_TELEOP] <= 0.0:
-            raise ValueError("the enemy is scripted: only a teleop enemy (teleop_enemy=True) is shown or hidden by hand")
-        self.W[b, W_EN_MODE] = ENEMY_HUNT if shown else ENEMY_WAIT
-        self.W[b, W_EN_TIMER] = 0.0
-        self.W[b, W_EN_TARGET] = -1.0
-
-    def events(self, b: int = 0) -> list[tuple[str, int]]:
-        """World b's events of its last iteration, as (event name, robot index) pairs
-        (core.events.EVENT_NAMES); step one iteration at a time to see every event."""
-        out = []
-        for i in range(self.N):
-            for e in range(N_EV):
-                out.extend([(EVENT_NAMES[e], i)] * int(self.E[b, i, e]))
-        return out
-
-    def event_counts(self, b: int, i: int) -> np.ndarray:
-        """(N_EV,) how many of each event robot i had in world b's last iteration."""
-        return self.E[b, i].astype(np.int64)
-
-    def sonar(self, b: int = 0) -> np.ndarray:
-        """(N, 16) sonar ranges [m from the rim] of world b's robots (sensing.SONAR_ANGLES)."""
-        out = np.empty((self.N, N_SONAR))
-        for i in range(self.N):
-            sonar_ranges(i, self.R[b], self.obstacles, self.wp, out[i])
-        return out
-
-    sonar_angles = SONAR_ANGLES
-
-    def blobs_seen(self, b: int, i: int) -> np.ndarray:
-        """(n, 5) robot i's geometric blob list in world b, in the engine's order: kind,
-        forward, left [m, robot frame], range [m], object id — what the engine's robot
-        perceives (world_sim's geometric perception publishes it as the robot's blobs)."""
-        buf = np.empty((BLOB_ROWS, self.N + self.K.shape[1] + self.n_mines + 4))
-        n = sense_blobs(i, self.R[b], self.M[b], self.K[b], self.W[b], self.obstacles, self.wp, buf)
-        return buf[[B_KIND, B_X, B_Y, B_RANGE, B_ID], :n].T.copy()
-
-    def near_tables(self) -> tuple[np.ndarray, np.ndarray]:
-        """Fresh near-obstacle tables for one world's robots (geometry.new_near_tables)."""
-        return new_near_tables(self.N, self.obstacles)
