@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import RS_RUN
+from conftest import ROOT, RS_RUN
 from roleswitch_robot.core.policy import load_policy
 from roleswitch_robot.core.roles import FORAGER, MECHANIC, SOLDIER
 from roleswitch_robot.core.states import COMMON_STATES, FEASIBLE_STATES, N_STATES
@@ -329,3 +329,20 @@ def test_migrate_relabels_only_rows_it_can_rebuild_on_maps_whose_behaviour_did_n
 def _stored_under(rows, task) -> bool:
     from roleswitch_sim.experiments.runner import task_hash
     return all(r["task"] == task_hash(task) for r in rows)
+
+
+def test_the_committed_results_are_of_todays_engine():
+    """Every row in docs/results carries the behaviour version of today's engine on its map
+    (experiments.version): a change that moves the engine's behaviour fails here until the
+    results it moves are regenerated (or, if it moved nothing, this passes untouched)."""
+    from roleswitch_sim.experiments.task import engine_version
+    stale = {}
+    for f in sorted((ROOT / "docs" / "results").rglob("runs.jsonl")):
+        if "next" in f.parts:          # a regeneration under way, of another engine
+            continue
+        for line in f.read_text().splitlines():
+            r = json.loads(line)
+            m = r.get("map", "lab")
+            if r["engine_version"] != engine_version(m):
+                stale.setdefault(f"{f.relative_to(ROOT)} {m}", r["engine_version"])
+    assert not stale, stale

@@ -115,6 +115,7 @@ def judge(rows: Sequence[dict]) -> list[dict]:
         ka, kb, n = int(sum(a)), int(sum(b)), len(a)
         out.append({"claim": "C1", "text": "2/2/2 completes more scenarios than 3/1/2",
                     "verdict": _verdict(lo > 0, hi < 0),
+                    "key": f"2/2/2 − 3/1/2 cleared {100 * d:+.1f} points [{100 * lo:+.1f}, {100 * hi:+.1f}]",
                     "evidence": f"cleared {ka}/{n} vs {kb}/{n}; difference {100 * d:+.1f} points "
                                 f"[{100 * lo:+.1f}, {100 * hi:+.1f}] (paired bootstrap 95 %)"})
 
@@ -139,6 +140,8 @@ def judge(rows: Sequence[dict]) -> list[dict]:
                                             "except map 4, where 3/1/2 is quick",
                     "verdict": _verdict(slower == total and r4 is not None and r4[2] < 1.25,
                                         faster > 0 or (r4 is not None and r4[1] > 1.25)),
+                    "key": f"{slower}/{total} slower; " + ("map 4 not run" if r4 is None else
+                                                          f"map 4 3/1/2 / homogeneous {_fmt_ratio(r4)} (90 %)"),
                     "evidence": f"{slower} of {total} (map ≠ 4, heterogeneous team, other team) ratios with the "
                                 f"95 % interval above 1, {faster} below 1; {m4}"})
 
@@ -153,7 +156,7 @@ def judge(rows: Sequence[dict]) -> list[dict]:
         parts.append(f"{LABEL[o]} / homogeneous {_fmt_ratio(r)}")
     if parts:
         out.append({"claim": "C3", "text": "the homogeneous hand-coded team is best on average over all maps",
-                    "verdict": _verdict(sup, con), "evidence": "; ".join(parts) + " (all maps, each map weighs "
+                    "verdict": _verdict(sup, con), "key": parts[-1], "evidence": "; ".join(parts) + " (all maps, each map weighs "
                                                                                    "the same, 95 %)"})
 
     # C4: untuned Q-learning fewer iterations than the heterogeneous teams; < 10x homogeneous except map 1
@@ -177,6 +180,7 @@ def judge(rows: Sequence[dict]) -> list[dict]:
         out.append({"claim": "C4", "text": "untuned Q-learning needs fewer iterations than the heterogeneous teams, "
                                             "and less than 10x the homogeneous team except on map 1",
                     "verdict": _verdict(fa == na and nb > 0 and tb == nb, fa_con > 0 or tb_con > 0),
+                    "key": f"Q faster than heterogeneous {fa}/{na} ({fa_con} slower); Q < 10× homogeneous {tb}/{nb}",
                     "evidence": f"Q / heterogeneous: {fa} of {na} with the 95 % interval below 1 ({fa_con} above); "
                                 f"Q / homogeneous below 10x on {tb} of {nb} maps other than map 1 "
                                 f"(ratios {', '.join(worst)})"})
@@ -199,6 +203,8 @@ def judge(rows: Sequence[dict]) -> list[dict]:
             out.append({"claim": "C5" + ("" if tag == "ours" else "p"),
                         "text": f"with per-map tuned parameters ({name}) Q-learning matches or beats the homogeneous team",
                         "verdict": _verdict(good, bad),
+                        "key": f"{sum(v in ('beats', 'matches') for _, v, _ in verdicts)}/{len(verdicts)} maps match "
+                               f"or beat, {sum(v == 'worse' for _, v, _ in verdicts)} worse",
                         "evidence": "; ".join(f"{m} {v} ({_fmt_ratio(r)})" for m, v, r in verdicts)})
 
     # C6: Figure 7 — team size matters more than the reward function (sizes 2..12)
@@ -234,6 +240,7 @@ def judge(rows: Sequence[dict]) -> list[dict]:
         out.append({"claim": "C7", "text": "a 2-robot training on lab specialises (one robot forages, the other "
                                             "guards / repairs)",
                     "verdict": _verdict(t["wilson"][0] > b["wilson"][1], t["wilson"][1] < b["wilson"][0]),
+                    "key": f"trained {t['k']}/{t['n']} vs random tables {b['k']}/{b['n']} specialise",
                     "evidence": f"{t['k']}/{t['n']} trainings specialise ({100 * t['wilson'][0]:.0f}–"
                                 f"{100 * t['wilson'][1]:.0f} %), random tables {b['k']}/{b['n']} "
                                 f"({100 * b['wilson'][0]:.0f}–{100 * b['wilson'][1]:.0f} %)"})

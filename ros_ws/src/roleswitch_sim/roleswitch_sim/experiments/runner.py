@@ -16,6 +16,7 @@ from pathlib import Path
 
 from roleswitch_robot.files import atomic_path
 
+from . import choices
 from .task import Task, run_task
 
 ORDER = ("experiment", "map", "team", "team_size", "reward_fn", "learning_rate", "exploration_rate",
@@ -84,11 +85,17 @@ class RunStore:
             os.fsync(f.fileno())
 
 
-def _single_threaded_run(task: Task) -> list[dict]:
-    """Worker entry: one numba thread per worker process (the pool gives the parallelism)."""
+def _single_threaded_run(task: Task, choice: tuple | None = None) -> list[dict]:
+    """Worker entry: one numba thread per worker process (the pool gives the parallelism);
+    `choice`, the open choice in force in the parent (experiments.choices), is made here too."""
+    import contextlib
+
     import numba
+
+    from . import choices
     numba.set_num_threads(1)
-    return run_task(task)
+    with choices.using(*choice) if choice else contextlib.nullcontext():
+        return run_task(task)
 
 
 _ENGINE_READY = False
@@ -154,7 +161,7 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
             # one worker compiles first; the others then load its cache when they share
             # NUMBA_CACHE_DIR (README: Dask), instead of every worker compiling at once
             client.submit(_warm_worker, pure=False).result()
-            futures = {client.submit(_single_threaded_run, t, pure=False): t for t in todo}
+            futures = {client.submit(_single_threaded_run, t, choices.active(), pure=False): t for t in todo}
             for fut in as_completed(futures):
                 store.add(futures[fut], fut.result())
                 if progress:
@@ -171,7 +178,7 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
     own = pool is None
     pool = pool or local_pool(workers)
     try:
-        futures = {pool.submit(_single_threaded_run, t): t for t in todo}
+        futures = {pool.submit(_single_threaded_run, t, choices.active()): t for t in todo}
         for fut in cf.as_completed(futures):
             store.add(futures[fut], fut.result())
             if progress:

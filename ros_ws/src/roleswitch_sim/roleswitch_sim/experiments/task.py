@@ -115,7 +115,9 @@ class Task:
 
     def robot_params(self) -> RobotParams:
         from ..world.maps import load_map
-        p = load_map(self.map).robot_params()     # the map's robot (the lab's: no markers, mine pole seen across)
+        from . import choices
+        spec = choices.spec_of(load_map(self.map))
+        p = choices.params_of(spec, spec.robot_params())   # the map's robot (the lab's: no markers, mine pole seen across)
         if self.learning:
             p = with_reward_fn(p, self.reward_fn or "R4")
             kw = {k: v for k, v in (("learning_rate", self.learning_rate),
@@ -199,9 +201,10 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
     from ..world.maps import load_map
     from ..world.run import run_to_end
     from ..world.state import Worlds
+    from . import choices
 
     t0 = time.perf_counter()
-    spec = load_map(task.map)
+    spec = choices.spec_of(load_map(task.map))       # as the open choice in force makes it (ours: as it is)
     worlds = Worlds(spec, task.make_team(), task.trials, seed=task.stream_seed(),
                     params=task.robot_params(), max_iterations=task.max_iterations,
                     world_ids=range(task.first_world, task.first_world + task.trials), **sensor_config(task.sensor))

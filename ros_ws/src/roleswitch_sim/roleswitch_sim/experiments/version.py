@@ -41,7 +41,8 @@ def source_hash() -> str:
     from roleswitch_robot.core import jit as core_jit
     pkg = Path(__file__).resolve().parents[1]
     return hashlib.sha256((core_jit.source_hash(Path(core_jit.__file__).parent, pkg / "world",
-                                                pkg / "experiments" / "task.py", __file__)
+                                                pkg / "experiments" / "task.py", pkg / "experiments" / "choices.py",
+                                                __file__)
                            + core_jit.source_hash(pkg / "maps", pattern="*.yaml")).encode()).hexdigest()[:16]
 
 
@@ -89,7 +90,8 @@ def engine_version(map_name: str) -> str:
     file), from the cache when this source was probed before on this machine."""
     if _probing:
         return "probe"
-    key = f"{source_hash()}|{_map_key(map_name)}"
+    from . import choices
+    key = f"{source_hash()}|{_map_key(map_name)}" + ("" if choices.active() is None else f"|{choices.label()}")
     if key in _memo:
         return _memo[key]
     path = _cache_file()
