@@ -25,6 +25,7 @@ setup(
             "robot_params = roleswitch_sim.nodes.robot_params:main",
             "transfer = roleswitch_sim.experiments.transfer:main",
             "graph_learning = roleswitch_sim.experiments.graph_learning:main",
+            "sensitivity = roleswitch_sim.experiments.sensitivity:main",
             "twin = roleswitch_sim.experiments.twin:main",
             "recorder = roleswitch_sim.nodes.recorder:main",
             "operator = roleswitch_sim.nodes.operator:main",

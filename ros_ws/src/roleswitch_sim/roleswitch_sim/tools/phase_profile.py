@@ -72,14 +72,9 @@ def _decide(R, R0, P, Q, V, params, S, reps) -> int:
 
 @njit_once
 def _physics(R, M, K, Wb, H, E, S, obstacles, wp, near, near_at, saved, reps) -> int:
-    """The scenario rules but termination, in apply_rules' order."""
+    """The scenario rules but termination (rules.scenario_rules: the engine's own order)."""
     for _ in range(reps):
-        rules.motion_and_collisions(R, wp, obstacles, near, near_at)
-        rules.electromagnets(R, M, wp, Wb, E)
-        rules.markers(R, K, wp, Wb, E)
-        rules.enemy(R, M, wp, Wb, E, S)
-        rules.hazards(R, M, H, wp, Wb, E)
-        rules.repairs(R, H, wp, Wb, E, S)
+        rules.scenario_rules(R, M, K, Wb, H, S, obstacles, wp, E, near, near_at)
         _restore(R, M, K, Wb, H, saved)
     return 0
 

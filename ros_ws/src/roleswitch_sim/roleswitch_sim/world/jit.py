@@ -8,7 +8,8 @@ from pathlib import Path
 from roleswitch_robot.core.jit import njit, njit_once, set_cache_scope
 
 _HERE = Path(__file__).resolve().parent
-COMPILED = tuple(_HERE / f for f in ("jit.py", "layout.py", "geometry.py", "sensing.py", "rules.py", "driver.py"))
+COMPILED = tuple(_HERE / f for f in ("jit.py", "layout.py", "geometry.py", "sensing.py", "casualties.py", "enemy.py",
+                                        "rules.py", "driver.py"))
 set_cache_scope(*COMPILED)
 
 __all__ = ["COMPILED", "njit", "njit_once", "set_cache_scope"]

@@ -13,7 +13,8 @@ after the robots chose their commands:
     repairs                a MECHANIC's contact repairs a dead robot
     termination            count the iteration; cleared, all dead or the cap
 
-`apply_rules` runs them for one world; `world_rules` does so with fresh near tables (the
+The enemy's rules live in enemy.py, a robot's death in casualties.py. `scenario_rules`
+runs them but termination, `apply_rules` all of them for one world; `world_rules` does so with fresh near tables (the
 world_sim node's call). Every rule touches only its world's arrays and draws only from
 the world's random stream (stream 0), so a world's run never depends on its batch.
 """
@@ -45,28 +46,22 @@ from roleswitch_robot.core.layout import (
     R_X,
     R_Y,
 )
-from roleswitch_robot.core.roles import MECHANIC, SOLDIER
-from roleswitch_robot.core.status import ALIVE, KILLED, STUCK
+from roleswitch_robot.core.roles import MECHANIC
+from roleswitch_robot.core.status import ALIVE, STUCK
 
+from .casualties import die, drop_mine
+from .enemy import enemy
 from .geometry import near_reach, near_table, new_near_tables, wrap_angle
 from .jit import njit
 from .layout import (
     END_ALL_DEAD,
     END_CAP,
     END_CLEARED,
-    ENEMY_HUNT,
-    ENEMY_RETREAT,
-    ENEMY_WAIT,
-    EV_DELIVERED,
-    EV_DROPPED,
     EV_FIXED,
-    EV_INTERCEPTED,
-    EV_KILLED,
     EV_MARKER_PLACED,
     EV_MARKER_REMOVED,
     EV_PICKED,
     EV_REPAIRED,
-    EV_STUCK,
     ID_MARKER0,
     K_ACTIVE,
     K_X,
@@ -80,21 +75,9 @@ from .layout import (
     MINE_GROUND,
     W_CLEARED,
     W_DEAD_POLE,
-    W_DEATHS,
-    W_DELIVERED,
     W_DONE,
-    W_EN_MODE,
-    W_EN_TARGET,
-    W_EN_TIMER,
-    W_EN_TX,
-    W_EN_TY,
-    W_EN_X,
-    W_EN_Y,
     W_END,
-    W_INTERCEPTS,
     W_ITER,
-    W_KILLS,
-    W_LAST_DELIVERY,
     W_MARKERS_PLACED,
     W_MARKERS_REMOVED,
     W_PICKED,
@@ -103,20 +86,12 @@ from .layout import (
     W_REPAIRS,
     W_RESULT,
     W_STUCK,
-    WP_BASE_R,
-    WP_BASE_X,
-    WP_BASE_Y,
     WP_DEAD_SCORE,
     WP_DT,
-    WP_EN_SPEED,
-    WP_EN_TELEOP,
-    WP_EN_WAIT,
     WP_FIX_RADIUS,
     WP_GRAB,
     WP_HAZARD_MAX,
     WP_HEIGHT,
-    WP_INTERCEPT,
-    WP_KILL,
     WP_MARKER_MERGE,
     WP_MARKER_REACH,
     WP_MAX_ITER,
@@ -125,22 +100,6 @@ from .layout import (
     WP_ROBOT_RADIUS,
     WP_WIDTH,
 )
-
-
-@njit
-def random_edge_point(states: np.ndarray, k: int, wp: np.ndarray) -> tuple[float, float]:
-    """A point on the arena's edge, uniform along the perimeter."""
-    w, h = wp[WP_WIDTH], wp[WP_HEIGHT]
-    t = _rng.uniform(states, k) * 2.0 * (w + h)
-    if t < w:
-        return t, 0.0
-    t -= w
-    if t < h:
-        return w, t
-    t -= h
-    if t < w:
-        return w - t, h
-    return 0.0, h - (t - w)
 
 
 @njit
@@ -154,39 +113,6 @@ def hazard_stream(i: int, n_robots: int) -> int:
 def hazard_delay(states: np.ndarray, k: int, wp: np.ndarray) -> float:
     """Iterations until a robot's next terrain hazard: uniform on [1, max_interval]."""
     return 1.0 + float(_rng.randint(states, k, int(wp[WP_HAZARD_MAX])))
-
-
-@njit
-def drop_mine(i, R, M, wp, Wb, E) -> bool:
-    """Robot i lets go of its mine at its position; True when that is in the base."""
-    R[i, R_HOLDING] = 0.0
-    for m in range(M.shape[0]):
-        if M[m, M_STATE] == MINE_CARRIED and M[m, M_CARRIER] == i:
-            M[m, M_X] = R[i, R_X]
-            M[m, M_Y] = R[i, R_Y]
-            M[m, M_CARRIER] = -1.0
-            bx, by = R[i, R_X] - wp[WP_BASE_X], R[i, R_Y] - wp[WP_BASE_Y]
-            if bx * bx + by * by <= wp[WP_BASE_R] * wp[WP_BASE_R]:
-                M[m, M_STATE] = MINE_DELIVERED
-                Wb[W_DELIVERED] += 1.0
-                Wb[W_LAST_DELIVERY] = Wb[W_ITER] + 1.0     # this iteration's number (termination counts it)
-                E[i, EV_DELIVERED] += 1.0
-                return True
-            M[m, M_STATE] = MINE_GROUND
-            E[i, EV_DROPPED] += 1.0
-            return False
-    return False
-
-
-@njit
-def die(i, status, R, M, wp, Wb, E) -> None:
-    R[i, R_STATUS] = status
-    R[i, R_V] = 0.0
-    R[i, R_W] = 0.0
-    if R[i, R_HOLDING] > 0.0:
-        drop_mine(i, R, M, wp, Wb, E)   # a dead carrier leaves its mine on the ground
-    Wb[W_DEATHS] += 1.0
-    E[i, EV_KILLED if status == KILLED else EV_STUCK] += 1.0
 
 
 @njit
@@ -305,98 +231,6 @@ def markers(R, K, wp, Wb, E) -> None:
 
 
 @njit
-def relocate_enemy(Wb, wp, states) -> None:
-    ex, ey = random_edge_point(states, 0, wp)
-    Wb[W_EN_X], Wb[W_EN_Y] = ex, ey
-    Wb[W_EN_MODE] = ENEMY_WAIT
-    Wb[W_EN_TIMER] = wp[WP_EN_WAIT]
-    Wb[W_EN_TARGET] = -1.0
-
-
-@njit
-def enemy(R, M, wp, Wb, E, states) -> None:
-    mode = Wb[W_EN_MODE]
-    step = wp[WP_EN_SPEED] * wp[WP_DT]
-    if wp[WP_EN_TELEOP] > 0.0:
-        teleop_enemy(R, M, wp, Wb, E, states)
-        return
-    if mode == ENEMY_WAIT:
-        Wb[W_EN_TIMER] -= 1.0
-        if Wb[W_EN_TIMER] <= 0.0:
-            Wb[W_EN_MODE] = ENEMY_HUNT
-        return
-    # a soldier close enough intercepts it: the environment removes and relocates it
-    ic2 = wp[WP_INTERCEPT] * wp[WP_INTERCEPT]
-    for i in range(R.shape[0]):
-        if R[i, R_STATUS] == ALIVE and R[i, R_ROLE] == SOLDIER:
-            dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
-            if dx * dx + dy * dy <= ic2:
-                Wb[W_INTERCEPTS] += 1.0
-                E[i, EV_INTERCEPTED] += 1.0
-                relocate_enemy(Wb, wp, states)
-                return
-    if mode == ENEMY_HUNT:
-        best, best_d2 = -1, np.inf
-        for i in range(R.shape[0]):
-            if R[i, R_STATUS] == ALIVE:
-                dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
-                if dx * dx + dy * dy < best_d2:
-                    best, best_d2 = i, dx * dx + dy * dy
-        Wb[W_EN_TARGET] = best
-        if best < 0:
-            return
-        tx, ty = R[best, R_X], R[best, R_Y]
-    else:
-        tx, ty = Wb[W_EN_TX], Wb[W_EN_TY]
-    dx, dy = tx - Wb[W_EN_X], ty - Wb[W_EN_Y]
-    d = math.sqrt(dx * dx + dy * dy)
-    if d <= step:
-        Wb[W_EN_X], Wb[W_EN_Y] = tx, ty
-        d = 0.0
-    else:
-        Wb[W_EN_X] += step * dx / d
-        Wb[W_EN_Y] += step * dy / d
-        d -= step
-    if mode == ENEMY_HUNT:
-        if d <= wp[WP_KILL]:
-            die(best, KILLED, R, M, wp, Wb, E)
-            Wb[W_KILLS] += 1.0
-            Wb[W_EN_MODE] = ENEMY_RETREAT
-            Wb[W_EN_TX], Wb[W_EN_TY] = random_edge_point(states, 0, wp)
-    elif d <= 0.0:
-        Wb[W_EN_MODE] = ENEMY_WAIT
-        Wb[W_EN_TIMER] = wp[WP_EN_WAIT]
-
-
-@njit
-def teleop_enemy(R, M, wp, Wb, E, states) -> None:
-    """A human drives the enemy (its pose is written from /enemy/cmd_vel) and shows or hides
-    it (Worlds.set_enemy_shown): hidden (ENEMY_WAIT) it is unseen and harmless, and stays
-    hidden until shown, with no timer. Shown, a soldier close enough intercepts it and the
-    world takes it out of the arena where it stands (the paper's operator "removes the
-    enemy after an intercept"; showing it again is the operator's key); a robot it touches
-    is killed, and it stays where it is."""
-    if Wb[W_EN_MODE] == ENEMY_WAIT:
-        return
-    ic2 = wp[WP_INTERCEPT] * wp[WP_INTERCEPT]
-    k2 = wp[WP_KILL] * wp[WP_KILL]
-    for i in range(R.shape[0]):
-        if R[i, R_STATUS] != ALIVE:
-            continue
-        dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
-        d2 = dx * dx + dy * dy
-        if R[i, R_ROLE] == SOLDIER and d2 <= ic2:
-            Wb[W_INTERCEPTS] += 1.0
-            E[i, EV_INTERCEPTED] += 1.0
-            Wb[W_EN_MODE] = ENEMY_WAIT
-            Wb[W_EN_TARGET] = -1.0
-            return
-        if d2 <= k2:
-            die(i, KILLED, R, M, wp, Wb, E)
-            Wb[W_KILLS] += 1.0
-
-
-@njit
 def hazards(R, M, H, wp, Wb, E) -> None:
     """Terrain hazards (PAPER §2): a live robot whose hazard time H[i] has come gets stuck."""
     it = Wb[W_ITER]
@@ -464,17 +298,24 @@ def termination(R, M, wp, Wb) -> None:
 
 
 @njit
-def apply_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at) -> None:
-    """The world's half of an iteration, after the robots chose their commands (R_V, R_W,
-    R_MAGNET, R_MARKER_*), rule by rule; E gets the iteration's events. (near, near_at)
-    are the robots' near-obstacle tables (geometry.new_near_tables), kept between calls."""
-    E[:] = 0.0
+def scenario_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at) -> None:
+    """The scenario rules in their order, all but termination (tools.phase_profile times
+    exactly this)."""
     motion_and_collisions(R, wp, obstacles, near, near_at)
     electromagnets(R, M, wp, Wb, E)
     markers(R, K, wp, Wb, E)
     enemy(R, M, wp, Wb, E, states)
     hazards(R, M, H, wp, Wb, E)
     repairs(R, H, wp, Wb, E, states)
+
+
+@njit
+def apply_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at) -> None:
+    """The world's half of an iteration, after the robots chose their commands (R_V, R_W,
+    R_MAGNET, R_MARKER_*), rule by rule; E gets the iteration's events. (near, near_at)
+    are the robots' near-obstacle tables (geometry.new_near_tables), kept between calls."""
+    E[:] = 0.0
+    scenario_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at)
     termination(R, M, wp, Wb)
 
 
