@@ -26,6 +26,7 @@ setup(
             "transfer = roleswitch_sim.experiments.transfer:main",
             "graph_learning = roleswitch_sim.experiments.graph_learning:main",
             "sensitivity = roleswitch_sim.experiments.sensitivity:main",
+            "second_stage = roleswitch_sim.experiments.second_stage:main",
             "twin = roleswitch_sim.experiments.twin:main",
             "recorder = roleswitch_sim.nodes.recorder:main",
             "operator = roleswitch_sim.nodes.operator:main",
