@@ -346,3 +346,42 @@ def test_the_committed_results_are_of_todays_engine():
             if r["engine_version"] != engine_version(m):
                 stale.setdefault(f"{f.relative_to(ROOT)} {m}", r["engine_version"])
     assert not stale, stale
+
+
+# stages of the protocol, in order; a module may import its own stage's and earlier ones
+EXPERIMENT_STAGES = (("helpers", {"stats", "row", "choices"}),
+                     ("run", {"task", "version", "grid", "runner", "migrate"}),
+                     ("select", {"cells", "select", "policies"}),
+                     ("claims", {"claims"}),
+                     ("report", {"report", "plots"}))
+
+
+def _experiment_imports(path) -> set[str]:
+    import ast
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            if node.module:
+                out.add(node.module.split(".")[0])
+            else:
+                out |= {a.name for a in node.names}
+    return out
+
+
+def test_the_experiments_flow_one_way():
+    """Issue 22 item 3: run (grid -> tasks -> rows) -> select -> claims -> report; no module
+    of an earlier stage imports a later one (entry points such as cli may import all)."""
+    folder = ROOT / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "experiments"
+    stage_of = {m: k for k, (_, mods) in enumerate(EXPERIMENT_STAGES) for m in mods}
+    backwards = []
+    for name, k in stage_of.items():
+        for dep in _experiment_imports(folder / f"{name}.py"):
+            if stage_of.get(dep, len(EXPERIMENT_STAGES)) > k:
+                backwards.append(f"{name} ({EXPERIMENT_STAGES[k][0]}) imports {dep}")
+    assert not backwards, backwards
+
+
+def test_a_row_has_the_fields_of_row_in_their_order():
+    from roleswitch_sim.experiments.row import ROW_FIELDS
+    rows = run_task(Task("teams", "map3", "qlearn", 2, 1, 1, training_trials=1, max_iterations=300))
+    assert [list(r) for r in rows] == [list(ROW_FIELDS), list(ROW_FIELDS) + ["policy", "visited"]]

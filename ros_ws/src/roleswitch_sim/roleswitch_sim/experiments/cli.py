@@ -25,7 +25,7 @@ from pathlib import Path
 from roleswitch_robot.files import atomic_path
 
 from ..world.maps import MapError, load_map
-from . import claims, grid, report
+from . import claims, grid, plots, report, select
 from .runner import RunStore, ensure_engine, execute, local_pool, task_hash
 from .task import SENSORS
 
@@ -190,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
         if not (out / "runs.jsonl").exists():
             raise SystemExit(f"experiments report: no {out / 'runs.jsonl'}; run an experiment first")
         best = json.loads((out / "tune_best.json").read_text()) if (out / "tune_best.json").exists() else None
-        text = claims.results_markdown(RunStore(out).rows, _cells(best))
+        text = report.results_markdown(RunStore(out).rows, _cells(best))
         if a.write_doc:
             write_results(Path(a.write_doc), text)
             print(f"experiments report: results written into {a.write_doc}")
@@ -253,24 +253,24 @@ def _cells(best: dict | None) -> dict | None:
 def tune(plan: grid.Plan, store: RunStore, a, pool, planned: set[str]) -> dict[str, grid.Cell]:
     """Staged tuning: stage 1 over every cell on a few tuning worlds; the best
     STAGE2_CELLS of each map (quick: 1) and the paper's cell on more; stage 2's best two
-    (the finalists) on more again; the best of stage 3 (claims.tuning_verdicts says
+    (the finalists) on more again; the best of stage 3 (select.finalists_verdict says
     whether it separates from the runner-up)."""
     s1 = grid.tune_tasks(plan, 1)
     _run(s1, store, a, "tune stage 1 (Table 2)", pool)
     planned |= {task_hash(t) for t in s1}
     rows = _rows(store, planned)
     k = 1 if plan.quick else grid.STAGE2_CELLS
-    top = {m: [c for c, _, _ in claims.tune_scores(rows, m, "stage1")[:k]] for m in plan.maps}
+    top = {m: [c for c, _, _ in select.tune_scores(rows, m, "stage1")[:k]] for m in plan.maps}
     s2 = grid.tune_tasks(plan, 2, top)
     _run(s2, store, a, "tune stage 2", pool)
     planned |= {task_hash(t) for t in s2}
     rows = _rows(store, planned)
-    finalists = {m: [c for c, _, _ in claims.tune_scores(rows, m, "stage2")[:grid.STAGE3_CELLS]] for m in plan.maps}
+    finalists = {m: [c for c, _, _ in select.tune_scores(rows, m, "stage2")[:grid.STAGE3_CELLS]] for m in plan.maps}
     s3 = grid.tune_tasks(plan, 3, finalists)
     _run(s3, store, a, "tune stage 3 (the finalists)", pool)
     planned |= {task_hash(t) for t in s3}
     rows = _rows(store, planned)
-    return {m: claims.tune_scores(rows, m, "stage3")[0][0] for m in plan.maps}
+    return {m: select.tune_scores(rows, m, "stage3")[0][0] for m in plan.maps}
 
 
 def write_results(doc: Path, text: str) -> None:
@@ -294,7 +294,7 @@ def finish(store: RunStore, out: Path, policy_text: str = "", planned: set[str] 
     rows = store.rows if planned is None else _rows(store, planned)
     report.write_summary(report.summarise(rows), out / "summary.csv")
     lines = [f"summary: {out / 'summary.csv'} ({len(rows)} runs)"]
-    lines += [f"plot: {p}" for p in claims.plots(rows, out)]
+    lines += [f"plot: {p}" for p in plots.plots(rows, out)]
     for v in claims.judge(rows):
         lines.append(f"{v['claim']} {v['verdict']}: {v['text']} — {v['evidence']}")
     if policy_text:

@@ -11,6 +11,9 @@ from roleswitch_robot.core.policy import PolicyError, load_policy, save_policy
 from roleswitch_robot.core.roles import ROLES
 from roleswitch_robot.core.states import COMMON_STATES, FEASIBLE_STATES
 
+from . import cells
+from .stats import wilson
+
 # docs/PAPER.md §6: share of states in which each role is chosen (robot 1 all / common, robot 2 all / common) [%]
 PAPER_SHARES = {
     "FORAGER": (18.5, 25.0, 51.9, 66.7),
@@ -48,13 +51,11 @@ def visited_shares(policy: str, visited: str) -> dict[str, float]:
 
 def choose_pair(rows: Sequence[dict], all_rows: Sequence[dict]) -> tuple[int, dict]:
     """The training to ship from a policy task's rows: among the trainings whose greedy run
-    specialises (claims.is_specialised) and clears, the one with the most visited states,
+    specialises (cells.is_specialised) and clears, the one with the most visited states,
     then the fewest greedy iterations (none such: the same order over all trainings, the
     cleared first). Returns its world index in the batch and the evidence for its provenance."""
-    from . import claims
-    from .stats import wilson
     greedy = [r for r in rows if r.get("mode") == "greedy"]
-    spec = [r for r in greedy if claims.is_specialised(r["role_shares"])]
+    spec = [r for r in greedy if cells.is_specialised(r["role_shares"])]
     pool = [r for r in spec if r["cleared"]] or greedy
     best = min(pool, key=lambda r: (not r["cleared"], -sum(v.count("1") for v in r["visited"]), r["iterations"],
                                     r["trial"]))
@@ -62,8 +63,8 @@ def choose_pair(rows: Sequence[dict], all_rows: Sequence[dict]) -> tuple[int, di
     lo, hi = wilson(k, n)
     base = [r for r in all_rows if r["experiment"] == "policy" and r["map"] == best["map"]
             and r.get("tag") == "random_tables" and r.get("mode") == "greedy"]
-    kb = sum(claims.is_specialised(r["role_shares"]) for r in base)
-    ev = {"specialised": bool(claims.is_specialised(best["role_shares"])),
+    kb = sum(cells.is_specialised(r["role_shares"]) for r in base)
+    ev = {"specialised": bool(cells.is_specialised(best["role_shares"])),
           "trainings": n, "trainings_specialised": k, "specialised_wilson95": [round(lo, 3), round(hi, 3)]}
     if base:
         blo, bhi = wilson(kb, len(base))

@@ -17,11 +17,10 @@ from pathlib import Path
 from roleswitch_robot.files import atomic_path
 
 from . import choices
+from .row import CELL
 from .task import Task, run_task
 
-ORDER = ("experiment", "map", "team", "team_size", "reward_fn", "learning_rate", "exploration_rate",
-         "exploration_decay", "learning_rate_decay", "enemy_speed", "enemy_seen_range", "tag", "training_trials",
-         "seed", "world", "mode")
+ORDER = CELL + ("training_trials", "seed", "world", "mode")     # the canonical order of runs.jsonl
 
 
 def task_hash(task: Task) -> str:
@@ -92,7 +91,6 @@ def _single_threaded_run(task: Task, choice: tuple | None = None) -> list[dict]:
 
     import numba
 
-    from . import choices
     numba.set_num_threads(1)
     with choices.using(*choice) if choice else contextlib.nullcontext():
         return run_task(task)

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import claims, grid
+from . import cells, claims, grid
 from .report import publish
 from .runner import RunStore, execute
 
@@ -45,11 +45,11 @@ def power(rows: list[dict]) -> list[dict]:
     the worlds that would decide it."""
     out = []
     for claim, m, a, b, level, threshold in HINGES:
-        x, y = claims.paired(claims._teams_cell(rows, m, a), claims._teams_cell(rows, m, b))
+        x, y = cells.paired(cells.teams_cell(rows, m, a), cells.teams_cell(rows, m, b))
         if len(x) < 2:
             continue
         d = np.log(np.asarray(x, float)) - np.log(np.asarray(y, float))
-        r = claims.ratio(claims._teams_cell(rows, m, a), claims._teams_cell(rows, m, b), level=level)
+        r = cells.ratio(cells.teams_cell(rows, m, a), cells.teams_cell(rows, m, b), level=level)
         delta = float(d.mean()) - math.log(threshold)
         sd = float(d.std(ddof=1))
         need = math.inf if delta == 0 else ((Z[level] + Z_POWER) * sd / abs(delta)) ** 2
@@ -85,13 +85,13 @@ def report(rows: list[dict], stage2: list[dict]) -> tuple[str, dict]:
              "| claim | comparison | stage 1 (30 worlds) | worlds to decide | stage 2 | decides |",
              "|---|---|---|---|---|---|"]
     for h in hinges:
-        r2 = claims.ratio(claims._teams_cell(stage2, h["map"], h["a"]), claims._teams_cell(stage2, h["map"], h["b"]),
+        r2 = cells.ratio(cells.teams_cell(stage2, h["map"], h["a"]), cells.teams_cell(stage2, h["map"], h["b"]),
                           level=h["level"])
         dec = r2 is not None and (r2[1] > h["threshold"] or r2[2] < h["threshold"])
         h["stage2"] = r2
         lines.append(f"| {h['claim']} | {h['map']} {claims.LABEL.get(h['a'], h['a'])} / "
                      f"{claims.LABEL.get(h['b'], h['b'])} vs {h['threshold']:g} ({100 * h['level']:.0f} %) | "
-                     f"{claims._fmt_ratio(h['ratio'])} | {h['worlds_needed']} | {claims._fmt_ratio(r2)} | "
+                     f"{cells.fmt_ratio(h['ratio'])} | {h['worlds_needed']} | {cells.fmt_ratio(r2)} | "
                      f"{'yes' if dec else 'no'} |")
     first = {v["claim"]: v for v in claims.judge(rows)}
     swapped = [r for r in rows if not (r["experiment"] == "teams" and r["map"] == "map4")] + stage2
@@ -125,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
     n = plan_worlds(hinges)
     if a.command == "power":
         for h in hinges:
-            print(f"{h['claim']} {h['map']} {h['a']} / {h['b']} vs {h['threshold']:g}: {claims._fmt_ratio(h['ratio'])} "
+            print(f"{h['claim']} {h['map']} {h['a']} / {h['b']} vs {h['threshold']:g}: {cells.fmt_ratio(h['ratio'])} "
                   f"({'decided' if h['decided'] else 'undecided'}), sd of log ratio {h['sd_log']}, "
                   f"worlds to decide {h['worlds_needed']}")
         print(f"second stage: {n} worlds")

@@ -33,6 +33,8 @@ from typing import Any
 from roleswitch_robot.core.params import RobotParams, with_reward_fn
 from roleswitch_robot.core.teams import Team, fixed_team, homogeneous_team, qlearn_team
 
+from .row import Row
+
 TEAM_NAMES = ("het_3_1_2", "het_2_2_2", "homogeneous", "qlearn", "qlearn_tuned")
 LEARNING_TEAMS = ("qlearn", "qlearn_tuned")
 EVALUATION_EPISODE = 0          # the episode every team is evaluated on (training uses 1..T)
@@ -148,7 +150,7 @@ def fsa_shares(worlds, b: int) -> list[dict[str, float]]:
 
 
 def _row(task: Task, worlds, b: int, spec, training: int, mode: str | None, curve: list[int] | None,
-         wall: float) -> dict:
+         wall: float) -> Row:
     c = worlds.counters(b)
     learning = task.learning
     return {
