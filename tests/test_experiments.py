@@ -257,13 +257,12 @@ def test_pool_workers_end_when_experiments_is_killed(tmp_path):
 
 
 def test_resuming_after_an_engine_change_reruns_instead_of_mixing(tmp_path, monkeypatch):
-    from roleswitch_sim.experiments import task as task_mod
     from roleswitch_sim.experiments import version
     t = Task("teams", "map3", "homogeneous", 2, 1, 2, max_iterations=300)
     store = RunStore(tmp_path)
     rows = run_task(t)
-    assert rows[0]["engine_version"] == task_mod.engine_version("map3") and len(rows[0]["engine_version"]) == 12
     store.add(t, rows)
+    assert store.rows[0]["engine_version"] == version.engine_version("map3") and len(store.rows[0]["engine_version"]) == 12
     assert RunStore(tmp_path).done(t)
     seed = t.stream_seed()
     monkeypatch.setattr(version, "_memo", {})
@@ -304,7 +303,7 @@ def test_migrate_relabels_only_rows_it_can_rebuild_on_maps_whose_behaviour_did_n
     import hashlib
 
     from roleswitch_sim.experiments import migrate
-    from roleswitch_sim.experiments.task import engine_version
+    from roleswitch_sim.experiments.version import engine_version
     t = Task("teams", "map3", "homogeneous", 2, 1, 2, max_iterations=300)
     rows = run_task(t)
     old = "0123456789ab"
@@ -333,18 +332,29 @@ def _stored_under(rows, task) -> bool:
 
 def test_the_committed_results_are_of_todays_engine():
     """Every row in docs/results carries the behaviour version of today's engine on its map
-    (experiments.version): a change that moves the engine's behaviour fails here until the
-    results it moves are regenerated (or, if it moved nothing, this passes untouched)."""
-    from roleswitch_sim.experiments.task import engine_version
+    (experiments.version), under the open choice its folder names (sensitivity/NAME=VALUE):
+    a change that moves the engine's behaviour fails here until the results it moves are
+    regenerated (or, if it moved nothing, this passes untouched)."""
+    import contextlib
+
+    from roleswitch_sim.experiments import choices
+    from roleswitch_sim.experiments.version import engine_version
+
+    def choice_of(folder: str):
+        name, _, text = folder.partition("=")
+        c = choices.CHOICES.get(name)
+        return next(((name, v) for v, _ in (c.alternatives if c else ()) if str(v) == text), None)
     stale = {}
     for f in sorted((ROOT / "docs" / "results").rglob("runs.jsonl")):
         if "next" in f.parts:          # a regeneration under way, of another engine
             continue
-        for line in f.read_text().splitlines():
-            r = json.loads(line)
-            m = r.get("map", "lab")
-            if r["engine_version"] != engine_version(m):
-                stale.setdefault(f"{f.relative_to(ROOT)} {m}", r["engine_version"])
+        alt = choice_of(f.parent.name)
+        with choices.using(*alt) if alt else contextlib.nullcontext():
+            for line in f.read_text().splitlines():
+                r = json.loads(line)
+                m = r.get("map", "lab")
+                if r["engine_version"] != engine_version(m):
+                    stale.setdefault(f"{f.relative_to(ROOT)} {m}", r["engine_version"])
     assert not stale, stale
 
 

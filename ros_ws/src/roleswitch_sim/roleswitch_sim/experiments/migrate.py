@@ -19,8 +19,8 @@ from pathlib import Path
 from roleswitch_robot.files import atomic_path
 
 from .runner import task_hash
-from .task import SENSORS, Task, engine_version
-from .version import probe_tree
+from .task import SENSORS, Task
+from .version import engine_version, probe_tree
 
 _CAPS = (1_000_000, 300_000, 100_000, 50_000, 20_000, 10_000)   # max_iterations a row does not record
 

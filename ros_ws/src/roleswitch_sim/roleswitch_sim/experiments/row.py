@@ -46,7 +46,7 @@ class Row(TypedDict):
     fsa_shares: list[dict[str, float]] | None     # capped runs only
     role_shares: list[list[float]] | None         # teams of 1-2 robots only
     training_curve: list[int] | None
-    engine_version: str
+    engine_version: str | None           # set when stored (runner.RunStore.add): the engine's behaviour version
     wall_s: float
     policy: NotRequired[list[str]]       # greedy rows of 2-robot teams: the learned tables
     visited: NotRequired[list[str]]

@@ -19,13 +19,17 @@ from roleswitch_robot.files import atomic_path
 from . import choices
 from .row import CELL
 from .task import Task, run_task
+from .version import engine_version
 
 ORDER = CELL + ("training_trials", "seed", "world", "mode")     # the canonical order of runs.jsonl
 
 
 def task_hash(task: Task) -> str:
-    """The resume key of runs.jsonl rows: the task and the engine's version."""
-    return hashlib.sha256(task.resume_key().encode()).hexdigest()[:16]
+    """The resume key of runs.jsonl rows: the task and the engine's behaviour version on
+    its map (experiments.version), so a run of an engine that behaves otherwise is not
+    taken as done (the random streams come from task.key() alone: the same seed still
+    means the same worlds)."""
+    return hashlib.sha256((task.key() + "|" + engine_version(task.map)).encode()).hexdigest()[:16]
 
 
 def _sort_key(row: dict) -> tuple:
@@ -60,8 +64,8 @@ class RunStore:
         return [r for r in self.rows if r.get("task") == h]
 
     def add(self, task: Task, rows: Sequence[dict]) -> None:
-        h = task_hash(task)
-        rows = [dict(r, task=h) for r in rows]
+        h, version = task_hash(task), engine_version(task.map)
+        rows = [dict(r, engine_version=version, task=h) for r in rows]     # which engine, which task
         with open(self.path, "a") as f:
             f.write("".join(json.dumps(r) + "\n" for r in rows))
             f.flush()

@@ -94,12 +94,6 @@ class Task:
         """A stable identity: same configuration, same key (and the same random streams)."""
         return json.dumps(dataclasses.asdict(self), sort_keys=True)
 
-    def resume_key(self) -> str:
-        """key() and the engine's version: a run of older code is not taken as done.
-        (The random streams come from key() alone, so the same seed still means the same
-        worlds.)"""
-        return self.key() + "|" + engine_version(self.map)
-
     def stream_seed(self) -> int:
         """The worlds' seed: the global seed and the map only (paired worlds across tasks)."""
         key = json.dumps({"seed": self.seed, "map": self.map}, sort_keys=True)
@@ -128,14 +122,6 @@ class Task:
                                     ("learning_rate_decay", self.learning_rate_decay)) if v is not None}
             p = p.replace(**kw)
         return p
-
-
-def engine_version(map_name: str) -> str:
-    """The engine's behaviour version on a map (experiments.version): it goes into every
-    run row and into the resume key, so resuming after an engine change reruns what the
-    change moved instead of mixing."""
-    from .version import engine_version as behaviour_version
-    return behaviour_version(map_name)
 
 
 def fsa_shares(worlds, b: int) -> list[dict[str, float]]:
@@ -171,7 +157,7 @@ def _row(task: Task, worlds, b: int, spec, training: int, mode: str | None, curv
         "fsa_shares": fsa_shares(worlds, b) if worlds.end_reason(b) == "cap" else None,
         "role_shares": role_shares(worlds, b) if task.team_size <= 2 else None,
         "training_curve": curve,
-        "engine_version": engine_version(task.map), "wall_s": round(wall / worlds.B, 4),
+        "engine_version": None, "wall_s": round(wall / worlds.B, 4),
     }
 
 

@@ -36,8 +36,8 @@ from ..vision import render as sim_vision
 from ..world.trace import Trace, first_divergence
 from .report import publish, replace_section
 from .stats import paired_difference, paired_ratio, wilson
-from .task import engine_version
 from .twin import load_trace, run_twin, twin_worlds
+from .version import engine_version
 
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])   # the checkout (scripts/)
 CONDITIONS = ("engine", "graph_geometric", "graph_camera", "graph_real_camera")
