@@ -109,10 +109,19 @@ def table(out: Path) -> tuple[str, dict]:
     return "\n".join(lines), {"alternatives": data, "flips": flips}
 
 
+def expected_rows(seed: int = 2003) -> int:
+    """How many rows a finished alternative holds (learning tasks: two per world)."""
+    return sum(t.trials * (2 if t.learning else 1) for t in tasks(plan(seed)))
+
+
 def _judged(path: Path) -> dict:
+    """The claims judged on an alternative's rows; {} until it has all of them (a run
+    under way is not judged on part of its worlds)."""
     if not (path / "runs.jsonl").exists():
         return {}
     rows = RunStore(path).rows
+    if len(rows) < expected_rows():
+        return {}
     return {v["claim"]: {"verdict": v["verdict"], "key": v.get("key", ""), "evidence": v["evidence"]}
             for v in claims.judge(rows) if v["claim"] in CLAIMS}
 
