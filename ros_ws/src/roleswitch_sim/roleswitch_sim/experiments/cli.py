@@ -25,7 +25,7 @@ from pathlib import Path
 from roleswitch_robot.files import atomic_path
 
 from ..world.maps import MapError, load_map
-from . import claims, grid, plots, report, select
+from . import choices, claims, grid, plots, report, select
 from .runner import RunStore, ensure_engine, execute, local_pool, task_hash
 from .task import SENSORS
 
@@ -79,6 +79,9 @@ def parser() -> argparse.ArgumentParser:
                     help=f"trials a Q-learning team trains before its evaluated run (default "
                          f"{FULL['training_trials']}, quick {QUICK['training_trials']})")
     ap.add_argument("--seed", type=int, default=2003)
+    ap.add_argument("--choice", default=None, metavar="NAME=VALUE",
+                    help="run under one of the open choices' written alternatives (experiments.choices, e.g. "
+                         "visited_map=arena: the searching-stall fix); its rows carry that engine's version")
     ap.add_argument("--sensor", choices=SENSORS, default="all_round",
                     help="policy: the robots' sensor in training (camera: the node graph's field of view and "
                          "sonars; default all_round, the paper's simulations)")
@@ -176,7 +179,21 @@ def _interrupt(signum, frame) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    a = parser().parse_args(argv)
+    ap = parser()
+    a = ap.parse_args(argv)
+    if a.choice is None:
+        return _main(a)
+    name, _, text = a.choice.partition("=")
+    c = choices.CHOICES.get(name)
+    value = next((v for v, _ in (c.alternatives if c else ()) if str(v) == text), None)
+    if value is None:
+        ap.error(f"--choice {a.choice!r}: expected NAME=VALUE, one of "
+                 + ", ".join(f"{k}={v}" for k, ch in choices.CHOICES.items() for v, _ in ch.alternatives))
+    with choices.using(name, value):
+        return _main(a)
+
+
+def _main(a) -> int:
     signal.signal(signal.SIGTERM, _interrupt)
     base = QUICK if a.quick else FULL
     worlds = a.worlds or base["worlds"]
