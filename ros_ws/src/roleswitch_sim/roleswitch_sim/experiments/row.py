@@ -6,12 +6,7 @@ three lists of fields that once lived in task, runner and report are this one.
 """
 from __future__ import annotations
 
-from typing import TypedDict
-
-try:                                    # Python >= 3.11
-    from typing import NotRequired
-except ImportError:                     # pragma: no cover
-    from typing_extensions import NotRequired
+from typing import NotRequired, TypedDict
 
 
 class Row(TypedDict):
