@@ -7,46 +7,49 @@ from __future__ import annotations
 
 import numpy as np
 
-R_X, R_Y, R_TH = 0, 1, 2                 # [m, m, rad] pose
-R_V, R_W = 3, 4                          # [m/s, rad/s] command issued this iteration
-R_STATUS = 5                             # 0 alive, 1 killed, 2 stuck (world's truth)
-R_ROLE = 6                               # FORAGER/SOLDIER/MECHANIC
-R_FSA = 7                                # role FSA state (fsa.py)
-R_HOLDING = 8                            # 1 while a mine is on the electromagnet (world's truth)
-R_MAGNET = 9                             # electromagnet command
-R_MARKER_CMD = 10                        # MARKER_NONE / MARKER_PLACE / MARKER_REMOVE (this iteration)
-R_MARKER_X, R_MARKER_Y = 11, 12          # [m] where to place
-R_MARKER_ID = 13                         # marker to remove (-1 = nearest)
-R_BASE_KNOWN, R_BASE_X, R_BASE_Y = 14, 15, 16   # last known base location
-R_WANDER_DIR, R_WANDER_T = 17, 18        # [rad odom] wander heading, iterations left
-R_ENEMY_T, R_ENEMY_X, R_ENEMY_Y = 19, 20, 21    # last enemy fix: iteration, position
-R_ENEMY_VX, R_ENEMY_VY = 22, 23          # [m/iteration] estimated enemy velocity
-R_CONTROLLER = 24                        # teams.py: FIXED, HANDCODED, QLEARN
-R_QL_PREV_S, R_QL_PREV_A = 25, 26        # last decision (-1 = none: restart)
-R_QL_TIMER = 27                          # iterations since the last decision
-R_QL_REWARD = 28                         # reward accumulated since the last decision
-R_QL_BITS = 29                           # trigger bits at the last consultation
-R_QL_ALPHA, R_QL_EPS = 30, 31            # this trial's learning / exploration rate
-R_QL_DECISIONS, R_QL_EXPLORED = 32, 33   # counters
-R_QL_REASON = 34                         # why the last decision: 0 start, 1 event, 2 triggers, 3 timeout
-R_EV_DELIVERED = 35                      # world: this robot dropped a mine at the base this iteration
-R_EV_FIXED = 36                          # world: this robot repaired a dead robot this iteration
-R_EV_REPAIRED = 37                       # world: this robot was repaired this iteration
-R_ITER = 38                              # iteration counter seen by the robot
-R_ROLE_T0, R_ROLE_T1, R_ROLE_T2 = 39, 40, 41    # iterations spent alive in each role
-R_DELIVERED, R_FIXES = 42, 43            # totals
-R_GOAL_X, R_GOAL_Y = 44, 45              # current MOVE_TO goal (for logs and pictures)
-R_COS_TH, R_SIN_TH = 46, 47              # cos, sin of R_TH, set by robot.begin_step: the schemas rotate
+from .slots import Slots
+
+_row = Slots()      # the robot row: each slot's number is its place below
+
+R_X, R_Y, R_TH = _row(3)                 # [m, m, rad] pose
+R_V, R_W = _row(2)                       # [m/s, rad/s] command issued this iteration
+R_STATUS = _row()                        # 0 alive, 1 killed, 2 stuck (world's truth)
+R_ROLE = _row()                          # FORAGER/SOLDIER/MECHANIC
+R_FSA = _row()                           # role FSA state (fsa.py)
+R_HOLDING = _row()                       # 1 while a mine is on the electromagnet (world's truth)
+R_MAGNET = _row()                        # electromagnet command
+R_MARKER_CMD = _row()                    # MARKER_NONE / MARKER_PLACE / MARKER_REMOVE (this iteration)
+R_MARKER_X, R_MARKER_Y = _row(2)         # [m] where to place
+R_MARKER_ID = _row()                     # marker to remove (-1 = nearest)
+R_BASE_KNOWN, R_BASE_X, R_BASE_Y = _row(3)  # last known base location
+R_WANDER_DIR, R_WANDER_T = _row(2)       # [rad odom] wander heading, iterations left
+R_ENEMY_T, R_ENEMY_X, R_ENEMY_Y = _row(3)  # last enemy fix: iteration, position
+R_ENEMY_VX, R_ENEMY_VY = _row(2)         # [m/iteration] estimated enemy velocity
+R_CONTROLLER = _row()                    # teams.py: FIXED, HANDCODED, QLEARN
+R_QL_PREV_S, R_QL_PREV_A = _row(2)       # last decision (-1 = none: restart)
+R_QL_TIMER = _row()                      # iterations since the last decision
+R_QL_REWARD = _row()                     # reward accumulated since the last decision
+R_QL_BITS = _row()                       # trigger bits at the last consultation
+R_QL_ALPHA, R_QL_EPS = _row(2)           # this trial's learning / exploration rate
+R_QL_DECISIONS, R_QL_EXPLORED = _row(2)  # counters
+R_QL_REASON = _row()                     # why the last decision: 0 start, 1 event, 2 triggers, 3 timeout
+R_EV_DELIVERED = _row()                  # world: this robot dropped a mine at the base this iteration
+R_EV_FIXED = _row()                      # world: this robot repaired a dead robot this iteration
+R_EV_REPAIRED = _row()                   # world: this robot was repaired this iteration
+R_ITER = _row()                          # iteration counter seen by the robot
+R_ROLE_T0, R_ROLE_T1, R_ROLE_T2 = _row(3)  # iterations spent alive in each role
+R_DELIVERED, R_FIXES = _row(2)           # totals
+R_GOAL_X, R_GOAL_Y = _row(2)             # current MOVE_TO goal (for logs and pictures)
+R_COS_TH, R_SIN_TH = _row(2)             # cos, sin of R_TH, set by robot.begin_step: the schemas rotate
                                          # by the heading several times an iteration
-R_COS_FOR = 48                           # the R_TH that R_COS_TH / R_SIN_TH belong to (the world's
+R_COS_FOR = _row()                       # the R_TH that R_COS_TH / R_SIN_TH belong to (the world's
                                          # sensing has often computed them already)
-R_WANDER_COS, R_WANDER_SIN = 49, 50      # cos, sin of R_WANDER_DIR, set when it is drawn
+R_WANDER_COS, R_WANDER_SIN = _row(2)     # cos, sin of R_WANDER_DIR, set when it is drawn
 # iterations spent alive in each FSA state, in fsa.FSA_NAMES order (R_FSA_T0 + state)
-(R_FSA_T0, R_FSA_T1, R_FSA_T2, R_FSA_T3, R_FSA_T4, R_FSA_T5, R_FSA_T6, R_FSA_T7, R_FSA_T8,
- R_FSA_T9) = range(51, 61)
-R_MK_BEST, R_MK_WAIT = 61, 62            # MOVE_TO_MARKER: nearest range to the marker so far, iterations
+R_FSA_T0, R_FSA_T1, R_FSA_T2, R_FSA_T3, R_FSA_T4, R_FSA_T5, R_FSA_T6, R_FSA_T7, R_FSA_T8, R_FSA_T9 = _row(10)
+R_MK_BEST, R_MK_WAIT = _row(2)           # MOVE_TO_MARKER: nearest range to the marker so far, iterations
                                          # without coming closer (a crowded marker: fsa.forager_step)
-N_ROBOT = 63
+N_ROBOT = _row.count
 
 # R_MARKER_CMD values: the marker command of this iteration
 MARKER_NONE, MARKER_PLACE, MARKER_REMOVE = 0.0, 1.0, 2.0

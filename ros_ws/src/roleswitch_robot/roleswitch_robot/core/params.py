@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from .slots import Slots
+
 
 @dataclasses.dataclass
 class RobotParams:
@@ -113,47 +115,48 @@ def _valid(name: str, v: float) -> tuple[bool, str]:
 
 # Index constants P_<NAME> (compile-time constants inside numba functions); a test checks
 # they match the dataclass field order.
-P_DETECT_RANGE = 0
-P_SAFETY_MARGIN = 1
-P_MINE_RANGE = 2
-P_MAX_SPEED = 3
-P_MAX_TURN = 4
-P_TURN_GAIN = 5
-P_DT = 6
-P_AVOID_GAIN = 7
-P_SPHERE_OF_INFLUENCE = 8
-P_AVOID_SAFETY = 9
-P_WANDER_GAIN = 10
-P_WANDER_PERSISTENCE = 11
-P_MOVE_TO_GAIN = 12
-P_AVOID_PAST_GAIN = 13
-P_PAST_CELL = 14
-P_HERD_GAIN = 15
-P_HERD_WANDER_GAIN = 16
-P_HERD_DISTANCE = 17
-P_NEAR_MARKER = 18
-P_PICKUP_REACH = 19
-P_BASE_DROP_RADIUS = 20
-P_FIX_REACH = 21
-P_MARKER_OFFSET = 22
-P_ENEMY_TRACK_TIMEOUT = 23
-P_LEARNING_RATE = 24
-P_LEARNING_RATE_DECAY = 25
-P_EXPLORATION_RATE = 26
-P_EXPLORATION_DECAY = 27
-P_DISCOUNT = 28
-P_ACTION_TIMEOUT = 29
-P_REWARD_MINE = 30
-P_REWARD_FIX = 31
-P_Q_INIT_LOW = 32
-P_Q_INIT_HIGH = 33
-P_LEARNING = 34
-P_USE_MARKERS = 35
-P_MARKER_PATIENCE = 36
-P_MARKER_CROWD = 37
-P_ARENA_WIDTH = 38
-P_ARENA_HEIGHT = 39
-N_PARAMS = 40
+_param = Slots()
+P_DETECT_RANGE = _param()
+P_SAFETY_MARGIN = _param()
+P_MINE_RANGE = _param()
+P_MAX_SPEED = _param()
+P_MAX_TURN = _param()
+P_TURN_GAIN = _param()
+P_DT = _param()
+P_AVOID_GAIN = _param()
+P_SPHERE_OF_INFLUENCE = _param()
+P_AVOID_SAFETY = _param()
+P_WANDER_GAIN = _param()
+P_WANDER_PERSISTENCE = _param()
+P_MOVE_TO_GAIN = _param()
+P_AVOID_PAST_GAIN = _param()
+P_PAST_CELL = _param()
+P_HERD_GAIN = _param()
+P_HERD_WANDER_GAIN = _param()
+P_HERD_DISTANCE = _param()
+P_NEAR_MARKER = _param()
+P_PICKUP_REACH = _param()
+P_BASE_DROP_RADIUS = _param()
+P_FIX_REACH = _param()
+P_MARKER_OFFSET = _param()
+P_ENEMY_TRACK_TIMEOUT = _param()
+P_LEARNING_RATE = _param()
+P_LEARNING_RATE_DECAY = _param()
+P_EXPLORATION_RATE = _param()
+P_EXPLORATION_DECAY = _param()
+P_DISCOUNT = _param()
+P_ACTION_TIMEOUT = _param()
+P_REWARD_MINE = _param()
+P_REWARD_FIX = _param()
+P_Q_INIT_LOW = _param()
+P_Q_INIT_HIGH = _param()
+P_LEARNING = _param()
+P_USE_MARKERS = _param()
+P_MARKER_PATIENCE = _param()
+P_MARKER_CROWD = _param()
+P_ARENA_WIDTH = _param()
+P_ARENA_HEIGHT = _param()
+N_PARAMS = _param.count
 
 # Reward functions of Table 3: (reward for a fixed robot, reward for a collected mine).
 REWARD_FUNCTIONS = {"R1": (50.0, 10.0), "R2": (20.0, 10.0), "R3": (20.0, 20.0), "R4": (10.0, 20.0), "R5": (10.0, 50.0)}

@@ -16,6 +16,7 @@ import numpy as np
 
 from .jit import njit
 from .params import P_AVOID_SAFETY, P_DETECT_RANGE, P_MINE_RANGE, P_SPHERE_OF_INFLUENCE
+from .slots import Slots
 
 # Object kinds (same numbers as roleswitch_msgs/Blob KIND_*).
 KIND_UNKNOWN = 0
@@ -29,14 +30,15 @@ KIND_NAMES = ("UNKNOWN", "ENEMY", "BASE", "MINE", "MARKER", "ROBOT_ALIVE", "ROBO
 
 # Percept row layout. *_RANGE holds the nearest object's range (inf when none), *_X, *_Y
 # its position in the robot frame.
-EN_COUNT, EN_RANGE, EN_X, EN_Y, EN_SUM, EN_ID = 0, 1, 2, 3, 4, 5
-DD_COUNT, DD_RANGE, DD_X, DD_Y, DD_SUM, DD_ID = 6, 7, 8, 9, 10, 11
-MI_COUNT, MI_RANGE, MI_X, MI_Y, MI_ID = 12, 13, 14, 15, 16
-MK_COUNT, MK_RANGE, MK_X, MK_Y, MK_ID = 17, 18, 19, 20, 21
-BA_COUNT, BA_RANGE, BA_X, BA_Y = 22, 23, 24, 25
-RB_COUNT, RB_SX, RB_SY = 26, 27, 28          # live robots seen: count and sum of relative (x, y)
-OB_VX, OB_VY, OB_NEAREST = 29, 30, 31        # AVOID_OBSTACLES vector (robot frame), nearest surface distance
-N_PERCEPT = 32
+_percept = Slots()
+EN_COUNT, EN_RANGE, EN_X, EN_Y, EN_SUM, EN_ID = _percept(6)
+DD_COUNT, DD_RANGE, DD_X, DD_Y, DD_SUM, DD_ID = _percept(6)
+MI_COUNT, MI_RANGE, MI_X, MI_Y, MI_ID = _percept(5)
+MK_COUNT, MK_RANGE, MK_X, MK_Y, MK_ID = _percept(5)
+BA_COUNT, BA_RANGE, BA_X, BA_Y = _percept(4)
+RB_COUNT, RB_SX, RB_SY = _percept(3)         # live robots seen: count and sum of relative (x, y)
+OB_VX, OB_VY, OB_NEAREST = _percept(3)       # AVOID_OBSTACLES vector (robot frame), nearest surface distance
+N_PERCEPT = _percept.count
 
 # 10000 / d^2 is what the paper sums; d is clamped so one object at d ~ 0 stays finite.
 _MIN_D = 0.01
