@@ -395,3 +395,50 @@ def test_a_row_has_the_fields_of_row_in_their_order():
     from roleswitch_sim.experiments.row import ROW_FIELDS
     rows = run_task(Task("teams", "map3", "qlearn", 2, 1, 1, training_trials=1, max_iterations=300))
     assert [list(r) for r in rows] == [list(ROW_FIELDS), list(ROW_FIELDS) + ["policy", "visited"]]
+
+
+def test_an_open_choice_changes_the_world_and_the_engine_version_and_reaches_the_workers(tmp_path, monkeypatch):
+    """experiments.choices: a written alternative changes the maps' specs / robots it names
+    (never the lab's own robot), only written values are taken, the behaviour version keys
+    on it (rows never mix with ours) and a pool worker makes the same choice."""
+    from roleswitch_sim.experiments import choices, runner, version
+    from roleswitch_sim.world.maps import load_map
+    monkeypatch.setenv("ROLESWITCH_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(version, "_memo", {})
+    t = Task("teams", "map4", "het_3_1_2", 6, 1, 2, max_iterations=10_000)
+    ours = (t.robot_params(), choices.spec_of(load_map("map4")), version.engine_version("map4"), run_task(t))
+    with choices.using("intercept_radius", 3.0):
+        assert choices.spec_of(load_map("map4")).intercept_radius == 3.0
+        assert choices.spec_of(load_map("lab")).intercept_radius == load_map("lab").intercept_radius
+        assert version.engine_version("map4") != ours[2]
+        in_worker = runner._single_threaded_run(t, choices.active())
+    with choices.using("mine_range", 6.0):
+        assert t.robot_params().mine_range == 6.0 and choices.spec_of(load_map("map4")).mine_sense_range == 6.0
+    assert choices.active() is None and t.robot_params() == ours[0]
+    strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]   # noqa: E731
+    assert strip(runner._single_threaded_run(t, ("intercept_radius", 3.0))) == strip(in_worker)
+    assert [r["iterations"] for r in in_worker] != [r["iterations"] for r in ours[3]] or \
+        [r["intercepts"] for r in in_worker] != [r["intercepts"] for r in ours[3]]
+    with pytest.raises(ValueError, match="neither ours"):
+        with choices.using("mine_range", 4.0):
+            pass
+
+
+def test_the_second_stage_power_estimate_matches_a_hand_computed_case():
+    """second_stage.power: n = ((z + 0.84) sd / |log(ratio / threshold)|)^2 from the paired
+    log ratios; here every world's ratio is 1.5 or 1.2 (sd of the logs known) against 1.25."""
+    import math
+
+    from roleswitch_sim.experiments import second_stage
+    rows = []
+    for w in range(30):
+        a = 1500 if w % 2 else 1200
+        rows += [{"experiment": "teams", "map": "map4", "team": "het_3_1_2", "team_size": 6, "mode": None,
+                  "world": w, "iterations": a, "cleared": True, "enemy_speed": None, "enemy_seen_range": None},
+                 {"experiment": "teams", "map": "map4", "team": "homogeneous", "team_size": 6, "mode": None,
+                  "world": w, "iterations": 1000, "cleared": True, "enemy_speed": None, "enemy_seen_range": None}]
+    h = next(h for h in second_stage.power(rows) if h["claim"] == "C2")
+    d = [math.log(1.5 if w % 2 else 1.2) for w in range(30)]
+    mean, sd = sum(d) / 30, (sum((x - sum(d) / 30) ** 2 for x in d) / 29) ** 0.5
+    assert h["worlds_needed"] == math.ceil(((1.6449 + 0.8416) * sd / abs(mean - math.log(1.25))) ** 2)
+    assert h["sd_log"] == round(sd, 4) and h["decided"]        # 1.34 [1.30, 1.39] at 90 %: above 1.25
