@@ -102,11 +102,22 @@ def table(out: Path) -> tuple[str, dict]:
             verdict = f"**{j[k]['verdict']}**" if moved else j[k]["verdict"]
             cells.append(f"{verdict}: {j[k]['key']}")
         value = f"{v} (ours: {choices.CHOICES[name].ours[0]})" if name != "ours" else "all ours"
+        if name != "ours" and _same_behaviour(name, v):
+            value += ", no effect: the engine behaves as with ours (same behaviour version on every map)"
         lines.append(f"| {name} | {value} | " + " | ".join(cells) + " |")
     lines += ["", "Robust (the same verdict under every alternative run): "
               + (", ".join(k for k in CLAIMS if not flips[k] and k in ours) or "none") + ".",
               "Moved: " + ("; ".join(f"{k} by {', '.join(v)}" for k, v in flips.items() if v) or "nothing") + ".", ""]
     return "\n".join(lines), {"alternatives": data, "flips": flips}
+
+
+def _same_behaviour(name: str, value) -> bool:
+    """Whether the alternative leaves the engine's behaviour version of every map it runs
+    unchanged (then its rows are ours, and the choice is moot within this protocol)."""
+    from .version import engine_version
+    ours = {m: engine_version(m) for m in (*MAPS, "lab")}
+    with choices.using(name, value):
+        return all(engine_version(m) == ours[m] for m in ours)
 
 
 def expected_rows(seed: int = 2003) -> int:
