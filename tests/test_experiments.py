@@ -341,9 +341,10 @@ def test_the_committed_results_are_of_todays_engine():
     from roleswitch_sim.experiments.version import engine_version
 
     def choice_of(folder: str):
-        name, _, text = folder.partition("=")
-        c = choices.CHOICES.get(name)
-        return next(((name, v) for v, _ in (c.alternatives if c else ()) if str(v) == text), None)
+        try:
+            return choices.parse(folder)
+        except ValueError:             # ours, or no choice at all
+            return None
     stale = {}
     for f in sorted((ROOT / "docs" / "results").rglob("runs.jsonl")):
         if "next" in f.parts:          # a regeneration under way, of another engine

@@ -95,6 +95,18 @@ def using(name: str, value: Any) -> Iterator[None]:
         _active = before
 
 
+def parse(text: str) -> tuple[str, Any]:
+    """'NAME=VALUE' -> (name, value) of a written alternative (as cli --choice and the
+    sensitivity folders spell it); ValueError naming every one otherwise."""
+    name, _, value = text.partition("=")
+    c = CHOICES.get(name)
+    for v, _ in (c.alternatives if c else ()):
+        if str(v) == value:
+            return name, v
+    raise ValueError(f"{text!r}: expected NAME=VALUE, one of "
+                     + ", ".join(f"{k}={v}" for k, ch in CHOICES.items() for v, _ in ch.alternatives))
+
+
 def _applies(c: Choice, map_name: str) -> bool:
     return map_name in c.maps if c.maps else map_name != "lab"
 

@@ -183,12 +183,10 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     if a.choice is None:
         return _main(a)
-    name, _, text = a.choice.partition("=")
-    c = choices.CHOICES.get(name)
-    value = next((v for v, _ in (c.alternatives if c else ()) if str(v) == text), None)
-    if value is None:
-        ap.error(f"--choice {a.choice!r}: expected NAME=VALUE, one of "
-                 + ", ".join(f"{k}={v}" for k, ch in choices.CHOICES.items() for v, _ in ch.alternatives))
+    try:
+        name, value = choices.parse(a.choice)
+    except ValueError as e:
+        ap.error(f"--choice {e}")
     with choices.using(name, value):
         return _main(a)
 

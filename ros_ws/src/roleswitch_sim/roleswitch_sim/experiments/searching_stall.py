@@ -14,17 +14,17 @@ Figure 5's row of that map, team and world).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 
 import numpy as np
 
 from roleswitch_robot.core.roles import FORAGER
 
-from ..world.maps import load_map
 from ..world.picture import draw_world
 from ..world.run import results
-from ..world.state import Worlds
-from .task import EVALUATION_EPISODE, Task, sensor_config
+from . import choices
+from .task import EVALUATION_EPISODE, Task, task_worlds
 
 SAMPLE = 1000      # iterations between position samples
 CORNER = 2.0       # [m] a corner is the 2 x 2 m square at each of the arena's four corners
@@ -33,15 +33,12 @@ CORNER = 2.0       # [m] a corner is the 2 x 2 m square at each of the arena's f
 def replay(map_name: str, team: str, world: int, seed: int, known_arena: bool = False):
     """The Figure 5 run of (map, team, world) stepped in SAMPLE chunks; (worlds, samples),
     samples[k, i] = robot i's (x, y) after (k + 1) * SAMPLE iterations. The worlds are
-    built as experiments.task.run_task builds them (kept in step by hand: task.py is part
-    of the engine's version, so it is not edited for a diagnostic)."""
+    the protocol's (task.task_worlds); known_arena: under the written alternative
+    visited_map=arena (experiments.choices), the searching-stall fix."""
     task = Task(experiment="teams", map=map_name, team=f"het_{team.replace('/', '_')}", team_size=6, seed=seed,
                 trials=1, first_world=world)
-    spec = load_map(task.map)
-    params = spec.with_known_arena(task.robot_params()) if known_arena else task.robot_params()
-    w = Worlds(spec, task.make_team(), 1, seed=task.stream_seed(), params=params,
-               max_iterations=task.max_iterations, world_ids=[world], **sensor_config(task.sensor))
-    w.set_enemy(task.enemy_speed, task.enemy_seen_range)
+    with choices.using("visited_map", "arena") if known_arena else contextlib.nullcontext():
+        w = task_worlds(task)
     w.reset(trial=0, episode=EVALUATION_EPISODE)
     samples = []
     while not w.done[0]:

@@ -182,21 +182,30 @@ def policy_strings(q, q0) -> tuple[list[str], list[str]]:
     return pol, vis
 
 
-def run_task(task: Task, return_worlds: bool = False) -> Any:
-    """Train (learning teams) and evaluate one task; one dict per evaluated run (learning
-    teams: two per world, `mode` learning and greedy). With return_worlds, also return the
-    Worlds as they were after training (Q-tables of the trained team; for policies)."""
+def task_worlds(task: Task):
+    """The task's batch of worlds as the protocol builds them: its map as the open choice in
+    force makes it, its team and robots, its paired world ids and streams, its sensor and
+    enemy (run_task, and replays of one of its runs)."""
     from ..world.maps import load_map
-    from ..world.run import run_to_end
     from ..world.state import Worlds
     from . import choices
-
-    t0 = time.perf_counter()
     spec = choices.spec_of(load_map(task.map))       # as the open choice in force makes it (ours: as it is)
     worlds = Worlds(spec, task.make_team(), task.trials, seed=task.stream_seed(),
                     params=task.robot_params(), max_iterations=task.max_iterations,
                     world_ids=range(task.first_world, task.first_world + task.trials), **sensor_config(task.sensor))
     worlds.set_enemy(task.enemy_speed, task.enemy_seen_range)
+    return worlds
+
+
+def run_task(task: Task, return_worlds: bool = False) -> Any:
+    """Train (learning teams) and evaluate one task; one dict per evaluated run (learning
+    teams: two per world, `mode` learning and greedy). With return_worlds, also return the
+    Worlds as they were after training (Q-tables of the trained team; for policies)."""
+    from ..world.run import run_to_end
+
+    t0 = time.perf_counter()
+    worlds = task_worlds(task)
+    spec = worlds.spec
     training = task.training_trials if task.learning else 0
     initial_q = worlds.q_tables()
     curves: list[list[int]] = [[] for _ in range(worlds.B)]

@@ -147,11 +147,6 @@ class WorldSim(Node):
         """The stamp's iteration: the world's, plus every earlier trial's (training)."""
         return self.offset + int(self.w.iteration[0])
 
-    def _carried_streams(self) -> list[int]:
-        """The random streams that go on from trial to trial (robots', learners'); the world's
-        and the hazards' start afresh in every episode."""
-        return self.w.carried_streams(0)
-
     def _resume(self, path) -> None:
         try:
             doc = checkpoint.load_world(path)
@@ -188,7 +183,7 @@ class WorldSim(Node):
         self.w.reset(trial=self.trial, episode=self.trial + 1)
         if self.checkpoint_dir:     # before any robot hears of the trial: theirs follow
             try:
-                path = checkpoint.save_world(self.checkpoint_dir, self.trial, self.n, self._carried_streams(), self.curve)
+                path = checkpoint.save_world(self.checkpoint_dir, self.trial, self.n, self.w.carried_streams(0), self.curve)
                 self.get_logger().info(f"checkpoint {path}")
             except OSError as e:
                 self.get_logger().error(f"checkpoint not written: {e}")
