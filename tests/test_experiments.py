@@ -296,6 +296,32 @@ def test_the_engine_version_is_the_behaviour_of_a_map_not_the_text(tmp_path, mon
     assert version.probe("map4") != a
 
 
+def test_the_vision_version_is_what_the_camera_path_renders_and_detects(tmp_path, monkeypatch):
+    """experiments.version.vision_version: a digest of rendered images and detected blobs,
+    cached per source; it repeats, and moves when the renderer or the detector does."""
+    from roleswitch_robot.vision import detector
+    from roleswitch_sim.experiments import version
+    from roleswitch_sim.vision import render
+    monkeypatch.setenv("ROLESWITCH_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(version, "_memo", {})
+    a = version.vision_probe(samples=3)
+    assert a == version.vision_probe(samples=3) and len(a) == 12
+    with monkeypatch.context() as m:
+        poles = render.world_poles
+        m.setattr(render, "world_poles", lambda w, b, i: poles(w, b, i)[1:])     # the base pole not drawn
+        assert version.vision_probe(samples=3) != a
+    with monkeypatch.context() as m:
+        real = detector.BarcodeDetector.detect
+        m.setattr(detector.BarcodeDetector, "detect", lambda self, img, cam: real(self, img, cam)[1:])
+        assert version.vision_probe(samples=3) != a
+    with monkeypatch.context() as m:
+        m.setattr(version, "vision_probe", lambda: "v1")
+        assert version.vision_version() == "v1"
+        m.setattr(version, "_memo", {})
+        m.setattr(version, "vision_probe", lambda: "v2")
+        assert version.vision_version() == "v1"                # from the cache, not probed again
+
+
 def test_migrate_relabels_only_rows_it_can_rebuild_on_maps_whose_behaviour_did_not_change():
     """experiments.migrate: a row group is rebuilt into its task and checked against the
     hash it was stored under (key + old version); rows of a map whose probe differs, or
@@ -357,6 +383,22 @@ def test_the_committed_results_are_of_todays_engine():
                 if r["engine_version"] != engine_version(m):
                     stale.setdefault(f"{f.relative_to(ROOT)} {m}", r["engine_version"])
     assert not stale, stale
+
+
+def test_the_committed_camera_rows_are_of_todays_vision():
+    """The camera conditions' rows that docs/results' transfer tables use (the last of each
+    condition and seed) carry today's vision version (experiments.version.vision_version)."""
+    from roleswitch_sim.experiments.transfer import CAMERA_CONDITIONS
+    from roleswitch_sim.experiments.version import vision_version
+    files = sorted((ROOT / "docs" / "results").glob("transfer*/runs.jsonl"))
+    assert files
+    for f in files:
+        last = {}
+        for line in f.read_text().splitlines():
+            r = json.loads(line)
+            last[(r["condition"], r["seed"])] = r
+        stale = {k for k, r in last.items() if k[0] in CAMERA_CONDITIONS and r.get("vision_version") != vision_version()}
+        assert not stale, f"{f.relative_to(ROOT)}: {sorted(stale)[:5]}"
 
 
 # stages of the protocol, in order; a module may import its own stage's and earlier ones

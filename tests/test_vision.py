@@ -17,7 +17,7 @@ from roleswitch_robot.vision import (
     parse_palette,
 )
 from roleswitch_sim.vision.render import Effects, Pole, Renderer
-from roleswitch_sim.vision.truth import paint_distractors, pole_truth
+from roleswitch_sim.vision.measure.truth import paint_distractors, pole_truth
 
 PAL = load_palette()
 CAM = Camera()
@@ -156,7 +156,7 @@ def test_renderer_is_fast_enough_to_be_an_image_source():
 
 
 def test_triggers_from_images_agree_with_geometric_triggers():
-    from roleswitch_sim.vision.agreement import agreement
+    from roleswitch_sim.vision.measure.agreement import agreement
     lab = agreement("lab", "homogeneous", 2, 20000, 2, CAM, seed=1, runs=5)   # runs end when the lab is cleared (~700 iterations: the lab robot sees the mine pole from 6 m)
     map1 = agreement("map1", "homogeneous", 6, 20000, 20, CAM, seed=1, runs=1)
     assert lab["samples"] > 2000 and map1["samples"] > 3000
@@ -191,7 +191,7 @@ def test_a_palette_whose_bands_blend_into_a_third_colour_warns_naming_the_pair(t
                                      "jpeg 50"])
 def test_every_pole_kind_is_found_within_8_m_under_a_degradation_at_its_worst(setting):
     from roleswitch_sim.vision.camera_model import WORST
-    from roleswitch_sim.vision.sweep import sweep
+    from roleswitch_sim.vision.measure.sweep import sweep
     r = sweep(150, seed=11, models={setting: WORST[setting]}, distractor_scenes=10)[setting]
     assert r["rate"] >= 0.99 and r["false"] + r["distractor_false"] == 0, r
     assert min(found / n for found, n in r["kinds"].values()) >= 0.95, r["kinds"]
@@ -199,7 +199,7 @@ def test_every_pole_kind_is_found_within_8_m_under_a_degradation_at_its_worst(se
 
 
 def test_a_partly_hidden_pole_is_never_read_as_another_kind():
-    from roleswitch_sim.vision.sweep import sweep
+    from roleswitch_sim.vision.measure.sweep import sweep
     r = sweep(150, seed=12, models={}, distractor_scenes=0, occlusion=True)["partial occlusion (no goal)"]
     assert r["false"] == 0 and r["rate"] > 0.5, r
 
@@ -232,7 +232,7 @@ def test_palette_calibration_round_trip_recovers_detection_under_a_strong_colour
     from roleswitch_robot.vision import BarcodeDetector, load_palette
     from roleswitch_robot.vision.calibrate import main
     from roleswitch_sim.vision.camera_model import CameraModel
-    from roleswitch_sim.vision.sweep import sweep
+    from roleswitch_sim.vision.measure.sweep import sweep
     cast = CameraModel(white_balance=(1.4, 1.0, 0.6), noise_sigma=2.0)
     _calibration_images(tmp_path / "poles", cast)
     assert main([str(tmp_path / "poles"), "--out", str(tmp_path / "cal.yaml")]) == 0
@@ -330,6 +330,6 @@ def test_a_pole_seen_through_a_barrel_lens_is_placed_by_the_calibration():
 
 
 def test_the_widened_sweep_meets_the_goal_on_a_seed_it_was_not_diagnosed_on():
-    from roleswitch_sim.vision.sweep import widened
+    from roleswitch_sim.vision.measure.sweep import widened
     for family, r in widened(60, seed=5).items():
         assert r["rate"] >= 0.97 and r["false"] == 0, (family, r)

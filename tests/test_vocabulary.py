@@ -113,12 +113,7 @@ _LAYOUT_MODULES = ("core.layout", "core.params", "core.percept", "world.layout")
 _COLUMN = ("R_", "W_", "WP_", "M_", "K_", "P_", "OB_", "EN_", "DD_", "MI_", "MK_", "BA_", "RB_")
 _STATE_ARRAYS = {"R", "P", "Q", "V", "M", "K", "W", "H", "S", "E", "wp", "params"}
 # Still indexing by column, each with why it waits (a test of its own will hold them too):
-PENDING = {
-    # vision's files are hashed into the camera rows' version: an edit reruns ~1 h of camera runs
-    "roleswitch_sim/roleswitch_sim/vision/agreement.py", "roleswitch_sim/roleswitch_sim/vision/render.py",
-    # times the rule kernels one by one on the raw arrays (it is the engine's own profiler)
-    "roleswitch_sim/roleswitch_sim/tools/phase_profile.py",
-}
+PENDING: set[str] = set()
 
 
 def _column_uses(path) -> list[str]:
@@ -152,6 +147,21 @@ def test_nothing_outside_the_engine_reads_state_by_a_layout_column():
             found += [f"{rel}: {u}" for u in uses]
     assert not found, "\n".join(found)
     assert pending_seen == PENDING, PENDING - pending_seen       # a file renamed or fixed: update the list
+
+
+def test_no_node_imports_the_vision_measurements():
+    """vision/measure holds the developers' measurements; what runs on the graph (nodes,
+    world, the robot package) never imports it."""
+    src = ROOT / "ros_ws" / "src"
+    bad = []
+    for path in sorted(src.rglob("*.py")):
+        rel = path.relative_to(src).as_posix()
+        if "/vision/measure/" in rel or "/tools/" in rel or "/test" in rel or rel.endswith("setup.py"):
+            continue
+        text = path.read_text()
+        if "vision.measure" in text or "from .measure" in text:
+            bad.append(rel)
+    assert not bad, bad
 
 
 def test_the_column_rule_catches_a_new_use(tmp_path):

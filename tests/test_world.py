@@ -28,7 +28,7 @@ from roleswitch_robot.core.percept import KIND_BASE, KIND_MARKER, KIND_MINE, KIN
 from roleswitch_robot.core.roles import FORAGER, MECHANIC, SOLDIER
 from roleswitch_robot.core.status import KILLED, STUCK
 from roleswitch_robot.core.teams import fixed_team, parse_team
-from roleswitch_sim.vision.agreement import geometric_blobs
+from roleswitch_sim.vision.measure.agreement import geometric_blobs
 from roleswitch_sim.world import geometry, rules
 from roleswitch_sim.world.layout import (
     ENEMY_HUNT,

@@ -33,8 +33,8 @@ setup(
             "bench = roleswitch_sim.tools.bench:main",
             "tools = roleswitch_sim.tools.cli:main",
             "experiments = roleswitch_sim.experiments.cli:main",
-            "vision_bench = roleswitch_sim.vision.bench:main",
-            "vision_agreement = roleswitch_sim.vision.agreement:main",
+            "vision_bench = roleswitch_sim.vision.measure.bench:main",
+            "vision_agreement = roleswitch_sim.vision.measure.agreement:main",
         ],
     },
 )

@@ -28,16 +28,12 @@ from pathlib import Path
 
 import numpy as np
 
-import roleswitch_robot.vision as robot_vision
-from roleswitch_robot.core.jit import source_hash
-
 from ..nodes.trigger_log import UNKNOWN, triggers_path
-from ..vision import render as sim_vision
 from ..world.trace import Trace, first_divergence
 from .report import publish, replace_section
 from .stats import paired_difference, paired_ratio, wilson
 from .twin import load_trace, run_twin, twin_worlds
-from .version import engine_version
+from .version import engine_version, vision_version
 
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])   # the checkout (scripts/)
 CONDITIONS = ("engine", "graph_geometric", "graph_camera", "graph_real_camera")
@@ -118,13 +114,6 @@ def load_rows(path: Path) -> list[dict]:
 
 
 CAMERA_CONDITIONS = ("graph_camera", "graph_real_camera")
-
-
-def vision_version() -> str:
-    """12 hex digits over the camera's code (renderer, camera model, detector, palette): a
-    camera condition's rows are kept only for the vision they were measured with."""
-    return source_hash(Path(robot_vision.__file__).parent, Path(sim_vision.__file__).parent,
-                       robot_vision.DEFAULT_PALETTE)[:12]
 
 
 def current(rows: list[dict], policies: Path) -> list[dict]:

@@ -22,6 +22,8 @@ import json
 import os
 from pathlib import Path
 
+import numpy as np
+
 PROBE_SEED = 11
 PROBE_ITERATIONS = 20000
 PROBE_WORLDS = 3
@@ -92,6 +94,64 @@ def engine_version(map_name: str) -> str:
         return "probe"
     from . import choices
     key = f"{source_hash()}|{_map_key(map_name)}" + ("" if choices.active() is None else f"|{choices.label()}")
+    return _cached(key, lambda: probe(map_name))
+
+
+# ---------------------------------------------------------------- the camera's version
+VISION_PROBE_MAPS = ("lab", "map1")
+VISION_PROBE_SAMPLES = 30          # every 50 iterations: the lab's enemy comes out after 600
+VISION_PROBE_MODELS = ("", "real_camera")     # ideal and the transfer table's real camera
+
+
+def vision_source_hash() -> str:
+    """16 hex digits over the camera's sources (renderer, camera model, detector, palette)."""
+    import roleswitch_robot.vision as robot_vision
+    from roleswitch_robot.core import jit as core_jit
+    pkg = Path(__file__).resolve().parents[1]
+    return hashlib.sha256((core_jit.source_hash(Path(robot_vision.__file__).parent, pkg / "vision", __file__)
+                           + core_jit.source_hash(robot_vision.DEFAULT_PALETTE)).encode()).hexdigest()[:16]
+
+
+def vision_probe(samples: int = VISION_PROBE_SAMPLES) -> str:
+    """12 hex digits over what the graph's camera path does: world_sim's renderer (its
+    default camera and noise) with and without the real-camera model, then blob_detector's
+    BarcodeDetector and its blobs, for both robots of a run every 50 iterations on the lab
+    and map 1 (enemy, mines, markers, dead robots), over the images' bytes and the blobs."""
+    from roleswitch_robot.core.teams import parse_team
+    from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
+    from roleswitch_sim.vision.camera_model import preset
+    from roleswitch_sim.vision.render import Effects, Renderer, render_robot_view
+    from roleswitch_sim.world.maps import load_map
+    from roleswitch_sim.world.state import Worlds
+    palette, camera = load_palette(), Camera()
+    detector = BarcodeDetector(palette)
+    renderers = [Renderer(palette, camera, Effects(noise_sigma=2.0, seed=PROBE_SEED), preset(m))
+                 for m in VISION_PROBE_MODELS]
+    h = hashlib.sha256()
+    for map_name in VISION_PROBE_MAPS:
+        w = Worlds(load_map(map_name), parse_team("homogeneous" if map_name == "lab" else "het_3_1_2",
+                                                  2 if map_name == "lab" else 6),
+                   1, seed=PROBE_SEED, fov=camera.hfov, max_iterations=PROBE_ITERATIONS)
+        for _ in range(samples):
+            w.step(50)
+            for i in range(w.N):
+                for ren in renderers:
+                    img = render_robot_view(ren, w, 0, i)
+                    h.update(np.ascontiguousarray(img).tobytes())
+                    h.update(repr(detections_to_blobs(detector.detect(img, camera))).encode())
+    return h.hexdigest()[:12]
+
+
+def vision_version() -> str:
+    """The behaviour version of the camera path (vision_probe), cached per vision source
+    as engine_version is per engine source: a camera condition's rows are kept only for
+    the vision they were measured with, and a refactor that renders and detects the same
+    keeps them."""
+    key = f"vision|{vision_source_hash()}|{source_hash()}"
+    return _cached(key, vision_probe)
+
+
+def _cached(key: str, compute) -> str:
     if key in _memo:
         return _memo[key]
     path = _cache_file()
@@ -100,7 +160,7 @@ def engine_version(map_name: str) -> str:
     except (OSError, ValueError):
         cached = {}
     if key not in cached:
-        cached = dict(cached, **{key: probe(map_name)})
+        cached = dict(cached, **{key: compute()})
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
         tmp.write_text(json.dumps(cached, indent=1, sort_keys=True))

@@ -8,13 +8,20 @@
     state_hashes     digests of the engine's state after fixed runs (behaviour-neutral changes keep them)
     warmup           compile or load every kernel (--all: the engine too)
     views            write the shipped RViz config and Foxglove layout
+    vision_bench     the barcode detector against ground truth (vision.measure)
+    vision_sweep     the detector under each camera degradation at its worst
+    vision_agreement triggers from camera images against the geometric ones
+    vision_speed_compare  the detector's speed against another commit's
 """
 from __future__ import annotations
 
 import importlib
 import sys
 
-TOOLS = ("bench", "bench_compare", "compile_profile", "phase_profile", "state_hashes", "warmup", "views")
+TOOLS = {name: f"roleswitch_sim.tools.{name}" for name in
+         ("bench", "bench_compare", "compile_profile", "phase_profile", "state_hashes", "warmup", "views")} | \
+        {f"vision_{name}": f"roleswitch_sim.vision.measure.{name}" for name in
+         ("bench", "sweep", "agreement", "speed_compare")}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -27,7 +34,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"tools: unknown tool {name!r}; expected one of {', '.join(TOOLS)}", file=sys.stderr)
         return 2
     sys.argv = [f"tools {name}", *rest]
-    out = importlib.import_module(f"{__package__}.{name}").main(rest)
+    out = importlib.import_module(TOOLS[name]).main(rest)
     return int(out or 0)
 
 

@@ -148,7 +148,6 @@ def world_poles(worlds, b: int, i: int) -> list[Pole]:
     """The poles of world b as robot i's camera could see them (all but its own): the
     enemy while it is out, the base, the operator's dead-robot pole, the other robots
     (alive or dead), active markers and mines on the ground."""
-    from ..world.layout import M_STATE, M_X, M_Y, MINE_GROUND
     spec = worlds.spec
     out = [Pole("BASE", spec.base_x, spec.base_y)]
     if worlds.enemy_active(b):
@@ -162,9 +161,8 @@ def world_poles(worlds, b: int, i: int) -> list[Pole]:
             out.append(Pole("ROBOT_ALIVE" if alive[j] else "ROBOT_DEAD", poses[j, 0], poses[j, 1]))
     for _, x, y in worlds.active_markers(b):
         out.append(Pole("MARKER", x, y))
-    mines = worlds.mines(b)
-    for m in np.flatnonzero(mines[:, M_STATE] == MINE_GROUND):
-        out.append(Pole("MINE", mines[m, M_X], mines[m, M_Y]))
+    for x, y in worlds.ground_mines(b):
+        out.append(Pole("MINE", x, y))
     return out
 
 

@@ -48,6 +48,7 @@ from .layout import (
     M_X,
     M_Y,
     MINE_DELIVERED,
+    MINE_GROUND,
     N_EV,
     N_SONAR,
     N_W_HASHED,
@@ -120,6 +121,10 @@ class WorldsAccess:
     def alive(self, b: int = 0) -> np.ndarray:
         return self.R[b, :, R_STATUS] == ALIVE
 
+    def robot_parameters(self, b: int, i: int) -> np.ndarray:
+        """Robot i's parameter row in world b (a view: core.params names its slots)."""
+        return self.params[b, i]
+
     def robot_poses(self, b: int = 0) -> np.ndarray:
         """(N, 3) x, y [m], heading [rad] of world b's robots."""
         return self.R[b][:, [R_X, R_Y, R_TH]].copy()
@@ -156,6 +161,11 @@ class WorldsAccess:
         """(index, x, y) of world b's mines on the ground or carried."""
         m = self.M[b]
         return [(k, float(m[k, M_X]), float(m[k, M_Y])) for k in range(self.n_mines) if m[k, M_STATE] != MINE_DELIVERED]
+
+    def ground_mines(self, b: int = 0) -> list[tuple[float, float]]:
+        """(x, y) of world b's mines lying on the ground (not carried, not delivered)."""
+        m = self.M[b]
+        return [(float(m[k, M_X]), float(m[k, M_Y])) for k in np.flatnonzero(m[:, M_STATE] == MINE_GROUND)]
 
     def digest(self) -> str:
         """16 hex digits of a SHA-256 over every state array of the worlds: robot rows up to

@@ -22,21 +22,18 @@ from roleswitch_robot.core.teams import parse_team
 from roleswitch_robot.core.triggers import trigger_bits_of
 from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
 
-from ..world.maps import load_map
-from ..world.sensing import B_ID, B_KIND, B_RANGE, B_X, B_Y, new_scratch, sense_blobs
-from ..world.state import Worlds
-from .camera_model import CameraModel, preset
-from .render import Effects, Renderer, render_robot_view
+from ...world.maps import load_map
+from ...world.state import Worlds
+from ..camera_model import CameraModel, preset
+from ..render import Effects, Renderer, render_robot_view
 
 TRIGGERS = ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")
 
 
 def geometric_blobs(w: Worlds, b: int, i: int) -> list[tuple[int, float, float, float]]:
     """Robot i's geometric blob list in world b: (kind, bearing [rad], range [m], id)."""
-    blobs, _, _ = new_scratch(w.N, w.K.shape[1], w.M.shape[1], w.obstacles.shape[0])
-    c = sense_blobs(i, w.R[b], w.M[b], w.K[b], w.W[b], w.obstacles, w.wp, blobs)
-    k, fx, fy, r, ids = (blobs[row, :c] for row in (B_KIND, B_X, B_Y, B_RANGE, B_ID))
-    return list(zip(k.astype(int).tolist(), np.arctan2(fy, fx).tolist(), r.tolist(), ids.tolist()))
+    kind, fx, fy, r, ids = w.blobs_seen(b, i).T
+    return list(zip(kind.astype(int).tolist(), np.arctan2(fy, fx).tolist(), r.tolist(), ids.tolist()))
 
 
 def agreement(map_name: str, team: str, size: int, iterations: int, every: int, camera: Camera, seed: int,
@@ -68,7 +65,7 @@ def _sample_run(w: Worlds, every: int, ren: Renderer, det: BarcodeDetector, came
         for i in range(w.N):
             if not alive[i]:
                 continue
-            params = w.params[b, i]
+            params = w.robot_parameters(b, i)
             geo = trigger_bits_of(percept_from_blobs(geometric_blobs(w, b, i), [], params), params)
             img = render_robot_view(ren, w, b, i)
             vis = trigger_bits_of(percept_from_blobs(detections_to_blobs(det.detect(img, camera)), [], params), params)

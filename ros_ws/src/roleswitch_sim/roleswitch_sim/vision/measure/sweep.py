@@ -1,7 +1,7 @@
 """The detector under each camera degradation: single unoccluded poles within 8 m, every
 kind equally often, one degradation at a time at its worst setting (camera_model.WORST).
 
-    python -m roleswitch_sim.vision.sweep [--scenes 600] [--seed 1] [--palette FILE] [--widened]
+    python -m roleswitch_sim.vision.measure.sweep [--scenes 600] [--seed 1] [--palette FILE] [--widened]
 
 Then the same poles partly hidden by a post (no detection goal: no wrong code may be read).
 Per setting: the detection rate by distance band and by kind, the median bearing and range
@@ -28,8 +28,8 @@ import numpy as np
 
 from roleswitch_robot.vision import BarcodeDetector, Camera, Palette, load_palette
 
-from .camera_model import BAYER_CODES, DEMOSAIC, WORST, CameraModel, degrade
-from .render import Pole, Renderer
+from ..camera_model import BAYER_CODES, DEMOSAIC, WORST, CameraModel, degrade
+from ..render import Pole, Renderer
 from .truth import paint_distractors, pole_truth
 
 BANDS = ((0, 2), (2, 4), (4, 6), (6, 8))
@@ -213,7 +213,7 @@ def print_table(results: dict[str, dict], out=sys.stdout) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m roleswitch_sim.vision.sweep", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m roleswitch_sim.vision.measure.sweep", description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenes", type=int, default=600, help="single-pole scenes per setting (default 600)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--palette", default=None, help="palette YAML (default: the installed one)")

@@ -23,7 +23,7 @@ import numpy as np
 
 from roleswitch_robot.vision import BarcodeDetector, Camera, load_palette
 
-from .render import Effects, Renderer
+from ..render import Effects, Renderer
 from .truth import paint_distractors, pole_truth, random_scene
 
 BANDS = ((0, 2), (2, 4), (4, 6), (6, 8), (8, 10), (10, 12))
@@ -100,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--frames", type=int, default=3000)
     ap.add_argument("--degradations", action="store_true",
-                    help="instead: the detector under each camera degradation at its worst (roleswitch_sim.vision.sweep)")
+                    help="instead: the detector under each camera degradation at its worst (roleswitch_sim.vision.measure.sweep)")
     a = ap.parse_args(argv)
     if a.degradations:
         from .sweep import main as sweep_main

@@ -1,6 +1,6 @@
 """The barcode detector's speed against an earlier commit's, side by side.
 
-    python -m roleswitch_sim.vision.speed_compare --base REV [--frames 400] [--blocks 7]
+    python -m roleswitch_sim.vision.measure.speed_compare --base REV [--frames 400] [--blocks 7]
 
 Takes REV's detector.py and palette.yaml (`git show`), renders 50 random scenes for each
 with its own palette, and times alternating blocks of `frames` detections, one thread:
@@ -23,7 +23,7 @@ import numpy as np
 
 from roleswitch_robot.vision import BarcodeDetector, Camera, load_palette
 
-from .render import Renderer
+from ..render import Renderer
 from .truth import random_scene
 
 DETECTOR = "ros_ws/src/roleswitch_robot/roleswitch_robot/vision/detector.py"
@@ -49,7 +49,7 @@ def _load_detector_class(source: str, folder: Path):
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m roleswitch_sim.vision.speed_compare", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m roleswitch_sim.vision.measure.speed_compare", description=__doc__.split("\n\n")[0])
     ap.add_argument("--base", required=True, help="git revision of the detector to compare with")
     ap.add_argument("--frames", type=int, default=400)
     ap.add_argument("--blocks", type=int, default=7)

@@ -11,7 +11,7 @@ import numpy as np
 from roleswitch_robot.vision.camera import Camera
 from roleswitch_robot.vision.palette import Palette
 
-from .render import NEAR, OBSTACLE_HEIGHT, Pole
+from ..render import NEAR, OBSTACLE_HEIGHT, Pole
 
 GAP = 2  # [px] a fully visible pole keeps this margin to the frame and to every other pole
 
