@@ -14,7 +14,7 @@ import time
 from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.teams import parse_team
 
-from ..world import geometry, rules, sensing
+from ..world import bundles, geometry, rules, sensing
 from ..world.jit import COMPILED, njit, njit_once, set_cache_scope
 from ..world.maps import load_map
 from ..world.state import Worlds
@@ -71,11 +71,11 @@ def _decide(R, R0, P, Q, V, params, S, reps) -> int:
 
 
 @njit_once
-def _physics(R, M, K, Wb, H, E, S, obstacles, wp, near, near_at, saved, reps) -> int:
+def _physics(world, tables, wp, saved, reps) -> int:
     """The scenario rules but termination (rules.scenario_rules: the engine's own order)."""
     for _ in range(reps):
-        rules.scenario_rules(R, M, K, Wb, H, S, obstacles, wp, E, near, near_at)
-        _restore(R, M, K, Wb, H, saved)
+        rules.scenario_rules(world, tables, wp)
+        _restore(world.R, world.M, world.K, world.W, world.H, saved)
     return 0
 
 
@@ -85,7 +85,7 @@ def _world_alone(world, tables, scratch, wp, params, saved, reps) -> int:
     R, M, K, Wb, H = world.R, world.M, world.K, world.W, world.H
     for rep in range(reps):
         _sense_once(world, tables, scratch, wp, params)
-        rules.apply_rules(R, M, K, Wb, H, world.S, tables.obstacles, wp, world.E, tables.near, tables.near_at)
+        rules.apply_rules(world, tables, wp)
         if rep % 200 == 199:          # back to the mid-run state now and then
             _restore(R, M, K, Wb, H, saved)
     _restore(R, M, K, Wb, H, saved)
@@ -108,14 +108,13 @@ def main(argv=None) -> int:
     order, xs = sensing.mine_index(M)
     blobs, echoes, sonar = sensing.new_scratch(w.N, K.shape[0], M.shape[0], w.obstacles.shape[0])
     saved = (R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy())
-    world = sensing.WorldRows(R, P, Q, V, M, K, Wb, H, E, S)
-    tables = sensing.Tables(w.obstacles, sight, index, near, near_at, order, xs)
-    scratch = sensing.Scratch(blobs, echoes, sonar)
+    world = bundles.WorldRows(R, P, Q, V, M, K, Wb, H, E, S)
+    tables = bundles.Tables(w.obstacles, sight, index, near, near_at, order, xs)
+    scratch = bundles.Scratch(blobs, echoes, sonar)
     args = {
         "sense (blobs + echoes + percept)": lambda r: _sense(world, tables, scratch, w.wp, params, r),
         "decide (robot_step)": lambda r: _decide(R, saved[0], P, Q, V, params, S, r),
-        "world rules (move, magnet, markers, enemy, hazards)": lambda r: _physics(
-            R, M, K, Wb, H, E, S, w.obstacles, w.wp, near, near_at, saved, r),
+        "world rules (move, magnet, markers, enemy, hazards)": lambda r: _physics(world, tables, w.wp, saved, r),
     }
     for f in args.values():
         f(10)

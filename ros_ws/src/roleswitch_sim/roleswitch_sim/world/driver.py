@@ -25,27 +25,18 @@ from .geometry import line_of_sight_table, near_reach
 from .jit import njit_once
 from .layout import EV_DROPPED, W_DONE, W_ITER, WP_FROZEN_COMMANDS
 from .rules import apply_rules
-from .sensing import (
-    BLOB_ROWS,
-    ECHO_ROWS,
-    SONAR_ANGLES,
-    Scratch,
-    Tables,
-    WorldRows,
-    markers_in_use,
-    mine_index_into,
-    perceive,
-)
+from .bundles import Scratch, Tables, WorldRows
+from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
 
 
 @njit_once
 def world_iteration(world: WorldRows, tables: Tables, scratch: Scratch, wp: np.ndarray, params: np.ndarray) -> None:
     """One iteration of one world; world.E gets its events. tables and scratch are kept
     between iterations (their near tables and mine index are the world's)."""
-    R, P, Q, V, M, K, Wb, H, E, S = world
+    R, P, Q, V, S, Wb = world.R, world.P, world.Q, world.V, world.S, world.W
     it = Wb[W_ITER]
     frozen = wp[WP_FROZEN_COMMANDS] > 0.0
-    k_hi = markers_in_use(K)
+    k_hi = markers_in_use(world.K)
     reach = near_reach(wp)
     for i in range(R.shape[0]):
         ri, prm = R[i], params[i]
@@ -56,7 +47,7 @@ def world_iteration(world: WorldRows, tables: Tables, scratch: Scratch, wp: np.n
         ri[R_EV_DELIVERED] = 0.0
         ri[R_EV_FIXED] = 0.0
         ri[R_EV_REPAIRED] = 0.0
-    apply_rules(R, M, K, Wb, H, S, tables.obstacles, wp, E, tables.near, tables.near_at)
+    apply_rules(world, tables, wp)
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)

@@ -49,6 +49,7 @@ from roleswitch_robot.core.layout import (
 from roleswitch_robot.core.roles import MECHANIC
 from roleswitch_robot.core.status import ALIVE, STUCK
 
+from .bundles import Tables, WorldRows, rule_tables
 from .casualties import die, drop_mine
 from .enemy import enemy
 from .geometry import near_reach, near_table, new_near_tables, wrap_angle
@@ -298,30 +299,31 @@ def termination(R, M, wp, Wb) -> None:
 
 
 @njit
-def scenario_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at) -> None:
+def scenario_rules(world: WorldRows, tables: Tables, wp: np.ndarray) -> None:
     """The scenario rules in their order, all but termination (tools.phase_profile times
-    exactly this)."""
-    motion_and_collisions(R, wp, obstacles, near, near_at)
+    exactly this). Of tables only the obstacles and the robots' near tables are read."""
+    R, M, K, Wb, H, E, S = world.R, world.M, world.K, world.W, world.H, world.E, world.S
+    motion_and_collisions(R, wp, tables.obstacles, tables.near, tables.near_at)
     electromagnets(R, M, wp, Wb, E)
     markers(R, K, wp, Wb, E)
-    enemy(R, M, wp, Wb, E, states)
+    enemy(R, M, wp, Wb, E, S)
     hazards(R, M, H, wp, Wb, E)
-    repairs(R, H, wp, Wb, E, states)
+    repairs(R, H, wp, Wb, E, S)
 
 
 @njit
-def apply_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at) -> None:
+def apply_rules(world: WorldRows, tables: Tables, wp: np.ndarray) -> None:
     """The world's half of an iteration, after the robots chose their commands (R_V, R_W,
-    R_MAGNET, R_MARKER_*), rule by rule; E gets the iteration's events. (near, near_at)
-    are the robots' near-obstacle tables (geometry.new_near_tables), kept between calls."""
-    E[:] = 0.0
-    scenario_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at)
-    termination(R, M, wp, Wb)
+    R_MAGNET, R_MARKER_*), rule by rule; world.E gets the iteration's events. The near
+    tables (geometry.new_near_tables) are kept between calls."""
+    world.E[:] = 0.0
+    scenario_rules(world, tables, wp)
+    termination(world.R, world.M, wp, world.W)
 
 
 @njit
-def world_rules(R, M, K, Wb, H, states, obstacles, wp, E) -> None:
+def world_rules(world: WorldRows, obstacles: np.ndarray, wp: np.ndarray) -> None:
     """apply_rules for one world with fresh near tables: what the world_sim node calls
-    with the commands of its robots' topics."""
-    near, near_at = new_near_tables(R.shape[0], obstacles)
-    apply_rules(R, M, K, Wb, H, states, obstacles, wp, E, near, near_at)
+    with the commands of its robots' topics (the rules read no other table)."""
+    near, near_at = new_near_tables(world.R.shape[0], obstacles)
+    apply_rules(world, rule_tables(obstacles, near, near_at), wp)

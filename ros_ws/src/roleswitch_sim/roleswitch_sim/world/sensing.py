@@ -14,8 +14,6 @@ from the robot's rim); `new_scratch` makes them.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
-
 import numpy as np
 
 from roleswitch_robot.core.layout import R_STATUS, R_TH, R_X, R_Y
@@ -36,6 +34,7 @@ from roleswitch_robot.core.sonar import echo_of_point, sonar_point
 from roleswitch_robot.core.status import ALIVE
 
 from .geometry import far_occluded, line_of_sight_table, near_obstacles, near_reach, near_table, occluded, ray_circle
+from .bundles import Scratch, Tables, WorldRows
 from .jit import njit
 from .layout import (
     ENEMY_WAIT,
@@ -270,40 +269,6 @@ def sense_obstacles(i, R, near, n0, n1, wp, c, s, echoes) -> int:
             echoes[E_DIST, n] = d
             n += 1
     return n
-
-
-class WorldRows(NamedTuple):
-    """One world's state: the slices b of state.Worlds' arrays (its glossary)."""
-    R: np.ndarray
-    P: np.ndarray
-    Q: np.ndarray
-    V: np.ndarray
-    M: np.ndarray
-    K: np.ndarray
-    W: np.ndarray
-    H: np.ndarray
-    E: np.ndarray
-    S: np.ndarray
-
-
-class Tables(NamedTuple):
-    """What sensing looks objects up in: the obstacles (n, 3), the line-of-sight table and
-    its index (geometry.line_of_sight_table), the robots' near tables (near, near_at:
-    geometry.new_near_tables) and the x-sorted mine index (mine_order, mine_xs)."""
-    obstacles: np.ndarray
-    sight: np.ndarray
-    index: np.ndarray
-    near: np.ndarray
-    near_at: np.ndarray
-    mine_order: np.ndarray
-    mine_xs: np.ndarray
-
-
-class Scratch(NamedTuple):
-    """Sensing's work buffers for one robot at a time (new_scratch)."""
-    blobs: np.ndarray
-    echoes: np.ndarray
-    sonar: np.ndarray
 
 
 @njit

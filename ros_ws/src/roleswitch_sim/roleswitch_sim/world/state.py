@@ -107,6 +107,7 @@ from .layout import (
     WP_WIDTH,
 )
 from .maps import MapSpec
+from .bundles import WorldRows
 from .rules import hazard_delay, hazard_stream, world_rules
 
 HAZARD_STREAM0 = 512        # the key of slot 0's hazard stream in an episode (teams up to 511 robots)
@@ -280,8 +281,12 @@ class Worlds(WorldsAccess):
     def apply_rules(self, b: int = 0) -> None:
         """World b's half of one iteration on the commands already in its robot rows
         (set_command): what the world_sim node does with its robots' topics."""
-        world_rules(self.R[b], self.M[b], self.K[b], self.W[b], self.H[b], self.S[b], self.obstacles, self.wp,
-                    self.E[b])
+        world_rules(self.world_rows(b), self.obstacles, self.wp)
+
+    def world_rows(self, b: int) -> WorldRows:
+        """World b's state rows as the kernels take them (views, not copies)."""
+        return WorldRows(self.R[b], self.P[b], self.Q[b], self.V[b], self.M[b], self.K[b], self.W[b], self.H[b],
+                         self.E[b], self.S[b])
 
     # ------------------------------------------------------------------ named read-outs
     @property
