@@ -508,3 +508,39 @@ def test_the_row_views_name_every_slot_and_write_through():
     p = pm.RobotParams().array()
     ParamRow(p).learning = 0.0
     assert p[pm.P_LEARNING] == 0.0 and ParamRow(p).detect_range == 30.0
+
+
+def test_warm_kernels_loads_every_kernel_the_robot_nodes_call():
+    """roleswitch_robot.warm: a node loads its kernels while it starts, not at its first
+    blob or echo inside a timed run. In a fresh process, every compiled kernel that a node
+    or the ROS helpers import from the core has a loaded signature after warm_kernels()."""
+    import subprocess
+    import sys
+    code = r"""
+import ast, importlib, pathlib, sys
+import roleswitch_robot
+from numba.core.registry import CPUDispatcher
+pkg = pathlib.Path(roleswitch_robot.__file__).parent
+used = set()
+for f in sorted((pkg / "nodes").glob("*.py")) + sorted((pkg / "ros").glob("*.py")):
+    for node in ast.walk(ast.parse(f.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("core") and node.level == 2:
+            mod = importlib.import_module("roleswitch_robot." + node.module)
+            used |= {(node.module, a.name) for a in node.names if isinstance(getattr(mod, a.name, None), CPUDispatcher)}
+    tree = ast.parse(f.read_text())
+    aliases = {(a.asname or a.name): a.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+               and node.module == "core" and node.level == 2 for a in node.names}
+    for node in ast.walk(tree):             # ql.init_q(...) after `from ..core import qlearner as ql`
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases:
+            mod = importlib.import_module("roleswitch_robot.core." + aliases[node.value.id])
+            if isinstance(getattr(mod, node.attr, None), CPUDispatcher):
+                used.add((aliases[node.value.id], node.attr))
+from roleswitch_robot.warm import warm_kernels
+warm_kernels()
+missing = sorted(f"{m}.{n}" for m, n in used
+                 if not getattr(importlib.import_module("roleswitch_robot." + (m if m.startswith("core") else "core." + m)), n).signatures)
+print(len(used), missing)
+sys.exit(1 if missing or len(used) < 15 else 0)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stdout + out.stderr[-2000:]

@@ -16,8 +16,8 @@ from roleswitch_robot.vision import (
     load_palette,
     parse_palette,
 )
-from roleswitch_sim.vision.render import Effects, Pole, Renderer
 from roleswitch_sim.vision.measure.truth import paint_distractors, pole_truth
+from roleswitch_sim.vision.render import Effects, Pole, Renderer
 
 PAL = load_palette()
 CAM = Camera()

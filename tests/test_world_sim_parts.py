@@ -64,6 +64,25 @@ def test_realtime_steps_every_tick_and_stops_robots_with_stale_commands():
     assert not c.all_answered([5, 5], 5)          # real time never steps on an answer
 
 
+def test_realtime_settles_on_iteration_0_before_its_first_step():
+    """After every robot's first answer, real time re-sends iteration 0 to every robot for
+    `settle` s (start-up's costs), then steps every tick; the time limit counts from then."""
+    c = StepClock("realtime", settle=2.0, time_limit=3.0, now=0.0)
+    assert c.tick(0.5, 0, [-1, 0]).action in ("resend", "wait")          # still starting up
+    d = c.tick(1.0, 0, [0, 0])
+    assert d.action == "resend" and d.resend_to == [0, 1] and not d.started
+    c.sent(1.0, False)
+    assert c.tick(1.05, 0, [0, 0]).action == "wait"                        # re-sent 50 ms ago
+    assert c.tick(2.9, 0, [0, 0]).action == "resend"
+    d = c.tick(3.0, 0, [0, 0], cmd_age=[0.0, 0.0])
+    assert d.action == "step" and d.started
+    assert c.tick(5.9, 1, [1, 1], cmd_age=[0.0, 0.0]).action == "step"      # 2.9 s of 3 running
+    assert c.tick(6.1, 1, [1, 1], cmd_age=[0.0, 0.0]).action == "time_limit"
+    lock = StepClock("lockstep", settle=2.0, now=0.0)                        # lockstep never settles
+    lock.tick(0.1, 0, [0])
+    assert lock.tick(0.2, 0, [0]).action == "step"
+
+
 def test_time_limit_ends_a_running_world_only():
     c = StepClock("lockstep", time_limit=2.0, startup_timeout=60.0, now=0.0)
     assert c.tick(3.0, 0, [-1]).action != "time_limit"       # start-up does not count

@@ -55,6 +55,7 @@ from ..ros.convert import (
 from ..ros.diagnostics import OK, WARN, Rate, publish_diagnostics
 from ..ros.spin import core_params, param_descriptor, positive_param, run_node, typed_param
 from ..ros.stamp_sync import EVENTS, STATUS, StampSync, stamp_key
+from ..warm import warm_kernels
 from .role_selector import LEARNER_FIELDS
 
 
@@ -63,6 +64,7 @@ class Behaviour(Node):
 
     def __init__(self, **node_options) -> None:
         super().__init__("behaviour", **node_options)
+        warm_kernels()       # loaded now, not at the first blob / echo of a timed run
         d = param_descriptor
         defaults = RobotParams()
         # the learner's parameters are role_selector's (`learning` is a bool there: in one

@@ -44,6 +44,7 @@ from ..ros.diagnostics import OK, WARN, publish_diagnostics
 from ..ros.spin import core_params, param_descriptor, run_node, typed_param
 from ..ros.stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 from ..vision.camera import Camera
+from ..warm import warm_kernels
 
 CONTROLLERS = {"fixed": FIXED, "handcoded": HANDCODED, "qlearn": QLEARN}
 Q_PARAMS = ("learning_rate", "learning_rate_decay", "exploration_rate", "exploration_decay", "discount",
@@ -57,6 +58,7 @@ LEARNER_STREAM = 1   # index into self.states: the learner's stream (0: the robo
 class RoleSelector(Node):
     def __init__(self, **node_options) -> None:
         super().__init__("role_selector", **node_options)
+        warm_kernels()       # loaded now, not at the first blob / echo of a timed run
         d = param_descriptor
         defaults = RobotParams()
         self.declare_parameter("controller", "qlearn", d(description="qlearn | handcoded | fixed"))

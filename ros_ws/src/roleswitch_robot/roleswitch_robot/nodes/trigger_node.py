@@ -15,11 +15,13 @@ from ..core.row import ParamRow, PerceptRow
 from ..core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
 from ..ros.convert import blob_rows
 from ..ros.spin import core_params, param_descriptor, run_node, typed_param
+from ..warm import warm_kernels
 
 
 class TriggerNode(Node):
     def __init__(self, **node_options) -> None:
         super().__init__("trigger_node", **node_options)
+        warm_kernels()       # loaded now, not at the first blob / echo of a timed run
         defaults = RobotParams()
         self.declare_parameter("detect_range", defaults.detect_range,
                                param_descriptor(description="[m] Detect_Enemy / Detect_Dead range"))

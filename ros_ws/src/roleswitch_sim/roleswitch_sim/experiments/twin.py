@@ -52,14 +52,14 @@ def policy_file(policy: str, map_name: str, i: int) -> Path:
 
 def twin_worlds(map_name: str, robots: int, seed: int, controller: str = "qlearn", policy: str | None = None,
                 learning: bool = True, max_iterations: int = 1_000_000, hfov: float = CAMERA_HFOV,
-                params: RobotParams | None = None, worlds: int = 1) -> Worlds:
+                params: RobotParams | None = None, worlds: int = 1, world_ids: list[int] | None = None) -> Worlds:
     """World 0 of `seed` with the graph's robots (see the module doc); worlds > 1: worlds
-    0..worlds-1 of `seed` at once (each the same world it is alone). params: the robots'
-    parameters (default: the map's robot, as sim.sh gives the nodes)."""
+    0..worlds-1 of `seed` at once (each the same world it is alone), or `world_ids`.
+    params: the robots' parameters (default: the map's robot, as sim.sh gives the nodes)."""
     spec = load_map(map_name)
     p = (params or spec.robot_params()).replace(learning=1.0 if learning else 0.0)
     w = Worlds(spec, team_of(controller, robots), worlds, seed=seed, params=p, max_iterations=max_iterations,
-               fov=hfov, sonar_percept=True)
+               fov=hfov, sonar_percept=True, world_ids=world_ids)
     if policy and controller == "qlearn":
         for i in range(robots):
             f = policy_file(policy, spec.name, i)

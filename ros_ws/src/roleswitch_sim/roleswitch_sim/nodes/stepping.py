@@ -9,8 +9,10 @@ Two modes (world_sim `mode`):
   commands; a robot whose commands are older than `cmd_vel_timeout` s is stopped, as a
   Pioneer driver does.
 Both start once every robot has answered iteration 0, or after `startup_timeout` s
-(node start-up is not a missed deadline). `time_limit` > 0 ends the run after that many
-wall seconds of running.
+(node start-up is not a missed deadline); realtime then goes on re-sending iteration 0
+for `settle` s before its first step: what every process still does in its first seconds
+(DDS matching the late endpoints, first calls of each code path) would otherwise make the
+first steps late. `time_limit` > 0 ends the run after that many wall seconds of running.
 """
 from __future__ import annotations
 
@@ -37,17 +39,20 @@ class StepClock:
 
     def __init__(self, mode: str, lockstep_timeout: float = 0.5, resend: float = 0.1,
                  cmd_timeout: float = 0.6, startup_timeout: float = 60.0, time_limit: float = 0.0,
-                 now: float = 0.0) -> None:
+                 now: float = 0.0, settle: float = 0.0) -> None:
         if mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
         self.mode = mode
         self.lockstep_timeout, self.resend, self.cmd_timeout = lockstep_timeout, resend, cmd_timeout
         self.startup_timeout, self.time_limit = startup_timeout, time_limit
+        self.settle = settle if mode == "realtime" else 0.0
         self.restart(now)
 
     def restart(self, now: float) -> None:
         self.started = now            # start-up, then (once running) the run's start
         self.waiting = True           # until every robot answered once (or startup_timeout)
+        self.running = False          # from the first step on
+        self.settle_end = float("inf")
         self.waiting_reported = 0.0
         self.timeouts = 0             # lockstep steps taken without every answer
         self.sent_first = self.sent_wall = -float("inf")
@@ -69,6 +74,7 @@ class StepClock:
             missing = [i for i, a in enumerate(answered) if a < 0]
             if now - self.started > self.startup_timeout:
                 self.waiting = False
+                self.settle_end = now
                 return Decision("wait", gave_up=missing)
             d = Decision("resend" if now - self.sent_wall > self.resend else "wait",
                          resend_to=[i for i, a in enumerate(answered) if a < k])
@@ -76,10 +82,15 @@ class StepClock:
                 self.waiting_reported = now - self.started
                 d.waiting_for = missing
             return d
-        started = self.waiting
         if self.waiting:
             self.waiting = False
-            self.started = now
+            self.started, self.settle_end = now, now + self.settle
+        if now < self.settle_end:     # realtime, settling: iteration 0 again to every robot
+            return Decision("resend" if now - self.sent_wall > self.resend else "wait",
+                            resend_to=list(range(len(answered))))
+        started = not self.running
+        if started:
+            self.running, self.started = True, now
         if self.time_limit > 0 and now - self.started > self.time_limit:
             return Decision("time_limit")
         if self.mode == "realtime":

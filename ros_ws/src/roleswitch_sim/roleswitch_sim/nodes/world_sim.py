@@ -82,7 +82,7 @@ class WorldSim(Node):
         self.renderer = Renderer(load_palette(p["palette"] or None), self.camera,
                                  Effects(noise_sigma=p["image_noise"], seed=self.seed), p["camera_model"])
         self.clock = StepClock(self.mode, p["lockstep_timeout"], p["resend"], p["cmd_vel_timeout"],
-                               p["startup_timeout"], p["time_limit"], time.monotonic())
+                               p["startup_timeout"], p["time_limit"], time.monotonic(), p["settle"])
         self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer, self.mode == "lockstep",
                                p["camera_participants"] and not self.geometric, DT, blobs=self.geometric)
                        for i in range(self.n)]

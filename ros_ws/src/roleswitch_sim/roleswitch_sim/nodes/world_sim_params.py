@@ -31,6 +31,7 @@ PARAMETERS = (   # name, default (its type is the parameter's), description
     ("max_iterations", 1_000_000, "hard cap of the run"), ("time_limit", 0.0, "[s] wall; 0 = none"),
     ("exit_on_finish", False, "shut down when the run ends"),
     ("startup_timeout", 60.0, "[s] wait this long for every robot's first answer before running"),
+    ("settle", 2.0, "[s] realtime: after every first answer, re-send iteration 0 this long before the first step"),
     ("stuck_at", [""], "scripted hazards, e.g. ['robot2:300']: robot2 gets stuck at iteration 300"),
     ("out_dir", "", "write summary.json and run.png here when the run ends ('' = no files)"),
     ("camera_participants", True, "publish each robot's camera from its own DDS participant"),
@@ -87,6 +88,8 @@ def read_parameters(node: Node) -> dict:
     for name in ("rate_hz", "lockstep_timeout", "resend", "cmd_vel_timeout", "startup_timeout"):
         if not (math.isfinite(p[name]) and p[name] > 0):
             raise SystemExit(f"{where} {name} must be a positive number, got {p[name]!r}")
+    if not (math.isfinite(p["settle"]) and 0.0 <= p["settle"] <= 60.0):
+        raise SystemExit(f"{where} settle must be a number of seconds in [0, 60], got {p['settle']!r}")
     try:
         p["stuck_at"] = parse_stuck_at([str(x) for x in p["stuck_at"] if x], p["robots"])
     except ValueError as e:

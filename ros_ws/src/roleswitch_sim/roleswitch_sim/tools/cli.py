@@ -7,6 +7,7 @@
     phase_profile    time each phase of the world's step (rules.RULE_ORDER)
     state_hashes     digests of the engine's state after fixed runs (behaviour-neutral changes keep them)
     warmup           compile or load every kernel (--all: the engine too)
+    trials_bench     training trials per hour on the lab: the node graph beside the engine
     views            write the shipped RViz config and Foxglove layout
     vision_bench     the barcode detector against ground truth (vision.measure)
     vision_sweep     the detector under each camera degradation at its worst
@@ -19,7 +20,8 @@ import importlib
 import sys
 
 TOOLS = {name: f"roleswitch_sim.tools.{name}" for name in
-         ("bench", "bench_compare", "compile_profile", "phase_profile", "state_hashes", "warmup", "views")} | \
+         ("bench", "bench_compare", "compile_profile", "phase_profile", "state_hashes", "trials_bench", "warmup",
+          "views")} | \
         {f"vision_{name}": f"roleswitch_sim.vision.measure.{name}" for name in
          ("bench", "sweep", "agreement", "speed_compare")}
 

@@ -22,32 +22,14 @@ COLD_NODES_SECONDS = 25       # the node kernels and robot_step
 
 
 def warm() -> float:
+    """The robot's node kernels (roleswitch_robot.warm) and world_sim's own calls."""
     t0 = time.perf_counter()
-    from roleswitch_robot.core import qlearner as ql
-    from roleswitch_robot.core import rng
-    from roleswitch_robot.core.layout import VISITED_CELLS, new_robot_row
-    from roleswitch_robot.core.params import RobotParams
-    from roleswitch_robot.core.percept import percept_from_blobs
-    from roleswitch_robot.core.robot import begin_step, behave, select_role_bits, update_memory
-    from roleswitch_robot.core.teams import QLEARN, homogeneous_team
-    from roleswitch_robot.core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
+    from roleswitch_robot.core.teams import homogeneous_team
+    from roleswitch_robot.warm import warm_kernels
 
     from ..world.maps import load_map
     from ..world.state import Worlds
-
-    params = RobotParams().array()
-    states = rng.stream_states(1, [1])
-    r = new_robot_row(1.0, 1.0, 0.0, 0, QLEARN)
-    q = np.zeros((N_STATES, N_ROLES))
-    ql.init_q(q, params, states, 0)
-    ql.start_trial(r, 0, params)
-    p = percept_from_blobs([(1, 0.1, 5.0, -1.0), (2, 0.0, 3.0, -1.0)], [(0.2, 0.5)], params)
-    detect_enemy(p), detect_dead(p), is_invasion(p, params), is_dieoff(p, params), threshold(params)
-    select_role_bits(r, q, params, states, 0, 8)
-    visited = np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16)
-    if begin_step(r):
-        update_memory(r, p)
-        behave(r, p, 0, params, visited, states, 0)
+    warm_kernels()
     w = Worlds(load_map("lab"), homogeneous_team(2), 1, 1)
     w.sonar(0)
     w.apply_rules(0)

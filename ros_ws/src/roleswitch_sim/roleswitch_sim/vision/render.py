@@ -136,11 +136,15 @@ class Renderer:
         if e.noise_sigma > 0:
             if self._noise is None:    # one big noise field, sampled at a random offset per frame
                 h, w = img.shape[:2]
-                self._noise = self._rng.normal(0.0, e.noise_sigma, (2 * h, 2 * w, 3)).astype(np.int16)
+                noise = self._rng.normal(0.0, e.noise_sigma, (2 * h, 2 * w, 3)).astype(np.int16)
+                # kept as its positive and negative parts: a saturating add then subtract is
+                # clip(img + noise, 0, 255) exactly (one of the two is 0 at every pixel), in C
+                self._noise = (np.clip(noise, 0, 255).astype(np.uint8), np.clip(-noise, 0, 255).astype(np.uint8))
             h, w = img.shape[:2]
             rng = self._rng if frame is None else np.random.default_rng((self.effects.seed, *frame))
             oy, ox = int(rng.integers(0, h)), int(rng.integers(0, w))
-            img = np.clip(img.astype(np.int16) + self._noise[oy:oy + h, ox:ox + w], 0, 255).astype(np.uint8)
+            up, down = (n[oy:oy + h, ox:ox + w] for n in self._noise)
+            img = cv2.subtract(cv2.add(img, up), down)
         return img
 
 

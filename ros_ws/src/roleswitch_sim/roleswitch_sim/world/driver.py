@@ -21,11 +21,11 @@ import numpy as np
 from roleswitch_robot.core.layout import R_EV_DELIVERED, R_EV_FIXED, R_EV_REPAIRED, R_ITER
 from roleswitch_robot.core.robot import robot_step
 
+from .bundles import Scratch, Tables, WorldRows
 from .geometry import line_of_sight_table, near_reach
 from .jit import njit_once
 from .layout import EV_DROPPED, W_DONE, W_ITER, WP_FROZEN_COMMANDS
 from .rules import apply_rules
-from .bundles import Scratch, Tables, WorldRows
 from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
 
 

@@ -14,6 +14,7 @@ from the robot's rim); `new_scratch` makes them.
 from __future__ import annotations
 
 import math
+
 import numpy as np
 
 from roleswitch_robot.core.layout import R_STATUS, R_TH, R_X, R_Y
@@ -33,8 +34,8 @@ from roleswitch_robot.core.robot import cache_heading
 from roleswitch_robot.core.sonar import echo_of_point, sonar_point
 from roleswitch_robot.core.status import ALIVE
 
-from .geometry import far_occluded, line_of_sight_table, near_obstacles, near_reach, near_table, occluded, ray_circle
 from .bundles import Scratch, Tables, WorldRows
+from .geometry import far_occluded, line_of_sight_table, near_obstacles, near_reach, near_table, occluded, ray_circle
 from .jit import njit
 from .layout import (
     ENEMY_WAIT,

@@ -48,6 +48,7 @@ from roleswitch_robot.core.states import N_STATES
 from roleswitch_robot.core.teams import Team
 
 from .access import WorldsAccess
+from .bundles import WorldRows
 from .driver import step_worlds
 from .layout import (
     ENEMY_HUNT,
@@ -107,7 +108,6 @@ from .layout import (
     WP_WIDTH,
 )
 from .maps import MapSpec
-from .bundles import WorldRows
 from .rules import hazard_delay, hazard_stream, world_rules
 
 HAZARD_STREAM0 = 512        # the key of slot 0's hazard stream in an episode (teams up to 511 robots)
