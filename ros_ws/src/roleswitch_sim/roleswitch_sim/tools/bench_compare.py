@@ -19,7 +19,8 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve()
-ROOT = HERE.parents[4]          # the repository: ros_ws/src/roleswitch_sim/roleswitch_sim/<this>
+# the repository: the first folder above this file that holds ros_ws/ (ROLESWITCH_ROOT if set)
+ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or next(p for p in HERE.parents if (p / "ros_ws").is_dir()))
 
 
 def _src_path(tree: Path) -> str:
