@@ -109,15 +109,14 @@ def ensure_engine(say: Callable[[str], None] = print) -> None:
     global _ENGINE_READY
     if _ENGINE_READY:
         return
-    from ..tools.warmup import COLD_ENGINE_SECONDS, warm_engine
-    say(f"engine: loading from the numba cache, or compiling it (a cold cache: ~{COLD_ENGINE_SECONDS} s, "
-        "once per machine)")
+    from ..world.warm import COLD_ENGINE, warm_engine
+    say(f"engine: loading from the numba cache, or compiling it (a cold cache: {COLD_ENGINE}, once per machine)")
     say(f"engine: ready in {warm_engine():.1f} s")
     _ENGINE_READY = True
 
 
 def _warm_worker() -> float:
-    from ..tools.warmup import warm_engine
+    from ..world.warm import warm_engine
     return warm_engine()
 
 

@@ -17,8 +17,7 @@ import numpy as np
 from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.states import N_STATES
 
-COLD_ENGINE_SECONDS = 45      # about what the engine takes to compile on a cold cache here (PERFORMANCE.md)
-COLD_NODES_SECONDS = 25       # the node kernels and robot_step
+from ..world.warm import COLD_ENGINE, COLD_NODES, warm_engine
 
 
 def warm() -> float:
@@ -33,17 +32,6 @@ def warm() -> float:
     w = Worlds(load_map("lab"), homogeneous_team(2), 1, 1)
     w.sonar(0)
     w.apply_rules(0)
-    return time.perf_counter() - t0
-
-
-def warm_engine() -> float:
-    """The fast engine's step (Worlds.step) and the core's robot_step entry point."""
-    t0 = time.perf_counter()
-    from roleswitch_robot.core.teams import homogeneous_team
-
-    from ..world.maps import load_map
-    from ..world.state import Worlds
-    Worlds(load_map("lab"), homogeneous_team(2), 1, 1).step(2)
     return time.perf_counter() - t0
 
 
@@ -74,8 +62,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     engine = subprocess.Popen([sys.executable, "-m", "roleswitch_sim.tools.warmup", "--engine"]) if argv else None
     try:
-        print(f"warmup: loading or compiling the node kernels (cold cache: ~{COLD_NODES_SECONDS} s)"
-              + (f" and the engine (~{COLD_ENGINE_SECONDS} s, in a second process)" if engine else ""), flush=True)
+        print(f"warmup: loading or compiling the node kernels (cold cache: {COLD_NODES})"
+              + (f" and the engine ({COLD_ENGINE}, in a second process)" if engine else ""), flush=True)
         print(f"warmup: node kernels ready in {warm():.1f} s", flush=True)
         if engine is not None:
             print(f"warmup: robot_step ready in {warm_robot_step():.1f} s", flush=True)

@@ -1,0 +1,21 @@
+"""Load the fast engine's compiled step in this process (compiling it on a cold cache),
+so that a run's clock, a worker's first task or a benchmark do not pay for it."""
+from __future__ import annotations
+
+import time
+
+# what a cold compile takes (docs/PERFORMANCE.md §5): ~45 s on a machine whose bench gives
+# ~9.5·10⁶ robot-steps/s on map 1, ~100 s on one at ~3.5·10⁶
+COLD_ENGINE = "45 s to 2 min"
+COLD_NODES = "15 to 40 s"
+
+
+def warm_engine() -> float:
+    """Step a 2-robot lab world twice (Worlds.step: the whole engine); seconds taken."""
+    t0 = time.perf_counter()
+    from roleswitch_robot.core.teams import homogeneous_team
+
+    from .maps import load_map
+    from .state import Worlds
+    Worlds(load_map("lab"), homogeneous_team(2), 1, 1).step(2)
+    return time.perf_counter() - t0
