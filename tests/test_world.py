@@ -612,3 +612,22 @@ def test_the_enemy_is_a_parameter_of_the_world_seen_range_and_speed():
         w.set_enemy(speed=-1.0)
     with pytest.raises(ValueError, match=r"enemy seen range must be in \(0, 30\] m, got 50"):
         w.set_enemy(seen_range=50.0)
+
+
+def test_run_trials_is_the_trial_by_trial_training_without_waiting_for_the_batch():
+    """world.run.run_trials: each world starts its next trial when its last ends; the
+    results, the Q-tables and every state array equal the loop that resets the whole batch
+    trial by trial (worlds of very different lengths: map 4, capped short)."""
+    from roleswitch_sim.world.run import run_to_end, run_trials
+    make = lambda: Worlds(load_map("map4"), parse_team("qlearn", 6), 6, seed=5, max_iterations=9000)  # noqa: E731
+    a, b = make(), make()
+    loop = [[] for _ in range(a.B)]
+    for t in range(4):
+        a.reset(trial=t, episode=t + 1)
+        run_to_end(a)
+        for k in range(a.B):
+            loop[k].append(int(a.result[k]))
+    lengths = []
+    assert run_trials(b, 4, lengths) == loop and len(lengths) == 24
+    assert a.digest() == b.digest()
+    assert len({tuple(r) for r in loop}) > 1        # the worlds did differ

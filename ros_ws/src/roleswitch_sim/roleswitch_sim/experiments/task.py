@@ -201,19 +201,14 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
     """Train (learning teams) and evaluate one task; one dict per evaluated run (learning
     teams: two per world, `mode` learning and greedy). With return_worlds, also return the
     Worlds as they were after training (Q-tables of the trained team; for policies)."""
-    from ..world.run import run_to_end
+    from ..world.run import run_to_end, run_trials
 
     t0 = time.perf_counter()
     worlds = task_worlds(task)
     spec = worlds.spec
     training = task.training_trials if task.learning else 0
     initial_q = worlds.q_tables()
-    curves: list[list[int]] = [[] for _ in range(worlds.B)]
-    for t in range(training):
-        worlds.reset(trial=t, episode=t + 1)
-        run_to_end(worlds)
-        for b in range(worlds.B):
-            curves[b].append(int(worlds.result[b]))
+    curves = run_trials(worlds, training)
     trained_q = worlds.q_tables()
     worlds.reset(trial=training, episode=EVALUATION_EPISODE)
     run_to_end(worlds)

@@ -9,7 +9,8 @@ taken between its first and last trial lines in world_sim's log (start-up apart)
 its wall from start to exit beside it. The engine: the graph's twin (experiments.twin:
 the same robots, the camera's field of view) training worlds 0..B-1 (world 0 is the
 graph's) for T trials each, one world after the other on one thread, then all B at once
-on every core. With geometric
+on every core (world.run.run_trials: each world on to its next trial as soon as its last
+ends, as the protocol trains). With geometric
 perception the graph's trials are the engine's (tests/test_twin.py), so the two rates
 are of the same work. Prints one line per condition: trials/h, iterations/s.
 """
@@ -36,6 +37,7 @@ def engine_rate(trials: int, seed: int, worlds: int, batched: bool) -> dict:
     import numba
 
     from ..experiments.twin import twin_worlds
+    from ..world.run import run_trials
     make = lambda ids: twin_worlds("lab", 2, seed, "qlearn", learning=True,  # noqa: E731
                                    max_iterations=MAX_ITERATIONS, worlds=len(ids), world_ids=ids)
     make([0]).step(1)                       # compiled / loaded before the clock starts
@@ -43,11 +45,9 @@ def engine_rate(trials: int, seed: int, worlds: int, batched: bool) -> dict:
     iterations, t0 = 0, time.perf_counter()
     for ids in ([list(range(worlds))] if batched else [[b] for b in range(worlds)]):
         w = make(ids)
-        for t in range(trials):
-            w.reset(trial=t, episode=t + 1)
-            while not w.done.all():
-                w.step(500)
-            iterations += int(w.iteration.sum())
+        lengths: list[int] = []
+        run_trials(w, trials, lengths)
+        iterations += sum(lengths)
     wall = time.perf_counter() - t0
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     return {"trials": trials * worlds, "wall_s": wall, "iterations": iterations}

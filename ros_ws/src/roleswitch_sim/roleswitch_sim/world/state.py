@@ -223,21 +223,23 @@ class Worlds(WorldsAccess):
         keys = [(episode + 1) * 2**36 + w * 1024 + s for s in slots]
         return _rng.stream_states(self.seed, keys)
 
-    def reset(self, trial: int | None = None, episode: int | None = None) -> None:
+    def reset(self, trial: int | None = None, episode: int | None = None,
+              worlds: Sequence[int] | None = None) -> None:
         """Start a trial: fresh world and robots; Q-tables are kept; rates decay per trial.
         `episode` (default: the trial) picks the world's layout, hazards and enemy: the same
-        episode of the same world id is the same world for every team."""
+        episode of the same world id is the same world for every team. `worlds`: only these
+        (default all; the others go on as they are: a world's run is its own)."""
         if trial is not None:
             self.trial = trial
         self.episode = self.trial if episode is None else episode
-        spec, B, N = self.spec, self.B, self.N
+        spec, N = self.spec, self.N
         ctrl, roles = self.team.arrays()
         starts = start_positions(spec, N)
-        self.V[:] = 0
-        self.K[:] = 0.0
-        self.W[:] = 0.0
-        self.E[:] = 0.0
-        for b in range(B):
+        for b in (range(self.B) if worlds is None else worlds):
+            self.V[b] = 0
+            self.K[b] = 0.0
+            self.W[b] = 0.0
+            self.E[b] = 0.0
             S = self.S[b]
             ep = self._episode_streams(b, self.episode)
             S[0] = ep[0]
