@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import schemas as ms
-from .jit import njit
+from .jit import njit, njit_once
 from .layout import (
     MARKER_NONE,
     MARKER_PLACE,
@@ -272,9 +272,12 @@ def forager_step(r, p, params) -> tuple[int, float, float, float]:
     return NO_DRIVE, 0.0, 0.0, 0.0
 
 
-@njit
+@njit_once
 def role_step(r, p, params, visited, states, k) -> None:
-    """One iteration of the robot's role FSA, then the motor schemas its state asks for."""
+    """One iteration of the robot's role FSA, then the motor schemas its state asks for.
+    Compiled once and called (not inlined): numba's inliner copies a callee's IR again at
+    every level above it, and this is the robot's largest subtree; as a call it costs
+    nothing measurable (docs/PERFORMANCE.md §5) and the engine compiles 12 % faster."""
     role = int(r[R_ROLE])
     if role == SOLDIER:
         drive, gx, gy, dock_reach = soldier_step(r, p, params)
