@@ -50,7 +50,8 @@ set_cache_scope()
 # function: ~7 min and ~5.6 GB to compile (docs/PERFORMANCE.md, compile time). So:
 # - `njit`: inlined into its callers: the small helpers (the default);
 # - `njit_once`: compiled once and called, for a big block run once per world and
-#   iteration (world_iteration) or per robot and iteration (fsa.role_step). It is compiled without numba's reference counting
+#   iteration (world_iteration) or per robot and iteration (fsa.role_step). It is
+#   compiled without numba's reference counting
 #   (_nrt=False): it allocates nothing, and the incref/decref of every array slice in
 #   it (free inside a parallel loop's body, where arrays carry no reference count) would
 #   otherwise cost 60 % of its time. numba refuses to compile it if it ever allocates.

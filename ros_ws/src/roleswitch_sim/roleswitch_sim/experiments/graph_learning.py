@@ -26,6 +26,7 @@ import numpy as np
 
 from roleswitch_robot.files import atomic_path
 
+from ..world.run import run_trials
 from .report import publish
 from .twin import twin_worlds
 
@@ -38,14 +39,10 @@ LATE = slice(20, 30)             # ... and its geometric mean over trials 21-30 
 
 def engine_band(worlds: int, trials: int, seed: int = GRAPH_SEED, progress=print) -> list[list[int]]:
     """results[w][t]: iterations of trial t of the engine's training in world w of `seed`
-    (world 0 is the graph's world), all worlds stepped at once."""
+    (world 0 is the graph's world), all worlds stepped at once (world.run.run_trials)."""
     w = twin_worlds("lab", 2, seed, "qlearn", learning=True, max_iterations=MAX_ITERATIONS, worlds=worlds)
-    out = np.zeros((worlds, trials), np.int64)
+    out = np.array(run_trials(w, trials), np.int64).reshape(worlds, trials)
     for t in range(trials):
-        w.reset(trial=t, episode=t + 1)
-        while not w.done.all():
-            w.step(500)
-        out[:, t] = w.result
         progress(f"engine: trial {t + 1}/{trials}: median {int(np.median(out[:, t]))} iterations")
     return out.tolist()
 

@@ -58,6 +58,7 @@ def twin_worlds(map_name: str, robots: int, seed: int, controller: str = "qlearn
     params: the robots' parameters (default: the map's robot, as sim.sh gives the nodes)."""
     spec = load_map(map_name)
     p = (params or spec.robot_params()).replace(learning=1.0 if learning else 0.0)
+    worlds = worlds if world_ids is None else len(world_ids)
     w = Worlds(spec, team_of(controller, robots), worlds, seed=seed, params=p, max_iterations=max_iterations,
                fov=hfov, sonar_percept=True, world_ids=world_ids)
     if policy and controller == "qlearn":

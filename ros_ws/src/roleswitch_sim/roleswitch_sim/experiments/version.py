@@ -120,12 +120,12 @@ def vision_probe(samples: int = VISION_PROBE_SAMPLES) -> str:
     from roleswitch_robot.core.teams import parse_team
     from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
     from roleswitch_sim.vision.camera_model import preset
-    from roleswitch_sim.vision.render import Effects, Renderer, render_robot_view
+    from roleswitch_sim.vision.render import SENSOR_NOISE, Effects, Renderer, render_robot_view
     from roleswitch_sim.world.maps import load_map
     from roleswitch_sim.world.state import Worlds
     palette, camera = load_palette(), Camera()
     detector = BarcodeDetector(palette)
-    renderers = [Renderer(palette, camera, Effects(noise_sigma=2.0, seed=PROBE_SEED), preset(m))
+    renderers = [Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=PROBE_SEED), preset(m))
                  for m in VISION_PROBE_MODELS]
     h = hashlib.sha256()
     for map_name in VISION_PROBE_MAPS:

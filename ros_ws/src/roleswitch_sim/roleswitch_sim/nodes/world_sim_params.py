@@ -10,6 +10,7 @@ from roleswitch_robot.ros.spin import param_descriptor, typed_param
 from roleswitch_robot.vision import Camera
 
 from ..vision.camera_model import preset
+from ..vision.render import SENSOR_NOISE
 from ..world.maps import MapError, load_map
 from .stepping import MODES
 
@@ -25,7 +26,7 @@ PARAMETERS = (   # name, default (its type is the parameter's), description
     ("seed", 1, "random seed of the world"), ("enemy", "scripted", "scripted | teleop (/enemy/cmd_vel)"),
     ("camera_width", 320, "[px]"), ("camera_height", 240, "[px]"),
     ("camera_hfov", math.degrees(Camera().hfov), "[deg] horizontal field of view"),
-    ("image_noise", 2.0, "[grey levels] sensor noise of rendered images"),
+    ("image_noise", SENSOR_NOISE, "[grey levels] sensor noise of rendered images"),
     ("palette", "", "palette YAML ('' = installed default)"),
     ("camera_model", "", "a real camera's degradations: '' = ideal, or a camera_model.WORST name, e.g. real_camera"),
     ("max_iterations", 1_000_000, "hard cap of the run"), ("time_limit", 0.0, "[s] wall; 0 = none"),

@@ -5,8 +5,9 @@
 Runs the given module as `python -m MODULE ARGS...` would, with a listener on numba's
 "numba:compile" events, and prints per compiled function its self time (its own compile,
 without the functions it triggered), its total and how often it was compiled, most
-expensive first. Use an empty NUMBA_CACHE_DIR: a function loaded from the cache is not
-compiled. (docs/PERFORMANCE.md §5 was measured this way.)
+expensive first; then, for the three costliest, the time in each of numba's own compiler
+passes (inlining, SSA, typing, lowering...). Use an empty NUMBA_CACHE_DIR: a function loaded
+from the cache is not compiled. (docs/PERFORMANCE.md §5 was measured this way.)
 """
 from __future__ import annotations
 
@@ -23,9 +24,12 @@ class CompileTimes(event.Listener):
     def __init__(self) -> None:
         self.stack: list[list] = []
         self.rows: list[tuple[str, float, float]] = []
+        self.dispatchers: dict[str, object] = {}
 
     def on_start(self, ev) -> None:
-        f = ev.data["dispatcher"].py_func
+        d = ev.data["dispatcher"]
+        f = d.py_func
+        self.dispatchers[f"{f.__module__}.{f.__qualname__}"] = d
         self.stack.append([f"{f.__module__}.{f.__qualname__}", time.perf_counter(), 0.0])
 
     def on_end(self, ev) -> None:
@@ -47,6 +51,24 @@ class CompileTimes(event.Listener):
             lines.append(f"{own:8.1f} {total:8.1f} {n:3d}  {name}")
         return "\n".join(lines)
 
+    def passes(self, top: int = 3, per: int = 6) -> str:
+        """numba's own compiler passes (each overload's metadata["pipeline_times"]) of the
+        `top` functions with the most self time: where inside numba their compile went."""
+        own: dict[str, float] = {}
+        for name, _, t in self.rows:
+            own[name] = own.get(name, 0.0) + t
+        lines = []
+        for name in sorted(own, key=lambda n: -own[n])[:top]:
+            times: dict[str, float] = {}
+            for cres in getattr(self.dispatchers.get(name), "overloads", {}).values():
+                for pipeline in (cres.metadata or {}).get("pipeline_times", {}).values():
+                    for pass_name, t in pipeline.items():
+                        times[pass_name] = times.get(pass_name, 0.0) + t.run
+            if times:
+                lines.append(f"# {name}: numba's passes {sum(times.values()):.1f} s, of which")
+                lines += [f"{t:8.1f}  {n}" for n, t in sorted(times.items(), key=lambda kv: -kv[1])[:per]]
+        return "\n".join(lines)
+
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
@@ -66,6 +88,7 @@ def main(argv: list[str] | None = None) -> int:
         event.unregister("numba:compile", listener)
         print(f"\n# compile_profile: {module} took {time.perf_counter() - t0:.1f} s wall", file=sys.stderr)
         print(listener.table(), file=sys.stderr)
+        print(listener.passes(), file=sys.stderr)
     return code
 
 

@@ -39,7 +39,7 @@ def engine_rate(trials: int, seed: int, worlds: int, batched: bool) -> dict:
     from ..experiments.twin import twin_worlds
     from ..world.run import run_trials
     make = lambda ids: twin_worlds("lab", 2, seed, "qlearn", learning=True,  # noqa: E731
-                                   max_iterations=MAX_ITERATIONS, worlds=len(ids), world_ids=ids)
+                                   max_iterations=MAX_ITERATIONS, world_ids=ids)
     make([0]).step(1)                       # compiled / loaded before the clock starts
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS if batched else 1)
     iterations, t0 = 0, time.perf_counter()

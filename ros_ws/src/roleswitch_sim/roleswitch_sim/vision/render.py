@@ -34,6 +34,9 @@ class Pole:
     y: float
 
 
+SENSOR_NOISE = 2.0     # [grey levels] world_sim's default image noise (its image_noise parameter)
+
+
 @dataclasses.dataclass
 class Effects:
     brightness: float = 1.0  # multiplies every pixel

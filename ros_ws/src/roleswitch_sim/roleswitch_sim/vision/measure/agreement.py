@@ -25,7 +25,7 @@ from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs
 from ...world.maps import load_map
 from ...world.state import Worlds
 from ..camera_model import CameraModel, preset
-from ..render import Effects, Renderer, render_robot_view
+from ..render import SENSOR_NOISE, Effects, Renderer, render_robot_view
 
 TRIGGERS = ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")
 
@@ -37,7 +37,7 @@ def geometric_blobs(w: Worlds, b: int, i: int) -> list[tuple[int, float, float, 
 
 
 def agreement(map_name: str, team: str, size: int, iterations: int, every: int, camera: Camera, seed: int,
-              runs: int = 1, noise: float = 2.0, model: CameraModel | None = None) -> dict:
+              runs: int = 1, noise: float = SENSOR_NOISE, model: CameraModel | None = None) -> dict:
     """Sampled over `runs` runs (world ids 0..runs-1 of `seed`), each up to `iterations`
     iterations; `model`: the camera's degradations (default ideal)."""
     pal = load_palette()
