@@ -292,7 +292,7 @@ def test_the_engine_version_is_the_behaviour_of_a_map_not_the_text(tmp_path, mon
         assert version.engine_version("map4") == a and calls == []        # from the cache, no probe
     real = task_mod.Task.robot_params
     monkeypatch.setattr(task_mod.Task, "robot_params",
-                        lambda self: dataclasses.replace(real(self), arena_width=60.0, arena_height=45.0))
+                        lambda self: dataclasses.replace(real(self), arena_width=0.0, arena_height=0.0))
     assert version.probe("map4") != a
 
 
@@ -373,8 +373,6 @@ def test_the_committed_results_are_of_todays_engine():
             return None
     stale = {}
     for f in sorted((ROOT / "docs" / "results").rglob("runs.jsonl")):
-        if "next" in f.parts:          # a regeneration under way, of another engine
-            continue
         alt = choice_of(f.parent.name)
         with choices.using(*alt) if alt else contextlib.nullcontext():
             for line in f.read_text().splitlines():
@@ -485,3 +483,48 @@ def test_the_second_stage_power_estimate_matches_a_hand_computed_case():
     mean, sd = sum(d) / 30, (sum((x - sum(d) / 30) ** 2 for x in d) / 29) ** 0.5
     assert h["worlds_needed"] == math.ceil(((1.6449 + 0.8416) * sd / abs(mean - math.log(1.25))) ** 2)
     assert h["sd_log"] == round(sd, 4) and h["decided"]        # 1.34 [1.30, 1.39] at 90 %: above 1.25
+
+
+def test_a_policy_pair_written_again_unchanged_keeps_its_file(tmp_path, monkeypatch):
+    """experiments.policies.write_policies: the same tables and provenance leave the files
+    byte for byte (code_version stays the commit that first wrote them); another table or
+    another provenance field rewrites them."""
+    from roleswitch_robot.core.states import FEASIBLE_STATES
+    from roleswitch_sim.experiments import policies
+    rng = np.random.default_rng(5)
+    qs = [1.0 + rng.random((48, 3)) for _ in range(2)]
+    prov = {"seed": 7, "trials": 30, "learning_rate": 0.1, "sensor": "all_round", "shipped_by": ["a", 1]}
+    monkeypatch.setattr(policies, "code_version", lambda: "aaaaaaa")
+    first = policies.write_policies(tmp_path, "lab", qs, prov)
+    before = [p.read_bytes() for p in first]
+    monkeypatch.setattr(policies, "code_version", lambda: "bbbbbbb")
+    assert policies.write_policies(tmp_path, "lab", qs, prov) == first
+    assert [p.read_bytes() for p in first] == before                          # nothing rewritten
+    qs[1][FEASIBLE_STATES[3], 0] += 0.5
+    policies.write_policies(tmp_path, "lab", qs, prov)
+    assert first[0].read_bytes() == before[0] and first[1].read_bytes() != before[1]
+    assert b"bbbbbbb" in first[1].read_bytes()
+    policies.write_policies(tmp_path, "lab", qs, prov | {"trials": 31})
+    assert first[0].read_bytes() != before[0]
+
+
+def test_experiments_all_resumed_on_the_committed_results_rewrites_them_byte_for_byte(tmp_path):
+    """The protocol is a pure function of its rows: `experiments all` resumed on a copy of
+    docs/results and policies/ runs nothing and writes every file back byte for byte (rows,
+    summary, plots, tune_best, policy_shares, the policy files)."""
+    import shutil
+    out, pol = tmp_path / "results", tmp_path / "policies"
+    out.mkdir()
+    for f in (ROOT / "docs" / "results").iterdir():
+        if f.is_file():
+            shutil.copy2(f, out / f.name)
+    shutil.copytree(ROOT / "policies", pol)
+    r = experiments("all", "--out", str(out), "--policies", str(pol), "--workers", "1")
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert ", resuming" not in r.stdout and r.stdout.count("configurations already in") >= 9, r.stdout[-2000:]
+    changed = [f.name for f in out.iterdir() if f.read_bytes() != (ROOT / "docs" / "results" / f.name).read_bytes()]
+    changed += [str(f.relative_to(pol)) for f in pol.rglob("*.yaml")
+                if f.read_bytes() != (ROOT / "policies" / f.relative_to(pol)).read_bytes()]
+    assert not changed, changed
+    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in (ROOT / "docs" / "results").iterdir()
+                                                            if p.is_file())

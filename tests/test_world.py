@@ -572,7 +572,9 @@ def test_the_searching_stall_pins_a_lone_forager_in_a_corner_only_when_the_arena
     spec = dataclasses.replace(spec, start_x=1.5, start_y=1.5, hazard_max_interval=10 ** 9,
                                enemy_first_wait=10 ** 8, enemy_wait=10 ** 8)
     share = {}
-    for rule, p in (("blind", spec.robot_params()), ("arena", spec.with_known_arena(spec.robot_params()))):
+    known = spec.robot_params()                     # the map's robot knows its arena (the fix)
+    assert (known.arena_width, known.arena_height) == (spec.width, spec.height)
+    for rule, p in (("blind", known.replace(arena_width=0.0, arena_height=0.0)), ("arena", known)):
         w = Worlds(spec, parse_team("1/0/0", 1), 16, seed=3, params=p, max_iterations=10 ** 7)
         inside = []
         for _ in range(60):

@@ -62,8 +62,8 @@ CHOICES: dict[str, Choice] = {c.name: c for c in (
            ((150, "15 s: before the first mine is delivered"), (1200, "2 min: late in a typical run")),
            spec_field="enemy_first_wait", maps=("lab",)),
     Choice("visited_map", "whether AVOID_PAST knows the arena's walls (docs/MODEL.md, the searching stall)",
-           ("literal", "cells beyond a wall count as never visited (the committed results)"),
-           (("arena", "cells outside the arena count as the robot's own (the fix)"),),
+           ("arena", "cells outside the arena count as the robot's own (the searching-stall fix)"),
+           (("literal", "cells beyond a wall count as never visited (the results before the fix)"),),
            ),
 )}
 
@@ -128,7 +128,7 @@ def params_of(spec, params: RobotParams) -> RobotParams:
     name, value = _active
     c = CHOICES[name]
     if name == "visited_map":
-        return spec.with_known_arena(params) if value == "arena" else params
+        return params.replace(arena_width=0.0, arena_height=0.0) if value == "literal" else params
     if c.robot_field and _applies(c, spec.name):
         return params.replace(**{c.robot_field: float(value)})
     return params

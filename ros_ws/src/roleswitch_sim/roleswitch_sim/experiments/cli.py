@@ -136,14 +136,15 @@ def run_policy(plan: grid.Plan, maps: tuple[str, ...], store: RunStore, out: Pat
     best-documented specialised training, with the evidence in its provenance)."""
     from roleswitch_robot.core.policy import load_policy
 
-    from .policies import choose_pair, format_share_table, share_table, write_policies
+    from .policies import choose_pair, format_share_table, pair_folder, share_table, write_policies
     from .task import run_task, sensor_provenance
     texts = []
     for task in grid.policy_tasks(plan, maps, a.sensor):
         if task.training_trials == 0:           # the random-table baseline: rows only
             _run([task], store, a, f"policy baseline ({task.map})")
             continue
-        files = [pol_dir / f"{task.map}_robot{i + 1}.yaml" for i in range(task.team_size)]
+        folder = pair_folder(pol_dir, task.map, task.sensor)     # this sensor's pair, not one shipped for another
+        files = [folder / f"{task.map}_robot{i + 1}.yaml" for i in range(task.team_size)]
         if store.done(task) and all(f.exists() for f in files):
             qs = [load_policy(f)[0] for f in files]
             rows = store.rows_of(task)

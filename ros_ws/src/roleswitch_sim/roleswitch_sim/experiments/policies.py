@@ -6,8 +6,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+import yaml
 
-from roleswitch_robot.core.policy import PolicyError, load_policy, save_policy
+from roleswitch_robot.core.policy import PROVENANCE_KEYS, PolicyError, load_policy, save_policy
 from roleswitch_robot.core.roles import ROLES
 from roleswitch_robot.core.states import COMMON_STATES, FEASIBLE_STATES
 
@@ -124,12 +125,37 @@ def pair_folder(out_dir: str | Path, map_name: str, sensor: str) -> Path:
 
 
 def write_policies(out_dir: str | Path, map_name: str, qs: Sequence[np.ndarray], provenance: dict) -> list[Path]:
-    """<folder>/<map>_robot<N>.yaml, one per robot, atomically; the folder: pair_folder."""
+    """<folder>/<map>_robot<N>.yaml, one per robot, atomically; the folder: pair_folder.
+    A file that already holds this table with this provenance is left as it is (its
+    code_version names the commit that first wrote it), so a resumed protocol that
+    changed nothing rewrites nothing."""
     paths = []
     folder = pair_folder(out_dir, map_name, provenance.get("sensor") or "all_round")
     for i, q in enumerate(qs):
         p = folder / f"{map_name}_robot{i + 1}.yaml"
-        save_policy(p, q, provenance | {"map": map_name, "team_size": len(qs), "robot_index": i + 1,
-                                        "code_version": code_version()})
+        prov = provenance | {"map": map_name, "team_size": len(qs), "robot_index": i + 1}
+        if not _holds(p, q, prov):
+            save_policy(p, q, prov | {"code_version": code_version()})
         paths.append(p)
     return paths
+
+
+def _holds(path: Path, q: np.ndarray, provenance: dict) -> bool:
+    """Whether `path` is a policy with table `q` and, but for code_version, `provenance`."""
+    if not path.exists():
+        return False
+    try:
+        have_q, have = load_policy(path)
+    except PolicyError:
+        return False
+    want = np.zeros_like(have_q)
+    want[list(FEASIBLE_STATES)] = np.asarray(q, float)[list(FEASIBLE_STATES)]
+    have.pop("code_version", None)
+    return bool(np.array_equal(have_q, want)) and have == _as_saved(provenance)
+
+
+def _as_saved(provenance: dict) -> dict:
+    """`provenance` as a policy file gives it back (save_policy's keys, through YAML), without code_version."""
+    doc = {k: provenance.get(k) for k in PROVENANCE_KEYS} | dict(provenance)
+    doc.pop("code_version", None)
+    return yaml.safe_load(yaml.safe_dump(doc))

@@ -3,10 +3,12 @@ and where its foragers spend their time (near a wall, pinned in a corner, in whi
 the arena), with the world drawn at the end.
 
     python -m roleswitch_sim.experiments.searching_stall [--map map2] [--team 2/2/2] [--world 1]
-        [--seed 2003] [--known-arena] [--png stall.png]
+        [--seed 2003] [--visited-map literal|arena] [--png stall.png]
 
---known-arena replays it with the fix (docs/MODEL.md "the searching stall": the visited
-map knows the arena); without it, with the maps' default (the literal AVOID_PAST).
+--visited-map literal (the default here) replays the stall: AVOID_PAST blind to the
+arena's walls, as every result before the fix was run (the written alternative
+visited_map=literal of experiments.choices); arena replays it with the fix, the maps'
+default (docs/MODEL.md "the searching stall").
 
 The run is the protocol's own (experiments.task: the same worlds, episode and streams as
 Figure 5's row of that map, team and world).
@@ -30,14 +32,16 @@ SAMPLE = 1000      # iterations between position samples
 CORNER = 2.0       # [m] a corner is the 2 x 2 m square at each of the arena's four corners
 
 
-def replay(map_name: str, team: str, world: int, seed: int, known_arena: bool = False):
+def replay(map_name: str, team: str, world: int, seed: int, visited_map: str = "literal"):
     """The Figure 5 run of (map, team, world) stepped in SAMPLE chunks; (worlds, samples),
     samples[k, i] = robot i's (x, y) after (k + 1) * SAMPLE iterations. The worlds are
-    the protocol's (task.task_worlds); known_arena: under the written alternative
-    visited_map=arena (experiments.choices), the searching-stall fix."""
+    the protocol's (task.task_worlds); visited_map "literal": under that written
+    alternative (experiments.choices), the stall; "arena": the maps' own robots, the fix."""
     task = Task(experiment="teams", map=map_name, team=f"het_{team.replace('/', '_')}", team_size=6, seed=seed,
                 trials=1, first_world=world)
-    with choices.using("visited_map", "arena") if known_arena else contextlib.nullcontext():
+    if visited_map not in ("literal", "arena"):
+        raise ValueError(f"visited_map must be 'literal' or 'arena', got {visited_map!r}")
+    with choices.using("visited_map", "literal") if visited_map == "literal" else contextlib.nullcontext():
         w = task_worlds(task)
     w.reset(trial=0, episode=EVALUATION_EPISODE)
     samples = []
@@ -64,12 +68,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--team", default="2/2/2", choices=("3/1/2", "2/2/2"))
     ap.add_argument("--world", type=int, default=1)
     ap.add_argument("--seed", type=int, default=2003, help="the protocol's --seed")
-    ap.add_argument("--known-arena", action="store_true", help="with the fix: the visited map knows the arena")
+    ap.add_argument("--visited-map", default="literal", choices=("literal", "arena"),
+                    help="literal: the stall (AVOID_PAST blind to the walls); arena: the fix, the maps' default")
     ap.add_argument("--png", default=None)
     a = ap.parse_args(argv)
     if a.world < 0:
         ap.error(f"--world must be >= 0, got {a.world}")
-    w, samples = replay(a.map, a.team, a.world, a.seed, a.known_arena)
+    w, samples = replay(a.map, a.team, a.world, a.seed, a.visited_map)
     r = results(w)[0]
     foragers = [i for i in range(w.N) if int(w.team.arrays()[1][i]) == FORAGER]
     at = where(samples[:, foragers], w.spec.width, w.spec.height)

@@ -24,7 +24,7 @@ import numpy as np
 
 from . import cells, claims, grid
 from .report import publish
-from .runner import RunStore, execute
+from .runner import RunStore, execute, task_hash
 
 FIRST_WORLD = 30           # the protocol's evaluation worlds are 0..29
 POWER = 0.80
@@ -91,16 +91,19 @@ def report(rows: list[dict], stage2: list[dict]) -> tuple[str, dict]:
         h["stage2"] = r2
         lines.append(f"| {h['claim']} | {h['map']} {claims.LABEL.get(h['a'], h['a'])} / "
                      f"{claims.LABEL.get(h['b'], h['b'])} vs {h['threshold']:g} ({100 * h['level']:.0f} %) | "
-                     f"{cells.fmt_ratio(h['ratio'])} | {h['worlds_needed']} | {cells.fmt_ratio(r2)} | "
-                     f"{'yes' if dec else 'no'} |")
+                     f"{cells.fmt_ratio(h['ratio'])} | {h['worlds_needed']} | "
+                     + ("not replayed | stage 1 decides |" if h["decided"] else
+                        f"{cells.fmt_ratio(r2)} | {'yes' if dec else 'no'} |"))
     first = {v["claim"]: v for v in claims.judge(rows)}
+    open_claims = {h["claim"] for h in hinges if not h["decided"]}     # the second stage plays only these
     swapped = [r for r in rows if not (r["experiment"] == "teams" and r["map"] == "map4")] + stage2
-    second = {v["claim"]: v for v in claims.judge(swapped)} if stage2 else {}
+    second = {v["claim"]: v for v in claims.judge(swapped) if v["claim"] in open_claims} if stage2 else {}
     lines += ["", "| claim | stage 1 | with map 4 from stage 2 |", "|---|---|---|"]
     for c in sorted({h["claim"] for h in hinges}):
         s1, s2 = first.get(c), second.get(c)
-        lines.append(f"| {c} | {s1['verdict'] if s1 else '—'} | "
-                     f"{(s2['verdict'] + ' — ' + s2['evidence']) if s2 else 'not run'} |")
+        again = ("decided by stage 1 (its map-4 comparisons not replayed)" if c not in open_claims
+                 else (s2["verdict"] + " — " + s2["evidence"]) if s2 else "not run")
+        lines.append(f"| {c} | {s1['verdict'] if s1 else '—'} | {again} |")
     return "\n".join(lines) + "\n", {"worlds": n, "hinges": hinges,
                                      "verdicts": {c: {"stage1": first[c]["verdict"],
                                                       "stage2": second.get(c, {}).get("verdict")}
@@ -131,13 +134,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"second stage: {n} worlds")
         return 0
     store = RunStore(a.out)
+    ts = tasks(hinges, n, a.seed)
+    planned = {task_hash(t) for t in ts}
     if a.command == "run":
-        ts = tasks(hinges, n, a.seed)
         ran = execute(ts, store, workers=a.workers)
+        stale = [r for r in store.rows if r.get("task") not in planned]
+        if stale:       # another engine's or another first stage's worlds (git keeps them)
+            store.rows = [r for r in store.rows if r.get("task") in planned]
+            print(f"second stage: dropped {len(stale)} rows of tasks this first stage does not plan", flush=True)
         store.canonicalise()
         print(f"second stage: {ran} of {len(ts)} tasks run now, {n} worlds each, in {store.path}")
         return 0
-    text, data = report(rows, store.rows)
+    text, data = report(rows, [r for r in store.rows if r.get("task") in planned])
     publish(a.out, data, text, a.write_doc, SECTION)
     return 0
 

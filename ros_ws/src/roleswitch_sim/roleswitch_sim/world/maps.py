@@ -73,10 +73,9 @@ class MapSpec:
 
     def robot_params(self) -> RobotParams:
         """The robots of this map (engine and node graph alike): RobotParams with the map's
-        `robot:` section applied. The visited map does not know the arena yet (the literal
-        AVOID_PAST, which every committed result was run with): `with_known_arena` gives the
-        searching-stall fix, the default once the protocol has been regenerated with it."""
-        return RobotParams().replace(**dict(self.robot))
+        `robot:` section applied, their visited map knowing the arena (docs/MODEL.md "the
+        searching stall"; the lab's `robot:` section says its robots know none)."""
+        return self.with_known_arena(RobotParams().replace(**dict(self.robot)))
 
     def with_known_arena(self, params: RobotParams) -> RobotParams:
         """`params` whose visited map knows this arena (odom = world in simulation), unless
