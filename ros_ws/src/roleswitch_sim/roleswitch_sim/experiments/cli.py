@@ -81,7 +81,7 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--seed", type=int, default=2003)
     ap.add_argument("--choice", default=None, metavar="NAME=VALUE",
                     help="run under one of the open choices' written alternatives (experiments.choices, e.g. "
-                         "visited_map=arena: the searching-stall fix); its rows carry that engine's version")
+                         "visited_map=literal: AVOID_PAST without the searching-stall fix); its rows carry that engine's version")
     ap.add_argument("--sensor", choices=SENSORS, default="all_round",
                     help="policy: the robots' sensor in training (camera: the node graph's field of view and "
                          "sonars; default all_round, the paper's simulations)")
