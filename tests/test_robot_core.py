@@ -544,3 +544,61 @@ sys.exit(1 if missing or len(used) < 15 else 0)
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout + out.stderr[-2000:]
+
+
+_INLINE_PROBE = r'''
+import hashlib, re
+import numpy as np
+from roleswitch_robot.core import jit
+
+@jit.njit
+def leaf(a, i):
+    s = 0.0
+    for k in range(a.shape[1]):
+        if a[i, k] > 0.5:
+            s += a[i, k] * 2.0
+        else:
+            s -= 1.0
+    return s
+
+@jit.njit
+def mid(a, i):
+    t = leaf(a, i)
+    if t > 0.0:
+        return t + leaf(a, (i + 1) % a.shape[0])
+    return t
+
+@jit.njit_once
+def top(a, out):
+    for i in range(a.shape[0]):
+        out[i] = mid(a, i) + leaf(a, i)
+
+a = np.random.default_rng(1).random((5, 7))
+out = np.zeros(5)
+top(a, out)
+asm = re.sub(r"[A-Za-z_$.0-9]*\d{6,}[A-Za-z_$.0-9]*", "SYM", top.inspect_asm(top.signatures[0]))
+print(jit.INLINE_WITHOUT_COPIES, out.tolist(), hashlib.sha256(asm.encode()).hexdigest())
+'''
+
+
+def test_numba_inlines_the_same_machine_code_without_its_thrown_away_ir_copies(tmp_path):
+    """core.jit spares numba's inliner the deep copies of IR it discards (compile time,
+    docs/PERFORMANCE.md §5). A chain of inlined helpers (a loop, branches, the same helper
+    inlined at three call sites, two levels deep) compiles to the same machine code
+    (function names, which carry numba's unique ids, aside) and the same numbers as with
+    numba's copies, in fresh processes with empty caches."""
+    import os
+    import subprocess
+    import sys
+    probe = tmp_path / "inline_probe.py"             # numba caches only functions with a source file
+    probe.write_text(_INLINE_PROBE)
+    seen = {}
+    for copies in ("0", "1"):
+        env = dict(os.environ, ROLESWITCH_NUMBA_COPIES=copies, NUMBA_CACHE_DIR=str(tmp_path / copies))
+        r = subprocess.run([sys.executable, str(probe)], env=env, capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr[-2000:]
+        patched, values, asm = r.stdout.split()[0], r.stdout[r.stdout.index("["):r.stdout.index("]") + 1], \
+            r.stdout.split()[-1]
+        seen[copies] = (patched, values, asm)
+    assert seen["0"][0] == "True" and seen["1"][0] == "False"     # the patch applies to the pinned numba
+    assert seen["0"][1:] == seen["1"][1:]

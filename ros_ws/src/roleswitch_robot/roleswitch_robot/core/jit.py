@@ -40,6 +40,52 @@ def set_cache_scope(*sources: str | Path) -> None:
 
 set_cache_scope()
 
+
+def _inline_without_copies() -> bool:
+    """Spare numba's inliner two deep copies of IR it throws away (compile time only).
+
+    For every call to an `inline="always"` function numba (0.68) builds the callee's IR
+    afresh (`InlineWorker.inline_function` runs its front end for that call site), then
+    `inline_ir` deep-copies it twice: once to splice in, once more as an "unmutated"
+    original that both of its callers discard. The fresh IR is referenced nowhere else,
+    so neither copy protects anything; they were most of the engine's cold compile
+    (docs/PERFORMANCE.md §5: 61 % of it in `copy_ir`). While `inline_function` runs, the
+    `copy` module that `inline_ir` sees hands back what it is given. Applied only to the
+    numba this project pins and only if `inline_ir` still makes the copies; the cached
+    machine code is the same either way (tests/test_robot_core.py checks it).
+    ROLESWITCH_NUMBA_COPIES=1 leaves numba as it is."""
+    import copy
+    import inspect
+
+    from numba.core import inline_closurecall as icc
+    if os.environ.get("ROLESWITCH_NUMBA_COPIES") == "1" or numba.__version__ != "0.68.1":
+        return False
+    if "callee_ir_original = copy_ir(callee_ir)" not in inspect.getsource(icc.InlineWorker.inline_ir):
+        return False
+
+    class _Uncopied:
+        def __getattr__(self, name: str):
+            return getattr(copy, name)
+
+        @staticmethod
+        def deepcopy(x, memo=None):
+            return x
+
+    uncopied, fresh_ir_inline = _Uncopied(), icc.InlineWorker.inline_function
+
+    def inline_function(self, *args, **kwargs):
+        before, icc.copy = icc.copy, uncopied          # nested inlining restores its caller's
+        try:
+            return fresh_ir_inline(self, *args, **kwargs)
+        finally:
+            icc.copy = before
+    inline_function.__wrapped__ = fresh_ir_inline
+    icc.InlineWorker.inline_function = inline_function
+    return True
+
+
+INLINE_WITHOUT_COPIES = _inline_without_copies()
+
 # fastmath stays off: it would let the compiler reorder float sums and break bit-for-bit
 # reproducibility.
 #
