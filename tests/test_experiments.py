@@ -160,6 +160,11 @@ def test_store_resumes_and_drops_a_torn_line(tmp_path):
     assert execute([t1], again, workers=1) == 0          # nothing redone
     again.canonicalise()
     assert len(open(store.path).read().splitlines()) == 4
+    execute([t2], again, workers=1)                      # keep_only: the rows of the planned tasks stay
+    assert again.keep_only({task_hash(t2)}) == 4 and not again.done(t1) and again.done(t2)
+    again.canonicalise()
+    kept = RunStore(tmp_path)
+    assert len(kept.rows) == 4 and kept.done(t2) and not kept.done(t1)
 
 
 def test_bad_flags_give_clear_errors(tmp_path):

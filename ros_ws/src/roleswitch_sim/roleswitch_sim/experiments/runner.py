@@ -73,6 +73,14 @@ class RunStore:
         self.rows += rows
         self._counts[h] = self._counts.get(h, 0) + len(rows)
 
+    def keep_only(self, planned: set[str]) -> int:
+        """Keep only the rows of the tasks hashed in `planned` (the rest are of another
+        engine or another plan: git keeps them); how many rows went. canonicalise writes it."""
+        before = len(self.rows)
+        self.rows = [r for r in self.rows if r.get("task") in planned]
+        self._counts = {h: n for h, n in self._counts.items() if h in planned}
+        return before - len(self.rows)
+
     def canonicalise(self) -> None:
         """Drop duplicate rows (a task finished twice) and rewrite in canonical order."""
         seen, uniq = set(), []

@@ -138,10 +138,9 @@ def main(argv: list[str] | None = None) -> int:
     planned = {task_hash(t) for t in ts}
     if a.command == "run":
         ran = execute(ts, store, workers=a.workers)
-        stale = [r for r in store.rows if r.get("task") not in planned]
-        if stale:       # another engine's or another first stage's worlds (git keeps them)
-            store.rows = [r for r in store.rows if r.get("task") in planned]
-            print(f"second stage: dropped {len(stale)} rows of tasks this first stage does not plan", flush=True)
+        dropped = store.keep_only(planned)     # another engine's or another first stage's worlds
+        if dropped:
+            print(f"second stage: dropped {dropped} rows of tasks this first stage does not plan", flush=True)
         store.canonicalise()
         print(f"second stage: {ran} of {len(ts)} tasks run now, {n} worlds each, in {store.path}")
         return 0

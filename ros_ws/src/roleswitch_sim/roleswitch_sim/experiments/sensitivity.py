@@ -24,7 +24,7 @@ from pathlib import Path
 
 from . import choices, claims, grid
 from .report import publish
-from .runner import RunStore, execute, local_pool
+from .runner import RunStore, execute, local_pool, task_hash
 
 MAPS = ("map1", "map3", "map4")
 WORLDS = 10
@@ -65,18 +65,20 @@ def run(out: Path, names: list[str] | None, workers: int, seed: int) -> int:
                 store = RunStore(folder(out, alt))
                 ts = tasks(p)
                 ran = execute(ts, store, workers=workers, pool=pool)
+                dropped = store.keep_only({task_hash(t) for t in ts})      # rows of an engine that moved since
                 store.canonicalise()
                 verdicts = {v["claim"]: v["verdict"] for v in claims.judge(store.rows)}
             print(f"[{k}/{len(alts)}] {choices.label() if alt is None else f'{alt[0]}={alt[1]}'}: "
                   f"{ran} of {len(ts)} tasks run now; "
                   + ", ".join(f"{c} {verdicts.get(c, '-')}" for c in CLAIMS)
+                  + (f"; {dropped} stale rows dropped" if dropped else "")
                   + f" ({(time.perf_counter() - t0) / 60:.1f} min so far)", flush=True)
     return 0
 
 
 def table(out: Path) -> tuple[str, dict]:
     """The markdown section and its data, from what `out` holds."""
-    ours = _judged(folder(out, None))
+    ours = _judged(out, None)
     lines = ["Each cell: the verdict by the protocol's rule and its key number [95 %], on the reduced "
              f"protocol (maps {', '.join(m[3:] for m in MAPS)}, {WORLDS} worlds; C7: 50 lab trainings). "
              "**Bold**: the verdict differs from ours on the same reduced protocol.", "",
@@ -85,7 +87,7 @@ def table(out: Path) -> tuple[str, dict]:
     rows = [("ours", "", ours)]
     for c in choices.CHOICES.values():
         for v, _ in c.alternatives:
-            j = _judged(folder(out, (c.name, v)))
+            j = _judged(out, (c.name, v))
             if j:
                 rows.append((c.name, v, j))
                 data[f"{c.name}={v}"] = j
@@ -125,13 +127,17 @@ def expected_rows(seed: int = 2003) -> int:
     return sum(t.trials * (2 if t.learning else 1) for t in tasks(plan(seed)))
 
 
-def _judged(path: Path) -> dict:
-    """The claims judged on an alternative's rows; {} until it has all of them (a run
-    under way is not judged on part of its worlds)."""
+def _judged(out: Path, alt, seed: int = 2003) -> dict:
+    """The claims judged on an alternative's rows (those of the tasks it plans, under its
+    choice: rows of an engine that has moved since are left out); {} until it has all of
+    them (a run under way is not judged on part of its worlds)."""
+    path = folder(out, alt)
     if not (path / "runs.jsonl").exists():
         return {}
-    rows = RunStore(path).rows
-    if len(rows) < expected_rows():
+    with choices.using(*alt) if alt else contextlib.nullcontext():
+        planned = {task_hash(t) for t in tasks(plan(seed))}
+    rows = [r for r in RunStore(path).rows if r.get("task") in planned]
+    if len(rows) < expected_rows(seed):
         return {}
     return {v["claim"]: {"verdict": v["verdict"], "key": v.get("key", ""), "evidence": v["evidence"]}
             for v in claims.judge(rows) if v["claim"] in CLAIMS}
