@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import time
 
-# what a cold compile takes (docs/PERFORMANCE.md §5): ~45 s on a machine whose bench gives
-# ~9.5·10⁶ robot-steps/s on map 1, ~100 s on one at ~3.5·10⁶
-COLD_ENGINE = "45 s to 2 min"
-COLD_NODES = "15 to 40 s"
+# what a cold compile takes (docs/PERFORMANCE.md §5): the engine 37-47 s, the node kernels
+# 19-28 s on a machine whose bench gives ~3·10⁶ robot-steps/s on map 1
+COLD_ENGINE = "30 s to 1 min"
+COLD_NODES = "15 to 30 s"
 
 
 def warm_engine() -> float:
