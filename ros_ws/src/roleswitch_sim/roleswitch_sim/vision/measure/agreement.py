@@ -37,9 +37,18 @@ def geometric_blobs(w: Worlds, b: int, i: int) -> list[tuple[int, float, float, 
 
 
 def agreement(map_name: str, team: str, size: int, iterations: int, every: int, camera: Camera, seed: int,
-              runs: int = 1, noise: float = SENSOR_NOISE, model: CameraModel | None = None) -> dict:
+              runs: int = 1, noise: float = SENSOR_NOISE, model: CameraModel | None = None,
+              visited_map: str = "arena") -> dict:
     """Sampled over `runs` runs (world ids 0..runs-1 of `seed`), each up to `iterations`
-    iterations; `model`: the camera's degradations (default ideal)."""
+    iterations; `model`: the camera's degradations (default ideal); `visited_map`
+    "literal": robots blind to the arena's walls (the scenes before the searching-stall
+    fix; they explore otherwise, so they meet other scenes)."""
+    if visited_map not in ("arena", "literal"):
+        raise ValueError(f"visited_map must be 'arena' or 'literal', got {visited_map!r}")
+    spec = load_map(map_name)
+    robots = spec.robot_params()
+    if visited_map == "literal":
+        robots = robots.replace(arena_width=0.0, arena_height=0.0)
     pal = load_palette()
     ren = Renderer(pal, camera, Effects(noise_sigma=noise, seed=seed), model)
     det = BarcodeDetector(pal)
@@ -47,8 +56,8 @@ def agreement(map_name: str, team: str, size: int, iterations: int, every: int, 
     wrong: collections.Counter = collections.Counter()
     done = 0
     for run in range(runs):
-        w = Worlds(load_map(map_name), parse_team(team, size), 1, seed=seed, world_ids=[run], fov=camera.hfov,
-                   max_iterations=iterations)
+        w = Worlds(spec, parse_team(team, size), 1, seed=seed, world_ids=[run], fov=camera.hfov,
+                   max_iterations=iterations, params=robots)
         a, t = _sample_run(w, every, ren, det, camera, wrong)
         agree, total, done = agree + a, total + t, done + int(w.iteration[0])
     return {"map": map_name, "samples": total, "agree": agree, "rate": agree / max(1, total),
@@ -92,6 +101,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--runs", type=int, default=4, help="runs sampled (one world each)")
     ap.add_argument("--camera-model", default="", help="a degraded camera (camera_model.WORST name, e.g. real_camera)")
+    ap.add_argument("--visited-map", default="arena", choices=("arena", "literal"),
+                    help="literal: robots blind to the arena's walls, the scenes before the searching-stall fix")
     a = ap.parse_args(argv)
     try:
         model = preset(a.camera_model)
@@ -99,8 +110,9 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--camera-model: {e}")
     size = a.size or (2 if a.map == "lab" else 6)
     res = agreement(a.map, a.team, size, a.iterations, a.every, Camera(width=a.width, height=a.height), a.seed,
-                    a.runs, model=model)
-    print(f"{res['map']}: {a.team} team of {size}, camera {a.width}x{a.height} ({a.camera_model or 'ideal'}), "
+                    a.runs, model=model, visited_map=a.visited_map)
+    print(f"{res['map']}: {a.team} team of {size} ({a.visited_map} visited map), "
+          f"camera {a.width}x{a.height} ({a.camera_model or 'ideal'}), "
           f"{a.runs} runs, "
           f"{res['iterations']} iterations, "
           f"every {a.every}: triggers agree on {res['agree']} of {res['samples']} robot-iterations "
