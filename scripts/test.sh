@@ -7,7 +7,7 @@ bash scripts/setup.sh
 # shellcheck disable=SC1091
 source scripts/env.sh
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST   # tests never leave the machine
-# compile the numba kernels up front, engine and node kernels at once (2 cores): ~3 min on a
+# compile the numba kernels up front, engine and node kernels at once (2 cores): under a minute on a
 # fresh machine, a few seconds from the cache afterwards
 python -m roleswitch_sim.tools.warmup --all
 exec python -m pytest tests "$@"
