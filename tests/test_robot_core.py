@@ -547,9 +547,10 @@ sys.exit(1 if missing or len(used) < 15 else 0)
 
 
 _INLINE_PROBE = r'''
-import hashlib, re
+import hashlib
 import numpy as np
 from roleswitch_robot.core import jit
+from roleswitch_sim.tools.engine_asm import neutral
 
 @jit.njit
 def leaf(a, i):
@@ -576,7 +577,7 @@ def top(a, out):
 a = np.random.default_rng(1).random((5, 7))
 out = np.zeros(5)
 top(a, out)
-asm = re.sub(r"[A-Za-z_$.0-9]*\d{6,}[A-Za-z_$.0-9]*", "SYM", top.inspect_asm(top.signatures[0]))
+asm = neutral(top.inspect_asm(top.signatures[0]))
 print(jit.INLINE_WITHOUT_COPIES, out.tolist(), hashlib.sha256(asm.encode()).hexdigest())
 '''
 
@@ -585,7 +586,7 @@ def test_numba_inlines_the_same_machine_code_without_its_thrown_away_ir_copies(t
     """core.jit spares numba's inliner the deep copies of IR it discards (compile time,
     docs/PERFORMANCE.md §5). A chain of inlined helpers (a loop, branches, the same helper
     inlined at three call sites, two levels deep) compiles to the same machine code
-    (function names, which carry numba's unique ids, aside) and the same numbers as with
+    (numba's per-process names made neutral, as tools engine_asm does) and the same numbers as with
     numba's copies, in fresh processes with empty caches."""
     import os
     import subprocess

@@ -17,6 +17,8 @@ from typing import Any
 
 from roleswitch_robot.core.params import RobotParams
 
+from ..world.maps import blind_to_arena
+
 
 @dataclasses.dataclass(frozen=True)
 class Choice:
@@ -128,7 +130,7 @@ def params_of(spec, params: RobotParams) -> RobotParams:
     name, value = _active
     c = CHOICES[name]
     if name == "visited_map":
-        return params.replace(arena_width=0.0, arena_height=0.0) if value == "literal" else params
+        return blind_to_arena(params) if value == "literal" else params
     if c.robot_field and _applies(c, spec.name):
         return params.replace(**{c.robot_field: float(value)})
     return params

@@ -274,18 +274,18 @@ def tune(plan: grid.Plan, store: RunStore, a, pool, planned: set[str]) -> dict[s
     s1 = grid.tune_tasks(plan, 1)
     _run(s1, store, a, "tune stage 1 (Table 2)", pool)
     planned |= {task_hash(t) for t in s1}
-    rows = _rows(store, planned)
+    rows = store.rows_in(planned)
     k = 1 if plan.quick else grid.STAGE2_CELLS
     top = {m: [c for c, _, _ in select.tune_scores(rows, m, "stage1")[:k]] for m in plan.maps}
     s2 = grid.tune_tasks(plan, 2, top)
     _run(s2, store, a, "tune stage 2", pool)
     planned |= {task_hash(t) for t in s2}
-    rows = _rows(store, planned)
+    rows = store.rows_in(planned)
     finalists = {m: [c for c, _, _ in select.tune_scores(rows, m, "stage2")[:grid.STAGE3_CELLS]] for m in plan.maps}
     s3 = grid.tune_tasks(plan, 3, finalists)
     _run(s3, store, a, "tune stage 3 (the finalists)", pool)
     planned |= {task_hash(t) for t in s3}
-    rows = _rows(store, planned)
+    rows = store.rows_in(planned)
     return {m: select.tune_scores(rows, m, "stage3")[0][0] for m in plan.maps}
 
 
@@ -300,14 +300,10 @@ def write_results(doc: Path, text: str) -> None:
         tmp.write_text(head + RESULTS_BEGIN + "\n" + text + RESULTS_END + tail)
 
 
-def _rows(store: RunStore, planned: set[str]) -> list[dict]:
-    return [r for r in store.rows if r.get("task") in planned]
-
-
 def finish(store: RunStore, out: Path, policy_text: str = "", planned: set[str] | None = None) -> str:
     """summary.csv, the plots and the judged claims from the runs of this invocation's tasks
     (a dir may also hold runs of other grids); returns a text report."""
-    rows = store.rows if planned is None else _rows(store, planned)
+    rows = store.rows if planned is None else store.rows_in(planned)
     report.write_summary(report.summarise(rows), out / "summary.csv")
     lines = [f"summary: {out / 'summary.csv'} ({len(rows)} runs)"]
     lines += [f"plot: {p}" for p in plots.plots(rows, out)]

@@ -42,8 +42,8 @@ def engine_band(worlds: int, trials: int, seed: int = GRAPH_SEED, progress=print
     (world 0 is the graph's world), all worlds stepped at once (world.run.run_trials)."""
     w = twin_worlds("lab", 2, seed, "qlearn", learning=True, max_iterations=MAX_ITERATIONS, worlds=worlds)
     out = np.array(run_trials(w, trials), np.int64).reshape(worlds, trials)
-    for t in range(trials):
-        progress(f"engine: trial {t + 1}/{trials}: median {int(np.median(out[:, t]))} iterations")
+    progress(f"engine: {worlds} worlds x {trials} trials trained; median iterations per trial: "
+             + ", ".join(str(int(m)) for m in np.median(out, axis=0)))
     return out.tolist()
 
 

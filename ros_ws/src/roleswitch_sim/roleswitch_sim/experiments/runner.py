@@ -73,11 +73,16 @@ class RunStore:
         self.rows += rows
         self._counts[h] = self._counts.get(h, 0) + len(rows)
 
+    def rows_in(self, planned: set[str]) -> list[dict]:
+        """The rows of the tasks hashed in `planned` (task_hash): a dir may also hold rows of
+        other grids, or of an engine that has moved since."""
+        return [r for r in self.rows if r.get("task") in planned]
+
     def keep_only(self, planned: set[str]) -> int:
         """Keep only the rows of the tasks hashed in `planned` (the rest are of another
         engine or another plan: git keeps them); how many rows went. canonicalise writes it."""
         before = len(self.rows)
-        self.rows = [r for r in self.rows if r.get("task") in planned]
+        self.rows = self.rows_in(planned)
         self._counts = {h: n for h, n in self._counts.items() if h in planned}
         return before - len(self.rows)
 

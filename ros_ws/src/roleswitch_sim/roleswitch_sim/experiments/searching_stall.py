@@ -16,13 +16,13 @@ Figure 5's row of that map, team and world).
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 
 import numpy as np
 
 from roleswitch_robot.core.roles import FORAGER
 
+from ..world.maps import VISITED_MAPS
 from ..world.picture import draw_world
 from ..world.run import results
 from . import choices
@@ -39,9 +39,7 @@ def replay(map_name: str, team: str, world: int, seed: int, visited_map: str = "
     alternative (experiments.choices), the stall; "arena": the maps' own robots, the fix."""
     task = Task(experiment="teams", map=map_name, team=f"het_{team.replace('/', '_')}", team_size=6, seed=seed,
                 trials=1, first_world=world)
-    if visited_map not in ("literal", "arena"):
-        raise ValueError(f"visited_map must be 'literal' or 'arena', got {visited_map!r}")
-    with choices.using("visited_map", "literal") if visited_map == "literal" else contextlib.nullcontext():
+    with choices.using("visited_map", visited_map):      # "arena", ours, changes nothing; a bad value is named
         w = task_worlds(task)
     w.reset(trial=0, episode=EVALUATION_EPISODE)
     samples = []
@@ -68,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--team", default="2/2/2", choices=("3/1/2", "2/2/2"))
     ap.add_argument("--world", type=int, default=1)
     ap.add_argument("--seed", type=int, default=2003, help="the protocol's --seed")
-    ap.add_argument("--visited-map", default="literal", choices=("literal", "arena"),
+    ap.add_argument("--visited-map", default="literal", choices=VISITED_MAPS,
                     help="literal: the stall (AVOID_PAST blind to the walls); arena: the fix, the maps' default")
     ap.add_argument("--png", default=None)
     a = ap.parse_args(argv)

@@ -144,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
         store.canonicalise()
         print(f"second stage: {ran} of {len(ts)} tasks run now, {n} worlds each, in {store.path}")
         return 0
-    text, data = report(rows, [r for r in store.rows if r.get("task") in planned])
+    text, data = report(rows, store.rows_in(planned))
     publish(a.out, data, text, a.write_doc, SECTION)
     return 0
 

@@ -136,7 +136,7 @@ def _judged(out: Path, alt, seed: int = 2003) -> dict:
         return {}
     with choices.using(*alt) if alt else contextlib.nullcontext():
         planned = {task_hash(t) for t in tasks(plan(seed))}
-    rows = [r for r in RunStore(path).rows if r.get("task") in planned]
+    rows = RunStore(path).rows_in(planned)
     if len(rows) < expected_rows(seed):
         return {}
     return {v["claim"]: {"verdict": v["verdict"], "key": v.get("key", ""), "evidence": v["evidence"]}

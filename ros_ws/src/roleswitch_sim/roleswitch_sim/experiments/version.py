@@ -117,7 +117,6 @@ def vision_probe(samples: int = VISION_PROBE_SAMPLES) -> str:
     default camera and noise) with and without the real-camera model, then blob_detector's
     BarcodeDetector and its blobs, for both robots of a run every 50 iterations on the lab
     and map 1 (enemy, mines, markers, dead robots), over the images' bytes and the blobs."""
-    from roleswitch_robot.core.params import RobotParams
     from roleswitch_robot.core.teams import parse_team
     from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
     from roleswitch_sim.vision.camera_model import preset
@@ -135,7 +134,7 @@ def vision_probe(samples: int = VISION_PROBE_SAMPLES) -> str:
         # section with a visited map blind to the arena (as when the probe was written), so
         # that a change of how the robots explore (the searching-stall fix) is not read as
         # a change of the camera path
-        robots = RobotParams().replace(**dict(spec.robot))
+        robots = spec.robot_params(visited_map="literal")
         w = Worlds(spec, parse_team("homogeneous" if map_name == "lab" else "het_3_1_2",
                                     2 if map_name == "lab" else 6),
                    1, seed=PROBE_SEED, fov=camera.hfov, max_iterations=PROBE_ITERATIONS, params=robots)

@@ -71,22 +71,32 @@ class MapSpec:
     dead_pole_y: float
     robot: tuple[tuple[str, float], ...] = ()   # the map's robot: RobotParams fields that differ from the defaults
 
-    def robot_params(self) -> RobotParams:
+    def robot_params(self, visited_map: str = "arena") -> RobotParams:
         """The robots of this map (engine and node graph alike): RobotParams with the map's
-        `robot:` section applied, their visited map knowing the arena (docs/MODEL.md "the
-        searching stall"; the lab's `robot:` section says its robots know none)."""
-        return self.with_known_arena(RobotParams().replace(**dict(self.robot)))
-
-    def with_known_arena(self, params: RobotParams) -> RobotParams:
-        """`params` whose visited map knows this arena (odom = world in simulation), unless
-        the map's `robot:` section says otherwise (the lab's robots know none)."""
+        `robot:` section applied. visited_map "arena" (the default): their visited map knows
+        the arena (docs/MODEL.md "the searching stall"; odom = world in simulation), unless
+        the `robot:` section says otherwise (the lab's robots know none); "literal": blind
+        to the arena's walls, the rule before the fix."""
         own = dict(self.robot)
-        return params.replace(arena_width=own.get("arena_width", self.width),
-                              arena_height=own.get("arena_height", self.height))
+        params = RobotParams().replace(**own)
+        if visited_map == "arena":
+            return params.replace(arena_width=own.get("arena_width", self.width),
+                                  arena_height=own.get("arena_height", self.height))
+        if visited_map == "literal":
+            return blind_to_arena(params)
+        raise ValueError(f"visited_map must be one of {', '.join(VISITED_MAPS)}, got {visited_map!r}")
 
     @property
     def mines_total(self) -> int:
         return sum(p.mines for p in self.patches)
+
+
+VISITED_MAPS = ("arena", "literal")     # AVOID_PAST knowing the arena's walls (the fix), or blind to them
+
+
+def blind_to_arena(params: RobotParams) -> RobotParams:
+    """`params` whose visited map knows no arena (AVOID_PAST as before the searching-stall fix)."""
+    return params.replace(arena_width=0.0, arena_height=0.0)
 
 
 # Field -> (type, default or REQUIRED, check). Types are what YAML gives.

@@ -7,7 +7,9 @@ geometric blob list?
 Runs worlds whose geometric sensor has the camera's field of view; every --every
 iterations, for every live robot, computes the four triggers (1) from the geometric blob
 list the engine uses and (2) from BarcodeDetector on that robot's rendered camera image,
-and counts the robot-iterations where all four agree. Disagreements are listed by cause.
+and counts the robot-iterations where all four agree. Disagreements are listed by cause,
+and each missed detect_enemy / detect_dead by where the nearest such pole stood (beyond
+FAR, at the frame's edge, or neither).
 """
 from __future__ import annotations
 
@@ -17,17 +19,20 @@ import sys
 
 import numpy as np
 
-from roleswitch_robot.core.percept import percept_from_blobs
+from roleswitch_robot.core.percept import KIND_ENEMY, KIND_ROBOT_DEAD, percept_from_blobs
 from roleswitch_robot.core.teams import parse_team
 from roleswitch_robot.core.triggers import trigger_bits_of
 from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
 
-from ...world.maps import load_map
+from ...world.maps import VISITED_MAPS, load_map
 from ...world.state import Worlds
 from ..camera_model import CameraModel, preset
 from ..render import SENSOR_NOISE, Effects, Renderer, render_robot_view
 
 TRIGGERS = ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")
+POLE_OF = {"detect_enemy": KIND_ENEMY, "detect_dead": KIND_ROBOT_DEAD}   # the pole a detect_* miss failed to see
+FAR = 20.0          # [m] a pole this far is drawn ~2-3 px per band at 320 x 240
+EDGE = 0.1          # [rad] a pole this close to the frame's edge may be cut by it
 
 
 def geometric_blobs(w: Worlds, b: int, i: int) -> list[tuple[int, float, float, float]]:
@@ -43,29 +48,36 @@ def agreement(map_name: str, team: str, size: int, iterations: int, every: int, 
     iterations; `model`: the camera's degradations (default ideal); `visited_map`
     "literal": robots blind to the arena's walls (the scenes before the searching-stall
     fix; they explore otherwise, so they meet other scenes)."""
-    if visited_map not in ("arena", "literal"):
-        raise ValueError(f"visited_map must be 'arena' or 'literal', got {visited_map!r}")
     spec = load_map(map_name)
-    robots = spec.robot_params()
-    if visited_map == "literal":
-        robots = robots.replace(arena_width=0.0, arena_height=0.0)
+    robots = spec.robot_params(visited_map)
     pal = load_palette()
     ren = Renderer(pal, camera, Effects(noise_sigma=noise, seed=seed), model)
     det = BarcodeDetector(pal)
     agree = total = 0
     wrong: collections.Counter = collections.Counter()
+    places: collections.Counter = collections.Counter()
     done = 0
     for run in range(runs):
         w = Worlds(spec, parse_team(team, size), 1, seed=seed, world_ids=[run], fov=camera.hfov,
                    max_iterations=iterations, params=robots)
-        a, t = _sample_run(w, every, ren, det, camera, wrong)
+        a, t = _sample_run(w, every, ren, det, camera, wrong, places)
         agree, total, done = agree + a, total + t, done + int(w.iteration[0])
     return {"map": map_name, "samples": total, "agree": agree, "rate": agree / max(1, total),
-            "disagreements": dict(wrong), "iterations": done}
+            "disagreements": dict(wrong), "missed_poles": dict(places), "iterations": done}
+
+
+def _place(blobs: list[tuple[int, float, float, float]], kind: int, hfov: float) -> str:
+    """Where the nearest geometric pole of `kind` stood: far, at the frame's edge, or neither."""
+    _, bearing, rng, _ = min((b for b in blobs if b[0] == kind), key=lambda b: b[2])
+    if rng > FAR:
+        return f"beyond {FAR:g} m"
+    if abs(bearing) > hfov / 2 - EDGE:
+        return f"within {EDGE:g} rad of the frame's edge"
+    return "nearer and inside the frame"
 
 
 def _sample_run(w: Worlds, every: int, ren: Renderer, det: BarcodeDetector, camera: Camera,
-                wrong: collections.Counter) -> tuple[int, int]:
+                wrong: collections.Counter, places: collections.Counter) -> tuple[int, int]:
     agree = total = 0
     b = 0
     while not w.done[b]:
@@ -75,7 +87,8 @@ def _sample_run(w: Worlds, every: int, ren: Renderer, det: BarcodeDetector, came
             if not alive[i]:
                 continue
             params = w.robot_parameters(b, i)
-            geo = trigger_bits_of(percept_from_blobs(geometric_blobs(w, b, i), [], params), params)
+            blobs = geometric_blobs(w, b, i)
+            geo = trigger_bits_of(percept_from_blobs(blobs, [], params), params)
             img = render_robot_view(ren, w, b, i)
             vis = trigger_bits_of(percept_from_blobs(detections_to_blobs(det.detect(img, camera)), [], params), params)
             total += 1
@@ -86,6 +99,8 @@ def _sample_run(w: Worlds, every: int, ren: Renderer, det: BarcodeDetector, came
                     bit = 1 << (3 - t)
                     if geo & bit != vis & bit:
                         wrong[f"{name} {'missed' if geo & bit else 'extra'}"] += 1
+                        if geo & bit and name in POLE_OF:
+                            places[_place(blobs, POLE_OF[name], camera.hfov)] += 1
     return agree, total
 
 
@@ -101,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--runs", type=int, default=4, help="runs sampled (one world each)")
     ap.add_argument("--camera-model", default="", help="a degraded camera (camera_model.WORST name, e.g. real_camera)")
-    ap.add_argument("--visited-map", default="arena", choices=("arena", "literal"),
+    ap.add_argument("--visited-map", default="arena", choices=VISITED_MAPS,
                     help="literal: robots blind to the arena's walls, the scenes before the searching-stall fix")
     a = ap.parse_args(argv)
     try:
@@ -116,7 +131,8 @@ def main(argv: list[str] | None = None) -> int:
           f"{a.runs} runs, "
           f"{res['iterations']} iterations, "
           f"every {a.every}: triggers agree on {res['agree']} of {res['samples']} robot-iterations "
-          f"({res['rate']:.2%}); disagreements: {res['disagreements'] or 'none'}")
+          f"({res['rate']:.2%}); disagreements: {res['disagreements'] or 'none'}"
+          + (f"; the detect_* misses' nearest pole: {res['missed_poles']}" if res["missed_poles"] else ""))
     return 0
 
 
