@@ -17,7 +17,7 @@ from typing import Any
 
 from roleswitch_robot.core.params import RobotParams
 
-from ..world.maps import blind_to_arena
+from ..world.maps import MAP_NAMES, blind_to_arena
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,6 +67,11 @@ CHOICES: dict[str, Choice] = {c.name: c for c in (
            ("arena", "cells outside the arena count as the robot's own (the searching-stall fix)"),
            (("literal", "cells beyond a wall count as never visited (the results before the fix)"),),
            ),
+    Choice("dead_load", "what a robot killed or stuck while carrying does with its mine",
+           ("drop", "left on the ground where the robot died (the rule the committed results were made with)"),
+           (("keep", "kept on the magnet, as the lab robots' metal load: no mine pole stands on the dead "
+                     "robot's and hides it from the camera (docs/MODEL.md, the dead robot)"),),
+           spec_field="dead_load", maps=MAP_NAMES),
 )}
 
 _active: tuple[str, Any] | None = None

@@ -1,5 +1,7 @@
-"""What happens to a robot that dies (killed by the enemy, or stuck by a hazard): it drops
-the mine it holds and stops; the rules of world/rules.py and world/enemy.py call it."""
+"""What happens to a robot that dies (killed by the enemy, or stuck by a hazard): it stops,
+and the mine it holds is dropped where it stands or, with WP_DEAD_KEEPS_LOAD, stays on its
+magnet (the lab robots' load is a metal object with no pole of its own, so their dead-robot
+pole stays in sight); the rules of world/rules.py and world/enemy.py call it."""
 from __future__ import annotations
 
 from roleswitch_robot.core.layout import (
@@ -32,6 +34,7 @@ from .layout import (
     WP_BASE_R,
     WP_BASE_X,
     WP_BASE_Y,
+    WP_DEAD_KEEPS_LOAD,
 )
 
 
@@ -62,7 +65,7 @@ def die(i, status, R, M, wp, Wb, E) -> None:
     R[i, R_STATUS] = status
     R[i, R_V] = 0.0
     R[i, R_W] = 0.0
-    if R[i, R_HOLDING] > 0.0:
+    if R[i, R_HOLDING] > 0.0 and wp[WP_DEAD_KEEPS_LOAD] <= 0.0:
         drop_mine(i, R, M, wp, Wb, E)   # a dead carrier leaves its mine on the ground
     Wb[W_DEATHS] += 1.0
     E[i, EV_KILLED if status == KILLED else EV_STUCK] += 1.0

@@ -77,6 +77,7 @@ WP_SONAR_PERCEPT = _wp()   # 1: robots avoid obstacles from the 16 sonar ranges 
 WP_EN_TELEOP = _wp()       # 1: a human drives the enemy (world_sim, /enemy/cmd_vel); 0: scripted
 WP_FROZEN_COMMANDS = _wp()  # 1: robots keep their last commands (no robot_step): the world's own cost (bench)
 WP_EN_SENSE = _wp()        # [m] range at which the enemy's pole is seen (<= WP_SENSE; the enemy study varies it)
+WP_DEAD_KEEPS_LOAD = _wp() # 1: a robot that dies carrying keeps its mine on the magnet; 0: drops it where it stands
 N_WP = _wp.count
 
 # Events of the last iteration E[b, i, EV_*]: how many times each happened to/by robot i

@@ -70,6 +70,7 @@ class MapSpec:
     dead_pole_x: float           # [m] where the operator's pole stands when placed
     dead_pole_y: float
     robot: tuple[tuple[str, float], ...] = ()   # the map's robot: RobotParams fields that differ from the defaults
+    dead_load: str = "drop"      # what a robot killed or stuck while carrying does with its mine (DEAD_LOADS)
 
     def robot_params(self, visited_map: str = "arena") -> RobotParams:
         """The robots of this map (engine and node graph alike): RobotParams with the map's
@@ -91,6 +92,7 @@ class MapSpec:
         return sum(p.mines for p in self.patches)
 
 
+DEAD_LOADS = ("drop", "keep")   # a dead carrier's mine: left on the ground where it died, or kept on the magnet
 VISITED_MAPS = ("arena", "literal")     # AVOID_PAST knowing the arena's walls (the fix), or blind to them
 
 

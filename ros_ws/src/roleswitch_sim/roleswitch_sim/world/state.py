@@ -81,6 +81,7 @@ from .layout import (
     WP_BASE_R,
     WP_BASE_X,
     WP_BASE_Y,
+    WP_DEAD_KEEPS_LOAD,
     WP_DEAD_SCORE,
     WP_DT,
     WP_EN_FIRST_WAIT,
@@ -107,7 +108,7 @@ from .layout import (
     WP_SONAR_RANGE,
     WP_WIDTH,
 )
-from .maps import MapSpec
+from .maps import DEAD_LOADS, MapSpec
 from .rules import hazard_delay, hazard_stream, world_rules
 
 HAZARD_STREAM0 = 512        # the key of slot 0's hazard stream in an episode (teams up to 511 robots)
@@ -131,6 +132,9 @@ def world_params(spec: MapSpec, max_iterations: int = MAX_ITERATIONS, fov: float
     wp[WP_HAZARD_MAX] = spec.hazard_max_interval
     wp[WP_SENSE], wp[WP_MINE_SENSE] = spec.sense_range, spec.mine_sense_range
     wp[WP_EN_SENSE] = spec.sense_range
+    if spec.dead_load not in DEAD_LOADS:
+        raise ValueError(f"map {spec.name!r}: dead_load must be one of {', '.join(DEAD_LOADS)}, got {spec.dead_load!r}")
+    wp[WP_DEAD_KEEPS_LOAD] = 1.0 if spec.dead_load == "keep" else 0.0
     wp[WP_GRAB] = ROBOT_RADIUS + 0.15       # the electromagnet reaches just past the bumper
     wp[WP_MARKER_MERGE] = 1.0
     wp[WP_MARKER_REACH] = 1.0
