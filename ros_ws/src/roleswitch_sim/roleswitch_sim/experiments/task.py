@@ -41,8 +41,12 @@ EVALUATION_EPISODE = 0          # the episode every team is evaluated on (traini
 TUNING_FIRST_WORLD = 100_000    # tuning's worlds: ids from here (the comparisons use 0, 1, ...)
 # The robots' sensor: all_round = MissionLab's (poles seen all round, obstacles from their
 # nearest points; the paper's simulations); camera = the node graph's robot (the camera's
-# field of view, obstacles from the 16 sonars: the engine's twin of world_sim).
-SENSORS = ("all_round", "camera")
+# field of view, obstacles from the 16 sonars: the engine's twin of world_sim);
+# camera_ideal / camera_real = what the graph's camera path reads with world_sim's ideal
+# camera / the real-camera model (world/camera_sensor.py: whole poles in the frame, large
+# enough, not hidden by nearer poles; bearing and range as the detector reads them).
+SENSORS = ("all_round", "camera", "camera_ideal", "camera_real")
+CAMERA_SENSOR_MODELS = {"camera_ideal": "ideal", "camera_real": "real_camera"}
 
 
 def sensor_config(sensor: str) -> dict:
@@ -55,14 +59,21 @@ def sensor_config(sensor: str) -> dict:
         return {"fov": 2 * math.pi, "sonar_percept": False}
     if sensor == "camera":
         return {"fov": Camera().hfov, "sonar_percept": True}
+    if sensor in CAMERA_SENSOR_MODELS:
+        from ..world.camera_sensor import camera_sensor
+        return {"fov": Camera().hfov, "sonar_percept": True, "camera_sensor": camera_sensor(CAMERA_SENSOR_MODELS[sensor])}
     raise ValueError(f"unknown sensor {sensor!r}; expected one of {', '.join(SENSORS)}")
 
 
 def sensor_provenance(sensor: str) -> dict:
     import math
     c = sensor_config(sensor)
-    return {"sensor": sensor, "sensor_fov_deg": round(math.degrees(c["fov"]), 3),
-            "obstacles_from": "sonar" if c["sonar_percept"] else "nearest points"}
+    out = {"sensor": sensor, "sensor_fov_deg": round(math.degrees(c["fov"]), 3),
+           "obstacles_from": "sonar" if c["sonar_percept"] else "nearest points"}
+    if c.get("camera_sensor") is not None:
+        cs = c["camera_sensor"]
+        out.update(camera_model=cs.model, camera_min_pixels=cs.min_pixels, camera_range_sigma=cs.range_sigma)
+    return out
 
 
 @dataclasses.dataclass(frozen=True)

@@ -106,11 +106,11 @@ def main(argv=None) -> int:
     sight, index = geometry.line_of_sight_table(w.obstacles, w.wp)
     near, near_at = w.near_tables()
     order, xs = sensing.mine_index(M)
-    blobs, echoes, sonar = sensing.new_scratch(w.N, K.shape[0], M.shape[0], w.obstacles.shape[0])
+    blobs, echoes, sonar, occ, cols = sensing.new_scratch(w.N, K.shape[0], M.shape[0], w.obstacles.shape[0], w.wp)
     saved = (R.copy(), M.copy(), K.copy(), Wb.copy(), H.copy())
     world = bundles.WorldRows(R, P, Q, V, M, K, Wb, H, E, S)
     tables = bundles.Tables(w.obstacles, sight, index, near, near_at, order, xs)
-    scratch = bundles.Scratch(blobs, echoes, sonar)
+    scratch = bundles.Scratch(blobs, echoes, sonar, occ, cols)
     args = {
         "sense (blobs + echoes + percept)": lambda r: _sense(world, tables, scratch, w.wp, params, r),
         "decide (robot_step)": lambda r: _decide(R, saved[0], P, Q, V, params, S, r),

@@ -323,12 +323,14 @@ class WorldsAccess:
 
     sonar_angles = SONAR_ANGLES
 
-    def blobs_seen(self, b: int, i: int) -> np.ndarray:
+    def blobs_seen(self, b: int, i: int, wp: np.ndarray | None = None) -> np.ndarray:
         """(n, 5) robot i's geometric blob list in world b, in the engine's order: kind,
         forward, left [m, robot frame], range [m], object id — what the engine's robot
-        perceives (world_sim's geometric perception publishes it as the robot's blobs)."""
+        perceives (world_sim's geometric perception publishes it as the robot's blobs);
+        `wp`: another world parameter row to sense with (e.g. without the camera sensor)."""
         buf = np.empty((BLOB_ROWS, self.N + self.K.shape[1] + self.n_mines + 4))
-        n = sense_blobs(i, self.R[b], self.M[b], self.K[b], self.W[b], self.obstacles, self.wp, buf)
+        n = sense_blobs(i, self.R[b], self.M[b], self.K[b], self.W[b], self.obstacles,
+                        self.wp if wp is None else wp, buf)
         return buf[[B_KIND, B_X, B_Y, B_RANGE, B_ID], :n].T.copy()
 
     def near_tables(self) -> tuple[np.ndarray, np.ndarray]:

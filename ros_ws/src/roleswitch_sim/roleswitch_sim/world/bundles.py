@@ -44,6 +44,8 @@ class Scratch(NamedTuple):
     blobs: np.ndarray
     echoes: np.ndarray
     sonar: np.ndarray
+    occluders: np.ndarray       # the camera sensor's (empty when it is off)
+    columns: np.ndarray
 
 
 @njit

@@ -22,9 +22,10 @@ from roleswitch_robot.core.layout import R_EV_DELIVERED, R_EV_FIXED, R_EV_REPAIR
 from roleswitch_robot.core.robot import robot_step
 
 from .bundles import Scratch, Tables, WorldRows
+from .camera_sensor import OCCLUDER_ROWS
 from .geometry import line_of_sight_table, near_reach
 from .jit import njit_once
-from .layout import EV_DROPPED, W_DONE, W_ITER, WP_FROZEN_COMMANDS
+from .layout import EV_DROPPED, W_DONE, W_ITER, WP_CAM_WIDTH, WP_CAMERA, WP_FROZEN_COMMANDS
 from .rules import apply_rules
 from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
 
@@ -61,6 +62,9 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
     blobs = np.empty((B, BLOB_ROWS, N + n_markers + n_mines + 4))
     echoes = np.empty((B, ECHO_ROWS, N + n_obst + 4))
     sonar = np.empty((B, SONAR_ANGLES.shape[0]))
+    camera = wp[WP_CAMERA] > 0.0
+    occluders = np.empty((B, OCCLUDER_ROWS, N + n_markers + n_mines + n_obst + 4 if camera else 0))
+    columns = np.empty((B, int(wp[WP_CAM_WIDTH]) + 2 if camera else 0), np.uint8)
     near = np.empty((B, 4, N * n_obst))
     near_at = np.full((B, N, 3), np.nan)
     mine_order = np.empty((B, n_mines), np.int64)
@@ -68,7 +72,7 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
     for b in numba.prange(B):
         world = WorldRows(R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b])
         tables = Tables(obstacles, sight, index, near[b], near_at[b], mine_order[b], mine_xs[b])
-        scratch = Scratch(blobs[b], echoes[b], sonar[b])
+        scratch = Scratch(blobs[b], echoes[b], sonar[b], occluders[b], columns[b])
         mine_index_into(world.M, tables.mine_order, tables.mine_xs)
         for _ in range(n_steps):
             if world.W[W_DONE] > 0.0:

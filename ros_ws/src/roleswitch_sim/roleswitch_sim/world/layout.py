@@ -78,7 +78,17 @@ WP_EN_TELEOP = _wp()       # 1: a human drives the enemy (world_sim, /enemy/cmd_
 WP_FROZEN_COMMANDS = _wp()  # 1: robots keep their last commands (no robot_step): the world's own cost (bench)
 WP_EN_SENSE = _wp()        # [m] range at which the enemy's pole is seen (<= WP_SENSE; the enemy study varies it)
 WP_DEAD_KEEPS_LOAD = _wp() # 1: a robot that dies carrying keeps its mine on the magnet; 0: drops it where it stands
+# the camera sensor (world/camera_sensor.py): 1 = blobs as the camera path reads them
+WP_CAMERA = _wp()
+WP_CAM_WIDTH, WP_CAM_FOCAL, WP_CAM_CX, WP_CAM_CY, WP_CAM_MOUNT = _wp(5)    # [px] x4, [m]
+WP_POLE_RADIUS, WP_POLE_BOTTOM, WP_POLE_TOP = _wp(3)                       # [m]
+WP_CAM_MIN_PX, WP_CAM_RANGE_SIGMA, WP_CAM_MARGIN = _wp(3)                  # [px], relative, [px]
+WP_BAND_COLOURS = _wp(21)[0]   # per object kind (7), its 3 bands' colours (1 + palette index; 0 none)
 N_WP = _wp.count
+
+# Rows of sensing's blob buffer (kind, x, y in the robot frame, range, id).
+B_KIND, B_X, B_Y, B_RANGE, B_ID = 0, 1, 2, 3, 4
+BLOB_ROWS = 5
 
 # Events of the last iteration E[b, i, EV_*]: how many times each happened to/by robot i
 # (the vocabulary is the core's: roleswitch_robot.core.events).

@@ -35,9 +35,16 @@ from roleswitch_robot.core.sonar import echo_of_point, sonar_point
 from roleswitch_robot.core.status import ALIVE
 
 from .bundles import Scratch, Tables, WorldRows
+from .camera_sensor import OCCLUDER_ROWS, camera_reads
 from .geometry import far_occluded, line_of_sight_table, near_obstacles, near_reach, near_table, occluded, ray_circle
 from .jit import njit
 from .layout import (
+    B_ID,
+    B_KIND,
+    B_RANGE,
+    B_X,
+    B_Y,
+    BLOB_ROWS,
     ENEMY_WAIT,
     ID_BASE,
     ID_DEAD_POLE,
@@ -60,6 +67,8 @@ from .layout import (
     W_POLE_Y,
     WP_BASE_X,
     WP_BASE_Y,
+    WP_CAM_WIDTH,
+    WP_CAMERA,
     WP_EN_SENSE,
     WP_FOV,
     WP_HEIGHT,
@@ -72,18 +81,20 @@ from .layout import (
 )
 
 SONAR_ANGLES = np.radians(np.array(SONAR_ANGLES_DEG))
-B_KIND, B_X, B_Y, B_RANGE, B_ID = 0, 1, 2, 3, 4     # rows of the blob buffer
-BLOB_ROWS = 5
 E_UX, E_UY, E_DIST = 0, 1, 2                         # rows of the echo buffer
 ECHO_ROWS = 3
 
 
 @njit
-def new_scratch(n_robots: int, n_markers: int, n_mines: int, n_obstacles: int) -> tuple[np.ndarray, np.ndarray,
-                                                                                        np.ndarray]:
-    """(blobs, echoes, sonar) buffers big enough for one robot of such a world."""
+def new_scratch(n_robots: int, n_markers: int, n_mines: int, n_obstacles: int,
+                wp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(blobs, echoes, sonar, occluders, columns) buffers big enough for one robot of such
+    a world (the last two are the camera sensor's, empty when it is off)."""
+    camera = wp[WP_CAMERA] > 0.0
     return (np.empty((BLOB_ROWS, n_robots + n_markers + n_mines + 4)),
-            np.empty((ECHO_ROWS, n_robots + n_obstacles + 4)), np.empty(SONAR_ANGLES.shape[0]))
+            np.empty((ECHO_ROWS, n_robots + n_obstacles + 4)), np.empty(SONAR_ANGLES.shape[0]),
+            np.empty((OCCLUDER_ROWS, n_robots + n_markers + n_mines + n_obstacles + 4 if camera else 0)),
+            np.empty(int(wp[WP_CAM_WIDTH]) + 2 if camera else 0, np.uint8))
 
 
 @njit
@@ -178,17 +189,19 @@ def sense_blobs(i, R, M, K, Wb, obstacles, wp, blobs) -> int:
     m_near = near_obstacles(R[i, R_X], R[i, R_Y], obstacles, reach, near, 0)
     sight, index = line_of_sight_table(obstacles, wp)
     mine_order, mine_xs = mine_index(M)
-    return blobs_seen(i, R, M, K, markers_in_use(K), Wb, sight, index, near, 0, m_near, reach, wp,
-                      math.cos(R[i, R_TH]), math.sin(R[i, R_TH]), mine_order, mine_xs, blobs)
+    _, _, _, occ, cols = new_scratch(R.shape[0], K.shape[0], M.shape[0], obstacles.shape[0], wp)
+    return blobs_seen(i, R, M, K, markers_in_use(K), Wb, obstacles, sight, index, near, 0, m_near, reach, wp,
+                      math.cos(R[i, R_TH]), math.sin(R[i, R_TH]), mine_order, mine_xs, blobs, occ, cols)
 
 
 @njit
-def blobs_seen(i, R, M, K, k_hi, Wb, sight, index, near, n0, n1, reach, wp, c, s, mine_order, mine_xs,
-               blobs) -> int:
+def blobs_seen(i, R, M, K, k_hi, Wb, obstacles, sight, index, near, n0, n1, reach, wp, c, s, mine_order, mine_xs,
+               blobs, occ, cols) -> int:
     """sense_blobs with the tables kept by the engine: (sight, index) of
     line_of_sight_table, robot i's near table in columns n0..n1-1 of `near` (reaching
     `reach`), k_hi = markers_in_use(K), heading cos c / sin s, (mine_order, mine_xs) =
-    mine_index(M)."""
+    mine_index(M); with the camera sensor on (WP_CAMERA), only what the camera path reads
+    (camera_sensor.camera_reads, with its buffers occ and cols)."""
     rx, ry = R[i, R_X], R[i, R_Y]
     sense, fov, ms = wp[WP_SENSE], wp[WP_FOV], wp[WP_MINE_SENSE]
     cf = math.cos(0.5 * fov) if fov < 2.0 * math.pi else -2.0
@@ -231,6 +244,8 @@ def blobs_seen(i, R, M, K, k_hi, Wb, sight, index, near, n0, n1, reach, wp, c, s
                 continue
             kind, ox, oy, oid, max_range = KIND_MINE, M[m, M_X], M[m, M_Y], ID_MINE0 + m, ms
         n = _emit(blobs, n, kind, rx, ry, c, s, ox, oy, oid, max_range, cf, sight, index, near, n0, n1, reach)
+    if wp[WP_CAMERA] > 0.0:
+        n = camera_reads(i, R, M, K, k_hi, Wb, obstacles, wp, c, s, blobs, n, occ, cols)
     return n
 
 
@@ -288,8 +303,8 @@ def perceive(i: int, world: WorldRows, tables: Tables, scratch: Scratch, wp: np.
     c, s = cache_heading(ri)        # for both senses and the robot's schemas
     n0 = i * obstacles.shape[0]
     n1 = near_table(i, ri[R_X], ri[R_Y], obstacles, reach, near, tables.near_at)
-    nb = blobs_seen(i, R, world.M, world.K, k_hi, world.W, tables.sight, tables.index, near, n0, n1, reach, wp, c, s,
-                    tables.mine_order, tables.mine_xs, blobs)
+    nb = blobs_seen(i, R, world.M, world.K, k_hi, world.W, obstacles, tables.sight, tables.index, near, n0, n1, reach,
+                    wp, c, s, tables.mine_order, tables.mine_xs, blobs, scratch.occluders, scratch.columns)
     for j in range(nb):
         fold_blob(pi, int(blobs[B_KIND, j]), blobs[B_X, j], blobs[B_Y, j], blobs[B_RANGE, j], blobs[B_ID, j], prm)
     if wp[WP_SONAR_PERCEPT] > 0.0:

@@ -49,6 +49,7 @@ from roleswitch_robot.core.teams import Team
 
 from .access import WorldsAccess
 from .bundles import WorldRows
+from .camera_sensor import CameraSensor
 from .driver import step_worlds
 from .layout import (
     ENEMY_HUNT,
@@ -167,13 +168,16 @@ class Worlds(WorldsAccess):
     fov: the blob sensor's field of view [rad] (2*pi = all round, as MissionLab's);
     sonar_percept: robots avoid obstacles from the 16 sonar ranges, as the real robot's
     `behaviour` node does, instead of from every object's nearest point (the default, faster);
-    teleop_enemy: a human drives the enemy (move_teleop_enemy) instead of its script.
+    teleop_enemy: a human drives the enemy (move_teleop_enemy) instead of its script;
+    camera_sensor: blobs as the camera path reads them (world/camera_sensor.py), not all
+    that the geometry shows.
     """
 
     def __init__(self, spec: MapSpec, team: Team, n_worlds: int, seed: int,
                  params: RobotParams | Sequence[RobotParams] | None = None,
                  world_ids: Sequence[int] | None = None, max_iterations: int = MAX_ITERATIONS,
-                 fov: float = 2 * math.pi, sonar_percept: bool = False, teleop_enemy: bool = False) -> None:
+                 fov: float = 2 * math.pi, sonar_percept: bool = False, teleop_enemy: bool = False,
+                 camera_sensor: CameraSensor | None = None) -> None:
         if n_worlds < 1:
             raise ValueError(f"n_worlds must be >= 1, got {n_worlds}")
         if team.size > LAYOUT_STREAM - HAZARD_STREAM0:
@@ -193,6 +197,8 @@ class Worlds(WorldsAccess):
             self.params[b, :, :] = p.array()
         self.wp = world_params(spec, max_iterations, fov, sonar_percept)
         self.wp[WP_EN_TELEOP] = 1.0 if teleop_enemy else 0.0
+        if camera_sensor is not None:
+            camera_sensor.into(self.wp)
         self.obstacles = np.array([[o.x, o.y, o.radius] for o in spec.obstacles], dtype=np.float64).reshape(-1, 3)
         self.n_mines = spec.mines_total
         self.R = np.zeros((B, N, N_ROBOT))

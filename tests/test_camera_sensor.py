@@ -1,0 +1,191 @@
+"""The engine's camera sensor (world/camera_sensor.py) on hand-computed scenes, each also
+read through the graph's camera path (world_sim's renderer and blob_detector's detector),
+and the dead robot's pole as the lab shows it (no ROS)."""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from roleswitch_robot.core.layout import R_HOLDING, R_MAGNET, R_STATUS, R_TH, R_X, R_Y
+from roleswitch_robot.core.percept import KIND_NAMES
+from roleswitch_robot.core.status import ALIVE, KILLED
+from roleswitch_robot.core.teams import parse_team
+from roleswitch_robot.vision import BarcodeDetector, Camera, load_palette
+from roleswitch_sim.vision.render import SENSOR_NOISE, Effects, Renderer, render_robot_view
+from roleswitch_sim.world import rules
+from roleswitch_sim.world.camera_sensor import (
+    CameraSensorError,
+    band_rows,
+    camera_sensor,
+    load_limits,
+    read_range,
+)
+from roleswitch_sim.world.layout import (
+    K_ACTIVE,
+    K_X,
+    K_Y,
+    M_STATE,
+    M_X,
+    M_Y,
+    MINE_CARRIED,
+    MINE_DELIVERED,
+    N_WP,
+    WP_CAMERA,
+)
+from roleswitch_sim.world.maps import load_map
+from roleswitch_sim.world.state import Worlds
+
+PAL = load_palette()
+CAM = Camera()
+DET = BarcodeDetector(PAL)
+MAP1 = load_map("map1")          # base at (30, 4), a 60 x 45 m arena
+BASE = (MAP1.base_x, MAP1.base_y)
+
+
+def scene(robots, markers=(), spec=MAP1, model="ideal") -> Worlds:
+    """A world of `spec` with robots at (x, y, heading) and active markers at (x, y), no
+    mine on the ground, the enemy waiting unseen; its robots sense with the camera sensor."""
+    w = Worlds(spec, parse_team(f"{len(robots)}/0/0"), 1, seed=1, fov=CAM.hfov, sonar_percept=True,
+               camera_sensor=camera_sensor(model, CAM, PAL))
+    for i, (x, y, th) in enumerate(robots):
+        w.R[0, i, R_X], w.R[0, i, R_Y], w.R[0, i, R_TH] = x, y, th
+    w.M[0, :, M_STATE] = MINE_DELIVERED
+    for k, (x, y) in enumerate(markers):
+        w.K[0, k, K_X], w.K[0, k, K_Y], w.K[0, k, K_ACTIVE] = x, y, 1.0
+    return w
+
+
+def sensed(w: Worlds, i: int = 0, camera: bool = True) -> list[tuple[str, float, float]]:
+    """(kind, bearing [deg], range) of robot i's blobs: the camera sensor's, or the plain
+    geometry's (the same field of view, no camera)."""
+    wp = w.wp.copy()
+    if not camera:
+        wp[WP_CAMERA] = 0.0
+    return [(KIND_NAMES[int(k)], math.degrees(math.atan2(y, x)), r) for k, x, y, r, _ in w.blobs_seen(0, i, wp)]
+
+
+def seen_by_camera(w: Worlds, i: int = 0, model=None) -> list[tuple[str, float, float]]:
+    ren = Renderer(PAL, CAM, Effects(noise_sigma=SENSOR_NOISE, seed=3), model)
+    return [(d.kind, math.degrees(d.bearing), d.range) for d in DET.detect(render_robot_view(ren, w, 0, i), CAM)]
+
+
+def kinds(blobs) -> list[str]:
+    return sorted(k for k, _, _ in blobs)
+
+
+def facing(x, y, at) -> float:
+    return math.atan2(at[1] - y, at[0] - x)
+
+
+def test_a_robot_in_front_of_a_pole_hides_it():
+    # robot 0 8 m from the base, robot 1 halfway, on the line between: its pole covers the base's
+    x, y = BASE[0], BASE[1] + 8.0
+    th = facing(x, y, BASE)
+    w = scene([(x, y, th), (x, y - 4.0, th)])
+    assert kinds(sensed(w, camera=False)) == ["BASE", "ROBOT_ALIVE"]      # the geometry sees through robots
+    assert kinds(sensed(w)) == ["ROBOT_ALIVE"] == kinds(seen_by_camera(w))
+    w.R[0, 1, R_X] += 1.0                                                   # stepped aside: both in sight
+    assert kinds(sensed(w)) == ["BASE", "ROBOT_ALIVE"] == kinds(seen_by_camera(w))
+
+
+def test_a_pole_behind_a_pole_is_hidden_and_a_half_hidden_one_is_read_where_it_shows():
+    x, y = BASE[0], BASE[1] + 10.0
+    th = facing(x, y, BASE)
+    w = scene([(x, y, th)], markers=[(x, y - 5.0)])                       # a marker 5 m ahead, the base 10 m
+    assert kinds(sensed(w, camera=False)) == ["BASE", "MARKER"]
+    assert kinds(sensed(w)) == ["MARKER"] == kinds(seen_by_camera(w))
+    # the marker moved 0.1 m aside (its radius): at 5 m it is 7.6 px wide, the base at 10 m
+    # 3.8 px; the marker now covers the base's columns on one side only
+    w.K[0, 0, K_X] = x + 0.1
+    geo = dict((k, b) for k, b, _ in sensed(w, camera=False))
+    cam = dict((k, b) for k, b, _ in sensed(w))
+    assert sorted(cam) == ["BASE", "MARKER"] == kinds(seen_by_camera(w))
+    read = dict((k, b) for k, b, _ in seen_by_camera(w))
+    # the base is read off its axis, at the centre of its visible columns, as the detector reads it
+    assert abs(cam["BASE"] - read["BASE"]) < 0.35 and abs(cam["BASE"] - geo["BASE"]) > 0.1
+
+
+def test_a_pole_half_out_of_the_frame_is_not_read():
+    x, y = BASE[0], BASE[1] + 5.0
+    half_fov = 0.5 * CAM.hfov
+    w = scene([(x, y, facing(x, y, BASE) + half_fov)])           # the base's axis on the frame's edge
+    assert kinds(sensed(w, camera=False)) == ["BASE"]              # its centre is (just) in the field of view
+    assert sensed(w) == [] and seen_by_camera(w) == []
+    # turned so that its whole width is a pixel inside the frame: read by both
+    r_px = CAM.fx * PAL.radius / 5.0                               # its half-width: 3.8 px at 5 m
+    w.R[0, 0, R_TH] -= math.atan((r_px + 1.5) / CAM.fx)
+    assert kinds(sensed(w)) == ["BASE"] == kinds(seen_by_camera(w))
+
+
+def test_a_pole_below_the_pixel_limit_is_not_read():
+    # the base 28 m ahead: its bands painted 1, 2 and 1 rows tall (hand-computed from the
+    # rounded rows 122, 121, 119, 118 of the band edges at 0.2, 0.4, 0.6, 0.8 m), under the
+    # 2 px the ideal camera's detector needs; 19 m ahead: 2 rows each, read
+    wp = np.zeros(N_WP)
+    camera_sensor("ideal", CAM, PAL).into(wp)
+    assert band_rows(28.0, wp) == 1.0 and band_rows(19.0, wp) == 2.0
+    for d, read in ((28.0, False), (19.0, True)):
+        w = scene([(BASE[0], BASE[1] + d, -math.pi / 2)])
+        assert kinds(sensed(w, camera=False)) == ["BASE"]          # within the 30 m range
+        assert kinds(sensed(w)) == kinds(seen_by_camera(w)) == (["BASE"] if read else [])
+
+
+def test_the_range_is_read_from_the_painted_height():
+    # 11.5 m ahead the pole's ends (0.2 and 0.8 m) project to rows 124.97 and 115.03: painted
+    # 10 rows for its 9.95 px, so the detector reads it 0.5 % short; the sensor says the same
+    wp = np.zeros(N_WP)
+    camera_sensor("ideal", CAM, PAL).into(wp)
+    f = CAM.fx
+    top, bot = round(CAM.cy - f * 0.3 / 11.5), round(CAM.cy + f * 0.3 / 11.5)
+    assert read_range(11.5, 11.5, wp) == pytest.approx(11.5 * (f * 0.6 / 11.5) / (bot - top))
+    w = scene([(BASE[0], BASE[1] + 11.5, -math.pi / 2)])
+    (_, _, r_sensor), = sensed(w)
+    (_, _, r_camera), = seen_by_camera(w)
+    assert r_sensor == pytest.approx(r_camera, rel=0.005) and r_sensor != pytest.approx(11.5, rel=0.005)
+
+
+def test_the_camera_sensor_changes_nothing_when_it_is_off():
+    w = scene([(20.0, 10.0, 0.3), (24.0, 11.0, 2.0)])
+    wp = w.wp.copy()
+    wp[WP_CAMERA] = 0.0
+    geo = Worlds(MAP1, parse_team("2/0/0"), 1, seed=1, fov=CAM.hfov, sonar_percept=True)
+    geo.R[:], geo.M[:], geo.K[:] = w.R, w.M, w.K
+    assert np.array_equal(geo.blobs_seen(0, 0), w.blobs_seen(0, 0, wp))
+
+
+def test_the_limits_file_is_checked_by_field(tmp_path):
+    bad = tmp_path / "limits.yaml"
+    bad.write_text("models:\n  ideal: {min_pixels: 2.5, range_sigma: 0.0}\n")
+    with pytest.raises(CameraSensorError, match=r"models\.ideal\.min_pixels.*whole number"):
+        load_limits(bad)
+    bad.write_text("models:\n  ideal: {min_pixels: 2, range_sigma: -1}\n")
+    with pytest.raises(CameraSensorError, match=r"models\.ideal\.range_sigma"):
+        load_limits(bad)
+    with pytest.raises(ValueError, match="no limits for camera model 'fisheye'"):
+        camera_sensor("fisheye")
+
+
+@pytest.mark.parametrize("dead_load, dead_pole_seen", [("keep", True), ("drop", False)])
+def test_a_robot_killed_carrying_shows_its_dead_pole_when_it_keeps_its_load(dead_load, dead_pole_seen):
+    """The lab robots' load is metal on the magnet: a robot killed carrying keeps it, and
+    its dead-robot pole is in sight; with the load dropped where it died, the mine's pole
+    stands on the dead robot's and hides it from the camera (the other rule)."""
+    lab = dataclasses.replace(load_map("lab"), dead_load=dead_load)
+    w = Worlds(lab, parse_team("2/0/0"), 1, seed=1)
+    R, M = w.R[0], w.M[0]
+    R[0, R_X], R[0, R_Y] = M[0, M_X] + 0.3, M[0, M_Y]           # robot 0 picks up a mine there
+    R[0, R_MAGNET] = 1.0
+    rules.electromagnets(R, M, w.wp, w.W[0], w.E[0])
+    assert R[0, R_HOLDING] == 1.0 and (M[:, M_STATE] == MINE_CARRIED).sum() == 1
+    R[0, R_X], R[0, R_Y] = 3.5, 1.8
+    rules.die(0, KILLED, R, M, w.wp, w.W[0], w.E[0])
+    assert R[0, R_STATUS] == KILLED and (R[0, R_HOLDING] == 1.0) == (dead_load == "keep")
+    R[1, R_X], R[1, R_Y], R[1, R_TH] = 1.0, 1.8, 0.0               # robot 1 faces it from 2.5 m
+    assert R[1, R_STATUS] == ALIVE
+    read = kinds(seen_by_camera(w, i=1))
+    assert ("ROBOT_DEAD" in read) == dead_pole_seen, read
+    if not dead_pole_seen:
+        assert "MINE" in read                                      # the dropped mine's pole in front
