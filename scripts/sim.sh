@@ -5,7 +5,7 @@
 #   scripts/sim.sh [--map lab] [--robots 2] [--policy DIR|FILE_PREFIX|none] [--learning true|false]
 #                  [--mode lockstep|realtime] [--rate 10] [--seed 1] [--enemy scripted|teleop]
 #                  [--out DIR] [--record FILE.mcap] [--time-limit S] [--max-iterations N]
-#                  [--exit-on-finish] [--composed] [--perception camera|geometric]
+#                  [--exit-on-finish] [--composed] [--perception camera|geometric|camera_sensor]
 #                  [--controller qlearn|handcoded|fixed] [--trace FILE.npz] [--lockstep-timeout S]
 #                  [--camera-model NAME] [--trials T] [--save DIR] [--resume]
 #
@@ -15,6 +15,8 @@
 # --perception geometric: world_sim publishes each robot's blobs from the engine's own
 #   geometric sensor (no images, no blob_detector); in lockstep the run is then the
 #   engine's run of the same world, bit for bit (`divergence compare` checks a --trace).
+# --perception camera_sensor: the same from the engine's camera sensor (what the camera path
+#   reads, world/camera_sensor.py) for --camera-model (ideal by default).
 # --controller: who picks the roles (qlearn: each robot's Q-learner; handcoded: the
 #   paper's homogeneous switcher; fixed: FORAGER).
 # --camera-model NAME: render through a real camera's degradations (e.g. real_camera;
@@ -64,7 +66,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 case "$ROBOTS" in ''|*[!0-9]*) echo "sim.sh: --robots must be a number, got '$ROBOTS'" >&2; exit 2 ;; esac
-case "$PERCEPTION" in camera|geometric) ;; *) echo "sim.sh: --perception must be camera or geometric, got '$PERCEPTION'" >&2; exit 2 ;; esac
+case "$PERCEPTION" in camera|geometric|camera_sensor) ;; *) echo "sim.sh: --perception must be camera, geometric or camera_sensor, got '$PERCEPTION'" >&2; exit 2 ;; esac
 case "$CONTROLLER" in qlearn|handcoded|fixed) ;; *) echo "sim.sh: --controller must be qlearn, handcoded or fixed, got '$CONTROLLER'" >&2; exit 2 ;; esac
 # shellcheck source=/dev/null
 source "$ROOT/scripts/env.sh"
@@ -140,7 +142,7 @@ for i in $(seq 1 "$ROBOTS"); do
     if [ -f "$f" ]; then RS+=(-p "policy:=$f"); else echo "sim.sh: no policy $f for robot$i: fresh table" >&2; fi
   fi
   if [ "$COMPOSED" = true ]; then
-    if [ "$PERCEPTION" = geometric ]; then
+    if [ "$PERCEPTION" != camera ]; then
       start "robot${i}" "${RUN[@]}" roleswitch_robot robot_stack --no-detector "${RS[@]}"
     else
       start "robot${i}" "${RUN[@]}" roleswitch_robot robot_stack "${RS[@]}"

@@ -297,6 +297,17 @@ def test_graph_runs_the_engines_robot_learning_from_fresh_tables(tmp_path, seed)
 
 
 @requires_ros
+def test_graph_runs_the_engines_robot_through_the_camera_sensor(tmp_path):
+    """world_sim's perception camera_sensor is the engine's camera sensor, bit for bit: the
+    shipped pair frozen, the real camera's limits (poles read from 7 m, not 30 m)."""
+    s, line = run_sim_and_twin(tmp_path, 3, ["--policy", str(POLICIES), "--learning", "false", "--perception",
+                                             "camera_sensor", "--camera-model", "real_camera", "--max-iterations", "2000"],
+                               {"controller": "qlearn", "policy": str(POLICIES), "learning": False,
+                                "max_iterations": 2000, "camera_model": "real_camera"})
+    print(line)
+
+
+@requires_ros
 @pytest.mark.parametrize("seed", [1, 2])
 def test_graph_runs_the_engines_robot_homogeneous(tmp_path, seed):
     s, line = run_sim_and_twin(tmp_path, seed, ["--controller", "handcoded"], {"controller": "handcoded"})

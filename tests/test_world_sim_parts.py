@@ -249,7 +249,7 @@ def test_the_blob_overlay_outlines_every_blob_in_the_images_header():
     ("enemy", "telepathy", "parameter enemy must be one of scripted, teleop, got 'telepathy'"),
     ("camera_model", "fisheye", "parameter camera_model: unknown camera model 'fisheye'; expected one of: ideal,"),
     ("mode", "fast", "parameter mode must be one of lockstep, realtime, got 'fast'"),
-    ("perception", "telepathic", "parameter perception must be one of camera, geometric, got 'telepathic'"),
+    ("perception", "telepathic", "parameter perception must be one of camera, geometric, camera_sensor, got 'telepathic'"),
     ("stuck_at", "['robot9:10']", "parameter stuck_at: expected 'robotN:ITERATION' with N in 1..2"),
     ("resend", "-1.0", "parameter resend must be a positive number, got -1.0"),
 ])

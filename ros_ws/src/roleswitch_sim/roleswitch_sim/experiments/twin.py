@@ -26,6 +26,7 @@ from roleswitch_robot.core.roles import ROLES
 from roleswitch_robot.core.teams import Team, fixed_team, homogeneous_team, qlearn_team
 from roleswitch_robot.vision import Camera
 
+from ..world.camera_sensor import camera_sensor
 from ..world.maps import MapError, load_map
 from ..world.state import Worlds
 from ..world.trace import Trace, TraceError, first_divergence
@@ -52,15 +53,20 @@ def policy_file(policy: str, map_name: str, i: int) -> Path:
 
 def twin_worlds(map_name: str, robots: int, seed: int, controller: str = "qlearn", policy: str | None = None,
                 learning: bool = True, max_iterations: int = 1_000_000, hfov: float = CAMERA_HFOV,
-                params: RobotParams | None = None, worlds: int = 1, world_ids: list[int] | None = None) -> Worlds:
+                params: RobotParams | None = None, worlds: int = 1, world_ids: list[int] | None = None,
+                camera_model: str | None = None) -> Worlds:
     """World 0 of `seed` with the graph's robots (see the module doc); worlds > 1: worlds
     0..worlds-1 of `seed` at once (each the same world it is alone), or `world_ids`.
-    params: the robots' parameters (default: the map's robot, as sim.sh gives the nodes)."""
+    params: the robots' parameters (default: the map's robot, as sim.sh gives the nodes);
+    camera_model: the robots sense with the engine's camera sensor for that camera model
+    (sim.sh --perception camera_sensor --camera-model NAME; '' or 'ideal' the ideal one)."""
     spec = load_map(map_name)
     p = (params or spec.robot_params()).replace(learning=1.0 if learning else 0.0)
     worlds = worlds if world_ids is None else len(world_ids)
     w = Worlds(spec, team_of(controller, robots), worlds, seed=seed, params=p, max_iterations=max_iterations,
-               fov=hfov, sonar_percept=True, world_ids=world_ids)
+               fov=hfov, sonar_percept=True, world_ids=world_ids,
+               camera_sensor=None if camera_model is None else camera_sensor(camera_model or "ideal",
+                                                                             Camera(hfov=hfov)))
     if policy and controller == "qlearn":
         for i in range(robots):
             f = policy_file(policy, spec.name, i)
@@ -102,7 +108,7 @@ def _digest(w: Worlds) -> str:
 def _engine(a: argparse.Namespace) -> int:
     try:
         w = twin_worlds(a.map, a.robots, a.seed, a.controller, a.policy, a.learning == "true", a.max_iterations,
-                        math.radians(a.camera_hfov))
+                        math.radians(a.camera_hfov), camera_model=a.camera_sensor)
     except (MapError, PolicyError, ValueError) as e:
         print(f"twin: {e}", file=sys.stderr)
         return 2
@@ -158,6 +164,8 @@ def main(argv: list[str] | None = None) -> int:
     e.add_argument("--max-iterations", type=int, default=1_000_000)
     e.add_argument("--trials", type=int, default=0, help="as sim.sh --trials: train T trials (episodes 1..T)")
     e.add_argument("--camera-hfov", type=float, default=math.degrees(CAMERA_HFOV), help="[deg] world_sim's")
+    e.add_argument("--camera-sensor", default=None, metavar="MODEL",
+                   help="as sim.sh --perception camera_sensor --camera-model MODEL (ideal, real_camera)")
     e.add_argument("--out", default="", help="trace file (.npz)")
     c = sub.add_parser("compare", help="where two traces part (exit 1), or that they are equal (exit 0)")
     c.add_argument("a")

@@ -47,6 +47,7 @@ from roleswitch_robot.ros.spin import run_node
 from roleswitch_robot.vision import Camera, load_palette
 
 from ..vision.render import Effects, Renderer, render_robot_view
+from ..world.camera_sensor import camera_sensor
 from ..world.picture import TrailRecorder, draw_world
 from ..world.state import Worlds
 from ..world.trace import Trace
@@ -72,15 +73,22 @@ class WorldSim(Node):
         self.mode, self.seed, self.max_iterations = p["mode"], p["seed"], p["max_iterations"]
         self.teleop = p["enemy"] == "teleop"
         self.exit_on_finish, self.out_dir = p["exit_on_finish"], p["out_dir"]
-        self.geometric, self.trace_path = p["perception"] == "geometric", p["trace_path"]
+        self.perception, self.trace_path = p["perception"], p["trace_path"]
+        self.geometric = self.perception != "camera"       # blobs from the engine's sensor, no images
         # training on the graph (trials >= 1): trial t plays episode t + 1, as the engine's
         # training does; stamps go on counting across trials (offset), so no node ever sees
         # an iteration's stamp twice
         self.trials, self.trial, self.offset, self.curve = p["trials"], 0, 0, []
         self.first_trial, self.checkpoint_dir = p["first_trial"], p["checkpoint_dir"]
         self.camera = Camera(width=p["camera_width"], height=p["camera_height"], hfov=math.radians(p["camera_hfov"]))
-        self.renderer = Renderer(load_palette(p["palette"] or None), self.camera,
-                                 Effects(noise_sigma=p["image_noise"], seed=self.seed), p["camera_model"])
+        palette = load_palette(p["palette"] or None)
+        self.renderer = Renderer(palette, self.camera, Effects(noise_sigma=p["image_noise"], seed=self.seed),
+                                 p["camera_model"])
+        try:        # perception camera_sensor: the engine's camera sensor publishes the blobs
+            self.camera_sensor = camera_sensor(p["camera_model_name"], self.camera, palette) \
+                if p["perception"] == "camera_sensor" else None
+        except ValueError as e:
+            raise SystemExit(f"world_sim: parameter perception camera_sensor: {e}") from None
         self.clock = StepClock(self.mode, p["lockstep_timeout"], p["resend"], p["cmd_vel_timeout"],
                                p["startup_timeout"], p["time_limit"], time.monotonic(), p["settle"])
         self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer, self.mode == "lockstep",
@@ -124,7 +132,7 @@ class WorldSim(Node):
         # the robots decide in their nodes; this world's own team only sets its start (all
         # FORAGER, as every team's) and is never stepped (apply_rules only)
         self.w = Worlds(self.spec, homogeneous_team(self.n), 1, seed=self.seed, max_iterations=self.max_iterations,
-                        fov=self.camera.hfov, teleop_enemy=self.teleop)
+                        fov=self.camera.hfov, teleop_enemy=self.teleop, camera_sensor=self.camera_sensor)
         self.trial, self.offset, self.curve = self.first_trial, 0, []
         if self.trials:
             self.w.reset(trial=self.trial, episode=self.trial + 1)
@@ -135,7 +143,7 @@ class WorldSim(Node):
             self.w.set_hazard_at(0, i, it)
         self.trails = TrailRecorder(self.w)
         self.trace = Trace.new(map=self.spec.name, robots=self.n, seed=self.seed, source="world_sim",
-                               perception="geometric" if self.geometric else "camera", mode=self.mode)
+                               perception=self.perception, mode=self.mode)
         for io in self.robots:
             io.reset()
         self.metrics = RunMetrics(self.n)

@@ -15,7 +15,7 @@ from ..world.maps import MapError, load_map
 from .stepping import MODES
 
 ENEMIES = ("scripted", "teleop")
-PERCEPTIONS = ("camera", "geometric")
+PERCEPTIONS = ("camera", "geometric", "camera_sensor")
 
 PARAMETERS = (   # name, default (its type is the parameter's), description
     ("map", "lab", "map name or YAML path"), ("robots", 2, "number of robots (/robot1..N)"),
@@ -37,7 +37,8 @@ PARAMETERS = (   # name, default (its type is the parameter's), description
     ("out_dir", "", "write summary.json and run.png here when the run ends ('' = no files)"),
     ("camera_participants", True, "publish each robot's camera from its own DDS participant"),
     ("perception", "camera", "camera: render each robot's images (blob_detector finds the poles) | geometric: "
-                             "publish each robot's blobs from the engine's own geometric sensor (no images)"),
+                             "publish each robot's blobs from the engine's own geometric sensor (no images) | "
+                             "camera_sensor: from the engine's camera sensor for camera_model (no images)"),
     ("trials", 0, "0: one run (episode 0); T >= 1: learn on the graph for T trials, trial t in episode t + 1 "
                   "(the engine's training), the robots keeping their tables"),
     ("first_trial", 0, "training: start at this trial (resume: the world, its streams and the curve so far from "
@@ -73,6 +74,7 @@ def read_parameters(node: Node) -> dict:
     except MapError as e:
         raise SystemExit(f"{where} map: {e}") from None
     try:
+        p["camera_model_name"] = p["camera_model"] or "ideal"
         p["camera_model"] = preset(p["camera_model"])
     except ValueError as e:
         raise SystemExit(f"{where} camera_model: {e}") from None

@@ -12,7 +12,9 @@
     views            write the shipped RViz config and Foxglove layout
     vision_bench     the barcode detector against ground truth (vision.measure)
     vision_sweep     the detector under each camera degradation at its worst
-    vision_agreement triggers from camera images against the geometric ones
+    vision_agreement triggers from camera images against the geometric ones and the camera sensor
+    vision_calibration  the engine's camera sensor against the camera path: the calibration table
+    vision_pole_curve   the detector's read rate against the pole's size in pixels (the sensor's limits)
     vision_speed_compare  the detector's speed against another commit's
 """
 from __future__ import annotations
@@ -24,7 +26,7 @@ TOOLS = {name: f"roleswitch_sim.tools.{name}" for name in
          ("bench", "bench_compare", "compile_profile", "engine_asm", "phase_profile", "state_hashes", "trials_bench", "warmup",
           "views")} | \
         {f"vision_{name}": f"roleswitch_sim.vision.measure.{name}" for name in
-         ("bench", "sweep", "agreement", "speed_compare")}
+         ("bench", "sweep", "agreement", "speed_compare", "calibration", "pole_curve")}
 
 
 def main(argv: list[str] | None = None) -> int:

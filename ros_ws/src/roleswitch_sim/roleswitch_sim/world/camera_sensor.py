@@ -7,13 +7,14 @@ blob only when world_sim's renderer would paint it so that blob_detector reads i
   detector refuses a pole cut by a side);
 - it is painted at least `min_pixels` columns wide and each of its bands at least that
   many rows tall, the smallest size the detector reads at >= 99 % on its own curve
-  (vision/measure/pole_curve, per camera model, in camera_sensor.yaml);
+  (tools vision_pole_curve, per camera model, in camera_sensor.yaml);
 - nearer poles (robots carry theirs), and obstacles, leave a visible run of its columns
   at least that wide and at least half its width (the detector refuses a pole under half
   its width for its height);
-- no other pole is painted in or next to its columns with a band of one of its colours
-  in or next to the rows of that colour's band (the two bands touch, and the detector's
-  colour blobs join them into one: it reads neither pole, or a wrong one);
+- no other pole (not SMALLER times farther) is painted in or next to its columns with a
+  band of one of its colours in or next to the rows of that colour's band: the two bands
+  touch, the detector's colour blobs join them, and it reads neither pole (joined by the
+  middle bands only, the nearer of the two is still read);
 and reads it as the detector does: the bearing of the visible run's centre column, the
 range from the pole's painted height (rows rounded as the renderer paints them), times
 (1 + e) with e of the camera model's measured residual error, drawn from a hash of the
@@ -65,6 +66,7 @@ from .layout import (
     M_X,
     M_Y,
     MINE_GROUND,
+    N_WP,
     W_DEAD_POLE,
     W_EN_MODE,
     W_EN_X,
@@ -72,7 +74,7 @@ from .layout import (
     W_ITER,
     W_POLE_X,
     W_POLE_Y,
-    WP_BAND_COLOURS,
+    WP_BANDS_ENEMY,
     WP_BASE_X,
     WP_BASE_Y,
     WP_CAM_CX,
@@ -92,6 +94,9 @@ from .layout import (
 CAMERA_SENSOR_FILE = Path(__file__).resolve().parent / "camera_sensor.yaml"
 CAMERA_MODELS = ("ideal", "real_camera")      # the graph's cameras the sensor is measured for
 NEAR = 0.05                 # [m] the renderer draws nothing nearer to the lens (vision.render.NEAR)
+SMALLER = 2.0               # a pole this many times farther paints bands under half as tall: the
+                            # detector's band cores (rows at least half as full) leave them out
+BAND_BASE = 32              # a code's band colours packed in base 32 (palettes of up to 31 colours)
 O_DEPTH, O_A, O_B, O_ID, O_KIND = 0, 1, 2, 3, 4   # rows of the occluder buffer
 OCCLUDER_ROWS = 5
 
@@ -114,8 +119,14 @@ class CameraSensor:
     pole_top: float             # [m]
     min_pixels: int             # [px] read at >= 99 % when its columns and each band's rows are this many
     range_sigma: float          # relative RMS of the read range beyond the painted rows' rounding
-    band_colours: tuple[int, ...] = ()   # per object kind (KIND_*), its bands' colours top to bottom (1 + index)
+    band_colours: tuple[int, ...] = ()   # per kind ENEMY..ROBOT_DEAD: its bands' colours (pack_bands)
     margin_px: float = 1.0      # [px] the whole pole this far inside each side of the frame
+
+    def row(self, wp: np.ndarray | None = None) -> np.ndarray:
+        """A copy of the world parameter row `wp` (default: all zero) with this sensor on."""
+        out = np.zeros(N_WP) if wp is None else wp.copy()
+        self.into(out)
+        return out
 
     def into(self, wp: np.ndarray) -> None:
         """Turn the camera sensor on in a world parameter row."""
@@ -125,7 +136,15 @@ class CameraSensor:
         wp[WP_POLE_BOTTOM], wp[WP_POLE_TOP] = self.pole_bottom, self.pole_top
         wp[WP_CAM_MIN_PX], wp[WP_CAM_RANGE_SIGMA], wp[WP_CAM_MARGIN] = \
             self.min_pixels, self.range_sigma, self.margin_px
-        wp[WP_BAND_COLOURS:WP_BAND_COLOURS + len(self.band_colours)] = self.band_colours
+        for k, bands in enumerate(self.band_colours):
+            wp[WP_BANDS_ENEMY + k] = bands
+
+
+def without_camera(wp: np.ndarray) -> np.ndarray:
+    """A copy of a world parameter row with the camera sensor off (the geometry alone)."""
+    out = wp.copy()
+    out[WP_CAMERA] = 0.0
+    return out
 
 
 def load_limits(path: Path = CAMERA_SENSOR_FILE) -> dict[str, dict[str, float]]:
@@ -166,18 +185,15 @@ def camera_sensor(model: str = "ideal", camera=None, palette=None, path: Path = 
     limits = load_limits(path)
     if model not in limits:
         raise ValueError(f"camera sensor: no limits for camera model {model!r} in {path}; "
-                         f"measured: {', '.join(limits)} (vision/measure/pole_curve --write)")
+                         f"measured: {', '.join(limits)} (tools vision_pole_curve --write)")
     lim = limits[model]
     names = [c.name for c in palette.colours]
-    colours = [0] * (3 * len(KIND_NAMES))
-    for kind, code in palette.codes.items():
-        if kind in KIND_NAMES:
-            for band, colour in enumerate(code):
-                colours[3 * KIND_NAMES.index(kind) + band] = 1 + names.index(colour)
+    colours = tuple(pack_bands([1 + names.index(c) for c in palette.codes[kind]]) if kind in palette.codes else 0
+                    for kind in KIND_NAMES[KIND_ENEMY:KIND_ROBOT_DEAD + 1])
     return CameraSensor(model=model, width=camera.width, focal=camera.fx, cx=camera.cx, cy=camera.cy,
                         mount_height=camera.mount_height, pole_radius=palette.radius,
                         pole_bottom=palette.base_height, pole_top=palette.base_height + palette.pole_height,
-                        min_pixels=int(lim["min_pixels"]), range_sigma=lim["range_sigma"], band_colours=tuple(colours))
+                        min_pixels=int(lim["min_pixels"]), range_sigma=lim["range_sigma"], band_colours=colours)
 
 
 def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) -> None:
@@ -189,7 +205,7 @@ def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) 
     text = ("# The camera sensor's limits (world/camera_sensor.py), per camera model: the smallest pole\n"
             "# size [px: painted columns and rows per band] the detector reads at >= 99 %, and the\n"
             "# relative RMS of its range beyond the rounding of the painted rows.\n"
-            "# Written by: python -m roleswitch_sim.vision.measure.pole_curve --write FILE\n"
+            "# Written by: rs_run roleswitch_sim tools vision_pole_curve --write FILE\n"
             + yaml.safe_dump(doc, sort_keys=False))
     fd, tmp = tempfile.mkstemp(dir=Path(path).parent, prefix=".camera_sensor.")
     with os.fdopen(fd, "w") as f:
@@ -269,6 +285,22 @@ def band_rows(depth: float, wp: np.ndarray) -> float:
     return fewest
 
 
+def pack_bands(colours: list[int]) -> int:
+    """A code's three band colours (1 + palette index, top to bottom) as one number."""
+    if not all(1 <= c < BAND_BASE for c in colours) or len(colours) != 3:
+        raise ValueError(f"camera sensor: three band colours in 1..{BAND_BASE - 1} expected, got {colours}")
+    return sum(c * BAND_BASE ** k for k, c in enumerate(colours))
+
+
+@njit
+def _band_colour(kind: float, band: int, wp: np.ndarray) -> int:
+    """The colour (1 + palette index; 0 none) of band `band` (0 the top) of a kind's pole."""
+    k = int(kind)
+    if k < KIND_ENEMY or k > KIND_ROBOT_DEAD:
+        return 0
+    return (int(wp[WP_BANDS_ENEMY + k - KIND_ENEMY]) // BAND_BASE ** band) % BAND_BASE
+
+
 @njit
 def _band_span(depth: float, band: int, wp: np.ndarray) -> tuple[float, float]:
     """The rows [top, bottom) the renderer paints band `band` (0 the top one) in."""
@@ -278,24 +310,40 @@ def _band_span(depth: float, band: int, wp: np.ndarray) -> tuple[float, float]:
 
 
 @njit
-def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_occ: int, wp: np.ndarray) -> bool:
-    """Another pole painted in or next to columns [a, b) (and not behind them but for less
-    than a readable sliver) with a band of a colour of this pole's touching the rows of
-    this pole's band of that colour."""
+def painted_size(depth: float, lateral: float, wp: np.ndarray) -> float:
+    """The fewer of the columns and of any band's rows a pole `depth` ahead and `lateral`
+    to the left is painted in (the sensor's size test)."""
+    a, b = _span(depth, lateral, wp[WP_POLE_RADIUS], wp)
+    return min(b - a, band_rows(depth, wp))
+
+
+@njit
+def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_occ: int, cols, wp: np.ndarray) -> bool:
+    """Another pole in or next to columns [a, b), not SMALLER times farther, with at least
+    a readable run of its own columns in sight (nearer poles hide the rest), and a band of
+    one of this pole's colours touching the rows of this pole's band of that colour: an end
+    band (the chains break), or the middle bands when the other pole is the nearer."""
     for o in range(n_occ):
-        okind, oa, ob = occ[O_KIND, o], occ[O_A, o], occ[O_B, o]
-        if occ[O_ID, o] == oid or okind < 0.0 or oa > b or ob < a:
+        okind, oa, ob, odepth = occ[O_KIND, o], occ[O_A, o], occ[O_B, o], occ[O_DEPTH, o]
+        if occ[O_ID, o] == oid or okind < 0.0 or oa > b or ob < a or odepth > SMALLER * depth:
             continue
-        if occ[O_DEPTH, o] > depth and max(0.0, a - oa) + max(0.0, ob - b) < wp[WP_CAM_MIN_PX]:
-            continue                                    # behind this pole, too little of it shows to be a band
+        end_bands = middle_bands = False
         for p in range(3):
-            colour = wp[WP_BAND_COLOURS + 3 * int(kind) + p]
+            colour = _band_colour(kind, p, wp)
             for q in range(3):
-                if colour > 0.0 and wp[WP_BAND_COLOURS + 3 * int(okind) + q] == colour:
+                if colour > 0 and _band_colour(okind, q, wp) == colour:
                     t0, b0 = _band_span(depth, p, wp)
-                    t1, b1 = _band_span(occ[O_DEPTH, o], q, wp)
+                    t1, b1 = _band_span(odepth, q, wp)
                     if t0 <= b1 and t1 <= b0:
-                        return True
+                        if p == 1 and q == 1:
+                            middle_bands = True
+                        else:
+                            end_bands = True
+        # joined only by the middle bands, the nearer pole's chain keeps the joint blob
+        if end_bands or (middle_bands and odepth <= depth):
+            lo, hi = max(0, int(oa)), min(int(wp[WP_CAM_WIDTH]), int(ob))
+            if lo < hi and _visible_run(lo, hi, occ[O_DEPTH, o], occ[O_ID, o], occ, n_occ, cols)[1] >= wp[WP_CAM_MIN_PX]:
+                return True
     return False
 
 
@@ -344,7 +392,7 @@ def camera_reads(i, R, M, K, k_hi, Wb, obstacles, wp, c, s, blobs, n, occ, cols)
         a, b = _span(depth, lateral, r, wp)
         if a < margin or b > width - margin or b - a < min_px:
             continue
-        if _merges(a, b, depth, blobs[B_ID, j], blobs[B_KIND, j], occ, n_occ, wp):
+        if _merges(a, b, depth, blobs[B_ID, j], blobs[B_KIND, j], occ, n_occ, cols, wp):
             continue
         start, run = _visible_run(int(a), int(b), depth, blobs[B_ID, j], occ, n_occ, cols)
         if run < min_px or run < 0.5 * (b - a):

@@ -1,7 +1,7 @@
 # The camera sensor's limits (world/camera_sensor.py), per camera model: the smallest pole
 # size [px: painted columns and rows per band] the detector reads at >= 99 %, and the
 # relative RMS of its range beyond the rounding of the painted rows.
-# Written by: python -m roleswitch_sim.vision.measure.pole_curve --write FILE
+# Written by: rs_run roleswitch_sim tools vision_pole_curve --write FILE
 measured_by: pole_curve --write ros_ws/src/roleswitch_sim/roleswitch_sim/world/camera_sensor.yaml
 date: '2026-12-18'
 vision_version: a1b8f6a55845

@@ -83,7 +83,8 @@ WP_CAMERA = _wp()
 WP_CAM_WIDTH, WP_CAM_FOCAL, WP_CAM_CX, WP_CAM_CY, WP_CAM_MOUNT = _wp(5)    # [px] x4, [m]
 WP_POLE_RADIUS, WP_POLE_BOTTOM, WP_POLE_TOP = _wp(3)                       # [m]
 WP_CAM_MIN_PX, WP_CAM_RANGE_SIGMA, WP_CAM_MARGIN = _wp(3)                  # [px], relative, [px]
-WP_BAND_COLOURS = _wp(21)[0]   # per object kind (7), its 3 bands' colours (1 + palette index; 0 none)
+# per object kind, in KIND_* order from ENEMY to ROBOT_DEAD: its bands' colours (camera_sensor.pack_bands)
+WP_BANDS_ENEMY, WP_BANDS_BASE, WP_BANDS_MINE, WP_BANDS_MARKER, WP_BANDS_ROBOT_ALIVE, WP_BANDS_ROBOT_DEAD = _wp(6)
 N_WP = _wp.count
 
 # Rows of sensing's blob buffer (kind, x, y in the robot frame, range, id).

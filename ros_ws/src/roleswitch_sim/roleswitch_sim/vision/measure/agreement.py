@@ -31,8 +31,7 @@ from roleswitch_robot.core.triggers import trigger_bits_of
 from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
 
 from ...experiments.stats import wilson
-from ...world.camera_sensor import camera_sensor
-from ...world.layout import WP_CAMERA
+from ...world.camera_sensor import camera_sensor, without_camera
 from ...world.maps import DEAD_LOADS, VISITED_MAPS, load_map
 from ...world.state import Worlds
 from ..camera_model import CameraModel, preset
@@ -126,10 +125,8 @@ def _place(blobs: list[tuple[int, float, float, float]], kind: int, hfov: float)
 def _sample_run(w: Worlds, every: int, ren: Renderer, det: BarcodeDetector, camera: Camera, cam_sensor,
                 tally: Tally) -> None:
     b = 0
-    fov_wp = w.wp.copy()
-    fov_wp[WP_CAMERA] = 0.0          # the field of view alone: the geometric truth
-    sensor_wp = w.wp.copy()
-    cam_sensor.into(sensor_wp)
+    fov_wp = without_camera(w.wp)           # the field of view alone: the geometric truth
+    sensor_wp = cam_sensor.row(w.wp)
     while not w.done[b]:
         w.step(every)
         alive = w.alive(b)

@@ -28,8 +28,7 @@ import numpy as np
 from roleswitch_robot.vision import BarcodeDetector, Camera, Palette, load_palette
 
 from ...experiments.stats import wilson
-from ...world.camera_sensor import band_rows, camera_sensor, read_range, write_limits
-from ...world.layout import N_WP, WP_CAM_CX, WP_CAM_FOCAL, WP_POLE_RADIUS
+from ...world.camera_sensor import camera_sensor, painted_size, read_range, write_limits
 from ..camera_model import preset
 from ..render import SENSOR_NOISE, Effects, Pole, Renderer
 
@@ -53,14 +52,6 @@ def width_scenes(width_px: float, n: int, rng: np.random.Generator, palette: Pal
     return out
 
 
-def painted_pixels(pole: Pole, wp: np.ndarray) -> int:
-    """The fewer of the columns and of any band's rows the renderer paints the pole in
-    (the camera sensor's size test, camera_sensor.band_rows and its rounded columns)."""
-    f, cx, r = wp[WP_CAM_FOCAL], wp[WP_CAM_CX], wp[WP_POLE_RADIUS]
-    u, half = cx - f * pole.y / pole.x, f * r / pole.x
-    return int(min(np.rint(u + half) - np.rint(u - half), band_rows(pole.x, wp)))
-
-
 def curve(model_name: str = "", per_width: int = 40, seed: int = 1, palette: Palette | None = None,
           camera: Camera | None = None, widths=WIDTHS) -> dict[str, dict]:
     """{"by_width": {width: row}, "by_pixels": {painted pixels: row}}, a row being read,
@@ -71,8 +62,7 @@ def curve(model_name: str = "", per_width: int = 40, seed: int = 1, palette: Pal
     model = preset(model_name)
     renderer = Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=seed), model)
     detector = BarcodeDetector(palette)
-    wp = np.zeros(N_WP)
-    camera_sensor(model_name or "ideal", camera, palette).into(wp)
+    wp = camera_sensor(model_name or "ideal", camera, palette).row()
     rng = np.random.default_rng(seed)
     by_width: dict = {}
     by_pixels: dict = {}
@@ -80,7 +70,7 @@ def curve(model_name: str = "", per_width: int = 40, seed: int = 1, palette: Pal
         for n, (pole, bearing, rng_m) in enumerate(width_scenes(w, per_width, rng, palette, camera)):
             img = renderer.render(0.0, 0.0, 0.0, [pole], frame=(int(w * 10), n))
             hits = [d for d in detector.detect(img, camera) if d.kind == pole.kind and abs(d.bearing - bearing) < MATCH]
-            for row in (by_width.setdefault(w, _row()), by_pixels.setdefault(painted_pixels(pole, wp), _row())):
+            for row in (by_width.setdefault(w, _row()), by_pixels.setdefault(int(painted_size(pole.x, pole.y, wp)), _row())):
                 row["of"] += 1
                 if hits:
                     row["read"] += 1

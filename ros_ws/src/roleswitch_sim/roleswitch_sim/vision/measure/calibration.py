@@ -1,0 +1,85 @@
+"""camera_calibration: the engine's camera sensor against the graph's camera path, per
+trigger, camera and map — the calibration table.
+
+    rs_run roleswitch_sim tools vision_calibration [--workers 2] [--dead-load keep]
+        [--write-doc docs/PERFORMANCE.md]
+
+Four vision_agreement runs with the robots sensing through the camera sensor (lab: 60
+runs of the hand-coded pair, up to 6,000 iterations each, sampled every 2; map 1: 2 runs
+of the hand-coded team of 6, 40,000 iterations each, sampled every 20), for world_sim's ideal
+camera and the real-camera model. Per trigger: the camera sensor's precision and recall
+against the camera path's triggers in the same world states, with Wilson 95 % intervals,
+and the camera path's recall against the geometric truth (the field of view alone).
+The goal is >= 97 % precision and recall for every trigger; the command exits 1 when a
+cell with camera 1s misses it. `--write-doc` puts the table in the doc's
+`camera_calibration` section.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+from roleswitch_robot.vision import Camera
+
+from ...world.maps import DEAD_LOADS
+from .agreement import TRIGGERS, agreement
+
+GOAL = 0.97
+RUNS = (("lab", 2, 60, 6000, 2), ("map1", 6, 2, 40000, 20))     # map, team size, runs, iterations, every
+MODELS = ("", "real_camera")
+
+
+def _one(args: tuple) -> tuple[str, str, dict]:
+    (map_name, size, runs, iterations, every), model, dead_load = args
+    res = agreement(map_name, "homogeneous", size, iterations, every, Camera(), seed=1, runs=runs, model_name=model,
+                    sensor="camera", dead_load=dead_load)
+    return map_name, model or "ideal", res
+
+
+def table(results: list[tuple[str, str, dict]]) -> tuple[str, bool]:
+    """The markdown table and whether every cell with camera 1s meets the goal."""
+    lines = ["| map | camera | samples | trigger | camera 1s | sensor precision (95 %) | sensor recall (95 %) | "
+             "camera recall of the geometry (95 %) |", "|---|---|---|---|---|---|---|---|"]
+    met = True
+    for map_name, model, res in results:
+        for name in TRIGGERS:
+            c, g = res["calibration"][name], res["camera_recall"][name]
+            ones = c["both"] + c["only_camera"]
+            geo = g["both"] + g["only_predicted"]
+            if ones and (c["precision"] < GOAL or c["recall"] < GOAL):
+                met = False
+            recall = g["both"] / geo if geo else float("nan")
+            lines.append(f"| {map_name} | {model} | {res['samples']} | {name} | {ones} | "
+                         f"{_pct(c['precision'], c['precision_ci'], c['both'] + c['only_predicted'])} | "
+                         f"{_pct(c['recall'], c['recall_ci'], ones)} | "
+                         f"{_pct(recall, (g['recall_ci'][0], g['recall_ci'][1]) if geo else (0, 1), geo)} of {geo} |")
+    return "\n".join(lines), met
+
+
+def _pct(v: float, ci: tuple[float, float], n: int) -> str:
+    return "—" if n == 0 else f"{v:.1%} [{ci[0]:.1%}, {ci[1]:.1%}]"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="vision_calibration", description=__doc__.split("\n")[0])
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--dead-load", default="keep", choices=DEAD_LOADS,
+                    help="what a robot killed carrying does with its mine (keep: no mine pole hides it)")
+    ap.add_argument("--write-doc", default=None, metavar="MD")
+    a = ap.parse_args(argv)
+    jobs = [(run, model, a.dead_load) for run in RUNS for model in MODELS]
+    with ProcessPoolExecutor(max_workers=max(1, a.workers)) as pool:
+        results = list(pool.map(_one, jobs))
+    text, met = table(results)
+    text += (f"\n\n`vision_calibration --dead-load {a.dead_load}`: goal (>= {GOAL:.0%} precision and recall, every "
+             f"trigger with camera 1s) {'met' if met else 'NOT met'}.")
+    print(text)
+    if a.write_doc:
+        from ...experiments.report import replace_section
+        replace_section(a.write_doc, "camera_calibration", text)
+    return 0 if met else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
