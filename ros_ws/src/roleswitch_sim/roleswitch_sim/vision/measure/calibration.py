@@ -22,6 +22,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 from roleswitch_robot.vision import Camera
 
+from ...experiments.stats import wilson
 from ...world.maps import DEAD_LOADS
 from .agreement import TRIGGERS, agreement
 
@@ -53,7 +54,7 @@ def table(results: list[tuple[str, str, dict]]) -> tuple[str, bool]:
             lines.append(f"| {map_name} | {model} | {res['samples']} | {name} | {ones} | "
                          f"{_pct(c['precision'], c['precision_ci'], c['both'] + c['only_predicted'])} | "
                          f"{_pct(c['recall'], c['recall_ci'], ones)} | "
-                         f"{_pct(recall, (g['recall_ci'][0], g['recall_ci'][1]) if geo else (0, 1), geo)} of {geo} |")
+                         f"{_pct(recall, wilson(g['both'], geo), geo)} of {geo} |")
     return "\n".join(lines), met
 
 
