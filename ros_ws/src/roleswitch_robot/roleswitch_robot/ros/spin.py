@@ -2,12 +2,17 @@
 from __future__ import annotations
 
 import gc
+import signal
 from collections.abc import Callable, Sequence
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+
+
+def _leave_the_stop_to_rclpy(signum, frame) -> None:
+    """SIGINT after rclpy's handler: nothing more to do (see run_nodes)."""
 
 
 def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> None:
@@ -18,6 +23,12 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> No
 def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = None) -> None:
     """run_node for several nodes in one process and one executor (`--ros-args` such as
     `-r __ns:=/robot1` and `--params-file` reach every one of them)."""
+    # Ctrl-C: rclpy's own handler shuts the context down (spin ends with
+    # ExternalShutdownException) and then calls the Python handler it found. Python's
+    # default raises KeyboardInterrupt wherever the interpreter happens to be, also inside
+    # a finaliser run by the collector, where it is printed as an ignored exception with
+    # its traceback; a handler that only returns leaves the stop to rclpy.
+    signal.signal(signal.SIGINT, _leave_the_stop_to_rclpy)
     rclpy.init(args=args)
     nodes: list[Node] = []
     executor = SingleThreadedExecutor()
