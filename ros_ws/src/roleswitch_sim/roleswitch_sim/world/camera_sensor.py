@@ -217,11 +217,14 @@ def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) 
 def read_range(d: float, depth: float, wp: np.ndarray) -> float:
     """The range the detector reads from a pole `depth` ahead (d away) as painted: its top
     and bottom rows rounded, as the renderer paints them."""
-    f, cy, mh = wp[WP_CAM_FOCAL], wp[WP_CAM_CY], wp[WP_CAM_MOUNT]
-    top = np.rint(cy - f * (wp[WP_POLE_TOP] - mh) / depth)
-    bot = np.rint(cy - f * (wp[WP_POLE_BOTTOM] - mh) / depth)
-    painted = max(bot - top, 1.0)
-    return d * (f * (wp[WP_POLE_TOP] - wp[WP_POLE_BOTTOM]) / depth) / painted
+    painted = max(_row(wp[WP_POLE_BOTTOM], depth, wp) - _row(wp[WP_POLE_TOP], depth, wp), 1.0)
+    return d * (wp[WP_CAM_FOCAL] * (wp[WP_POLE_TOP] - wp[WP_POLE_BOTTOM]) / depth) / painted
+
+
+@njit
+def _row(z: float, depth: float, wp: np.ndarray) -> float:
+    """The row edge the renderer paints height z [m] of a pole `depth` ahead at (rounded)."""
+    return np.rint(wp[WP_CAM_CY] - wp[WP_CAM_FOCAL] * (z - wp[WP_CAM_MOUNT]) / depth)
 
 
 @njit
@@ -231,6 +234,18 @@ def _span(depth: float, lateral: float, r: float, wp: np.ndarray) -> tuple[float
     u = wp[WP_CAM_CX] - f * lateral / depth
     half = f * r / depth
     return np.rint(u - half), np.rint(u + half)
+
+
+@njit
+def occluder_capacity(n_robots: int, n_markers: int, n_mines: int, n_obstacles: int, wp: np.ndarray) -> int:
+    """Columns of the occluder buffer a robot of such a world needs (0: the sensor is off)."""
+    return n_robots + n_markers + n_mines + n_obstacles + 4 if wp[WP_CAMERA] > 0.0 else 0
+
+
+@njit
+def column_capacity(wp: np.ndarray) -> int:
+    """Length of the column buffer (0: the sensor is off)."""
+    return int(wp[WP_CAM_WIDTH]) + 2 if wp[WP_CAMERA] > 0.0 else 0
 
 
 @njit
@@ -275,11 +290,11 @@ def occluders_into(i, R, M, K, k_hi, Wb, obstacles, wp, c, s, occ) -> int:
 @njit
 def band_rows(depth: float, wp: np.ndarray) -> float:
     """The fewest rows the renderer paints any of a pole's three bands in, `depth` ahead."""
-    f, cy, mh, z0, z3 = wp[WP_CAM_FOCAL], wp[WP_CAM_CY], wp[WP_CAM_MOUNT], wp[WP_POLE_BOTTOM], wp[WP_POLE_TOP]
+    z0, z3 = wp[WP_POLE_BOTTOM], wp[WP_POLE_TOP]
     fewest = np.inf
-    below = np.rint(cy - f * (z0 - mh) / depth)
+    below = _row(z0, depth, wp)
     for k in range(1, 4):
-        above = np.rint(cy - f * (z0 + k * (z3 - z0) / 3.0 - mh) / depth)
+        above = _row(z0 + k * (z3 - z0) / 3.0, depth, wp)
         fewest = min(fewest, below - above)
         below = above
     return fewest
@@ -304,9 +319,9 @@ def _band_colour(kind: float, band: int, wp: np.ndarray) -> int:
 @njit
 def _band_span(depth: float, band: int, wp: np.ndarray) -> tuple[float, float]:
     """The rows [top, bottom) the renderer paints band `band` (0 the top one) in."""
-    f, cy, mh, z0, z3 = wp[WP_CAM_FOCAL], wp[WP_CAM_CY], wp[WP_CAM_MOUNT], wp[WP_POLE_BOTTOM], wp[WP_POLE_TOP]
+    z0, z3 = wp[WP_POLE_BOTTOM], wp[WP_POLE_TOP]
     h = (z3 - z0) / 3.0
-    return np.rint(cy - f * (z3 - band * h - mh) / depth), np.rint(cy - f * (z3 - (band + 1) * h - mh) / depth)
+    return _row(z3 - band * h, depth, wp), _row(z3 - (band + 1) * h, depth, wp)
 
 
 @njit

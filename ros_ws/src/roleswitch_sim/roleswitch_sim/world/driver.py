@@ -22,10 +22,10 @@ from roleswitch_robot.core.layout import R_EV_DELIVERED, R_EV_FIXED, R_EV_REPAIR
 from roleswitch_robot.core.robot import robot_step
 
 from .bundles import Scratch, Tables, WorldRows
-from .camera_sensor import OCCLUDER_ROWS
+from .camera_sensor import OCCLUDER_ROWS, column_capacity, occluder_capacity
 from .geometry import line_of_sight_table, near_reach
 from .jit import njit_once
-from .layout import EV_DROPPED, W_DONE, W_ITER, WP_CAM_WIDTH, WP_CAMERA, WP_FROZEN_COMMANDS
+from .layout import EV_DROPPED, W_DONE, W_ITER, WP_FROZEN_COMMANDS
 from .rules import apply_rules
 from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
 
@@ -62,9 +62,8 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
     blobs = np.empty((B, BLOB_ROWS, N + n_markers + n_mines + 4))
     echoes = np.empty((B, ECHO_ROWS, N + n_obst + 4))
     sonar = np.empty((B, SONAR_ANGLES.shape[0]))
-    camera = wp[WP_CAMERA] > 0.0
-    occluders = np.empty((B, OCCLUDER_ROWS, N + n_markers + n_mines + n_obst + 4 if camera else 0))
-    columns = np.empty((B, int(wp[WP_CAM_WIDTH]) + 2 if camera else 0), np.uint8)
+    occluders = np.empty((B, OCCLUDER_ROWS, occluder_capacity(N, n_markers, n_mines, n_obst, wp)))
+    columns = np.empty((B, column_capacity(wp)), np.uint8)
     near = np.empty((B, 4, N * n_obst))
     near_at = np.full((B, N, 3), np.nan)
     mine_order = np.empty((B, n_mines), np.int64)

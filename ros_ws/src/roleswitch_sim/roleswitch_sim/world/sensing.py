@@ -35,7 +35,7 @@ from roleswitch_robot.core.sonar import echo_of_point, sonar_point
 from roleswitch_robot.core.status import ALIVE
 
 from .bundles import Scratch, Tables, WorldRows
-from .camera_sensor import OCCLUDER_ROWS, camera_reads
+from .camera_sensor import OCCLUDER_ROWS, camera_reads, column_capacity, occluder_capacity
 from .geometry import far_occluded, line_of_sight_table, near_obstacles, near_reach, near_table, occluded, ray_circle
 from .jit import njit
 from .layout import (
@@ -67,7 +67,6 @@ from .layout import (
     W_POLE_Y,
     WP_BASE_X,
     WP_BASE_Y,
-    WP_CAM_WIDTH,
     WP_CAMERA,
     WP_EN_SENSE,
     WP_FOV,
@@ -90,11 +89,10 @@ def new_scratch(n_robots: int, n_markers: int, n_mines: int, n_obstacles: int,
                 wp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(blobs, echoes, sonar, occluders, columns) buffers big enough for one robot of such
     a world (the last two are the camera sensor's, empty when it is off)."""
-    camera = wp[WP_CAMERA] > 0.0
     return (np.empty((BLOB_ROWS, n_robots + n_markers + n_mines + 4)),
             np.empty((ECHO_ROWS, n_robots + n_obstacles + 4)), np.empty(SONAR_ANGLES.shape[0]),
-            np.empty((OCCLUDER_ROWS, n_robots + n_markers + n_mines + n_obstacles + 4 if camera else 0)),
-            np.empty(int(wp[WP_CAM_WIDTH]) + 2 if camera else 0, np.uint8))
+            np.empty((OCCLUDER_ROWS, occluder_capacity(n_robots, n_markers, n_mines, n_obstacles, wp))),
+            np.empty(column_capacity(wp), np.uint8))
 
 
 @njit
