@@ -17,7 +17,12 @@
 5. bearing from the chain's centre column, range from its apparent height (top and bottom
    ends found to a tenth of a pixel where the colour is halfway to the background, then
    back-projected through the camera, so any tilt is handled; the middle band alone for a
-   pole cut at the top or bottom, with half the confidence).
+   pole cut at the top or bottom, with half the confidence);
+6. poles too small for the band shapes (4-8 px wide under a Bayer mosaic or a JPEG) are
+   read from the colour profile down their column (small_poles), seeded by the small
+   bands no pole took;
+7. reads much fainter than the colours right beside them are dropped: JPEG ringing's
+   copies of a pole, in the complementary code (small_poles.ringing_ghost).
 """
 from __future__ import annotations
 
@@ -30,6 +35,7 @@ import numpy as np
 
 from .camera import Camera
 from .palette import Palette, load_palette
+from .small_poles import SMALL_BAND_PX, ProfileRead, ProfileReader, chroma, ringing_ghost
 
 
 class ImageError(ValueError):
@@ -90,6 +96,7 @@ class BarcodeDetector:
             for ch in range(3):
                 self._lut[ch][0, c.hsv_low[ch]:c.hsv_high[ch] + 1] |= np.uint8(1 << bit)
         self._names = [c.name for c in palette.colours]
+        self._profile = ProfileReader(palette)
         self._vertical3 = np.ones((3, 1), np.uint8)
         self._horizontal = np.ones((1, 16), np.uint8)
 
@@ -202,7 +209,19 @@ class BarcodeDetector:
 
     def detect(self, image_bgr: np.ndarray, camera: Camera) -> list[Detection]:
         img = check_image(image_bgr, camera)
-        bands = self._drop_transitions(self._bands(self.segment(img)), img.shape[0])
+        raw = self._bands(self.segment(img))
+        out = self._chains(self._drop_transitions(raw, img.shape[0]), img, camera)
+        seeds = [(b.x, b.y, b.w, b.h) for b in raw if b.w <= SMALL_BAND_PX]
+        for r in self._profile.read(img, seeds, [d.box for d in out]):
+            d = self._profile_pole(r, img, camera)
+            if d is not None:
+                out.append(d)
+        out = [d for d in out if not ringing_ghost(img, d.box)]
+        out.sort(key=lambda d: d.range)
+        return out
+
+    def _chains(self, bands: list[_Band], img: np.ndarray, camera: Camera) -> list[Detection]:
+        """The poles of stacked bands: chains of exactly three, none branching."""
         below, above = self._pairs(bands, self._stacked, 3)
         below, above = self._nearest(bands, below)
         out = []
@@ -222,8 +241,31 @@ class BarcodeDetector:
                 d = self._pole([bands[k] for k in chain], img, camera)
                 if d is not None:
                     out.append(d)
-        out.sort(key=lambda d: d.range)
         return out
+
+    def _profile_pole(self, r: ProfileRead, img: np.ndarray, camera: Camera) -> Detection | None:
+        """A profile read as a Detection: bearing from the chroma-weighted centre of its
+        columns, range from its ends found to a sub-pixel row as for a banded pole."""
+        half = 0.5 * self._profile.width(r)
+        x0 = max(0, int(np.floor(r.column + 1.0 - half)) - 1)
+        x1 = min(img.shape[1], int(np.ceil(r.column + 1.0 + half)) + 1)
+        weight = chroma(img[r.top:r.bottom, x0:x1]).sum(axis=0)
+        weight -= weight.min()
+        u = x0 + 0.5 + float(weight @ np.arange(len(weight)) / weight.sum()) if weight.sum() > 0 else r.column + 1.0
+        cols = slice(r.column, r.column + 2)
+        (t0, th), (b0, bh) = r.runs[0], r.runs[2]
+        top = _edge(img, cols, _Band(0, r.column, t0, 2, th, 2 * th, t0, t0 + th), r.top, up=True)
+        bot = _edge(img, cols, _Band(0, r.column, b0, 2, bh, 2 * bh, b0, b0 + bh), r.bottom, up=False)
+        (u_top, v_top), (u_bot, v_bot) = camera.undistort(u, top), camera.undistort(u, bot)
+        t_top, t_bot = camera.tan_elevation(u_top, v_top), camera.tan_elevation(u_bot, v_bot)
+        if t_top - t_bot <= 1e-9:
+            return None
+        lengths = [n for _, n in r.runs]
+        w = max(2, int(round(2 * half)))
+        return Detection(r.kind, r.code, camera.bearing(*camera.undistort(u, 0.5 * (top + bot))),
+                         float(self.palette.pole_height / (t_top - t_bot)),
+                         (int(round(u - 0.5 * w)), r.top, w, r.bottom - r.top), sum(lengths) * w,
+                         0.5 * min(lengths) / max(lengths))
 
     @staticmethod
     def _nearest(bands: list[_Band], below: list[list[int]]) -> tuple[list[list[int]], list[list[int]]]:

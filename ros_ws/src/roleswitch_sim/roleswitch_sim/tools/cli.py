@@ -15,6 +15,7 @@
     vision_agreement triggers from camera images against the geometric ones and the camera sensor
     vision_calibration  the engine's camera sensor against the camera path: the calibration table
     vision_pole_curve   the detector's read rate against the pole's size in pixels (the sensor's limits)
+    vision_small_poles  the detector on poles 3.5-8 px wide under Bayer and JPEG 50-60
     vision_speed_compare  the detector's speed against another commit's
 """
 from __future__ import annotations
@@ -26,7 +27,7 @@ TOOLS = {name: f"roleswitch_sim.tools.{name}" for name in
          ("bench", "bench_compare", "compile_profile", "engine_asm", "phase_profile", "state_hashes", "trials_bench", "warmup",
           "views")} | \
         {f"vision_{name}": f"roleswitch_sim.vision.measure.{name}" for name in
-         ("bench", "sweep", "agreement", "speed_compare", "calibration", "pole_curve")}
+         ("bench", "sweep", "agreement", "speed_compare", "calibration", "pole_curve", "small_poles")}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,222 @@
+"""Poles too small for band shapes: read from the colour profile down their column.
+
+A far pole is 4-8 px wide. A Bayer mosaic or a JPEG's halved chroma then leaves each band
+a speck of 2x2 to 4x4 pixels, shifted a pixel sideways and desaturated, so the band-shape
+tests of the detector (stacking, widths, heights) fail although the colours are there.
+Here the image is read one dimension down: the mean colour of two columns through the pole,
+row by row, is classified with the palette's boxes, and three runs of a code's colours
+stacked with gaps of at most MAX_GAP rows are a pole. A row much more colourful than the
+background beside it is classified with a lower saturation floor (JPEG desaturates a
+small pole's bands; the background beside it is not). Each of the three runs must be at
+least MIN_BAND_CHROMA as colourful as the strongest: JPEG ringing paints a faint copy of a
+pole's bands in the complementary colours just below and beside it, and the palette's
+codes come in complementary pairs (MAGENTA-GREEN-MAGENTA and GREEN-MAGENTA-GREEN), so a
+read that takes a faint band for a pole's end is a wrong code. Overlapping reads keep the
+one whose weakest band is strongest.
+"""
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+
+import cv2
+import numpy as np
+
+from .palette import Palette
+
+SMALL_BAND_PX = 9          # [px] bands at most this wide seed a profile read (a pole >= ~5 m away)
+MIN_HEIGHT = 9             # [rows] the smallest pole read so (3 px wide): under it a code is a few specks
+MAX_GAP = 2                # [rows] unclassified rows allowed between two bands (a blurred boundary)
+MIN_BAND_CHROMA = 0.35     # each band's peak chroma, as a share of the read's strongest band's
+RELAXED_SATURATION = 0.6   # a vivid row's saturation floor, as a share of its colour's
+VIVID = (2.0, 20.0)        # a row is vivid when its chroma >= 2 x the background's beside it + 20
+
+
+@dataclasses.dataclass(frozen=True)
+class ProfileRead:
+    kind: str
+    code: tuple[str, str, str]
+    column: int          # the first of the two columns read
+    top: int             # [row] first row of the top band
+    bottom: int          # [row] one past the last row of the bottom band
+    runs: tuple[tuple[int, int], ...]   # (first row, rows) of the three bands
+    score: float         # the weakest band's peak chroma
+
+
+def channel_luts(palette: Palette, saturation_scale: float = 1.0) -> list[np.ndarray]:
+    """Per HSV channel a 256-entry table of colour bits (bit k = palette colour k); the
+    saturation floors scaled by `saturation_scale`."""
+    lut = [np.zeros((1, 256), np.uint8) for _ in range(3)]
+    for bit, c in enumerate(palette.colours):
+        for ch in range(3):
+            low = int(c.hsv_low[ch] * saturation_scale) if ch == 1 else c.hsv_low[ch]
+            lut[ch][0, low:c.hsv_high[ch] + 1] |= np.uint8(1 << bit)
+    return lut
+
+
+def blend_hues(palette: Palette, steps: int = 49) -> dict[tuple[int, int], int]:
+    """(i, j) -> the colour bits whose hue range the linear mix of colours i and j passes
+    through (a JPEG's shared chroma paints it, saturated, where they meet: ORANGE and BLUE
+    through MAGENTA)."""
+    t = np.linspace(0.02, 0.98, steps)[:, None]
+    out = {}
+    for i, a in enumerate(palette.colours):
+        for j, b in enumerate(palette.colours):
+            mix = (1 - t) * np.array(a.rgb, float) + t * np.array(b.rgb, float)
+            hsv = cv2.cvtColor(np.clip(mix[None, :, ::-1] + 0.5, 0, 255).astype(np.uint8), cv2.COLOR_BGR2HSV)[0]
+            coloured = hsv[:, 1] >= 30
+            out[i, j] = sum(1 << k for k, c in enumerate(palette.colours) if k not in (i, j) and
+                            np.any(coloured & (hsv[:, 0] >= c.hsv_low[0]) & (hsv[:, 0] <= c.hsv_high[0])))
+    return out
+
+
+def _labels(pixels: np.ndarray, lut: list[np.ndarray]) -> np.ndarray:
+    """The palette colour index of each pixel of a 1 x n BGR row (-1: none; the lowest bit wins)."""
+    h, s, v = cv2.split(cv2.cvtColor(pixels, cv2.COLOR_BGR2HSV))
+    bits = cv2.bitwise_and(cv2.bitwise_and(cv2.LUT(h, lut[0]), cv2.LUT(s, lut[1])), cv2.LUT(v, lut[2]))[0]
+    out = np.full(len(bits), -1, np.int32)
+    for k in range(8):
+        out[(out < 0) & ((bits >> k) & 1 == 1)] = k
+    return out
+
+
+def _runs(labels: np.ndarray) -> list[tuple[int, int, int]]:
+    """(colour, first row, rows) of each run of one palette colour."""
+    out, start = [], 0
+    for r in range(1, len(labels) + 1):
+        if r == len(labels) or labels[r] != labels[start]:
+            if labels[start] >= 0:
+                out.append((int(labels[start]), start, r - start))
+            start = r
+    return out
+
+
+def chroma(img: np.ndarray) -> np.ndarray:
+    """max - min over the three channels of a BGR uint8 image, per pixel (float32)."""
+    b, g, r = cv2.split(np.ascontiguousarray(img))
+    return cv2.subtract(cv2.max(cv2.max(b, g), r), cv2.min(cv2.min(b, g), r)).astype(np.float32)
+
+
+class ProfileReader:
+    def __init__(self, palette: Palette) -> None:
+        self.palette = palette
+        self.names = [c.name for c in palette.colours]
+        self._strict = channel_luts(palette)
+        self._relaxed = channel_luts(palette, RELAXED_SATURATION)
+        self._blends = blend_hues(palette)
+
+    def labels(self, img: np.ndarray, column: int, y0: int, y1: int) -> tuple[np.ndarray, np.ndarray]:
+        """(colour index per row, the profile's chroma per row) of columns column, column + 1."""
+        prof = img[y0:y1, column:column + 2].astype(np.float32).mean(axis=1)
+        pixels = np.clip(prof + 0.5, 0, 255).astype(np.uint8)[None]
+        lab = _labels(pixels, self._strict)
+        c = prof.max(axis=1) - prof.min(axis=1)
+        w = img.shape[1]
+        sides = np.concatenate([img[y0:y1, max(0, column - 8):max(0, column - 4)],
+                                img[y0:y1, min(w, column + 6):min(w, column + 10)]], axis=1)
+        if sides.shape[1]:
+            background = np.median(chroma(sides), axis=1)
+            vivid = c >= VIVID[0] * background + VIVID[1]
+            lab = np.where((lab < 0) & vivid, _labels(pixels, self._relaxed), lab)
+        return lab, c
+
+    def read_column(self, img: np.ndarray, column: int, y0: int, y1: int) -> list[ProfileRead]:
+        """Every code read down columns column, column + 1 between rows y0 and y1."""
+        lab, c = self.labels(img, column, y0, y1)
+        runs = _runs(lab)
+        peak = [float(c[s:s + n].max()) for _, s, n in runs]
+        out = []
+        for i, j, k in itertools.combinations(range(len(runs)), 3):
+            a, b, d = runs[i], runs[j], runs[k]
+            if any(n > (MAX_GAP if self._blends[x[0], y[0]] >> col & 1 else 1)
+                   for x, y, between in ((a, b, runs[i + 1:j]), (b, d, runs[j + 1:k])) for col, _, n in between):
+                continue                        # between two bands: 1-row strips, or their blend's
+            if b[1] - (a[1] + a[2]) > MAX_GAP or d[1] - (b[1] + b[2]) > MAX_GAP:
+                continue
+            code = (self.names[a[0]], self.names[b[0]], self.names[d[0]])
+            kind = self.palette.kind_of(code)
+            if kind is None:
+                continue
+            span = d[1] + d[2] - a[1]
+            if span < MIN_HEIGHT or 7.5 * min(a[2], b[2], d[2]) < span:
+                continue                        # a band under 40 % of a third of the pole
+            pk = (peak[i], peak[j], peak[k])
+            if min(pk) < MIN_BAND_CHROMA * max(pk):
+                continue
+            out.append(ProfileRead(kind, code, column, y0 + a[1], y0 + d[1] + d[2],
+                                   tuple((y0 + r[1], r[2]) for r in (a, b, d)), min(pk)))
+        return out
+
+    def width(self, read: ProfileRead) -> float:
+        """[px] the pole's width in the image, from its height."""
+        return (read.bottom - read.top) * 2 * self.palette.radius / self.palette.pole_height
+
+    def read(self, img: np.ndarray, seeds: list[tuple[int, int, int, int]],
+             taken: list[tuple[int, int, int, int]]) -> list[ProfileRead]:
+        """The small poles read at the seeds (x, y, w, h of small bands) outside the boxes
+        `taken`, the strongest of overlapping reads kept, none cut by the frame."""
+        h, w = img.shape[:2]
+        reads: list[ProfileRead] = []
+        seen: list[tuple[float, int]] = []
+        for x, y, bw, bh in seeds:
+            u = x + 0.5 * bw
+            if any(tx - 1 <= u <= tx + tw + 1 and ty - 1 <= y <= ty + th + 1 for tx, ty, tw, th in taken) or \
+                    any(abs(u - su) < 2 and abs(y - sy) < 12 for su, sy in seen):
+                continue
+            seen.append((u, y))
+            reach = 4 * max(4, bh)              # a band is a third of the pole: look 4 bands up and down
+            y0, y1 = max(0, y - reach), min(h, y + bh + reach)
+            base = math.floor(u - 1.0)
+            for col in (base - 1, base, base + 1):
+                if 1 <= col and col + 2 < w - 1:
+                    reads += self.read_column(img, col, y0, y1)
+        kept: list[ProfileRead] = []
+        boxes = list(taken)
+        for r in sorted(reads, key=lambda r: -r.score):
+            if r.top <= 0 or r.bottom >= h:
+                continue
+            half = 0.5 * self.width(r)
+            x0, x1 = r.column + 1.0 - half, r.column + 1.0 + half
+            if 2 * half > SMALL_BAND_PX + 1 or x0 <= 0 or x1 >= w:
+                continue                        # not small (the band shapes judge it), or cut by a side
+            if painted_width(img, r.top, r.bottom, int(x0) - 2, int(math.ceil(x1)) + 2) < half:
+                continue                        # under half a pole's width for its height: a fringe
+            if any(bx < x1 + 1 and x0 - 1 < bx + bw and by < r.bottom and r.top < by + bh for bx, by, bw, bh in boxes):
+                continue
+            kept.append(r)
+            boxes.append((int(math.floor(x0)), r.top, max(2, int(math.ceil(x1 - x0))), r.bottom - r.top))
+        return kept
+
+
+def painted_width(img: np.ndarray, top: int, bottom: int, x0: int, x1: int) -> int:
+    """[px] the columns around the most colourful one, between x0 and x1, whose mean chroma
+    over rows top..bottom is at least half of its."""
+    c = chroma(img[top:bottom, max(0, x0):x1]).mean(axis=0)
+    if c.size == 0:
+        return 0
+    peak = int(np.argmax(c))
+    strong = c >= 0.5 * c[peak]
+    lo = hi = peak
+    while lo > 0 and strong[lo - 1]:
+        lo -= 1
+    while hi + 1 < len(c) and strong[hi + 1]:
+        hi += 1
+    return hi - lo + 1
+
+
+def ringing_ghost(img: np.ndarray, box: tuple[int, int, int, int], ratio: float = 0.5) -> bool:
+    """A read whose most colourful spot (2x2 mean chroma) is under `ratio` of the most
+    colourful one near it (a pole width or more to each side, its own height above and
+    below): the faint copy of a pole that JPEG ringing paints beside or below it."""
+    x, y, w, h = box
+    m = max(8, 2 * w, h)
+    hx, hy = max(0, x - m), max(0, y - h)
+    hood = cv2.blur(chroma(img[hy:y + 2 * h, hx:x + w + m]), (2, 2))
+    c0, c1 = x + w // 4 - hx, max(x + w // 4 + 1, x + w - w // 4) - hx
+    strength = float(hood[max(0, y - hy):y - hy + h, max(0, c0):max(0, c1)].max(initial=0.0))
+    return strength < ratio * float(hood.max(initial=0.0))
+
+
+__all__ = ["MAX_GAP", "MIN_BAND_CHROMA", "MIN_HEIGHT", "ProfileRead", "ProfileReader", "SMALL_BAND_PX", "channel_luts", "chroma",
+           "painted_width", "ringing_ghost"]
