@@ -4,6 +4,7 @@
     bench            engine throughput (robot-steps/s) on a map
     bench_compare    this tree's engine against another commit's, side by side
     compile_profile  where numba's compile time goes
+    envs_bench       the outside-learner APIs (batched, PettingZoo) beside the engine's own speed
     engine_asm       the engine's machine code, compiled afresh, for comparing two builds
     phase_profile    time each phase of the world's step (rules.RULE_ORDER)
     state_hashes     digests of the engine's state after fixed runs (behaviour-neutral changes keep them)
@@ -24,7 +25,7 @@ import importlib
 import sys
 
 TOOLS = {name: f"roleswitch_sim.tools.{name}" for name in
-         ("bench", "bench_compare", "compile_profile", "engine_asm", "phase_profile", "state_hashes", "trials_bench", "warmup",
+         ("bench", "bench_compare", "compile_profile", "engine_asm", "envs_bench", "phase_profile", "state_hashes", "trials_bench", "warmup",
           "views")} | \
         {f"vision_{name}": f"roleswitch_sim.vision.measure.{name}" for name in
          ("bench", "sweep", "agreement", "speed_compare", "calibration", "pole_curve", "small_poles")}

@@ -54,6 +54,29 @@ class TrailRecorder:
 def draw_world(worlds: Worlds, path: str | Path, b: int = 0, trails: np.ndarray | None = None,
                title: str | None = None) -> Path:
     """Write world b as a PNG (atomically) and return the path."""
+    import matplotlib.pyplot as plt
+    fig = world_figure(worlds, b, trails, title)
+    try:
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp)
+    finally:
+        plt.close(fig)
+    return Path(path)
+
+
+def world_rgb(worlds: Worlds, b: int = 0, title: str | None = None) -> np.ndarray:
+    """World b's top-down picture as an (H, W, 3) uint8 array (PettingZoo's rgb_array)."""
+    import matplotlib.pyplot as plt
+    fig = world_figure(worlds, b, None, title)
+    try:
+        fig.canvas.draw()
+        return np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+    finally:
+        plt.close(fig)
+
+
+def world_figure(worlds: Worlds, b: int = 0, trails: np.ndarray | None = None, title: str | None = None):
+    """World b drawn top-down on a new matplotlib figure (the caller closes it)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -105,9 +128,4 @@ def draw_world(worlds: Worlds, path: str | Path, b: int = 0, trails: np.ndarray 
                  f"{int(W[W_DELIVERED])}/{worlds.n_mines} mines delivered")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
     fig.tight_layout()
-    try:
-        with atomic_path(path, suffix=".png") as tmp:
-            fig.savefig(tmp)
-    finally:
-        plt.close(fig)
-    return Path(path)
+    return fig
