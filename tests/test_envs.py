@@ -49,9 +49,10 @@ def test_an_outside_tabular_qlearn_is_the_engines_own_bit_for_bit():
     assert not np.array_equal(q_engine, RoleSwitchBatch(map="map3", robots=6, seed=1).initial_q[0])  # it learned
 
 
-@pytest.mark.parametrize("map_name, observation", [("map3", "state"), ("lab", "state"), ("lab", "percept")])
-def test_pettingzoo_api_tests_pass(map_name, observation):
-    kw = {"map": map_name, "observation": observation}
+@pytest.mark.parametrize("map_name, observation, sensor", [("map3", "state", "all_round"), ("lab", "state", "camera"),
+                                                          ("lab", "percept", "camera_real")])
+def test_pettingzoo_api_tests_pass(map_name, observation, sensor):
+    kw = {"map": map_name, "observation": observation, "sensor": sensor}
     api_test(roleswitch_v0.env(max_iterations=3000, **kw), num_cycles=400)
     parallel_api_test(roleswitch_v0.parallel_env(max_iterations=3000, **kw), num_cycles=400)
     seed_test(lambda: roleswitch_v0.env(max_iterations=2000, **kw), num_cycles=200)
@@ -90,6 +91,21 @@ def test_agents_act_only_when_due_and_a_dead_robot_waits():
                 assert rewards[a] == 0.0
     assert dead_seen > 0 and restarts > 0
     assert all(terms.values()) or all(truncs.values())
+
+
+def test_the_aec_turn_goes_to_due_agents_only():
+    env = roleswitch_v0.env(map="map1", robots=4, seed=2, max_iterations=3000)
+    env.reset()
+    turns = set()
+    for agent in env.agent_iter(max_iter=2000):
+        obs, reward, terminated, truncated, info = env.last()
+        if terminated or truncated:
+            env.step(None)
+            continue
+        assert info["due"] and info["alive"]
+        turns.add(info["reason"])
+        env.step(int(obs[4]))          # keep the held role
+    assert "start" in turns and len(turns) >= 2      # and later reasons (timeout, event, triggers)
 
 
 def test_the_batch_runs_each_world_as_alone():
