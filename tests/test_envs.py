@@ -97,7 +97,7 @@ def test_the_aec_turn_goes_to_due_agents_only():
     env = roleswitch_v0.env(map="map1", robots=4, seed=2, max_iterations=3000)
     env.reset()
     turns = set()
-    for agent in env.agent_iter(max_iter=2000):
+    for _agent in env.agent_iter(max_iter=2000):
         obs, reward, terminated, truncated, info = env.last()
         if terminated or truncated:
             env.step(None)
