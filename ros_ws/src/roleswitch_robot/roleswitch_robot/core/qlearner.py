@@ -117,6 +117,14 @@ def decide(r: np.ndarray, q: np.ndarray, s: int, reason: int, params: np.ndarray
         r[R_QL_EXPLORED] += 1.0
     else:
         a = greedy(q, s)
+    record_decision(r, s, a, reason)
+    return a
+
+
+@njit
+def record_decision(r: np.ndarray, s: int, a: int, reason: int) -> None:
+    """The learner's bookkeeping of role `a` chosen in state `s`: the pending backup, the
+    timer and reward restarted (also for roles chosen outside: world/decisions.py)."""
     r[R_QL_PREV_S] = s
     r[R_QL_PREV_A] = a
     r[R_QL_TIMER] = 0.0
@@ -124,4 +132,3 @@ def decide(r: np.ndarray, q: np.ndarray, s: int, reason: int, params: np.ndarray
     r[R_QL_BITS] = s % 16
     r[R_QL_DECISIONS] += 1.0
     r[R_QL_REASON] = reason
-    return a

@@ -6,8 +6,8 @@ between them while a decision is asked for:
   last iteration's events); a robot the outside decides for is *due* when QLEARN would be
   consulted (qlearner.consult_reason: start, an event, a trigger change, the timeout);
   every other robot picks its role as in the engine (select_role_bits).
-- `act_and_apply`: the due robots take the roles given (the learner's bookkeeping as
-  qlearner.decide keeps it, without its update or its draw: those are the outside's),
+- `act_and_apply`: the due robots take the roles given (qlearner.record_decision: the
+  learner's bookkeeping, without decide's update or draw: those are the outside's),
   then every robot runs its FSA and the world applies its rules.
 Deciding moves no robot, so robot j perceives the same world whether robot i < j has run
 its FSA yet or not: the halves give the engine's iteration (tests/test_envs.py holds an
@@ -27,11 +27,6 @@ from roleswitch_robot.core.layout import (
     R_EV_FIXED,
     R_EV_REPAIRED,
     R_ITER,
-    R_QL_BITS,
-    R_QL_DECISIONS,
-    R_QL_PREV_A,
-    R_QL_PREV_S,
-    R_QL_REASON,
     R_QL_REWARD,
     R_QL_TIMER,
     R_ROLE,
@@ -44,9 +39,10 @@ from roleswitch_robot.core.triggers import trigger_bits_of
 
 from .bundles import Scratch, Tables, WorldRows
 from .camera_sensor import OCCLUDER_ROWS, column_capacity, occluder_capacity
+from .driver import reindex_dropped_mines
 from .geometry import line_of_sight_table, near_reach
 from .jit import njit, njit_once
-from .layout import EV_DROPPED, W_DONE, W_ITER
+from .layout import W_DONE, W_ITER
 from .rules import apply_rules
 from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
 
@@ -91,18 +87,6 @@ def accumulate_reward(r: np.ndarray, params: np.ndarray) -> bool:
         reward += params[P_REWARD_FIX] * r[R_EV_FIXED]
     r[R_QL_REWARD] += reward
     return reward > 0.0
-
-
-@njit
-def take_decision(r: np.ndarray, s: int, a: int, reason: int) -> None:
-    """qlearner.decide's bookkeeping for role `a` chosen outside in state `s`."""
-    r[R_QL_PREV_S] = s
-    r[R_QL_PREV_A] = a
-    r[R_QL_TIMER] = 0.0
-    r[R_QL_REWARD] = 0.0
-    r[R_QL_BITS] = s % 16
-    r[R_QL_DECISIONS] += 1.0
-    r[R_QL_REASON] = reason
 
 
 @njit_once
@@ -150,7 +134,7 @@ def act_and_apply(world: WorldRows, tables: Tables, wp: np.ndarray, params: np.n
         if role != DEAD:
             if due[i] != NOT_DUE:
                 role = action[i]
-                take_decision(ri, state[i], role, due[i])
+                ql.record_decision(ri, state[i], role, due[i])
                 ri[R_QL_TIMER] += 1.0
                 due[i] = NOT_DUE
             behave(ri, P[i], role, params[i], V[i], S, 1 + i)
@@ -167,7 +151,6 @@ def step_until_decisions(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, bu
     waits, paused[b] = 1, with due[b] and state[b] set), or by n_steps iterations. A paused
     world first finishes its iteration with the roles in action[b]. E: each world's last
     iteration's events."""
-    N = R.shape[1]
     for b in numba.prange(R.shape[0]):
         if go[b] == 0:
             continue
@@ -187,7 +170,4 @@ def step_until_decisions(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, bu
                     break
             paused[b] = 0
             act_and_apply(world, tables, wp, params[b], due[b], state[b], role_now[b], action[b])
-            for i in range(N):
-                if world.E[i, EV_DROPPED] > 0.0:
-                    mine_index_into(world.M, tables.mine_order, tables.mine_xs)
-                    break
+            reindex_dropped_mines(world, tables)

@@ -24,7 +24,7 @@ from roleswitch_robot.core.robot import robot_step
 from .bundles import Scratch, Tables, WorldRows
 from .camera_sensor import OCCLUDER_ROWS, column_capacity, occluder_capacity
 from .geometry import line_of_sight_table, near_reach
-from .jit import njit_once
+from .jit import njit, njit_once
 from .layout import EV_DROPPED, W_DONE, W_ITER, WP_FROZEN_COMMANDS
 from .rules import apply_rules
 from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
@@ -49,6 +49,15 @@ def world_iteration(world: WorldRows, tables: Tables, scratch: Scratch, wp: np.n
         ri[R_EV_FIXED] = 0.0
         ri[R_EV_REPAIRED] = 0.0
     apply_rules(world, tables, wp)
+
+
+@njit
+def reindex_dropped_mines(world: WorldRows, tables: Tables) -> None:
+    """After an iteration: the mine index again when a mine lies somewhere new."""
+    for i in range(world.E.shape[0]):
+        if world.E[i, EV_DROPPED] > 0.0:
+            mine_index_into(world.M, tables.mine_order, tables.mine_xs)
+            return
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
@@ -77,7 +86,4 @@ def step_worlds(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, n_steps: in
             if world.W[W_DONE] > 0.0:
                 break
             world_iteration(world, tables, scratch, wp, params[b])
-            for i in range(N):
-                if world.E[i, EV_DROPPED] > 0.0:       # a mine lies somewhere new
-                    mine_index_into(world.M, tables.mine_order, tables.mine_xs)
-                    break
+            reindex_dropped_mines(world, tables)
