@@ -2,7 +2,8 @@
 node started afterwards answers at once instead of compiling first.
 
     python -m roleswitch_sim.tools.warmup          # the node kernels
-    python -m roleswitch_sim.tools.warmup --all    # and the fast engine, in a second process at the same time
+    python -m roleswitch_sim.tools.warmup --all    # and the fast engine, in a second process at the same time,
+                                                   # then the engine with outside decisions (envs/)
 
 numba compiles on one core, so `--all` compiles both at once on two cores. Times on a
 cold cache here are in docs/PERFORMANCE.md (compile time). scripts/test.sh runs it
@@ -17,7 +18,7 @@ import numpy as np
 from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.states import N_STATES
 
-from ..world.warm import COLD_ENGINE, COLD_NODES, warm_engine
+from ..world.warm import COLD_ENGINE, COLD_NODES, warm_decisions, warm_engine
 
 
 def warm() -> float:
@@ -67,6 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"warmup: node kernels ready in {warm():.1f} s", flush=True)
         if engine is not None:
             print(f"warmup: robot_step ready in {warm_robot_step():.1f} s", flush=True)
+            print(f"warmup: the engine with outside decisions (envs) ready in {warm_decisions():.1f} s", flush=True)
             return engine.wait()
     finally:
         if engine is not None and engine.poll() is None:
