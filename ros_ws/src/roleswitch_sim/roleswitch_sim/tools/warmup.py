@@ -18,7 +18,7 @@ import numpy as np
 from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.states import N_STATES
 
-from ..world.warm import COLD_ENGINE, COLD_NODES, warm_decisions, warm_engine
+from ..world.warm import COLD_ENGINE, COLD_NODES, warm_engine
 
 
 def warm() -> float:
@@ -48,6 +48,17 @@ def warm_robot_step() -> float:
     r = new_robot_row(1.0, 1.0, 0.0, 0, QLEARN)
     robot_step(r, percept_from_blobs([], [], params), np.zeros((N_STATES, N_ROLES)),
                np.zeros((VISITED_CELLS, VISITED_CELLS), np.uint16), params, rng.stream_states(1, [1, 2]), 0, 1)
+    return time.perf_counter() - t0
+
+
+def warm_decisions() -> float:
+    """The engine with outside decisions (world/decisions.py, envs/): a lab world to its
+    first decision and one step on; seconds taken."""
+    t0 = time.perf_counter()
+    from ..envs.batched import RoleSwitchBatch
+    b = RoleSwitchBatch(map="lab", worlds=1, seed=1, max_iterations=5)
+    b.reset()
+    b.step(np.zeros((1, b.N), np.int64))
     return time.perf_counter() - t0
 
 

@@ -20,15 +20,3 @@ def warm_engine() -> float:
     Worlds(load_map("lab"), homogeneous_team(2), 1, 1).step(2)
     return time.perf_counter() - t0
 
-
-def warm_decisions() -> float:
-    """The engine with outside decisions (world/decisions.py, envs/): a lab world to its
-    first decision and one step on; seconds taken."""
-    t0 = time.perf_counter()
-    import numpy as np
-
-    from ..envs.batched import RoleSwitchBatch
-    b = RoleSwitchBatch(map="lab", worlds=1, seed=1, max_iterations=5)
-    b.reset()
-    b.step(np.zeros((1, b.N), np.int64))
-    return time.perf_counter() - t0
