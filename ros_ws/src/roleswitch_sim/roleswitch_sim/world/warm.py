@@ -19,4 +19,3 @@ def warm_engine() -> float:
     from .state import Worlds
     Worlds(load_map("lab"), homogeneous_team(2), 1, 1).step(2)
     return time.perf_counter() - t0
-
