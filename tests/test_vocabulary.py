@@ -70,7 +70,7 @@ def test_core_vocabularies_are_the_message_constants():
 # python module -> its rosdep key (ROS packages are their own key)
 ROSDEP_KEYS = {"numpy": "python3-numpy", "cv2": "python3-opencv", "yaml": "python3-yaml",
                "matplotlib": "python3-matplotlib", "tqdm": "python3-tqdm"}
-FROM_PYPI = {"numba", "mcap", "mcap_ros2", "dask", "distributed", "llvmlite"}   # requirements.txt, said in a comment
+FROM_PYPI = {"numba", "mcap", "mcap_ros2", "dask", "distributed", "llvmlite", "pettingzoo", "gymnasium"}   # requirements.txt, said in a comment
 
 
 def _imports(pkg_dir) -> set[str]:

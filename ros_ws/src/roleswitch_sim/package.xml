@@ -27,7 +27,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <!-- numba, mcap, mcap-ros2-support and (optional) dask/distributed come from PyPI: requirements.txt (scripts/setup.sh installs them) -->
+  <!-- numba, mcap, mcap-ros2-support, pettingzoo, gymnasium and (optional) dask/distributed come from PyPI: requirements.txt (scripts/setup.sh installs them) -->
 
   <export>
     <build_type>ament_python</build_type>
