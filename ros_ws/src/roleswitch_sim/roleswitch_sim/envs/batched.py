@@ -21,21 +21,21 @@ from typing import NamedTuple
 import numpy as np
 
 from roleswitch_robot.core import rng as _rng
-from roleswitch_robot.core.layout import R_EV_DELIVERED, R_EV_FIXED, R_QL_REWARD, R_QL_TIMER, R_ROLE, R_STATUS
-from roleswitch_robot.core.params import (
-    DEFAULT_REWARD_FN,
-    P_REWARD_FIX,
-    P_REWARD_MINE,
-    REWARD_FUNCTIONS,
-    with_reward_fn,
-)
-from roleswitch_robot.core.roles import MECHANIC, N_ROLES, ROLES
+from roleswitch_robot.core.params import DEFAULT_REWARD_FN, REWARD_FUNCTIONS, with_reward_fn
+from roleswitch_robot.core.roles import N_ROLES, ROLES
 from roleswitch_robot.core.states import N_STATES
-from roleswitch_robot.core.status import ALIVE
 from roleswitch_robot.core.teams import qlearn_team
 
-from ..world.decisions import NOT_DUE, new_buffers, step_until_decisions
-from ..world.layout import END_NAMES, W_END
+from ..world.decisions import (
+    NOT_DUE,
+    learner_rates,
+    learner_stream_state,
+    learner_view,
+    new_buffers,
+    reward_at_end,
+    step_until_decisions,
+)
+from ..world.layout import END_NAMES
 from ..world.maps import MapError, load_map
 from ..world.state import MAX_ITERATIONS, Worlds
 
@@ -159,25 +159,21 @@ class RoleSwitchBatch:
     def _decisions(self) -> Decisions:
         w = self.worlds
         due = self._due != NOT_DUE
-        reward = np.where(due, w.R[:, :, R_QL_REWARD], 0.0)
+        view = learner_view(w.R, w.W)
+        reward = np.where(due, view.reward, 0.0)
         ended = w.done & ~self._reported
         if ended.any():      # the reward pending at the end, with the last iteration's events
-            R, p = w.R[ended], w.params[ended]
-            last = R[:, :, R_QL_REWARD] + p[:, :, P_REWARD_MINE] * R[:, :, R_EV_DELIVERED] \
-                + np.where(R[:, :, R_ROLE] == MECHANIC, p[:, :, P_REWARD_FIX] * R[:, :, R_EV_FIXED], 0.0)
-            reward[ended] = last
+            reward[ended] = reward_at_end(w.R[ended], w.params[ended])
             self._reported |= ended
-        return Decisions(due=due, state=self._state.copy(), reason=np.where(due, self._due, -1),
-                         reward=reward, duration=np.where(due, w.R[:, :, R_QL_TIMER], 0).astype(np.int64),
-                         alive=w.R[:, :, R_STATUS] == ALIVE, done=w.done, end=w.W[:, W_END].astype(np.int64),
+        return Decisions(due=due, state=self._state.copy(), reason=np.where(due, self._due, -1), reward=reward,
+                         duration=np.where(due, view.duration, 0), alive=view.alive, done=w.done, end=view.end,
                          iteration=w.iteration)
 
     # ------------------------------------------------------------------ read-outs
     def schedule(self) -> tuple[np.ndarray, np.ndarray]:
         """(alpha, epsilon), each (B, N): the paper's rates of each world's current trial
         (initial rate * decay**trial), as the engine's QLEARN would use them."""
-        from roleswitch_robot.core.layout import R_QL_ALPHA, R_QL_EPS
-        return self.worlds.R[:, :, R_QL_ALPHA].copy(), self.worlds.R[:, :, R_QL_EPS].copy()
+        return learner_rates(self.worlds.R)
 
     def percept(self) -> np.ndarray:
         """(B, N, N_PERCEPT) each robot's percept row of this iteration (zero when dead)."""
@@ -187,10 +183,10 @@ class RoleSwitchBatch:
         """The random stream the engine's QLEARN of robot i in world b explores with: an
         outside learner drawing from it draws what the engine's own would."""
         w = self.worlds
-        return LearnerStream(int(w.S[b, 1 + 2 * w.N + i]))
+        return LearnerStream(learner_stream_state(w.S, w.N, b, i))
 
     def end_name(self, b: int) -> str:
-        return END_NAMES[int(self.worlds.W[b, W_END])]
+        return END_NAMES[int(learner_view(self.worlds.R[b:b + 1], self.worlds.W[b:b + 1]).end[0])]
 
 
 class LearnerStream:

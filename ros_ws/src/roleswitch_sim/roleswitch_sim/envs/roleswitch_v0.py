@@ -82,7 +82,7 @@ class _Core:
 
     def _obs(self, i: int) -> np.ndarray:
         if self.observation_kind == "percept":
-            return self.batch.worlds.P[0, i].copy()
+            return self.batch.percept()[0, i]
         s = int(self.d.state[0, i])
         bits = s % 16
         return np.array([bits >> 3 & 1, bits >> 2 & 1, bits >> 1 & 1, bits & 1, s // 16], dtype=np.int64)

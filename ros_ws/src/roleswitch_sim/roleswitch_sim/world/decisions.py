@@ -27,14 +27,18 @@ from roleswitch_robot.core.layout import (
     R_EV_FIXED,
     R_EV_REPAIRED,
     R_ITER,
+    R_QL_ALPHA,
+    R_QL_EPS,
     R_QL_REWARD,
     R_QL_TIMER,
     R_ROLE,
+    R_STATUS,
 )
 from roleswitch_robot.core.params import P_REWARD_FIX, P_REWARD_MINE
 from roleswitch_robot.core.robot import begin_step, behave, select_role_bits, update_memory
 from roleswitch_robot.core.roles import MECHANIC
 from roleswitch_robot.core.states import state_index
+from roleswitch_robot.core.status import ALIVE
 from roleswitch_robot.core.triggers import trigger_bits_of
 
 from .bundles import Scratch, Tables, WorldRows
@@ -42,12 +46,43 @@ from .camera_sensor import OCCLUDER_ROWS, column_capacity, occluder_capacity
 from .driver import reindex_dropped_mines
 from .geometry import line_of_sight_table, near_reach
 from .jit import njit, njit_once
-from .layout import W_DONE, W_ITER
+from .layout import W_DONE, W_END, W_ITER
 from .rules import apply_rules
 from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
 
 NOT_DUE = -1      # due[b, i] when robot i of world b has no decision pending
 DEAD = -2         # role_now[b, i] of a robot that is not alive this iteration
+
+
+class LearnerView(NamedTuple):
+    """What an outside learner reads of B worlds' robots, (B, N) arrays unless said."""
+    reward: np.ndarray       # the reward accumulated since each robot's last decision
+    duration: np.ndarray     # iterations since its last decision
+    alive: np.ndarray        # bool
+    end: np.ndarray          # (B,) why each world ended (layout.END_*; 0 running)
+
+
+def learner_view(R: np.ndarray, W: np.ndarray) -> LearnerView:
+    return LearnerView(R[:, :, R_QL_REWARD].copy(), R[:, :, R_QL_TIMER].astype(np.int64), R[:, :, R_STATUS] == ALIVE,
+                       W[:, W_END].astype(np.int64))
+
+
+def reward_at_end(R: np.ndarray, params: np.ndarray) -> np.ndarray:
+    """(k, N): each robot's pending reward with its world's last iteration's events (the
+    ones the engine's learner never sees: its run is over), for the k worlds given."""
+    mechanic = R[:, :, R_ROLE] == MECHANIC
+    return R[:, :, R_QL_REWARD] + params[:, :, P_REWARD_MINE] * R[:, :, R_EV_DELIVERED] \
+        + np.where(mechanic, params[:, :, P_REWARD_FIX] * R[:, :, R_EV_FIXED], 0.0)
+
+
+def learner_rates(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(alpha, epsilon), each (B, N): the rates of each robot's current trial."""
+    return R[:, :, R_QL_ALPHA].copy(), R[:, :, R_QL_EPS].copy()
+
+
+def learner_stream_state(S: np.ndarray, N: int, b: int, i: int) -> int:
+    """The state of robot i's learner stream in world b (state.Worlds: stream 1 + 2N + i)."""
+    return int(S[b, 1 + 2 * N + i])
 
 
 class Buffers(NamedTuple):
