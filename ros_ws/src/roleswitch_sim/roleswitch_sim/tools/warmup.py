@@ -2,7 +2,8 @@
 node started afterwards answers at once instead of compiling first.
 
     python -m roleswitch_sim.tools.warmup          # the node kernels
-    python -m roleswitch_sim.tools.warmup --all    # and the fast engine, in a second process at the same time
+    python -m roleswitch_sim.tools.warmup --all    # and the fast engine, in a second process at the same time,
+                                                   # then the engine with outside decisions (envs/)
 
 numba compiles on one core, so `--all` compiles both at once on two cores. Times on a
 cold cache here are in docs/PERFORMANCE.md (compile time). scripts/test.sh runs it
@@ -50,6 +51,17 @@ def warm_robot_step() -> float:
     return time.perf_counter() - t0
 
 
+def warm_decisions() -> float:
+    """The engine with outside decisions (world/decisions.py, envs/): a lab world to its
+    first decision and one step on; seconds taken."""
+    t0 = time.perf_counter()
+    from ..envs.batched import RoleSwitchBatch
+    b = RoleSwitchBatch(map="lab", worlds=1, seed=1, max_iterations=5)
+    b.reset()
+    b.step(np.zeros((1, b.N), np.int64))
+    return time.perf_counter() - t0
+
+
 def main(argv: list[str] | None = None) -> int:
     import subprocess
     import sys
@@ -67,6 +79,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"warmup: node kernels ready in {warm():.1f} s", flush=True)
         if engine is not None:
             print(f"warmup: robot_step ready in {warm_robot_step():.1f} s", flush=True)
+            print(f"warmup: the engine with outside decisions (envs) ready in {warm_decisions():.1f} s", flush=True)
             return engine.wait()
     finally:
         if engine is not None and engine.poll() is None:
