@@ -34,6 +34,7 @@ from ..world.decisions import (
     new_buffers,
     reward_at_end,
     step_until_decisions,
+    step_until_decisions_serial,
 )
 from ..world.layout import END_NAMES
 from ..world.maps import MapError, load_map
@@ -151,9 +152,9 @@ class RoleSwitchBatch:
 
     def _advance(self, go: np.ndarray) -> Decisions:
         w = self.worlds
-        step_until_decisions(w.R, w.P, w.Q, w.V, w.M, w.K, w.W, w.H, w.E, w.S, w.obstacles, w.wp, w.params,
-                             self._buffers, self._outside, self._due, self._state, self._role_now, self._action,
-                             self._paused, go, _FOREVER)
+        step = step_until_decisions_serial if self.B == 1 else step_until_decisions
+        step(w.R, w.P, w.Q, w.V, w.M, w.K, w.W, w.H, w.E, w.S, w.obstacles, w.wp, w.params, self._buffers,
+             self._outside, self._due, self._state, self._role_now, self._action, self._paused, go, _FOREVER)
         return self._decisions()
 
     def _decisions(self) -> Decisions:

@@ -52,13 +52,14 @@ def warm_robot_step() -> float:
 
 
 def warm_decisions() -> float:
-    """The engine with outside decisions (world/decisions.py, envs/): a lab world to its
+    """The engine with outside decisions (world/decisions.py, envs/): lab worlds to their
     first decision and one step on; seconds taken."""
     t0 = time.perf_counter()
     from ..envs.batched import RoleSwitchBatch
-    b = RoleSwitchBatch(map="lab", worlds=1, seed=1, max_iterations=5)
-    b.reset()
-    b.step(np.zeros((1, b.N), np.int64))
+    for worlds in (1, 2):            # one world steps on this thread, more in parallel
+        b = RoleSwitchBatch(map="lab", worlds=worlds, seed=1, max_iterations=5)
+        b.reset()
+        b.step(np.zeros((worlds, b.N), np.int64))
     return time.perf_counter() - t0
 
 

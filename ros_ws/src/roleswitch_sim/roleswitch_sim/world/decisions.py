@@ -179,30 +179,48 @@ def act_and_apply(world: WorldRows, tables: Tables, wp: np.ndarray, params: np.n
     apply_rules(world, tables, wp)
 
 
+@njit
+def advance_world(b, R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, buffers, outside, due, state, role_now,
+                  action, paused, n_steps: int) -> None:
+    """World b of step_until_decisions."""
+    world = WorldRows(R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b])
+    tables = Tables(obstacles, buffers.sight, buffers.index, buffers.near[b], buffers.near_at[b],
+                    buffers.mine_order[b], buffers.mine_xs[b])
+    scratch = Scratch(buffers.blobs[b], buffers.echoes[b], buffers.sonar[b], buffers.occluders[b],
+                      buffers.columns[b])
+    mine_index_into(world.M, tables.mine_order, tables.mine_xs)
+    for _ in range(n_steps):
+        if world.W[W_DONE] > 0.0:
+            break
+        if paused[b] == 0:
+            if sense_and_consult(world, tables, scratch, wp, params[b], outside, due[b], state[b],
+                                 role_now[b]) > 0:
+                paused[b] = 1
+                break
+        paused[b] = 0
+        act_and_apply(world, tables, wp, params[b], due[b], state[b], role_now[b], action[b])
+        reindex_dropped_mines(world, tables)
+
+
 @numba.njit(cache=True, nogil=True, parallel=True)
 def step_until_decisions(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, buffers, outside, due, state,
                          role_now, action, paused, go, n_steps: int) -> None:
-    """Advance every unfinished world with go[b] until one of its robots' decisions is due (it then
-    waits, paused[b] = 1, with due[b] and state[b] set), or by n_steps iterations. A paused
-    world first finishes its iteration with the roles in action[b]. E: each world's last
-    iteration's events."""
+    """Advance every unfinished world with go[b] until one of its robots' decisions is due
+    (it then waits, paused[b] = 1, with due[b] and state[b] set), or by n_steps iterations.
+    A paused world first finishes its iteration with the roles in action[b]. E: each
+    world's last iteration's events. One world per thread."""
     for b in numba.prange(R.shape[0]):
-        if go[b] == 0:
-            continue
-        world = WorldRows(R[b], P[b], Q[b], V[b], M[b], K[b], W[b], H[b], E[b], S[b])
-        tables = Tables(obstacles, buffers.sight, buffers.index, buffers.near[b], buffers.near_at[b],
-                        buffers.mine_order[b], buffers.mine_xs[b])
-        scratch = Scratch(buffers.blobs[b], buffers.echoes[b], buffers.sonar[b], buffers.occluders[b],
-                          buffers.columns[b])
-        mine_index_into(world.M, tables.mine_order, tables.mine_xs)
-        for _ in range(n_steps):
-            if world.W[W_DONE] > 0.0:
-                break
-            if paused[b] == 0:
-                if sense_and_consult(world, tables, scratch, wp, params[b], outside, due[b], state[b],
-                                     role_now[b]) > 0:
-                    paused[b] = 1
-                    break
-            paused[b] = 0
-            act_and_apply(world, tables, wp, params[b], due[b], state[b], role_now[b], action[b])
-            reindex_dropped_mines(world, tables)
+        if go[b] != 0:
+            advance_world(b, R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, buffers, outside, due, state,
+                          role_now, action, paused, n_steps)
+
+
+@numba.njit(cache=True, nogil=True)
+def step_until_decisions_serial(R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, buffers, outside, due, state,
+                                role_now, action, paused, go, n_steps: int) -> None:
+    """step_until_decisions on this thread: for one world, a call per decision costs no
+    thread pool's wake-up (milliseconds on a busy machine)."""
+    for b in range(R.shape[0]):
+        if go[b] != 0:
+            advance_world(b, R, P, Q, V, M, K, W, H, E, S, obstacles, wp, params, buffers, outside, due, state,
+                          role_now, action, paused, n_steps)
