@@ -80,6 +80,19 @@ def update_memory(r: np.ndarray, p: np.ndarray) -> None:
 
 
 @njit
+def accumulate_reward(r: np.ndarray, params: np.ndarray) -> bool:
+    """The rewards of this iteration's events (last iteration's world), added to the one
+    pending since the last decision; True when there was one."""
+    reward = 0.0
+    if r[R_EV_DELIVERED] > 0.0:
+        reward += params[P_REWARD_MINE] * r[R_EV_DELIVERED]
+    if r[R_EV_FIXED] > 0.0 and int(r[R_ROLE]) == MECHANIC:
+        reward += params[P_REWARD_FIX] * r[R_EV_FIXED]
+    r[R_QL_REWARD] += reward
+    return reward > 0.0
+
+
+@njit
 def select_role_bits(r: np.ndarray, q: np.ndarray, params: np.ndarray, states: np.ndarray, k: int,
                      bits: int) -> int:
     """The controller's role for this iteration from the four trigger bits (DE*8 + II*4 +
@@ -95,13 +108,7 @@ def select_role_bits(r: np.ndarray, q: np.ndarray, params: np.ndarray, states: n
         return handcoded_role((bits & 8) != 0, (bits & 2) != 0)
     # QLEARN: rewards of this iteration's events, then consult if an event, a trigger
     # change or the action timeout says so.
-    reward = 0.0
-    if r[R_EV_DELIVERED] > 0.0:
-        reward += params[P_REWARD_MINE] * r[R_EV_DELIVERED]
-    if r[R_EV_FIXED] > 0.0 and role == MECHANIC:
-        reward += params[P_REWARD_FIX] * r[R_EV_FIXED]
-    r[R_QL_REWARD] += reward
-    reason = ql.consult_reason(r, bits, reward > 0.0, params)
+    reason = ql.consult_reason(r, bits, accumulate_reward(r, params), params)
     if reason >= 0:
         role = ql.decide(r, q, state_index(bits, role), reason, params, states, k)
     r[R_QL_TIMER] += 1.0

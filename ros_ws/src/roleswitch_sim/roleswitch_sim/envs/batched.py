@@ -23,7 +23,6 @@ import numpy as np
 from roleswitch_robot.core import rng as _rng
 from roleswitch_robot.core.params import DEFAULT_REWARD_FN, REWARD_FUNCTIONS, with_reward_fn
 from roleswitch_robot.core.roles import N_ROLES, ROLES
-from roleswitch_robot.core.states import N_STATES
 from roleswitch_robot.core.teams import qlearn_team
 
 from ..world.decisions import (
@@ -36,7 +35,6 @@ from ..world.decisions import (
     step_until_decisions,
     step_until_decisions_serial,
 )
-from ..world.layout import END_NAMES
 from ..world.maps import MapError, load_map
 from ..world.state import MAX_ITERATIONS, Worlds
 
@@ -115,11 +113,11 @@ class RoleSwitchBatch:
         training convention, world/run.run_trials). The robots' Q-tables and rates are the
         outside's. Every robot of those worlds is then due (reason start)."""
         idx = list(range(self.B)) if worlds is None else [int(b) for b in np.atleast_1d(worlds)]
+        if trial is not None and (not isinstance(trial, (int, np.integer)) or trial < 0):
+            raise ValueError(f"trial must be an int >= 0, got {trial!r}")
         for b in idx:
             if not 0 <= b < self.B:
                 raise ValueError(f"world {b} outside 0..{self.B - 1}")
-            if trial is not None and (not isinstance(trial, (int, np.integer)) or trial < 0):
-                raise ValueError(f"trial must be an int >= 0, got {trial!r}")
             t = int(trial) if trial is not None else (int(self.trial[b]) + 1 if self._started[b] else 0)
             self.trial[b], self._started[b] = t, True
             self.worlds.reset(trial=t, episode=t + 1, worlds=[b])
@@ -186,9 +184,6 @@ class RoleSwitchBatch:
         w = self.worlds
         return LearnerStream(learner_stream_state(w.S, w.N, b, i))
 
-    def end_name(self, b: int) -> str:
-        return END_NAMES[int(learner_view(self.worlds.R[b:b + 1], self.worlds.W[b:b + 1]).end[0])]
-
 
 class LearnerStream:
     """core.rng's splitmix64 stream in plain Python: uniform() and randint(n), as QLEARN draws."""
@@ -203,4 +198,4 @@ class LearnerStream:
         return int(_rng.randint(self.state, 0, n))
 
 
-__all__ = ["N_STATES", "REASONS", "SENSORS", "Decisions", "LearnerStream", "RoleSwitchBatch"]
+__all__ = ["REASONS", "SENSORS", "Decisions", "LearnerStream", "RoleSwitchBatch"]

@@ -21,7 +21,7 @@ import numpy as np
 from roleswitch_robot.core.params import with_reward_fn
 from roleswitch_robot.core.teams import qlearn_team
 
-from ..envs.batched import N_STATES, RoleSwitchBatch
+from ..envs.batched import RoleSwitchBatch
 from ..envs.roleswitch_v0 import parallel_env
 from ..world.maps import load_map
 from ..world.state import Worlds
@@ -50,7 +50,6 @@ def batched_rate(map_name: str, worlds: int, iterations: int, seed: int) -> tupl
         decisions += int(d.due.sum())
         d = batch.step(roles)
     dt = time.perf_counter() - t0
-    assert q.shape[2] == N_STATES
     return float(d.iteration.sum()) * batch.N / dt, decisions / dt
 
 

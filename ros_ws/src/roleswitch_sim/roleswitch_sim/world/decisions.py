@@ -35,7 +35,7 @@ from roleswitch_robot.core.layout import (
     R_STATUS,
 )
 from roleswitch_robot.core.params import P_REWARD_FIX, P_REWARD_MINE
-from roleswitch_robot.core.robot import begin_step, behave, select_role_bits, update_memory
+from roleswitch_robot.core.robot import accumulate_reward, begin_step, behave, select_role_bits, update_memory
 from roleswitch_robot.core.roles import MECHANIC
 from roleswitch_robot.core.states import state_index
 from roleswitch_robot.core.status import ALIVE
@@ -109,19 +109,6 @@ def new_buffers(B: int, N: int, n_mines: int, n_markers: int, obstacles: np.ndar
                    np.empty((B, OCCLUDER_ROWS, occluder_capacity(N, n_markers, n_mines, n_obst, wp))),
                    np.empty((B, column_capacity(wp)), np.uint8), np.empty((B, 4, N * n_obst)),
                    np.full((B, N, 3), np.nan), np.empty((B, n_mines), np.int64), np.empty((B, n_mines)))
-
-
-@njit
-def accumulate_reward(r: np.ndarray, params: np.ndarray) -> bool:
-    """The rewards of last iteration's events, added to the pending one (select_role_bits'
-    own first lines); True when there was one."""
-    reward = 0.0
-    if r[R_EV_DELIVERED] > 0.0:
-        reward += params[P_REWARD_MINE] * r[R_EV_DELIVERED]
-    if r[R_EV_FIXED] > 0.0 and int(r[R_ROLE]) == MECHANIC:
-        reward += params[P_REWARD_FIX] * r[R_EV_FIXED]
-    r[R_QL_REWARD] += reward
-    return reward > 0.0
 
 
 @njit_once
