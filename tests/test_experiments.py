@@ -366,25 +366,22 @@ def test_the_committed_results_are_of_todays_engine():
     (experiments.version), under the open choice its folder names (sensitivity/NAME=VALUE):
     a change that moves the engine's behaviour fails here until the results it moves are
     regenerated (or, if it moved nothing, this passes untouched)."""
-    import contextlib
-
     from roleswitch_sim.experiments import choices
-    from roleswitch_sim.experiments.version import engine_version
+    from roleswitch_sim.experiments.version import engine_versions
 
     def choice_of(folder: str):
         try:
             return choices.parse(folder)
         except ValueError:             # ours, or no choice at all
             return None
+    rows = [(f, choice_of(f.parent.name), json.loads(line))
+            for f in sorted((ROOT / "docs" / "results").rglob("runs.jsonl")) for line in f.read_text().splitlines()]
+    today = engine_versions([(r.get("map", "lab"), alt) for _, alt, r in rows], workers=2)
     stale = {}
-    for f in sorted((ROOT / "docs" / "results").rglob("runs.jsonl")):
-        alt = choice_of(f.parent.name)
-        with choices.using(*alt) if alt else contextlib.nullcontext():
-            for line in f.read_text().splitlines():
-                r = json.loads(line)
-                m = r.get("map", "lab")
-                if r["engine_version"] != engine_version(m):
-                    stale.setdefault(f"{f.relative_to(ROOT)} {m}", r["engine_version"])
+    for f, alt, r in rows:
+        m = r.get("map", "lab")
+        if r["engine_version"] != today[(m, alt)]:
+            stale.setdefault(f"{f.relative_to(ROOT)} {m}", r["engine_version"])
     assert not stale, stale
 
 

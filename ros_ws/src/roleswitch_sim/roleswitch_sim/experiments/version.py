@@ -93,8 +93,35 @@ def engine_version(map_name: str) -> str:
     if _probing:
         return "probe"
     from . import choices
-    key = f"{source_hash()}|{_map_key(map_name)}" + ("" if choices.active() is None else f"|{choices.label()}")
-    return _cached(key, lambda: probe(map_name))
+    return _cached(_version_key(map_name, choices.active()), lambda: probe(map_name))
+
+
+def _version_key(map_name: str, choice: tuple | None) -> str:
+    return f"{source_hash()}|{_map_key(map_name)}" + ("" if choice is None else f"|{choice[0]}={choice[1]}")
+
+
+def _probe_in_worker(map_name: str, choice: tuple | None) -> str:
+    import contextlib
+
+    import numba
+
+    from . import choices
+    numba.set_num_threads(1)         # the pool gives the parallelism; the probe's result does not depend on it
+    with choices.using(*choice) if choice else contextlib.nullcontext():
+        return probe(map_name)
+
+
+def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> dict:
+    """engine_version for each (map, choice) pair, probing the ones not cached on `workers`
+    processes at once (the probes of 80 pairs take minutes on one core); {pair: version}."""
+    todo = sorted({p for p in pairs if _version_key(*p) not in _memo and _version_key(*p) not in _read_cache()}, key=repr)
+    if todo and workers > 1:
+        from .runner import ensure_engine, local_pool
+        ensure_engine(lambda _msg: None)
+        with local_pool(min(workers, len(todo))) as pool:
+            found = dict(zip(todo, pool.map(_probe_in_worker, *zip(*todo))))
+        _write_cache({_version_key(*p): v for p, v in found.items()})
+    return {p: _cached(_version_key(*p), lambda p=p: _probe_in_worker(*p)) for p in pairs}
 
 
 # ---------------------------------------------------------------- the camera's version
@@ -160,19 +187,29 @@ def vision_version() -> str:
 def _cached(key: str, compute) -> str:
     if key in _memo:
         return _memo[key]
-    path = _cache_file()
-    try:
-        cached = json.loads(path.read_text())
-    except (OSError, ValueError):
-        cached = {}
+    cached = _read_cache()
     if key not in cached:
-        cached = dict(cached, **{key: compute()})
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-        tmp.write_text(json.dumps(cached, indent=1, sort_keys=True))
-        os.replace(tmp, path)
+        cached = _write_cache({key: compute()})
     _memo[key] = cached[key]
     return _memo[key]
+
+
+def _read_cache() -> dict:
+    try:
+        return json.loads(_cache_file().read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def _write_cache(new: dict) -> dict:
+    """Add `new` to the cache file (written to a temp file, then renamed); the whole cache."""
+    path = _cache_file()
+    cached = dict(_read_cache(), **new)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(cached, indent=1, sort_keys=True))
+    os.replace(tmp, path)
+    return cached
 
 
 def _map_key(map_name: str) -> str:
