@@ -18,6 +18,7 @@
     vision_pole_curve   the detector's read rate against the pole's size in pixels (the sensor's limits)
     vision_small_poles  the detector on poles 3.5-8 px wide under Bayer and JPEG 50-60
     vision_speed_compare  the detector's speed against another commit's
+    vision_casts     palette calibration under a lab's colour casts: shipped vs calibrated by distance
 """
 from __future__ import annotations
 
@@ -28,7 +29,7 @@ TOOLS = {name: f"roleswitch_sim.tools.{name}" for name in
          ("bench", "bench_compare", "compile_profile", "engine_asm", "envs_bench", "phase_profile", "state_hashes", "trials_bench", "warmup",
           "views")} | \
         {f"vision_{name}": f"roleswitch_sim.vision.measure.{name}" for name in
-         ("bench", "sweep", "agreement", "speed_compare", "calibration", "pole_curve", "small_poles")}
+         ("bench", "sweep", "agreement", "speed_compare", "calibration", "pole_curve", "small_poles", "casts")}
 
 
 def main(argv: list[str] | None = None) -> int:
