@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 from collections.abc import Iterator
 from typing import Any
 
@@ -139,3 +140,16 @@ def params_of(spec, params: RobotParams) -> RobotParams:
     if c.robot_field and _applies(c, spec.name):
         return params.replace(**{c.robot_field: float(value)})
     return params
+
+
+@functools.cache
+def changes(choice: tuple[str, Any], map_name: str) -> bool:
+    """Whether `choice` changes anything of map `map_name` (its spec or its robots): the
+    choice reaches a task only through spec_of and params_of, so where it changes neither,
+    the engine does there what it does under ours (experiments.version then reuses ours)."""
+    from ..world.maps import load_map
+    spec = load_map(map_name)
+    params = spec.robot_params()
+    with using(*choice):
+        return spec_of(spec) != spec or params_of(spec, params) != params
+

@@ -17,6 +17,7 @@ file) in ENGINE_VERSIONS, so the probe runs once per machine and source.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -38,8 +39,11 @@ def _cache_file() -> Path:
     return Path(base) / "engine_versions.json"
 
 
+@functools.cache
 def source_hash() -> str:
-    """16 hex digits over every source that can change a run's numbers."""
+    """16 hex digits over every source that can change a run's numbers, as this process
+    loaded them (hashed at first use, once: a source edited while a run goes on is not
+    what that run runs)."""
     from roleswitch_robot.core import jit as core_jit
     pkg = Path(__file__).resolve().parents[1]
     return hashlib.sha256((core_jit.source_hash(Path(core_jit.__file__).parent, pkg / "world",
@@ -97,6 +101,11 @@ def engine_version(map_name: str) -> str:
 
 
 def _version_key(map_name: str, choice: tuple | None) -> str:
+    """The cache key; a choice that changes nothing of a shipped map has ours (choices.changes)."""
+    from ..world.maps import MAP_NAMES
+    from . import choices
+    if choice is not None and map_name in MAP_NAMES and not choices.changes(choice, map_name):
+        choice = None
     return f"{source_hash()}|{_map_key(map_name)}" + ("" if choice is None else f"|{choice[0]}={choice[1]}")
 
 
@@ -114,14 +123,16 @@ def _probe_in_worker(map_name: str, choice: tuple | None) -> str:
 def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> dict:
     """engine_version for each (map, choice) pair, probing the ones not cached on `workers`
     processes at once (the probes of 80 pairs take minutes on one core); {pair: version}."""
-    todo = sorted({p for p in pairs if _version_key(*p) not in _memo and _version_key(*p) not in _read_cache()}, key=repr)
+    keys = {p: _version_key(*p) for p in dict.fromkeys(pairs)}
+    cached = _read_cache()
+    todo = {k: p for p, k in keys.items() if k not in _memo and k not in cached}   # one pair per key
     if todo and workers > 1:
         from .runner import ensure_engine, local_pool
         ensure_engine(lambda _msg: None)
         with local_pool(min(workers, len(todo))) as pool:
-            found = dict(zip(todo, pool.map(_probe_in_worker, *zip(*todo))))
-        _write_cache({_version_key(*p): v for p, v in found.items()})
-    return {p: _cached(_version_key(*p), lambda p=p: _probe_in_worker(*p)) for p in pairs}
+            found = dict(zip(todo, pool.map(_probe_in_worker, *zip(*todo.values()))))
+        _write_cache(found)
+    return {p: _cached(k, lambda p=p: _probe_in_worker(*p)) for p, k in keys.items()}
 
 
 # ---------------------------------------------------------------- the camera's version
@@ -130,8 +141,10 @@ VISION_PROBE_SAMPLES = 30          # every 50 iterations: the lab's enemy comes 
 VISION_PROBE_MODELS = ("", "real_camera")     # ideal and the transfer table's real camera
 
 
+@functools.cache
 def vision_source_hash() -> str:
-    """16 hex digits over the camera's sources (renderer, camera model, detector, palette)."""
+    """16 hex digits over the camera's sources (renderer, camera model, detector, palette),
+    hashed once per process as source_hash is."""
     import roleswitch_robot.vision as robot_vision
     from roleswitch_robot.core import jit as core_jit
     pkg = Path(__file__).resolve().parents[1]
