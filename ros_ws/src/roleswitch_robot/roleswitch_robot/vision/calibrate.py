@@ -1,17 +1,23 @@
 """Palette calibration for real poles: camera images of each kind's pole -> HSV boxes.
 
-    palette_calibrate IMAGES_DIR [--out palette.yaml] [--base PALETTE]
+    palette_calibrate IMAGES_DIR [--out palette.yaml] [--base PALETTE] [--hfov 80] [--jpeg Q]
+                      [--near-only] [--no-report]
 
 Each image shows one pole in front of a plain background (a wall, the floor), taken by the
 robot's own camera under the lighting it will run in; its kind is the file name's first
 word (`ENEMY_2m.png`, `mine-left.jpg`) or the name of the folder it is in (`MINE/1.png`).
 The pole is what differs from its row's median colour (a plain background is the same
 along a row), tall and narrow; its three bands are its thirds, sampled away from their
-edges (where colours blend). Each colour's box spans its samples (0.5-99.5 %) with a
-margin, its saturation floor stays above the background's (a white-balance shift can make
-a grey floor orange), and two colours whose hue ranges meet are split halfway between
-their medians. The margins between neighbouring hues are reported; the code table and
-pole geometry come from the base palette (default: the installed one).
+edges (where colours blend). The photos' poles are also shrunk to the far widths the
+camera sees (far_poles), since far away a pole is smaller, blurred, darker and mixed with
+its neighbours. Each colour's box spans the samples that are still that colour, near
+(0.5-99.5 %) and far (95 %), with a hue margin. Its saturation floor stays above the
+background's (a white-balance shift can make a grey floor orange) and above the blends of
+other colours in the photos. Two colours whose hue ranges meet are split halfway between
+their hues. The report says what the photos cover, each colour's box and drift, the hue
+margins, the codes whose bands blend into a third colour, and what the palette finds
+across range (calibration_report). The code table and pole geometry come from the base
+palette (default: the installed one).
 """
 from __future__ import annotations
 
