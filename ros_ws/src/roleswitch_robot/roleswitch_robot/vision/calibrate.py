@@ -43,16 +43,6 @@ class CalibrationError(ValueError):
     """Bad calibration input: the message names the file and what is wrong."""
 
 
-@dataclasses.dataclass
-class Samples:
-    hsv: list[np.ndarray] = dataclasses.field(default_factory=list)
-    bgr: list[np.ndarray] = dataclasses.field(default_factory=list)
-
-    def add(self, bgr: np.ndarray) -> None:
-        self.bgr.append(bgr.reshape(-1, 3))
-        self.hsv.append(cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV).reshape(-1, 3))
-
-
 def kind_of_file(path: Path, root: Path, kinds: list[str]) -> str:
     """The kind a calibration image shows: its folder's name, else its name's first two
     words (ROBOT_ALIVE_1.png), else its first word (MINE-2m.png)."""
@@ -88,16 +78,22 @@ def find_pole(img: np.ndarray, where: str) -> tuple[int, int, int, int]:
     return int(best[0]), int(best[1]), int(best[2]), int(best[3])
 
 
+def _middle_columns(x: int, w: int) -> slice:
+    """The pole's columns away from its sides (its middle 60 %, at least one)."""
+    return slice(x + int(0.2 * w), x + w - int(0.2 * w) if w > 2 else x + w)
+
+
+def _middle_rows(y: int, h: int, k: int) -> tuple[slice, float]:
+    """Band k's rows away from its edges (its middle half), and the row of its lower edge."""
+    a, b = y + k * h / 3, y + (k + 1) * h / 3
+    lo, hi = int(round(a + 0.25 * (b - a))), int(round(b - 0.25 * (b - a)))
+    return slice(lo, max(hi, lo + 1)), b
+
+
 def band_pixels(img: np.ndarray, box: tuple[int, int, int, int]) -> list[np.ndarray]:
     """The three bands' pixels (top, middle, bottom), away from band edges and the pole's sides."""
     x, y, w, h = box
-    xs = slice(x + max(0, int(0.2 * w)), x + w - max(0, int(0.2 * w)) if w > 2 else x + w)
-    out = []
-    for k in range(3):
-        a, b = y + k * h / 3, y + (k + 1) * h / 3
-        lo, hi = int(round(a + 0.25 * (b - a))), int(round(b - 0.25 * (b - a)))
-        out.append(img[lo:max(hi, lo + 1), xs])
-    return out
+    return [img[_middle_rows(y, h, k)[0], _middle_columns(x, w)] for k in range(3)]
 
 
 def fringe_pixels(img: np.ndarray, box: tuple[int, int, int, int], code: tuple[str, str, str]) -> list:
@@ -107,15 +103,13 @@ def fringe_pixels(img: np.ndarray, box: tuple[int, int, int, int], code: tuple[s
     in the pole's middle columns)."""
     x, y, w, h = box
     cols = [c for c in (x - 1, x, x + w - 1, x + w) if 0 <= c < img.shape[1]]
-    mid = slice(x + max(0, int(0.2 * w)), max(x + max(0, int(0.2 * w)) + 1, x + w - int(0.2 * w)))
     out = []
     for k in range(3):
-        a, b = y + k * h / 3, y + (k + 1) * h / 3
-        lo, hi = int(round(a + 0.25 * (b - a))), int(round(b - 0.25 * (b - a)))
-        out.append(({code[k]}, img[lo:max(hi, lo + 1)][:, cols].reshape(-1, 3)))
+        rows, lower = _middle_rows(y, h, k)
+        out.append(({code[k]}, img[rows][:, cols].reshape(-1, 3)))
         if k < 2:
-            edge = int(round(b))
-            out.append(({code[k], code[k + 1]}, img[max(0, edge - 2):edge + 2, mid].reshape(-1, 3)))
+            edge = int(round(lower))
+            out.append(({code[k], code[k + 1]}, img[max(0, edge - 2):edge + 2, _middle_columns(x, w)].reshape(-1, 3)))
     return out
 
 
@@ -161,7 +155,7 @@ def unwrapped_hue(h: np.ndarray) -> tuple[np.ndarray, float]:
 @dataclasses.dataclass
 class ColourFit:
     name: str
-    h: list[float]              # [lo, hi] unwrapped, with the margin
+    h: list[float]              # [lo, hi] with the margin, within 0-179
     s: float                    # saturation floor
     v: float                    # value floor
     centre: float               # circular mean hue
@@ -173,7 +167,7 @@ class ColourFit:
     far_kept: float             # the share of those still the colour
     clamped: float = 0.0        # share of samples beyond H 0 / 179 (red), left out
     own_s: tuple = ()           # (near, far) saturations of its samples
-    fringe: float = 0.0         # share of other bands' side fringes still inside the box
+    fringe: float = 0.0         # share of other colours' blends (fringe_pixels) still inside the box
 
 
 HUE_SLACK = 8.0           # [H units] a sample still counts as its colour this much nearer another's hue
@@ -186,15 +180,15 @@ def _hue_distance(h: np.ndarray, centre: float) -> np.ndarray:
     return np.abs(np.mod(h - centre + 90.0, 180.0) - 90.0)
 
 
-def still_the_colour(far: np.ndarray, centre: float, others: list[float]) -> np.ndarray:
+def still_the_colour(hsv: np.ndarray, centre: float, others: list[float]) -> np.ndarray:
     """The samples (HSV) that are still this colour: coloured (S >= 40) and not much nearer
     in hue to another colour's centre than to its own (HUE_SLACK). A band too small for the lens is a blend
     of its neighbours (a 4 px BLUE between ORANGE bands under a 1.5 px blur reads olive):
     no box can read it, and widening one for it would swallow the others."""
-    near_own = _hue_distance(far[:, 0], centre)
-    keep = far[:, 1] >= 40
+    near_own = _hue_distance(hsv[:, 0], centre)
+    keep = hsv[:, 1] >= 40
     for c in others:
-        keep &= near_own < _hue_distance(far[:, 0], c) + HUE_SLACK
+        keep &= near_own < _hue_distance(hsv[:, 0], c) + HUE_SLACK
     return keep
 
 
@@ -303,7 +297,7 @@ def calibrate(images: list[tuple[Path, str]], base: Palette, hfov: float = np.ra
     if unseen:
         raise CalibrationError(f"no image shows colour(s) {', '.join(unseen)}: add a pole of a kind that has them")
     bg = np.concatenate([ph.background for ph in photos]).astype(float)
-    centres = {n: unwrapped_hue(_hsv(max(v, key=len))[:, 0])[1] for n, v in near.items() if v}   # the nearest pole's   # the nearest pole's
+    centres = {n: unwrapped_hue(_hsv(max(v, key=len))[:, 0])[1] for n, v in near.items() if v}   # the nearest pole's
     fits = [fit_colour(c.name, np.concatenate(near[c.name]),
                        np.concatenate(farther[c.name]) if farther[c.name] else None, bg,
                        np.concatenate(smallest[c.name]) if smallest[c.name] else None,

@@ -109,15 +109,18 @@ def _version_key(map_name: str, choice: tuple | None) -> str:
     return f"{source_hash()}|{_map_key(map_name)}" + ("" if choice is None else f"|{choice[0]}={choice[1]}")
 
 
-def _probe_in_worker(map_name: str, choice: tuple | None) -> str:
+def _probe_under(map_name: str, choice: tuple | None) -> str:
     import contextlib
 
-    import numba
-
     from . import choices
-    numba.set_num_threads(1)         # the pool gives the parallelism; the probe's result does not depend on it
     with choices.using(*choice) if choice else contextlib.nullcontext():
         return probe(map_name)
+
+
+def _probe_in_worker(map_name: str, choice: tuple | None) -> str:
+    import numba
+    numba.set_num_threads(1)         # the pool gives the parallelism; the probe's result does not depend on it
+    return _probe_under(map_name, choice)
 
 
 def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> dict:
@@ -132,7 +135,7 @@ def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> 
         with local_pool(min(workers, len(todo))) as pool:
             found = dict(zip(todo, pool.map(_probe_in_worker, *zip(*todo.values()))))
         _write_cache(found)
-    return {p: _cached(k, lambda p=p: _probe_in_worker(*p)) for p, k in keys.items()}
+    return {p: _cached(k, lambda p=p: _probe_under(*p)) for p, k in keys.items()}
 
 
 # ---------------------------------------------------------------- the camera's version
