@@ -369,12 +369,16 @@ def test_the_committed_results_are_of_todays_engine():
     from roleswitch_sim.experiments import choices
     from roleswitch_sim.experiments.version import engine_versions
 
-    def choice_of(folder: str):
-        try:
-            return choices.parse(folder)
-        except ValueError:             # ours, or no choice at all
-            return None
-    rows = [(f, choice_of(f.parent.name), json.loads(line))
+    def choice_of(f):
+        """The choice that a folder of the path names (sensitivity/NAME=VALUE, NAME=VALUE/transfer)."""
+        for part in f.relative_to(results).parts[:-1]:
+            try:
+                return choices.parse(part)
+            except ValueError:             # ours, or no choice at all
+                continue
+        return None
+    results = ROOT / "docs" / "results"
+    rows = [(f, choice_of(f), json.loads(line))
             for f in sorted((ROOT / "docs" / "results").rglob("runs.jsonl")) for line in f.read_text().splitlines()]
     today = engine_versions([(r.get("map", "lab"), alt) for _, alt, r in rows], workers=2)
     stale = {}

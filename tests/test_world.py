@@ -172,17 +172,23 @@ def test_mine_delivery_is_counted_only_at_the_base():
         assert w.events() == [("MINE_DELIVERED" if delivered else "MINE_DROPPED", 0)]
 
 
-def test_pickup_and_a_dead_carrier_leaves_its_mine():
-    w = worlds("1/0/0")
-    R, M = w.R[0], w.M[0]
-    R[0, R_X], R[0, R_Y] = M[3, M_X] + 0.3, M[3, M_Y]
-    R[0, R_MAGNET] = 1.0
-    rules.electromagnets(R, M, w.wp, w.W[0], w.E[0])
-    assert R[0, R_HOLDING] == 1 and M[3, M_STATE] == MINE_CARRIED
-    R[0, R_X] += 5.0
-    rules.die(0, KILLED, R, M, w.wp, w.W[0], w.E[0])
-    assert M[3, M_STATE] == 0 and M[3, M_X] == R[0, R_X] and R[0, R_HOLDING] == 0
-    assert sorted(w.events()) == [("KILLED", 0), ("MINE_DROPPED", 0), ("MINE_PICKED", 0)]
+def test_pickup_and_a_dead_carrier_keeps_its_mine_or_drops_it_by_the_maps_rule():
+    assert MAP3.dead_load == "keep"                      # the maps' default (docs/MODEL.md)
+    for rule in ("keep", "drop"):
+        w = worlds("1/0/0", spec=dataclasses.replace(MAP3, dead_load=rule))
+        R, M = w.R[0], w.M[0]
+        R[0, R_X], R[0, R_Y] = M[3, M_X] + 0.3, M[3, M_Y]
+        R[0, R_MAGNET] = 1.0
+        rules.electromagnets(R, M, w.wp, w.W[0], w.E[0])
+        assert R[0, R_HOLDING] == 1 and M[3, M_STATE] == MINE_CARRIED
+        R[0, R_X] += 5.0
+        rules.die(0, KILLED, R, M, w.wp, w.W[0], w.E[0])
+        if rule == "drop":
+            assert M[3, M_STATE] == 0 and M[3, M_X] == R[0, R_X] and R[0, R_HOLDING] == 0
+            assert sorted(w.events()) == [("KILLED", 0), ("MINE_DROPPED", 0), ("MINE_PICKED", 0)]
+        else:
+            assert M[3, M_STATE] == MINE_CARRIED and R[0, R_HOLDING] == 1
+            assert sorted(w.events()) == [("KILLED", 0), ("MINE_PICKED", 0)]
 
 
 def test_all_dead_scores_one_million():

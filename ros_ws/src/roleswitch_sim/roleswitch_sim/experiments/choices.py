@@ -69,9 +69,9 @@ CHOICES: dict[str, Choice] = {c.name: c for c in (
            (("literal", "cells beyond a wall count as never visited (the results before the fix)"),),
            ),
     Choice("dead_load", "what a robot killed or stuck while carrying does with its mine",
-           ("drop", "left on the ground where the robot died (the rule the committed results were made with)"),
-           (("keep", "kept on the magnet, as the lab robots' metal load: no mine pole stands on the dead "
-                     "robot's and hides it from the camera (docs/MODEL.md, the dead robot)"),),
+           ("keep", "kept on the magnet, as the lab robots' metal load: no mine pole stands on the dead "
+                    "robot's and hides it from the camera (docs/MODEL.md, the dead robot)"),
+           (("drop", "left on the ground where the robot died: its pole stands on the dead robot's"),),
            spec_field="dead_load", maps=MAP_NAMES),
 )}
 

@@ -70,7 +70,7 @@ class MapSpec:
     dead_pole_x: float           # [m] where the operator's pole stands when placed
     dead_pole_y: float
     robot: tuple[tuple[str, float], ...] = ()   # the map's robot: RobotParams fields that differ from the defaults
-    dead_load: str = "drop"      # what a robot killed or stuck while carrying does with its mine (DEAD_LOADS)
+    dead_load: str = "keep"      # what a robot killed or stuck while carrying does with its mine (DEAD_LOADS)
 
     def robot_params(self, visited_map: str = "arena") -> RobotParams:
         """The robots of this map (engine and node graph alike): RobotParams with the map's
