@@ -32,6 +32,7 @@ from roleswitch_sim.world.layout import (
     M_Y,
     MINE_CARRIED,
     MINE_DELIVERED,
+    MINE_GROUND,
     N_WP,
     WP_CAMERA,
 )
@@ -40,7 +41,7 @@ from roleswitch_sim.world.state import Worlds
 
 PAL = load_palette()
 CAM = Camera()
-DET = BarcodeDetector(PAL)
+DET = BarcodeDetector(PAL, read_cut_ends=True)      # as blob_detector reads (near poles too)
 MAP1 = load_map("map1")          # base at (30, 4), a 60 x 45 m arena
 BASE = (MAP1.base_x, MAP1.base_y)
 
@@ -106,6 +107,34 @@ def test_a_pole_behind_a_pole_is_hidden_and_a_half_hidden_one_is_read_where_it_s
     read = dict((k, b) for k, b, _ in seen_by_camera(w))
     # the base is read off its axis, at the centre of its visible columns, as the detector reads it
     assert abs(cam["BASE"] - read["BASE"]) < 0.35 and abs(cam["BASE"] - geo["BASE"]) > 0.1
+
+
+@pytest.mark.parametrize("depth", [2.0, 4.0, 6.0])
+@pytest.mark.parametrize("gap, behind", [(0.2, 0.0), (0.22, 0.3), (0.26, 0.0), (0.4, 0.3)])
+def test_two_poles_of_one_code_side_by_side_are_read_as_the_camera_reads_them(depth, gap, behind):
+    """Two markers `gap` apart (centre to centre; 0.2 m: touching), one `behind` m farther:
+    where their bands join, the detector reads one wider pole at the pair's centre, else
+    two; the sensor gives the same count and bearings (a cluster of mines is seen)."""
+    x, y = BASE[0] - 8.0, BASE[1] + 8.0
+    w = scene([(x, y, 0.0)], markers=[(x + depth, y + gap / 2), (x + depth + behind, y - gap / 2)])
+    assert kinds(sensed(w, camera=False)) == ["MARKER", "MARKER"]
+    cam = sorted(b for k, b, _ in sensed(w) if k == "MARKER")
+    read = sorted(b for k, b, _ in seen_by_camera(w) if k == "MARKER")
+    assert len(cam) == len(read) >= 1
+    assert np.allclose(cam, read, atol=0.35), (cam, read)
+
+
+@pytest.mark.parametrize("ahead, aside", [(0.30, 0.0), (0.34, 0.15), (0.45, 0.0), (0.6, 0.15)])
+def test_a_mine_in_the_last_half_metre_is_read_as_blob_detector_reads_it(ahead, aside):
+    """A mine nearer than 0.48 m leaves the picture at its top and bottom; blob_detector
+    reads such poles (read_cut_ends), or a forager would lose its mine before the
+    electromagnet's 0.35 m; the sensor reads it too, at the detector's bearing and range."""
+    x, y = BASE[0] - 8.0, BASE[1] + 8.0
+    w = scene([(x, y, 0.0)])
+    w.M[0, 0, M_STATE], w.M[0, 0, M_X], w.M[0, 0, M_Y] = MINE_GROUND, x + ahead, y + aside
+    cam, read = sensed(w), seen_by_camera(w)
+    assert kinds(cam) == kinds(read) == ["MINE"]
+    assert abs(cam[0][1] - read[0][1]) < 0.35 and abs(cam[0][2] - read[0][2]) < 0.02 * read[0][2]
 
 
 def test_a_pole_half_out_of_the_frame_is_not_read():

@@ -167,7 +167,7 @@ def vision_probe(samples: int = VISION_PROBE_SAMPLES) -> str:
     from roleswitch_sim.world.maps import load_map
     from roleswitch_sim.world.state import Worlds
     palette, camera = load_palette(), Camera()
-    detector = BarcodeDetector(palette)
+    detector = BarcodeDetector(palette, read_cut_ends=True)      # as blob_detector reads
     renderers = [Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=PROBE_SEED), preset(m))
                  for m in VISION_PROBE_MODELS]
     h = hashlib.sha256()

@@ -14,7 +14,9 @@ blob only when world_sim's renderer would paint it so that blob_detector reads i
 - no other pole (not SMALLER times farther) is painted in or next to its columns with a
   band of one of its colours in or next to the rows of that colour's band: the two bands
   touch, the detector's colour blobs join them, and it reads neither pole (joined by the
-  middle bands only, the nearer of the two is still read);
+  middle bands only, the nearer of the two is still read); two poles of the same code,
+  band beside band, join into one wider pole that the detector reads: the sensor gives
+  the nearer one, at the centre of the joined columns (a cluster of mines is seen);
 and reads it as the detector does: the bearing of the visible run's centre column, the
 range from the pole's painted height (rows rounded as the renderer paints them), times
 (1 + e) with e of the camera model's measured residual error, drawn from a hash of the
@@ -333,6 +335,30 @@ def painted_size(depth: float, lateral: float, wp: np.ndarray) -> float:
 
 
 @njit
+def _aligned(depth: float, odepth: float, wp: np.ndarray) -> bool:
+    """Each band of a pole `depth` ahead overlaps, in rows, the same band of one `odepth` ahead."""
+    for p in range(3):
+        t0, b0 = _band_span(depth, p, wp)
+        t1, b1 = _band_span(odepth, p, wp)
+        if not (t0 < b1 and t1 < b0):
+            return False
+    return True
+
+
+@njit
+def _joined(a: float, b: float, depth: float, oid: float, kind: float, occ, n_occ: int,
+            wp: np.ndarray) -> tuple[float, float]:
+    """Columns [a, b) widened by every pole of the same code, band beside band, that they
+    touch: the one wider pole the detector reads (in the frame)."""
+    lo, hi = a, b
+    for o in range(n_occ):
+        if occ[O_ID, o] != oid and occ[O_KIND, o] == kind and occ[O_A, o] <= b and occ[O_B, o] >= a and \
+                occ[O_DEPTH, o] <= SMALLER * depth and _aligned(depth, occ[O_DEPTH, o], wp):
+            lo, hi = min(lo, occ[O_A, o]), max(hi, occ[O_B, o])
+    return max(lo, 0.0), min(hi, wp[WP_CAM_WIDTH])
+
+
+@njit
 def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_occ: int, cols, wp: np.ndarray) -> bool:
     """Another pole in or next to columns [a, b), not SMALLER times farther, with at least
     a readable run of its own columns in sight (nearer poles hide the rest), and a band of
@@ -341,6 +367,14 @@ def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_oc
     for o in range(n_occ):
         okind, oa, ob, odepth = occ[O_KIND, o], occ[O_A, o], occ[O_B, o], occ[O_DEPTH, o]
         if occ[O_ID, o] == oid or okind < 0.0 or oa > b or ob < a or odepth > SMALLER * depth:
+            continue
+        if okind == kind and _aligned(depth, odepth, wp):
+            # the same code, band beside band: the detector reads the two as one wider
+            # pole, which the sensor gives as the nearer one (a cluster of mines is seen)
+            if odepth < depth or (odepth == depth and occ[O_ID, o] < oid):
+                lo, hi = max(0, int(oa)), min(int(wp[WP_CAM_WIDTH]), int(ob))
+                if lo < hi and _visible_run(lo, hi, odepth, occ[O_ID, o], occ, n_occ, cols)[1] >= wp[WP_CAM_MIN_PX]:
+                    return True
             continue
         end_bands = middle_bands = False
         for p in range(3):
@@ -412,7 +446,8 @@ def camera_reads(i, R, M, K, k_hi, Wb, obstacles, wp, c, s, blobs, n, occ, cols)
         start, run = _visible_run(int(a), int(b), depth, blobs[B_ID, j], occ, n_occ, cols)
         if run < min_px or run < 0.5 * (b - a):
             continue
-        bearing = math.atan2(wp[WP_CAM_CX] - (start + 0.5 * run), f)
+        lo, hi = _joined(float(start), float(start + run), depth, blobs[B_ID, j], blobs[B_KIND, j], occ, n_occ, wp)
+        bearing = math.atan2(wp[WP_CAM_CX] - 0.5 * (lo + hi), f)
         rng = read_range(blobs[B_RANGE, j], depth, wp)
         if sigma > 0.0:
             rng *= 1.0 + sigma * _unit_noise(Wb[W_ITER], i, blobs[B_ID, j], R[i, R_X], R[i, R_Y])

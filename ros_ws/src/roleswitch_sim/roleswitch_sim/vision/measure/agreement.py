@@ -51,7 +51,7 @@ def geometric_blobs(w: Worlds, b: int, i: int, wp: np.ndarray | None = None) -> 
 
 def agreement(map_name: str, team: str, size: int, iterations: int, every: int, camera: Camera, seed: int,
               runs: int = 1, noise: float = SENSOR_NOISE, model: CameraModel | None = None,
-              visited_map: str = "arena", model_name: str = "", sensor: str = "fov", dead_load: str = "drop") -> dict:
+              visited_map: str = "arena", model_name: str = "", sensor: str = "fov", dead_load: str = "keep") -> dict:
     """Sampled over `runs` runs (world ids 0..runs-1 of `seed`), each up to `iterations`
     iterations; `model`: the camera's degradations (default: preset(model_name), ideal);
     `visited_map` "literal": robots blind to the arena's walls (the scenes before the
@@ -65,7 +65,7 @@ def agreement(map_name: str, team: str, size: int, iterations: int, every: int, 
     pal = load_palette()
     model = model if model is not None else preset(model_name)
     ren = Renderer(pal, camera, Effects(noise_sigma=noise, seed=seed), model)
-    det = BarcodeDetector(pal)
+    det = BarcodeDetector(pal, read_cut_ends=True)        # as blob_detector reads (near poles too)
     cam_sensor = camera_sensor(model_name or "ideal", camera, pal)
     tally = Tally()
     done = 0
@@ -167,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--camera-model", default="", help="a degraded camera (camera_model.WORST name, e.g. real_camera)")
     ap.add_argument("--visited-map", default="arena", choices=VISITED_MAPS,
                     help="literal: robots blind to the arena's walls, the scenes before the searching-stall fix")
-    ap.add_argument("--dead-load", default="drop", choices=DEAD_LOADS,
+    ap.add_argument("--dead-load", default="keep", choices=DEAD_LOADS,
                     help="what a robot that dies carrying does with its mine (the map's rule)")
     ap.add_argument("--sensor", default="fov", choices=SENSORS,
                     help="what the robots perceive with: the camera's field of view, or the engine's camera sensor")
