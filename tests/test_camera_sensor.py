@@ -35,6 +35,7 @@ from roleswitch_sim.world.layout import (
     MINE_GROUND,
     N_WP,
     WP_CAMERA,
+    WP_FOV,
 )
 from roleswitch_sim.world.maps import load_map
 from roleswitch_sim.world.state import Worlds
@@ -218,3 +219,25 @@ def test_a_robot_killed_carrying_shows_its_dead_pole_when_it_keeps_its_load(dead
     assert ("ROBOT_DEAD" in read) == dead_pole_seen, read
     if not dead_pole_seen:
         assert "MINE" in read                                      # the dropped mine's pole in front
+
+
+def test_the_trigger_log_keeps_the_camera_sensors_bits_beside_the_geometric_ones(tmp_path):
+    """world_sim's trigger log: per iteration and live robot, the geometric sensor's and
+    the camera sensor's trigger bits in the same world state; here a dead robot behind the
+    robot's back is seen by the first only."""
+    from roleswitch_sim.nodes.trigger_log import UNKNOWN, TriggerLog
+    x, y = BASE[0] - 8.0, BASE[1] + 8.0
+    w = scene([(x, y, 0.0), (x - 2.0, y, 0.0)])          # robot 2 two metres behind robot 1
+    w.R[0, 1, R_STATUS] = KILLED
+    log = TriggerLog(2, MAP1.robot_params().array())
+    geometric_wp = w.wp.copy()
+    geometric_wp[WP_CAMERA] = 0.0
+    geometric_wp[WP_FOV] = 2 * math.pi                   # all round: sees behind
+    log.world(0, w, 0, camera_wp=w.wp)
+    log.geometric[0] = log._bits(w, 0, geometric_wp)
+    log.robot(0, 0, 0)
+    log.save(tmp_path / "t.npz")
+    z = np.load(tmp_path / "t.npz")
+    assert z["camera_sensor"].shape == z["geometric"].shape == (1, 2)
+    assert z["geometric"][0, 1] == z["camera_sensor"][0, 1] == UNKNOWN        # the dead robot itself
+    assert z["geometric"][0, 0] & 2 and not z["camera_sensor"][0, 0] & 2      # detect_dead only all round

@@ -1,5 +1,5 @@
 """The graph experiments' rules on data with a known answer (no ROS): graph_learning's
-"learns like the engine", transfer's comparison of two pairs."""
+"learns like the engine", transfer's rules and its comparison of two pairs."""
 from __future__ import annotations
 
 import numpy as np
@@ -16,6 +16,41 @@ def test_the_graph_learning_rule_on_curves_with_a_known_answer():
     v = verdict(engine, stuck)
     assert not v["learns_like_the_engine"] and v["late_graph"] > v["late_band"][1]
 
+
+
+def _transfer_rows(condition, seeds, cleared, shares, counts=None, sensor_counts=None):
+    row = {"iterations": 1000, "first_divergence": 1, "equal_to_engine": False, "lockstep_timeouts": 0,
+           "trigger_counts": counts or {t: [90, 0, 10, 900] for t in ("detect_enemy", "is_invasion", "detect_dead",
+                                                                     "is_dieoff")}}
+    if sensor_counts is not None:
+        row["sensor_trigger_counts"] = sensor_counts
+    return [{"condition": condition, "seed": s, "cleared": cleared(s), "role_shares": shares, **row} for s in seeds]
+
+
+def test_a_camera_condition_transfers_by_the_rule_written_before_the_run():
+    """(i) the clear-rate difference's interval inside +-10 points, (ii) every role share
+    within 5 points of the twin's, (iii) every trigger's recall against the twin's camera
+    sensor >= 90 %; each camera condition against the twin with its own camera's sensor."""
+    from roleswitch_sim.experiments.transfer import summarise
+    seeds = range(1, 101)
+    shares = [[0.9, 0.05, 0.05], [0.3, 0.3, 0.4]]
+    good = {t: [95, 1, 5, 900] for t in ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")}
+    twin = _transfer_rows("engine_camera", seeds, lambda s: s % 4 != 0, shares)
+    same = _transfer_rows("graph_camera", seeds, lambda s: s % 4 != 0, shares, sensor_counts=good)
+    res = summarise(twin + same)["graph_camera"]
+    assert res["twin"] == "engine_camera" and res["clear_difference"][0] == 0.0 and res["transfers"]
+    # the real camera is never judged against the ideal camera's twin
+    assert "graph_real_camera" not in summarise(twin + [dict(r, condition="graph_real_camera") for r in same])
+    worse = _transfer_rows("graph_camera", seeds, lambda s: s % 4 != 0 and s % 5 != 0, shares, sensor_counts=good)
+    assert not summarise(twin + worse)["graph_camera"]["transfers"]            # 20 fewer cleared: (i) fails
+    moved = _transfer_rows("graph_camera", seeds, lambda s: s % 4 != 0, [[0.83, 0.1, 0.07], [0.3, 0.3, 0.4]],
+                           sensor_counts=good)
+    assert not summarise(twin + moved)["graph_camera"]["transfers"]            # a share 7 points off: (ii)
+    blind = dict(good, detect_dead=[85, 0, 15, 900])
+    low = _transfer_rows("graph_camera", seeds, lambda s: s % 4 != 0, shares, sensor_counts=blind)
+    assert not summarise(twin + low)["graph_camera"]["transfers"]              # recall 85 %: (iii)
+    unknown = _transfer_rows("graph_camera", seeds, lambda s: s % 4 != 0, shares)
+    assert not summarise(twin + unknown)["graph_camera"]["transfers"]          # no sensor counts: not judged yes
 
 
 def test_comparing_two_pairs_in_one_condition_is_paired_by_seed():

@@ -1,18 +1,21 @@
-"""Transfer, measured (issue 20): the shipped lab pair (learning off) on seeds 1..30 of the
-lab, in four conditions —
+"""Transfer, measured: a lab pair (learning off) on seeds of the lab, in these conditions —
 
-    engine            the engine's twin of the graph's robot (the camera's field of view,
-                      sonar avoidance: experiments.twin)
-    graph_geometric   the node graph, lockstep, world_sim's geometric perception
-    graph_camera      the node graph, lockstep, rendered images through blob_detector
-    graph_real_camera the same through the real-camera model (camera_model real_camera)
+    engine             the engine's twin of the graph's robot (the camera's field of view,
+                       sonar avoidance: experiments.twin)
+    engine_camera      the same twin sensing with the camera sensor of the ideal camera
+    engine_real_camera the same twin sensing with the camera sensor of the real camera
+    graph_geometric    the node graph, lockstep, world_sim's geometric perception
+    graph_camera       the node graph, lockstep, rendered images through blob_detector
+    graph_real_camera  the same through the real-camera model (camera_model real_camera)
 
-— each run to its end or 15,000 iterations. One row per (condition, seed) in OUT/runs.jsonl
-(a rerun resumes: rows of the same policies and code are kept); `report` writes the table
-and its verdicts, by the rule written in docs/REPRODUCTION.md before the run, into the
-doc between `<!-- transfer:begin -->` and `<!-- transfer:end -->`.
+— each run to its end or 15,000 iterations. Each graph condition is compared with its twin
+(TWINS): graph_geometric with engine, each camera with the twin that senses with that
+camera's sensor. One row per (condition, seed) in OUT/runs.jsonl (a rerun resumes: rows of
+the same policies and code are kept; --jobs N runs N graph runs at once, each on its own
+ROS domain); `report` writes the table and its verdicts, by the rules written in
+docs/REPRODUCTION.md before the run, into the doc's marked section.
 
-    rs_run roleswitch_sim transfer run --out results/transfer          # ~1 h here
+    rs_run roleswitch_sim transfer run --out results/transfer --seeds 1-100 --jobs 2
     rs_run roleswitch_sim transfer report --out results/transfer --write-doc docs/REPRODUCTION.md
 """
 from __future__ import annotations
@@ -21,8 +24,10 @@ import argparse
 import hashlib
 import json
 import os
+import queue
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -36,13 +41,20 @@ from .twin import load_trace, run_twin, twin_worlds
 from .version import engine_version, vision_version
 
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])   # the checkout (scripts/)
-CONDITIONS = ("engine", "graph_geometric", "graph_camera", "graph_real_camera")
+CONDITIONS = ("engine", "engine_camera", "engine_real_camera", "graph_geometric", "graph_camera",
+              "graph_real_camera")
+TWIN_CAMERA = {"engine": None, "engine_camera": "ideal", "engine_real_camera": "real_camera"}   # the twins' sensor
+TWINS = {"graph_geometric": "engine", "graph_camera": "engine_camera", "graph_real_camera": "engine_real_camera"}
 GRAPH_ARGS = {"graph_geometric": ["--perception", "geometric"], "graph_camera": [],
               "graph_real_camera": ["--camera-model", "real_camera"]}
 MAX_ITERATIONS = 15_000
 TRIGGERS = ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")
 BITS = (8, 4, 2, 1)
-SHARE_POINTS = 10.0      # the rule: each robot's mean role share within this many points of the engine's
+# the camera conditions' rule (docs/REPRODUCTION.md, "What the camera sees"), written before the run
+CLEAR_POINTS = 10.0      # the paired clear-rate difference's 95 % interval inside +-this many points
+SHARE_POINTS = 5.0       # each robot's mean share of each role within this many points of the twin's
+MIN_RECALL = 0.90        # every trigger's recall against the twin's camera sensor, same world states
+FIRST_DOMAIN = 140       # --jobs N: the graph runs use ROS domains D..D+N-1, D = $ROS_DOMAIN_ID or this
 
 
 def policy_version(policies: Path) -> str:
@@ -59,26 +71,33 @@ def _shares(role_time: np.ndarray) -> list[list[float]]:
     return (role_time / tot).round(4).tolist()
 
 
-def run_engine(seed: int, policies: Path, out: Path) -> dict:
-    w = twin_worlds("lab", 2, seed, "qlearn", str(policies), False, MAX_ITERATIONS)
-    t = Trace.new(source="engine", seed=seed)
+def run_engine(seed: int, policies: Path, out: Path, condition: str = "engine") -> dict:
+    """The twin `condition` of seed's run; its trace in out/<condition>.npz."""
+    w = twin_worlds("lab", 2, seed, "qlearn", str(policies), False, MAX_ITERATIONS,
+                    camera_model=TWIN_CAMERA[condition])
+    t = Trace.new(source=condition, seed=seed)
     t0 = time.perf_counter()
     digest = run_twin(w, t)
-    t.save(out / "engine.npz")
+    t.save(out / f"{condition}.npz")
     c = w.counters(0)
     return {"cleared": c["cleared"], "iterations": c["iterations"], "end": w.end_reason(0), "digest": digest,
             "role_shares": _shares(w.role_time(0)), "deaths": c["deaths"], "intercepts": c["intercepts"],
             "repairs": c["repairs"], "wall_s": round(time.perf_counter() - t0, 2)}
 
 
-def run_graph(condition: str, seed: int, policies: Path, out: Path, engine_trace: Path, composed: bool) -> dict:
+def run_graph(condition: str, seed: int, policies: Path, out: Path, engine_trace: Path, composed: bool,
+              domain: int | None = None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    env.pop("ROS_LOCALHOST_ONLY", None)
+    if domain is not None:
+        env["ROS_DOMAIN_ID"] = str(domain)
     cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--policy", str(policies),
            "--learning", "false", "--mode", "lockstep", "--seed", str(seed), "--max-iterations", str(MAX_ITERATIONS),
            "--lockstep-timeout", "20", "--time-limit", "3600", "--exit-on-finish", "--out", str(out),
            "--trace", str(out / "trace.npz"), *(["--composed"] if composed else []), *GRAPH_ARGS[condition]]
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
     if proc.returncode != 0:
         raise RuntimeError(f"{condition} seed {seed}: sim.sh failed ({proc.returncode}):\n{proc.stdout[-3000:]}")
     s = json.loads((out / "summary.json").read_text())
@@ -92,6 +111,8 @@ def run_graph(condition: str, seed: int, policies: Path, out: Path, engine_trace
            "divergence": None if d is None else str(d), "wall_s": round(time.perf_counter() - t0, 2)}
     z = np.load(triggers_path(out / "trace.npz"))
     row["trigger_counts"] = trigger_counts(z["geometric"], z["robot"])
+    if "camera_sensor" in z:            # the camera sensor of world_sim's camera model, same world states
+        row["sensor_trigger_counts"] = trigger_counts(z["camera_sensor"], z["robot"])
     return row
 
 
@@ -114,78 +135,126 @@ def load_rows(path: Path) -> list[dict]:
 
 
 CAMERA_CONDITIONS = ("graph_camera", "graph_real_camera")
+SENSOR_CONDITIONS = ("engine_camera", "engine_real_camera")
+
+
+def sensor_version() -> str:
+    """A hash of the camera sensor's measured limits (camera_sensor.yaml): the camera twins'
+    rows are of these limits."""
+    from ..world.camera_sensor import load_limits
+    return hashlib.sha256(json.dumps(load_limits(), sort_keys=True).encode()).hexdigest()[:12]
 
 
 def current(rows: list[dict], policies: Path) -> list[dict]:
-    """The rows of these policies, this engine and (camera conditions) this vision; the
-    last row of a (condition, seed) wins."""
+    """The rows of these policies, this engine, (camera conditions) this vision and (camera
+    twins) these sensor limits; the last row of a (condition, seed) wins."""
     version = {"policies": policy_version(policies), "engine_version": engine_version("lab")}
-    vision = vision_version()
+    vision, sensor = vision_version(), sensor_version()
     keep = {}
     for r in rows:
         if r["policies"] == version["policies"] and r["engine_version"] == version["engine_version"] and \
-                (r["condition"] not in CAMERA_CONDITIONS or r.get("vision_version") == vision):
+                (r["condition"] not in CAMERA_CONDITIONS or r.get("vision_version") == vision) and \
+                (r["condition"] not in SENSOR_CONDITIONS or r.get("sensor_version") == sensor):
             keep[(r["condition"], r["seed"])] = r
     return list(keep.values())
 
 
-def run(out: Path, seeds: list[int], conditions: list[str], policies: Path, composed: bool) -> None:
+def _one(cond: str, seed: int, out: Path, policies: Path, composed: bool, domains: queue.Queue,
+         twin_lock: threading.Lock) -> dict:
+    """One (condition, seed) run; a graph run takes a free ROS domain for its time."""
+    d = out / f"seed{seed:02d}"
+    d.mkdir(parents=True, exist_ok=True)
+    if cond.startswith("engine"):
+        return run_engine(seed, policies, d, cond)
+    twin = TWINS[cond]
+    with twin_lock:
+        if not (d / f"{twin}.npz").exists():
+            run_engine(seed, policies, d, twin)          # the trace the graph run is compared with
+    domain = domains.get()
+    try:
+        return run_graph(cond, seed, policies, d / cond, d / f"{twin}.npz", composed, domain)
+    finally:
+        domains.put(domain)
+
+
+def run(out: Path, seeds: list[int], conditions: list[str], policies: Path, composed: bool, jobs: int = 1) -> None:
+    from concurrent.futures import ThreadPoolExecutor
     out.mkdir(parents=True, exist_ok=True)
     runs = out / "runs.jsonl"
     version = {"policies": policy_version(policies), "engine_version": engine_version("lab"),
-               "vision_version": vision_version()}
+               "vision_version": vision_version(), "sensor_version": sensor_version()}
     done = {(r["condition"], r["seed"]) for r in current(load_rows(runs), policies)}
     todo = [(c, s) for s in seeds for c in conditions if (c, s) not in done]
     print(f"transfer: {len(seeds)} seeds x {len(conditions)} conditions, {len(done)} rows kept, {len(todo)} to run "
-          f"(policies {version['policies']}, engine {version['engine_version']})", flush=True)
+          f"(policies {version['policies']}, engine {version['engine_version']}, {jobs} at once)", flush=True)
     t0 = time.perf_counter()
-    for n, (cond, seed) in enumerate(todo):
-        d = out / f"seed{seed:02d}"
-        d.mkdir(parents=True, exist_ok=True)
-        if cond != "engine" and not (d / "engine.npz").exists():
-            run_engine(seed, policies, d)            # the trace the graph runs are compared with
-        row = run_engine(seed, policies, d) if cond == "engine" else \
-            run_graph(cond, seed, policies, d / cond, d / "engine.npz", composed)
-        row = {"condition": cond, "seed": seed, **version, **row}
-        with open(runs, "a") as f:
-            f.write(json.dumps(row) + "\n")
-        el = time.perf_counter() - t0
-        print(f"[{n + 1}/{len(todo)}] {cond} seed {seed}: {row['end']} after {row['iterations']} iterations"
-              + (", equal to the engine" if row.get("equal_to_engine") else
-                 f", parts from the engine at {row['first_divergence']}" if cond != "engine" else "")
-              + f" ({row['wall_s']:.0f} s; {el / 60:.1f} min so far)", flush=True)
+    domains: queue.Queue = queue.Queue()
+    first = int(os.environ.get("ROS_DOMAIN_ID") or FIRST_DOMAIN)
+    for j in range(max(1, jobs)):
+        domains.put(first + j)
+    lock = threading.Lock()
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        rows = pool.map(lambda t: _one(*t, out, policies, composed, domains, lock), todo)
+        for n, ((cond, seed), row) in enumerate(zip(todo, rows)):
+            row = {"condition": cond, "seed": seed, **version, **row}
+            with open(runs, "a") as f:          # in task order, whatever order the runs end in
+                f.write(json.dumps(row) + "\n")
+            el = time.perf_counter() - t0
+            print(f"[{n + 1}/{len(todo)}] {cond} seed {seed}: {row['end']} after {row['iterations']} iterations"
+                  + (", equal to its twin" if row.get("equal_to_engine") else
+                     f", parts from its twin at {row['first_divergence']}" if cond.startswith("graph") else "")
+                  + f" ({row['wall_s']:.0f} s; {el / 60:.1f} min so far)", flush=True)
 
 
 def summarise(rows: list[dict]) -> dict:
-    """Per condition: its numbers and the verdict of the rule (REPRODUCTION.md)."""
+    """Per condition: its numbers and, for a graph condition, against its twin (TWINS) on
+    the seeds both have, the verdict of the rule (docs/REPRODUCTION.md): graph_geometric
+    transfers when it is its twin on every seed; a camera condition when its clear-rate
+    difference's 95 % interval lies inside +-CLEAR_POINTS, every role share within
+    SHARE_POINTS and every trigger's recall against the camera sensor >= MIN_RECALL."""
     by = {c: {r["seed"]: r for r in rows if r["condition"] == c} for c in CONDITIONS}
-    eng = by["engine"]
     out = {}
     for c in CONDITIONS:
-        seeds = sorted(set(by[c]) & set(eng))
+        if len(by[c]) < 2:
+            continue
+        twin = by.get(TWINS.get(c, ""), {})
+        seeds = sorted(set(by[c]) & set(twin)) if c in TWINS else sorted(by[c])
         if len(seeds) < 2:
             continue
         rs = [by[c][s] for s in seeds]
-        es = [eng[s] for s in seeds]
         k = sum(r["cleared"] for r in rs)
         lo, hi = wilson(k, len(rs))
         res = {"seeds": len(seeds), "cleared": k, "wilson95": [lo, hi],
                "shares": np.mean([r["role_shares"] for r in rs], axis=0).tolist()}
-        if c != "engine":
-            dd = paired_difference([float(r["cleared"]) for r in rs], [float(e["cleared"]) for e in es])
-            ratio = paired_ratio([max(1, r["iterations"]) for r in rs], [max(1, e["iterations"]) for e in es])
-            eshare = np.mean([e["role_shares"] for e in es], axis=0)
-            gap = float(np.max(np.abs(np.array(res["shares"]) - eshare)) * 100.0)
-            div = [r["first_divergence"] if r["first_divergence"] is not None else r["iterations"] for r in rs]
-            counts = {t: np.sum([r["trigger_counts"][t] for r in rs], axis=0).tolist() for t in TRIGGERS}
-            res |= {"clear_difference": list(dd), "iterations_ratio": list(ratio), "share_gap_points": gap,
-                    "equal": sum(bool(r["equal_to_engine"]) for r in rs), "median_divergence": float(np.median(div)),
-                    "lockstep_timeouts": sum(int(r["lockstep_timeouts"] or 0) for r in rs),
-                    "triggers": {t: {"precision": _ratio(v[0], v[0] + v[1]), "recall": _ratio(v[0], v[0] + v[2])}
-                                 for t, v in counts.items()},
-                    "transfers": bool(dd[2] >= 0.0 and gap <= SHARE_POINTS)}
+        if c in TWINS:
+            res |= {"twin": TWINS[c], **_against_twin(c, rs, [twin[s] for s in seeds])}
         out[c] = res
     return out
+
+
+def _against_twin(c: str, rs: list[dict], es: list[dict]) -> dict:
+    dd = paired_difference([float(r["cleared"]) for r in rs], [float(e["cleared"]) for e in es])
+    ratio = paired_ratio([max(1, r["iterations"]) for r in rs], [max(1, e["iterations"]) for e in es])
+    eshare = np.mean([e["role_shares"] for e in es], axis=0)
+    gap = float(np.max(np.abs(np.mean([r["role_shares"] for r in rs], axis=0) - eshare)) * 100.0)
+    div = [r["first_divergence"] if r["first_divergence"] is not None else r["iterations"] for r in rs]
+    res = {"clear_difference": list(dd), "iterations_ratio": list(ratio), "share_gap_points": gap,
+           "equal": sum(bool(r["equal_to_engine"]) for r in rs), "median_divergence": float(np.median(div)),
+           "lockstep_timeouts": sum(int(r["lockstep_timeouts"] or 0) for r in rs),
+           "triggers": _precision_recall(rs, "trigger_counts")}
+    if c == "graph_geometric":
+        res["transfers"] = res["equal"] == len(rs)
+        return res
+    sensor = _precision_recall(rs, "sensor_trigger_counts") if all("sensor_trigger_counts" in r for r in rs) else None
+    recall_ok = sensor is not None and all((v["recall"] or 0.0) >= MIN_RECALL for v in sensor.values())
+    inside = -CLEAR_POINTS <= 100 * dd[1] and 100 * dd[2] <= CLEAR_POINTS
+    return res | {"sensor_triggers": sensor, "transfers": bool(inside and gap <= SHARE_POINTS and recall_ok)}
+
+
+def _precision_recall(rs: list[dict], field: str) -> dict:
+    counts = {t: np.sum([r[field][t] for r in rs], axis=0).tolist() for t in TRIGGERS}
+    return {t: {"precision": _ratio(v[0], v[0] + v[1]), "recall": _ratio(v[0], v[0] + v[2])}
+            for t, v in counts.items()}
 
 
 def _ratio(a: int, b: int) -> float | None:
@@ -194,29 +263,31 @@ def _ratio(a: int, b: int) -> float | None:
 
 def table(summary: dict) -> str:
     def pct(v): return "—" if v is None else f"{100 * v:.1f}"
-    lines = ["| condition | cleared (Wilson 95 %) | clear rate − engine (95 %) | iterations / engine (95 %) | "
-             "robot1 F/S/M % | robot2 F/S/M % | share gap | = engine | median first divergence | transfers |",
+    lines = ["| condition | cleared (Wilson 95 %) | clear rate − twin (95 %) | iterations / twin (95 %) | "
+             "robot1 F/S/M % | robot2 F/S/M % | share gap | = twin | median first divergence | transfers |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for c, r in summary.items():
         sh = [" / ".join(f"{100 * v:.0f}" for v in robot) for robot in r["shares"]]
-        if c == "engine":
-            lines.append(f"| {c} | {r['cleared']}/{r['seeds']} ({100 * r['wilson95'][0]:.0f}–{100 * r['wilson95'][1]:.0f} %) "
-                         f"| — | — | {sh[0]} | {sh[1]} | — | — | — | — |")
+        head = f"| {c} | {r['cleared']}/{r['seeds']} ({100 * r['wilson95'][0]:.0f}–{100 * r['wilson95'][1]:.0f} %) "
+        if "twin" not in r:
+            lines.append(head + f"| — | — | {sh[0]} | {sh[1]} | — | — | — | — |")
             continue
         d, q = r["clear_difference"], r["iterations_ratio"]
-        lines.append(f"| {c} | {r['cleared']}/{r['seeds']} ({100 * r['wilson95'][0]:.0f}–{100 * r['wilson95'][1]:.0f} %) "
-                     f"| {100 * d[0]:+.0f} pts [{100 * d[1]:+.0f}, {100 * d[2]:+.0f}] | {q[0]:.2f} [{q[1]:.2f}, {q[2]:.2f}] "
-                     f"| {sh[0]} | {sh[1]} | {r['share_gap_points']:.1f} pts | {r['equal']}/{r['seeds']} "
-                     f"| {r['median_divergence']:.0f} | **{'yes' if r['transfers'] else 'no'}** |")
-    trig = ["", "Camera triggers against the geometric ones in the same world states (precision / recall, %, "
-            "over every iteration and live robot):", "",
-            "| condition | " + " | ".join(TRIGGERS) + " |", "|---|" + "---|" * len(TRIGGERS)]
-    for c, r in summary.items():
-        if c in ("engine",) or "triggers" not in r:
+        lines.append(head + f"| {100 * d[0]:+.0f} pts [{100 * d[1]:+.0f}, {100 * d[2]:+.0f}] (− {r['twin']}) "
+                     f"| {q[0]:.2f} [{q[1]:.2f}, {q[2]:.2f}] | {sh[0]} | {sh[1]} | {r['share_gap_points']:.1f} pts "
+                     f"| {r['equal']}/{r['seeds']} | {r['median_divergence']:.0f} "
+                     f"| **{'yes' if r['transfers'] else 'no'}** |")
+    for field, what in (("sensor_triggers", "the camera sensor's (the twin's sensor)"), ("triggers", "the geometric ones")):
+        conds = [c for c, r in summary.items() if r.get(field)]
+        if not conds:
             continue
-        trig.append(f"| {c} | " + " | ".join(f"{pct(r['triggers'][t]['precision'])} / {pct(r['triggers'][t]['recall'])}"
-                                            for t in TRIGGERS) + " |")
-    return "\n".join(lines + trig)
+        lines += ["", f"The robots' triggers against {what} in the same world states (precision / recall, %, "
+                  "over every iteration and live robot):", "",
+                  "| condition | " + " | ".join(TRIGGERS) + " |", "|---|" + "---|" * len(TRIGGERS)]
+        lines += [f"| {c} | " + " | ".join(f"{pct(summary[c][field][t]['precision'])} / "
+                                          f"{pct(summary[c][field][t]['recall'])}" for t in TRIGGERS) + " |"
+                  for c in conds]
+    return "\n".join(lines)
 
 
 def compare_pairs(rows_a: list[dict], rows_b: list[dict], condition: str) -> dict:
@@ -242,12 +313,14 @@ def _seeds(text: str) -> list[int]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="transfer", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run", help="run (or resume) the four conditions")
+    r = sub.add_parser("run", help="run (or resume) the conditions")
     r.add_argument("--out", default="results/transfer")
     r.add_argument("--seeds", default="1-30", help="'1-30' or '1,4,7'")
-    r.add_argument("--conditions", default=",".join(CONDITIONS))
+    r.add_argument("--conditions", default="engine,graph_geometric,engine_camera,graph_camera,engine_real_camera,"
+                                           "graph_real_camera")
     r.add_argument("--policies", default=str(ROOT / "policies"))
     r.add_argument("--separate", action="store_true", help="four processes per robot (default: --composed)")
+    r.add_argument("--jobs", type=int, default=1, help="graph runs at once, each on its own ROS domain")
     p = sub.add_parser("report", help="the table and verdicts; --write-doc puts them into a markdown file")
     p.add_argument("--out", default="results/transfer")
     p.add_argument("--write-doc", default=None)
@@ -279,7 +352,10 @@ def main(argv: list[str] | None = None) -> int:
         if bad:
             print(f"transfer: unknown condition {bad[0]!r} (expected {', '.join(CONDITIONS)})", file=sys.stderr)
             return 2
-        run(Path(a.out), _seeds(a.seeds), conds, Path(a.policies), not a.separate)
+        if a.jobs < 1:
+            print(f"transfer: --jobs must be at least 1, got {a.jobs}", file=sys.stderr)
+            return 2
+        run(Path(a.out), _seeds(a.seeds), conds, Path(a.policies), not a.separate, a.jobs)
         return 0
     every = load_rows(Path(a.out) / "runs.jsonl")
     rows = current(every, Path(a.policies))

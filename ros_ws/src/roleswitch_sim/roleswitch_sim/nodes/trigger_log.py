@@ -1,5 +1,6 @@
-"""What each robot's triggers were, beside what the engine's geometric sensor gives in the
-same world state: world_sim keeps both per iteration when it writes a trace (no ROS here).
+"""What each robot's triggers were, beside what the engine's geometric sensor and (for a
+camera model the camera sensor is measured for) its camera sensor give in the same world
+state: world_sim keeps them per iteration when it writes a trace (no ROS here).
 `experiments transfer` reads them for the camera's per-trigger precision and recall."""
 from __future__ import annotations
 
@@ -26,11 +27,18 @@ class TriggerLog:
     def __init__(self, n_robots: int, params: np.ndarray) -> None:
         self.n, self.params = n_robots, params
         self.geometric: dict[int, list[int]] = {}
+        self.camera_sensor: dict[int, list[int]] = {}
         self.robots: dict[int, list[int]] = {}
 
-    def world(self, k: int, worlds: Worlds, b: int) -> None:
+    def world(self, k: int, worlds: Worlds, b: int, camera_wp: np.ndarray | None = None) -> None:
         """Iteration k's world state (its sensors are being sent): every live robot's bits
-        from the engine's geometric sensor."""
+        from the engine's geometric sensor and, with `camera_wp` (a world parameter row with
+        the camera sensor on), from the camera sensor."""
+        self.geometric[k] = self._bits(worlds, b, None)
+        if camera_wp is not None:
+            self.camera_sensor[k] = self._bits(worlds, b, camera_wp)
+
+    def _bits(self, worlds: Worlds, b: int, wp: np.ndarray | None) -> list[int]:
         alive = worlds.alive(b)
         row = []
         for i in range(self.n):
@@ -38,9 +46,9 @@ class TriggerLog:
                 row.append(UNKNOWN)
                 continue
             p = new_percept()
-            fold_blobs(p, worlds.blobs_seen(b, i).tolist(), self.params)
+            fold_blobs(p, worlds.blobs_seen(b, i, wp).tolist(), self.params)
             row.append(int(trigger_bits_of(p, self.params)))
-        self.geometric[k] = row
+        return row
 
     def robot(self, i: int, k: int, bits: int) -> None:
         self.robots.setdefault(k, [UNKNOWN] * self.n)[i] = bits
@@ -53,5 +61,9 @@ class TriggerLog:
 
     def save(self, path: str | Path) -> None:
         ks, geo, rob = self.arrays()
+        extra = {}
+        if self.camera_sensor:
+            extra["camera_sensor"] = np.array([self.camera_sensor.get(int(k), [UNKNOWN] * self.n) for k in ks],
+                                              dtype=np.int64).reshape(-1, self.n)
         with atomic_path(path, suffix=".npz") as tmp:
-            np.savez_compressed(tmp, iteration=ks, geometric=geo, robot=rob)
+            np.savez_compressed(tmp, iteration=ks, geometric=geo, robot=rob, **extra)

@@ -47,7 +47,7 @@ from roleswitch_robot.ros.spin import run_node
 from roleswitch_robot.vision import Camera, load_palette
 
 from ..vision.render import Effects, Renderer, render_robot_view
-from ..world.camera_sensor import camera_sensor
+from ..world.camera_sensor import CAMERA_MODELS, camera_sensor
 from ..world.picture import TrailRecorder, draw_world
 from ..world.state import Worlds
 from ..world.trace import Trace
@@ -89,6 +89,9 @@ class WorldSim(Node):
                 if p["perception"] == "camera_sensor" else None
         except ValueError as e:
             raise SystemExit(f"world_sim: parameter perception camera_sensor: {e}") from None
+        # the trigger log also keeps what the camera sensor of this camera model gives
+        self.trigger_sensor = camera_sensor(p["camera_model_name"], self.camera, palette) \
+            if p["camera_model_name"] in CAMERA_MODELS else None
         self.clock = StepClock(self.mode, p["lockstep_timeout"], p["resend"], p["cmd_vel_timeout"],
                                p["startup_timeout"], p["time_limit"], time.monotonic(), p["settle"])
         self.robots = [RobotIO(self, f"robot{i + 1}", i, self._on_answer, self.mode == "lockstep",
@@ -287,7 +290,7 @@ class WorldSim(Node):
         first = only is None
         if first:
             if self.trace_path:
-                self.trigger_log.world(k, w, 0)
+                self.trigger_log.world(k, w, 0, None if self.trigger_sensor is None else self.trigger_sensor.row(w.wp))
             self.p_clock.publish(Clock(clock=stamp))
             self._publish_world_status(stamp)
             self.p_tf.publish(msgs.robot_transforms(w, 0, [io.name for io in self.robots], stamp))
