@@ -69,28 +69,35 @@ def test_the_calibrated_palette_finds_poles_out_to_8_m_in_a_new_labs_light(case,
         assert shipped[0] < 0.95 * shipped[1], shipped          # the casts the calibration is for
 
 
-def test_under_the_strongest_cast_only_far_poles_with_a_dark_blue_band_are_lost(tmp_path, monkeypatch):
-    """R x1.5, B x0.5: there the limit is the detector's, not the boxes'. BLUE is so dark
-    that beyond 6 m a BASE, MINE or ROBOT_DEAD pole's BLUE band is under 35 % as colourful
-    as its YELLOW or ORANGE bands, and the small-pole reader refuses the read (its defence
-    against JPEG ringing's faint copies, small_poles.MIN_BAND_CHROMA): with that rule
-    relaxed, the same poles are read."""
-    from roleswitch_robot.vision import small_poles
+def test_under_the_strongest_cast_the_dull_blue_is_weighed_and_far_poles_are_read(tmp_path):
+    """R x1.5, B x0.5: BLUE is so dark that beyond 6 m a BASE, MINE or ROBOT_DEAD pole's
+    BLUE band is under 35 % as colourful as its YELLOW or ORANGE bands, which the
+    small-pole reader refuses as JPEG ringing (small_poles.MIN_BAND_CHROMA). The
+    calibration measures how dull each colour is in this light (the palette's `chroma`)
+    and the reader weighs by it: the calibrated palette finds >= 99 %, no false decode,
+    and without the weights it would lose those far poles."""
+    import dataclasses
+
+    from roleswitch_robot.vision.palette import Palette
     folder = photos(tmp_path / "poles", "strong warm", (1.0, 3.0, 5.0))
     cal, _ = calibrate(collect(folder, list(PAL.codes)), PAL, check_range=False)
+    assert cal.colour("BLUE").chroma < 0.6 <= min(c.chroma for c in cal.colours if c.name != "BLUE")
+    found, total, false = find_rate(cal, "strong warm", 60)
+    assert found >= 0.99 * total and false == 0, (found, total, false)
+    unweighed = Palette(tuple(dataclasses.replace(c, chroma=1.0) for c in cal.colours), cal.codes,
+                        cal.band_height, cal.radius, cal.base_height)
+    assert find_rate(unweighed, "strong warm", 60)[0] < found
 
-    def lost(det):
-        rng, out = np.random.default_rng(7), []
-        for _ in range(40):
-            img, poles = pole_scene(PAL, CAM, "strong warm", rng)
-            dets = det.detect(img, CAM)
-            out += [(k, round(d, 1)) for k, b, d in poles if not any(x.kind == k and abs(x.bearing - b) < MATCH for x in dets)]
-            assert all(any(x.kind == k and abs(x.bearing - b) < MATCH for k, b, _ in poles) for x in dets)
-        return out
-    missed = lost(BarcodeDetector(cal, read_cut_ends=True))
-    assert missed and all("BLUE" in PAL.codes[k] and d > 6.0 for k, d in missed), missed
-    monkeypatch.setattr(small_poles, "MIN_BAND_CHROMA", 0.2)
-    assert len(lost(BarcodeDetector(cal, read_cut_ends=True))) < len(missed)
+
+def test_a_palettes_chroma_is_checked_and_one_is_the_shipped_behaviour(tmp_path):
+    import yaml
+
+    from roleswitch_robot.vision.palette import DEFAULT_PALETTE, PaletteError, parse_palette
+    doc = yaml.safe_load(DEFAULT_PALETTE.read_text())
+    assert all(c.chroma == 1.0 for c in parse_palette(doc).colours)
+    doc["colors"]["BLUE"]["chroma"] = 0.0
+    with pytest.raises(PaletteError, match=r"colors\.BLUE\.chroma'.*\(0, 1\]"):
+        parse_palette(doc, "p.yaml")
 
 
 def test_the_readme_claim_on_a_warm_cast():

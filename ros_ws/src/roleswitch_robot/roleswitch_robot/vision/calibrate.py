@@ -308,7 +308,8 @@ def calibrate(images: list[tuple[Path, str]], base: Palette, hfov: float = np.ra
         guard_fringes(fit, np.concatenate([px for names, px in fringes if fit.name not in names]
                                           or [np.zeros((0, 3), np.uint8)]))
     by_name = {f.name: f for f in fits}
-    colours = [_colour(c, by_name.get(c.name)) for c in base.colours]
+    weights = chroma_weights({n: np.concatenate(v) for n, v in near.items() if v})
+    colours = [_colour(c, by_name.get(c.name), weights.get(c.name, 1.0)) for c in base.colours]
     pal = dataclasses.replace(base, colours=tuple(colours), source="calibrated")
     report = report_lines(pal, photos, fits, margins, far)
     if check_range:
@@ -316,12 +317,21 @@ def calibrate(images: list[tuple[Path, str]], base: Palette, hfov: float = np.ra
     return pal, report
 
 
-def _colour(c: Colour, fit: ColourFit | None) -> Colour:
+def chroma_weights(near: dict[str, np.ndarray]) -> dict[str, float]:
+    """Each colour's median chroma (max - min of B, G, R) in the photos, as a share of the
+    most colourful colour's: how much duller the lab's light makes it (small_poles weighs
+    a band's chroma by it)."""
+    median = {n: float(np.median(px.max(axis=1) - px.min(axis=1))) for n, px in near.items()}
+    top = max(median.values(), default=0.0)
+    return {n: float(np.clip(round(v / top, 2), 0.01, 1.0)) if top > 0 else 1.0 for n, v in median.items()}
+
+
+def _colour(c: Colour, fit: ColourFit | None, chroma: float = 1.0) -> Colour:
     if fit is None:
         return c
     low = (int(max(0, np.ceil(fit.h[0]))), int(np.clip(round(fit.s), 0, 255)), int(np.clip(round(fit.v), 0, 255)))
     high = (int(min(179, np.floor(fit.h[1]))), 255, 255)
-    return Colour(c.name, tuple(int(round(v)) for v in fit.rgb), low, high)
+    return Colour(c.name, tuple(int(round(v)) for v in fit.rgb), low, high, chroma)
 
 
 def report_lines(pal: Palette, photos: list[PolePhoto], fits: list[ColourFit], margins, far: bool) -> list[str]:
@@ -337,6 +347,8 @@ def report_lines(pal: Palette, photos: list[PolePhoto], fits: list[ColourFit], m
         if f.far_kept < 0.9 and far:
             line += f" ({100 * (1 - f.far_kept):.0f} % of its {FAR_WIDTHS[0]:.0f}-px samples no longer read as it)"
         line += f"; {f.n} px, background S up to {f.s_bg:.0f} in this hue"
+        if c.chroma < 1.0:
+            line += f"; {100 * c.chroma:.0f} % as colourful as the most colourful"
         if f.fringe:
             line += f"; {100 * f.fringe:.1f} % of other colours' blends read as {f.name}"
         if f.clamped:
@@ -387,7 +399,9 @@ def _suggest(pal: Palette, kind: str) -> str:
 def palette_yaml(pal: Palette, note: str) -> str:
     lines = [f"# {note}", "colors:"]
     for c in pal.colours:
-        lines.append(f"  {c.name}: {{rgb: {list(c.rgb)}, hsv_low: {list(c.hsv_low)}, hsv_high: {list(c.hsv_high)}}}")
+        chroma = f", chroma: {c.chroma:g}" if c.chroma < 1.0 else ""
+        lines.append(f"  {c.name}: {{rgb: {list(c.rgb)}, hsv_low: {list(c.hsv_low)}, hsv_high: {list(c.hsv_high)}"
+                     f"{chroma}}}")
     lines.append("codes:")
     lines += [f"  {k}: [{', '.join(v)}]" for k, v in pal.codes.items()]
     lines += ["pole:", f"  band_height: {pal.band_height}", f"  radius: {pal.radius}", f"  base_height: {pal.base_height}"]

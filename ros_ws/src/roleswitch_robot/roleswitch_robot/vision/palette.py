@@ -22,6 +22,8 @@ class Colour:
     rgb: tuple[int, int, int]
     hsv_low: tuple[int, int, int]
     hsv_high: tuple[int, int, int]
+    chroma: float = 1.0      # how colourful it is in the lab's light, as a share of the most colourful
+    #                          colour's (palette_calibrate measures it; the small-pole reader weighs by it)
 
     @property
     def bgr(self) -> tuple[int, int, int]:
@@ -80,13 +82,17 @@ def parse_palette(doc: Any, src: str = "<palette>") -> Palette:
     colours = []
     for name, c in doc["colors"].items():
         where = f"{src}: field 'colors.{name}"
-        if not isinstance(c, dict) or set(c) != {"rgb", "hsv_low", "hsv_high"}:
-            raise PaletteError(f"{where}': expected keys rgb, hsv_low, hsv_high, got {c!r}")
+        if not isinstance(c, dict) or not {"rgb", "hsv_low", "hsv_high"} <= set(c) <= \
+                {"rgb", "hsv_low", "hsv_high", "chroma"}:
+            raise PaletteError(f"{where}': expected keys rgb, hsv_low, hsv_high (and optionally chroma), got {c!r}")
+        chroma = c.get("chroma", 1.0)
+        if isinstance(chroma, bool) or not isinstance(chroma, (int, float)) or not 0.0 < chroma <= 1.0:
+            raise PaletteError(f"{where}.chroma': expected a number in (0, 1], got {chroma!r}")
         low = _triple(c["hsv_low"], 0, 255, where + ".hsv_low'")
         high = _triple(c["hsv_high"], 0, 255, where + ".hsv_high'")
         if low[0] > 179 or high[0] > 179 or any(a > b for a, b in zip(low, high)):
             raise PaletteError(f"{where}': need hsv_low <= hsv_high and H <= 179, got {list(low)}..{list(high)}")
-        colours.append(Colour(str(name), _triple(c["rgb"], 0, 255, where + ".rgb'"), low, high))
+        colours.append(Colour(str(name), _triple(c["rgb"], 0, 255, where + ".rgb'"), low, high, float(chroma)))
     if len(colours) > 8:
         raise PaletteError(f"{src}: field 'colors': at most 8 colours (the detector packs them in a byte), "
                            f"got {len(colours)}")

@@ -11,7 +11,10 @@ small pole's bands; the background beside it is not). Each of the three runs mus
 least MIN_BAND_CHROMA as colourful as the strongest: JPEG ringing paints a faint copy of a
 pole's bands in the complementary colours just below and beside it, and the palette's
 codes come in complementary pairs (MAGENTA-GREEN-MAGENTA and GREEN-MAGENTA-GREEN), so a
-read that takes a faint band for a pole's end is a wrong code. Overlapping reads keep the
+read that takes a faint band for a pole's end is a wrong code. Each band's chroma is
+weighed by its colour's `chroma` in the palette (1 unless palette_calibrate measured a
+colour duller in the lab's light, never below MIN_CHROMA_WEIGHT): under a strong warm
+cast BLUE is a third as colourful as YELLOW on every pole, not a faint copy. Overlapping reads keep the
 one whose weakest band is strongest.
 """
 from __future__ import annotations
@@ -27,8 +30,9 @@ from .palette import Palette
 
 SMALL_BAND_PX = 9          # [px] bands at most this wide seed a profile read (a pole >= ~5 m away)
 MIN_HEIGHT = 9             # [rows] the smallest pole read so (3 px wide): under it a code is a few specks
-MAX_GAP = 2                # [rows] unclassified rows allowed between two bands (a blurred boundary)
+MAX_GAP = 3                # [rows] unclassified rows allowed between two bands (a blurred boundary)
 MIN_BAND_CHROMA = 0.35     # each band's peak chroma, as a share of the read's strongest band's
+MIN_CHROMA_WEIGHT = 0.5    # a colour's palette chroma counts for at least this (ringing stays refused)
 RELAXED_SATURATION = 0.6   # a vivid row's saturation floor, as a share of its colour's
 VIVID = (2.0, 20.0)        # a row is vivid when its chroma >= 2 x the background's beside it + 20
 
@@ -105,6 +109,7 @@ class ProfileReader:
         self._strict = channel_luts(palette)
         self._relaxed = channel_luts(palette, RELAXED_SATURATION)
         self._blends = blend_hues(palette)
+        self._weight = [max(MIN_CHROMA_WEIGHT, c.chroma) for c in palette.colours]
 
     def labels(self, img: np.ndarray, column: int, y0: int, y1: int) -> tuple[np.ndarray, np.ndarray]:
         """(colour index per row, the profile's chroma per row) of columns column, column + 1."""
@@ -142,7 +147,8 @@ class ProfileReader:
             if span < MIN_HEIGHT or 7.5 * min(a[2], b[2], d[2]) < span:
                 continue                        # a band under 40 % of a third of the pole
             pk = (peak[i], peak[j], peak[k])
-            if min(pk) < MIN_BAND_CHROMA * max(pk):
+            weighed = tuple(v / self._weight[r[0]] for v, r in zip(pk, (a, b, d)))
+            if min(weighed) < MIN_BAND_CHROMA * max(weighed):
                 continue
             out.append(ProfileRead(kind, code, column, y0 + a[1], y0 + d[1] + d[2],
                                    tuple((y0 + r[1], r[2]) for r in (a, b, d)), min(pk)))
@@ -218,5 +224,5 @@ def ringing_ghost(img: np.ndarray, box: tuple[int, int, int, int], ratio: float 
     return strength < ratio * float(hood.max(initial=0.0))
 
 
-__all__ = ["MAX_GAP", "MIN_BAND_CHROMA", "MIN_HEIGHT", "ProfileRead", "ProfileReader", "SMALL_BAND_PX", "channel_luts", "chroma",
+__all__ = ["MAX_GAP", "MIN_BAND_CHROMA", "MIN_CHROMA_WEIGHT", "MIN_HEIGHT", "ProfileRead", "ProfileReader", "SMALL_BAND_PX", "channel_luts", "chroma",
            "painted_width", "ringing_ghost"]
