@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
 from roleswitch_robot.core import qlearner as ql
@@ -286,8 +287,16 @@ class Worlds(WorldsAccess):
     def step(self, n: int = 1) -> None:
         """Advance every unfinished world by up to n iterations."""
         done_before = self.done
-        step_worlds(self.R, self.P, self.Q, self.V, self.M, self.K, self.W, self.H, self.E, self.S,
-                    self.obstacles, self.wp, self.params, n)
+        threads = numba.get_num_threads()
+        if self.R.shape[0] == 1 and threads > 1:
+            # one world runs on one thread: waking the thread team for it costs up to tens of
+            # ms per call on a loaded machine (the twin, vision_agreement); the result is the same
+            numba.set_num_threads(1)
+        try:
+            step_worlds(self.R, self.P, self.Q, self.V, self.M, self.K, self.W, self.H, self.E, self.S,
+                        self.obstacles, self.wp, self.params, n)
+        finally:
+            numba.set_num_threads(threads)
         self.E[done_before] = 0.0     # a finished world had no events in this call
 
     def apply_rules(self, b: int = 0) -> None:
