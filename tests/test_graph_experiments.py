@@ -18,6 +18,19 @@ def test_the_graph_learning_rule_on_curves_with_a_known_answer():
 
 
 
+def test_the_graph_learning_rule_by_blocks_counts_all_dead_runs_as_not_cleared():
+    """Per block of 10 trials the engine's pooled clear rate must lie inside the Wilson
+    95 % interval of the graph's k of 10."""
+    from roleswitch_sim.experiments.graph_learning import blocks
+    engine = [[t >= 10 or w % 2 == 0 for t in range(30)] for w in range(50)]     # 50 %, then 100 %
+    graph = [t % 2 == 0 for t in range(10)] + [True] * 20                       # 5 of 10, then 10 and 10
+    b = blocks(engine, graph)
+    assert [x["graph_cleared"] for x in b] == [5, 10, 10] and [x["engine_rate"] for x in b] == [0.5, 1.0, 1.0]
+    assert all(x["inside"] for x in b)
+    dead = [t % 2 == 0 for t in range(10)] + [True] * 10 + [False] * 6 + [True] * 4   # 4 of 10 late
+    assert [x["inside"] for x in blocks(engine, dead)] == [True, True, False]
+
+
 def _transfer_rows(condition, seeds, cleared, shares, counts=None, sensor_counts=None):
     row = {"iterations": 1000, "first_divergence": 1, "equal_to_engine": False, "lockstep_timeouts": 0,
            "trigger_counts": counts or {t: [90, 0, 10, 900] for t in ("detect_enemy", "is_invasion", "detect_dead",

@@ -422,5 +422,6 @@ def test_world_0_of_the_engines_band_is_the_graphs_world():
     from roleswitch_sim.experiments.graph_learning import engine_band
     from roleswitch_sim.experiments.twin import train_twin, twin_worlds
     alone = train_twin(twin_worlds("lab", 2, 1, "qlearn", learning=True, max_iterations=15_000), 2, None)[1]
-    band = engine_band(3, 2, seed=1, progress=lambda m: None)
+    band, cleared = engine_band(3, 2, seed=1, progress=lambda m: None)
     assert band[0] == alone and band[1] != alone, (band, alone)
+    assert [[r < 15_000 for r in world] for world in band] == cleared       # cleared: every mine, under the cap

@@ -28,6 +28,7 @@ from roleswitch_robot.files import atomic_path
 
 from ..world.run import run_trials
 from .report import publish
+from .stats import wilson
 from .twin import twin_worlds
 
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])
@@ -35,16 +36,37 @@ TRIALS, ENGINE_WORLDS, GRAPH_SEED = 30, 50, 1
 MAX_ITERATIONS = 15_000          # per trial, as the transfer runs
 INSIDE_TRIALS = 27               # the rule: the graph's result inside the band on >= 27 of 30 trials
 LATE = slice(20, 30)             # ... and its geometric mean over trials 21-30 inside the engine's band of those
+BLOCK = 10                       # the camera sensor's rule (L): clear rates per block of 10 trials
+SENSOR_MODELS = {"fov": None, "camera_ideal": "ideal", "camera_real": "real_camera"}   # --sensor: the band's
 
 
-def engine_band(worlds: int, trials: int, seed: int = GRAPH_SEED, progress=print) -> list[list[int]]:
-    """results[w][t]: iterations of trial t of the engine's training in world w of `seed`
-    (world 0 is the graph's world), all worlds stepped at once (world.run.run_trials)."""
-    w = twin_worlds("lab", 2, seed, "qlearn", learning=True, max_iterations=MAX_ITERATIONS, worlds=worlds)
-    out = np.array(run_trials(w, trials), np.int64).reshape(worlds, trials)
+def engine_band(worlds: int, trials: int, seed: int = GRAPH_SEED, progress=print,
+                camera_model: str | None = None) -> tuple[list[list[int]], list[list[bool]]]:
+    """(results[w][t], cleared[w][t]) of trial t of the engine's training in world w of
+    `seed` (world 0 is the graph's world), all worlds stepped at once (world.run.run_trials);
+    camera_model: the twin senses with that camera's camera sensor (None: the field of view)."""
+    w = twin_worlds("lab", 2, seed, "qlearn", learning=True, max_iterations=MAX_ITERATIONS, worlds=worlds,
+                    camera_model=camera_model)
+    cleared: list[list[bool]] = []
+    out = np.array(run_trials(w, trials, cleared=cleared), np.int64).reshape(worlds, trials)
     progress(f"engine: {worlds} worlds x {trials} trials trained; median iterations per trial: "
              + ", ".join(str(int(m)) for m in np.median(out, axis=0)))
-    return out.tolist()
+    return out.tolist(), cleared
+
+
+def blocks(engine_cleared: list[list[bool]], graph_cleared: list[bool], size: int = BLOCK) -> list[dict]:
+    """The rule by blocks (docs/REPRODUCTION.md, "What the camera sees", L): per block of
+    `size` trials, the engine's pooled clear rate against the Wilson 95 % interval of the
+    graph's k of `size` (a trial counts as cleared only if every mine was delivered)."""
+    e, g = np.array(engine_cleared, bool), np.array(graph_cleared, bool)
+    out = []
+    for start in range(0, len(g), size):
+        k, n = int(g[start:start + size].sum()), len(g[start:start + size])
+        rate = float(e[:, start:start + size].mean())
+        lo, hi = wilson(k, n)
+        out.append({"trials": [start + 1, start + n], "graph_cleared": k, "of": n, "wilson95": [lo, hi],
+                    "engine_rate": rate, "inside": bool(lo <= rate <= hi)})
+    return out
 
 
 def graph_training(out: Path, trials: int, seed: int) -> list[dict]:
@@ -99,7 +121,7 @@ def plot(path: Path, v: dict, graph: list[int]) -> None:
     plt.close(fig)
 
 
-def table(v: dict) -> str:
+def table(v: dict, out: Path) -> str:
     word = "**yes**" if v["learns_like_the_engine"] else "**no**"
     return (f"| trials inside the engine's 95 % band | geometric mean, trials 21-30: graph | engine band "
             f"(median) | learns like the engine |\n|---|---|---|---|\n"
@@ -107,7 +129,13 @@ def table(v: dict) -> str:
             f"{v['late_band'][0]:.0f}-{v['late_band'][1]:.0f} ({v['late_engine_median']:.0f}) | {word} |\n\n"
             f"All robots dead in trials 21-30: graph {v['all_dead_late_graph']} of 10, engine "
             f"{100 * v['all_dead_late_engine']:.0f} % of its trainings' trials.\n\n"
-            f"![learning on the graph](results/graph_learning/curve.png)")
+            f"![learning on the graph]({_doc_path(out)}/curve.png)")
+
+
+def _doc_path(out: Path) -> str:
+    """The folder as docs/REPRODUCTION.md links it (docs/results/X -> results/X)."""
+    parts = Path(out).parts
+    return "/".join(parts[parts.index("docs") + 1:]) if "docs" in parts else str(out)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -117,9 +145,12 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", default="results/graph_learning")
     r.add_argument("--trials", type=int, default=TRIALS)
     r.add_argument("--engine-worlds", type=int, default=ENGINE_WORLDS)
+    r.add_argument("--sensor", choices=list(SENSOR_MODELS), default="fov",
+                   help="the engine band's sensor: the camera's field of view, or a camera's camera sensor")
     p = sub.add_parser("report", help="the plot and the verdict; --write-doc puts them into a markdown file")
     p.add_argument("--out", default="results/graph_learning")
     p.add_argument("--write-doc", default=None)
+    p.add_argument("--section", default="graph_learning", help="the marked section of --write-doc")
     a = ap.parse_args(argv)
     out = Path(a.out)
     if a.cmd == "run":
@@ -127,12 +158,17 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"--trials >= 1 and --engine-worlds >= 2 expected, got {a.trials}, {a.engine_worlds}")
         out.mkdir(parents=True, exist_ok=True)
         band = out / "engine.json"
+        if band.exists() and json.loads(band.read_text()).get("sensor", "fov") != a.sensor:
+            print(f"graph_learning: {band} is a band of another sensor; remove it or use another --out",
+                  file=sys.stderr)
+            return 2
         if not band.exists():
             t0 = time.perf_counter()
-            res = engine_band(a.engine_worlds, a.trials, progress=lambda m: print(m, flush=True))
+            res, cleared = engine_band(a.engine_worlds, a.trials, progress=lambda m: print(m, flush=True),
+                                       camera_model=SENSOR_MODELS[a.sensor])
             with atomic_path(band) as tmp:
                 tmp.write_text(json.dumps({"trials": a.trials, "worlds": a.engine_worlds, "seed": GRAPH_SEED,
-                                           "results": res}) + "\n")
+                                           "sensor": a.sensor, "results": res, "cleared": cleared}) + "\n")
             print(f"graph_learning: engine band in {time.perf_counter() - t0:.0f} s", flush=True)
         t0 = time.perf_counter()
         rows = graph_training(out, a.trials, GRAPH_SEED)
@@ -140,7 +176,8 @@ def main(argv: list[str] | None = None) -> int:
               flush=True)
         return 0
     try:
-        engine = json.loads((out / "engine.json").read_text())["results"]
+        band = json.loads((out / "engine.json").read_text())
+        engine = band["results"]
         rows = json.loads((out / "graph" / "curve.json").read_text())
     except (OSError, ValueError, KeyError) as e:
         print(f"graph_learning: nothing to report in {out}: {e}", file=sys.stderr)
@@ -150,9 +187,25 @@ def main(argv: list[str] | None = None) -> int:
         print(f"graph_learning: the graph ran {len(graph)} trials, the engine {len(engine[0])}", file=sys.stderr)
         return 2
     v = verdict(engine, graph)
+    text = table(v, out)
+    if "cleared" in band:               # the rule by blocks, with every all-dead run counted as not cleared
+        v["blocks"] = blocks(band["cleared"], [bool(r["cleared"]) for r in rows])
+        v["learns_like_the_engine_by_blocks"] = all(b["inside"] for b in v["blocks"])
+        text += "\n\n" + block_table(v, band.get("sensor", "fov"))
     plot(out / "curve.png", v, graph)
-    publish(out, v | {"graph": graph}, table(v), a.write_doc, "graph_learning")
+    publish(out, v | {"graph": graph}, text, a.write_doc, a.section)
     return 0
+
+
+def block_table(v: dict, sensor: str) -> str:
+    lines = [f"By blocks of {BLOCK} trials (engine band: {sensor}; cleared = every mine delivered):", "",
+             "| trials | graph cleared (Wilson 95 %) | engine's clear rate | inside |", "|---|---|---|---|"]
+    for b in v["blocks"]:
+        lines.append(f"| {b['trials'][0]}-{b['trials'][1]} | {b['graph_cleared']} of {b['of']} "
+                     f"({100 * b['wilson95'][0]:.0f}-{100 * b['wilson95'][1]:.0f} %) | {100 * b['engine_rate']:.1f} % "
+                     f"| {'yes' if b['inside'] else 'no'} |")
+    word = "**yes**" if v["learns_like_the_engine_by_blocks"] else "**no**"
+    return "\n".join(lines) + f"\n\nLearns like the engine, by blocks: {word}."
 
 
 if __name__ == "__main__":

@@ -17,13 +17,17 @@ def run_to_end(worlds: Worlds, progress=None) -> None:
             progress(int(worlds.iteration.sum() - before))
 
 
-def run_trials(worlds: Worlds, trials: int, lengths: list[int] | None = None) -> list[list[int]]:
+def run_trials(worlds: Worlds, trials: int, lengths: list[int] | None = None,
+               cleared: list[list[bool]] | None = None) -> list[list[int]]:
     """Train: trial t of every world in episode t + 1, its Q-tables kept between trials;
-    results[b][t] (`lengths`, if given, gets each trial's iterations). Each world goes on
+    results[b][t] (`lengths`, if given, gets each trial's iterations; `cleared`, if given,
+    cleared[b][t]: every mine delivered). Each world goes on
     to its next trial as soon as its last one ends, not when the batch's slowest does: a
     world's run depends only on its own arrays and streams, so this is the trial-by-trial
     loop's result, without its idle threads."""
     results: list[list[int]] = [[] for _ in range(worlds.B)]
+    if cleared is not None:
+        cleared[:] = [[] for _ in range(worlds.B)]
     if trials <= 0:
         return results
     worlds.reset(trial=0, episode=1)
@@ -35,6 +39,8 @@ def run_trials(worlds: Worlds, trials: int, lengths: list[int] | None = None) ->
                 results[b].append(int(worlds.result[b]))
                 if lengths is not None:
                     lengths.append(int(worlds.iteration[b]))
+                if cleared is not None:
+                    cleared[b].append(bool(worlds.counters(int(b))["cleared"]))
                 trial[b] += 1
                 if trial[b] < trials:
                     worlds.reset(trial=trial[b], episode=trial[b] + 1, worlds=[int(b)])
