@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from concurrent.futures import ProcessPoolExecutor
 
 from roleswitch_robot.vision import Camera
@@ -70,8 +71,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--write-doc", default=None, metavar="MD")
     a = ap.parse_args(argv)
     jobs = [(run, model, a.dead_load) for run in RUNS for model in MODELS]
+    results, t0 = [], time.perf_counter()
     with ProcessPoolExecutor(max_workers=max(1, a.workers)) as pool:
-        results = list(pool.map(_one, jobs))
+        for res in pool.map(_one, jobs):
+            results.append(res)
+            print(f"vision_calibration: {res[0]} {res[1]} done ({len(results)}/{len(jobs)}, "
+                  f"{(time.perf_counter() - t0) / 60:.1f} min)", file=sys.stderr, flush=True)
     text, met = table(results)
     text += (f"\n\n`vision_calibration --dead-load {a.dead_load}`: goal (>= {GOAL:.0%} precision and recall, every "
              f"trigger with camera 1s) {'met' if met else 'NOT met'}.")
