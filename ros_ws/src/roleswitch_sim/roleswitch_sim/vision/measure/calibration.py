@@ -5,9 +5,10 @@ trigger, camera and map — the calibration table.
         [--write-doc docs/PERFORMANCE.md]
 
 Four vision_agreement runs with the robots sensing through the camera sensor (lab: 60
-runs of the hand-coded pair, up to 6,000 iterations each, sampled every 2; map 1: 2 runs
-of the hand-coded team of 6, 40,000 iterations each, sampled every 20), for world_sim's ideal
-camera and the real-camera model. Per trigger: the camera sensor's precision and recall
+runs of a Q-learning pair from fresh tables, learning, up to 6,000 iterations each,
+sampled every 2 — the hand-coded pair is never killed there, and a calibration needs dead
+robots in sight; map 1: 2 runs of the hand-coded team of 6, 40,000 iterations each,
+sampled every 20), for world_sim's ideal camera and the real-camera model. Per trigger: the camera sensor's precision and recall
 against the camera path's triggers in the same world states, with Wilson 95 % intervals,
 and the camera path's recall against the geometric truth (the field of view alone).
 The goal is >= 97 % precision and recall for every trigger; the command exits 1 when a
@@ -28,13 +29,13 @@ from ...world.maps import DEAD_LOADS
 from .agreement import TRIGGERS, agreement
 
 GOAL = 0.97
-RUNS = (("lab", 2, 60, 6000, 2), ("map1", 6, 2, 40000, 20))     # map, team size, runs, iterations, every
+RUNS = (("lab", "qlearn", 2, 60, 6000, 2), ("map1", "homogeneous", 6, 2, 40000, 20))   # map, team, size, runs, ...
 MODELS = ("", "real_camera")
 
 
 def _one(args: tuple) -> tuple[str, str, dict]:
-    (map_name, size, runs, iterations, every), model, dead_load = args
-    res = agreement(map_name, "homogeneous", size, iterations, every, Camera(), seed=1, runs=runs, model_name=model,
+    (map_name, team, size, runs, iterations, every), model, dead_load = args
+    res = agreement(map_name, team, size, iterations, every, Camera(), seed=1, runs=runs, model_name=model,
                     sensor="camera", dead_load=dead_load)
     return map_name, model or "ideal", res
 
