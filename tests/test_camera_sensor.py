@@ -241,3 +241,14 @@ def test_the_trigger_log_keeps_the_camera_sensors_bits_beside_the_geometric_ones
     assert z["camera_sensor"].shape == z["geometric"].shape == (1, 2)
     assert z["geometric"][0, 1] == z["camera_sensor"][0, 1] == UNKNOWN        # the dead robot itself
     assert z["geometric"][0, 0] & 2 and not z["camera_sensor"][0, 0] & 2      # detect_dead only all round
+
+
+def test_a_detections_box_is_cut_to_the_frame_before_it_is_published():
+    """The Blob message's box fields are unsigned; a detection's box can reach beyond the
+    image (a pole cut by the frame, read with read_cut_ends; through the real camera a box
+    at row -1 ended a robot's process): blob_detector publishes the box cut to the image."""
+    from roleswitch_robot.nodes.blob_detector import box_in_frame
+    assert box_in_frame((-5, -7, 20, 30), 320, 240) == (0, 0, 15, 23)
+    assert box_in_frame((310, 230, 20, 30), 320, 240) == (310, 230, 10, 10)
+    assert box_in_frame((12, 40, 6, 18), 320, 240) == (12, 40, 6, 18)
+    assert box_in_frame((-9, -9, 3, 3), 320, 240) == (0, 0, 0, 0)

@@ -82,12 +82,21 @@ class BlobDetector(Node):
             b.code = "-".join(c.lower() for c in det.code)
             b.bearing, b.range = float(det.bearing), float(det.range)
             b.forward, b.left = b.range * math.cos(b.bearing), b.range * math.sin(b.bearing)
-            b.x, b.y, b.width, b.height = (int(v) for v in det.box)
+            b.x, b.y, b.width, b.height = box_in_frame(det.box, msg.width, msg.height)
             b.area, b.confidence = int(det.area), float(det.confidence)
             out.blobs.append(b)
         self.pub.publish(out)
         if self.p_overlay.get_subscription_count():
             self.p_overlay.publish(blobs_to_image_marker(out))
+
+
+def box_in_frame(box, width: int, height: int) -> tuple[int, int, int, int]:
+    """(x, y, w, h) of a detection's box cut to the image (the message's fields are
+    unsigned): a pole so near that its ends leave the frame has a box beyond it."""
+    x, y, w, h = (int(v) for v in box)
+    x0, y0 = min(max(x, 0), width), min(max(y, 0), height)
+    x1, y1 = min(max(x + w, x0), width), min(max(y + h, y0), height)
+    return x0, y0, x1 - x0, y1 - y0
 
 
 KIND_OF = {"ENEMY": Blob.KIND_ENEMY, "BASE": Blob.KIND_BASE, "MINE": Blob.KIND_MINE, "MARKER": Blob.KIND_MARKER,
