@@ -215,8 +215,6 @@ def summarise(rows: list[dict]) -> dict:
     by = {c: {r["seed"]: r for r in rows if r["condition"] == c} for c in CONDITIONS}
     out = {}
     for c in CONDITIONS:
-        if len(by[c]) < 2:
-            continue
         twin = by.get(TWINS.get(c, ""), {})
         seeds = sorted(set(by[c]) & set(twin)) if c in TWINS else sorted(by[c])
         if len(seeds) < 2:

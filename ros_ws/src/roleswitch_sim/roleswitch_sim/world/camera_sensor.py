@@ -346,14 +346,33 @@ def _aligned(depth: float, odepth: float, wp: np.ndarray) -> bool:
 
 
 @njit
+def _beside(o: int, a: float, b: float, depth: float, oid: float, occ) -> bool:
+    """Occluder o is another pole, in or next to columns [a, b), not SMALLER times farther."""
+    return occ[O_ID, o] != oid and occ[O_KIND, o] >= 0.0 and occ[O_A, o] <= b and occ[O_B, o] >= a and \
+        occ[O_DEPTH, o] <= SMALLER * depth
+
+
+@njit
+def _joins(o: int, depth: float, kind: float, occ, wp: np.ndarray) -> bool:
+    """Occluder o has the same code, band beside band: the detector reads the two as one."""
+    return occ[O_KIND, o] == kind and _aligned(depth, occ[O_DEPTH, o], wp)
+
+
+@njit
+def _readable(o: int, occ, n_occ: int, cols, wp: np.ndarray) -> bool:
+    """Occluder o shows a run of its own columns wide enough to read (nearer poles hide the rest)."""
+    lo, hi = max(0, int(occ[O_A, o])), min(int(wp[WP_CAM_WIDTH]), int(occ[O_B, o]))
+    return lo < hi and _visible_run(lo, hi, occ[O_DEPTH, o], occ[O_ID, o], occ, n_occ, cols)[1] >= wp[WP_CAM_MIN_PX]
+
+
+@njit
 def _joined(a: float, b: float, depth: float, oid: float, kind: float, occ, n_occ: int,
             wp: np.ndarray) -> tuple[float, float]:
     """Columns [a, b) widened by every pole of the same code, band beside band, that they
     touch: the one wider pole the detector reads (in the frame)."""
     lo, hi = a, b
     for o in range(n_occ):
-        if occ[O_ID, o] != oid and occ[O_KIND, o] == kind and occ[O_A, o] <= b and occ[O_B, o] >= a and \
-                occ[O_DEPTH, o] <= SMALLER * depth and _aligned(depth, occ[O_DEPTH, o], wp):
+        if _beside(o, a, b, depth, oid, occ) and _joins(o, depth, kind, occ, wp):
             lo, hi = min(lo, occ[O_A, o]), max(hi, occ[O_B, o])
     return max(lo, 0.0), min(hi, wp[WP_CAM_WIDTH])
 
@@ -363,18 +382,16 @@ def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_oc
     """Another pole in or next to columns [a, b), not SMALLER times farther, with at least
     a readable run of its own columns in sight (nearer poles hide the rest), and a band of
     one of this pole's colours touching the rows of this pole's band of that colour: an end
-    band (the chains break), or the middle bands when the other pole is the nearer."""
+    band (the chains break), or the middle bands when the other pole is the nearer. A pole
+    of the same code, band beside band, joins this one instead (_joined): only the nearer
+    of the two is read."""
     for o in range(n_occ):
-        okind, oa, ob, odepth = occ[O_KIND, o], occ[O_A, o], occ[O_B, o], occ[O_DEPTH, o]
-        if occ[O_ID, o] == oid or okind < 0.0 or oa > b or ob < a or odepth > SMALLER * depth:
+        if not _beside(o, a, b, depth, oid, occ):
             continue
-        if okind == kind and _aligned(depth, odepth, wp):
-            # the same code, band beside band: the detector reads the two as one wider
-            # pole, which the sensor gives as the nearer one (a cluster of mines is seen)
-            if odepth < depth or (odepth == depth and occ[O_ID, o] < oid):
-                lo, hi = max(0, int(oa)), min(int(wp[WP_CAM_WIDTH]), int(ob))
-                if lo < hi and _visible_run(lo, hi, odepth, occ[O_ID, o], occ, n_occ, cols)[1] >= wp[WP_CAM_MIN_PX]:
-                    return True
+        okind, odepth = occ[O_KIND, o], occ[O_DEPTH, o]
+        if _joins(o, depth, kind, occ, wp):
+            if (odepth < depth or (odepth == depth and occ[O_ID, o] < oid)) and _readable(o, occ, n_occ, cols, wp):
+                return True
             continue
         end_bands = middle_bands = False
         for p in range(3):
@@ -389,10 +406,8 @@ def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_oc
                         else:
                             end_bands = True
         # joined only by the middle bands, the nearer pole's chain keeps the joint blob
-        if end_bands or (middle_bands and odepth <= depth):
-            lo, hi = max(0, int(oa)), min(int(wp[WP_CAM_WIDTH]), int(ob))
-            if lo < hi and _visible_run(lo, hi, occ[O_DEPTH, o], occ[O_ID, o], occ, n_occ, cols)[1] >= wp[WP_CAM_MIN_PX]:
-                return True
+        if (end_bands or (middle_bands and odepth <= depth)) and _readable(o, occ, n_occ, cols, wp):
+            return True
     return False
 
 
