@@ -324,17 +324,21 @@ def test_policy_transfer_role_selector_decides_as_the_engine(processes, rclpy_co
     ex = SingleThreadedExecutor(context=rclpy_context)
     ex.add_node(node)
     got = {}
-    node.create_subscription(Role, "/robot1/role", lambda m: got.__setitem__(m.iteration, m.role), 100)
+    from roleswitch_robot.ros.convert import ROLE_QOS
+    sub = node.create_subscription(Role, "/robot1/role", lambda m: got.__setitem__(m.iteration, m.role), ROLE_QOS)
     pub = node.create_publisher(Triggers, "/robot1/triggers", 100)
-    assert spin_until(node, lambda: pub.get_subscription_count() > 0 and node.count_publishers("/robot1/role") > 0,
+    assert spin_until(node, lambda: pub.get_subscription_count() > 0 and sub.get_publisher_count() > 0,
                       30, executor=ex), _dump_logs(tmp_path)
-    time.sleep(0.5)
     for k, b in enumerate(bits):
         t = Triggers()
         t.header.stamp = stamp_of(k * 0.1)
         t.detect_enemy, t.is_invasion, t.detect_dead, t.is_dieoff = bool(b & 8), bool(b & 4), bool(b & 2), bool(b & 1)
-        pub.publish(t)
-        spin_until(node, lambda k=k: k in got, 2.0, executor=ex)
+        # matching is not atomic (either reader may match a moment late): re-send until answered;
+        # the node answers a re-sent iteration with the same role, as it does for the world
+        for _ in range(20):
+            pub.publish(t)
+            if spin_until(node, lambda k=k: k in got, 1.0, executor=ex):
+                break
     assert [got.get(k) for k in range(len(bits))] == engine_roles
     print(f"transfer: {len(bits)} iterations, {len(set(bits))} trigger states, roles {sorted(set(engine_roles))}")
 
