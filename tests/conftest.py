@@ -23,11 +23,20 @@ except ImportError:
         if p not in sys.path:
             sys.path.insert(0, p)
 
-if "ROLESWITCH_TEST_DOMAIN_ID" in os.environ:
-    os.environ["ROS_DOMAIN_ID"] = os.environ["ROLESWITCH_TEST_DOMAIN_ID"]
-else:
-    # 101..200: away from the default 0 and from other test sessions on this machine.
-    os.environ["ROS_DOMAIN_ID"] = str(101 + os.getpid() % 100)
+
+def _test_domain() -> int:
+    """This test process's ROS domain: 101..200, away from the default 0 and from other test
+    sessions on this machine; under pytest-xdist (-n N) each worker has its own."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "")         # "gw0", "gw1", ...
+    n = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    index = int(worker[2:]) if worker.startswith("gw") else 0
+    if "ROLESWITCH_TEST_DOMAIN_ID" in os.environ:
+        return int(os.environ["ROLESWITCH_TEST_DOMAIN_ID"]) + index
+    session = os.getppid() if worker else os.getpid()          # a worker's parent is the session
+    return 101 + (session % (100 // n)) * n + index
+
+
+os.environ["ROS_DOMAIN_ID"] = str(_test_domain())
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
 os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".cache" / "numba"))

@@ -95,6 +95,8 @@ def test_protocol_grid_contains_table_2_and_the_sizes_it_promises():
     assert len(curves) == 7 and all(t.training_trials == 60 and t.trials == 30 for t in curves)
     pol = grid.policy_tasks(plan, ("lab",))
     assert [(t.trials, t.training_trials > 0) for t in pol] == [(50, False), (50, True)]
+    assert {t.team_size for t in pol} == {2}
+    assert {t.team_size for t in grid.policy_tasks(plan, ("lab",), "camera_ideal", 4)} == {4}
     tuned = grid.tuned_tasks(plan, {"map1": (0.1, 0.2, 0.99, 1.0)})
     assert {(t.map, t.tag) for t in tuned if t.team == "qlearn_tuned"} >= {("map1", "ours"), ("map1", "paper")}
 

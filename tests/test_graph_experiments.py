@@ -85,3 +85,26 @@ def test_a_training_never_replaces_a_pair_shipped_for_another_sensor(tmp_path):
     assert load_policy(tmp_path / "lab_robot1.yaml")[1]["sensor"] == "camera"
     again = write_policies(tmp_path, "lab", q, {"sensor": "camera"})   # the same sensor: replaced in place
     assert again[0] == tmp_path / "lab_robot1.yaml"
+
+
+def test_a_team_of_four_is_written_read_and_tabled_robot_by_robot(tmp_path):
+    """A team's size goes from its policy files to the transfer runs (team_size), to the
+    version of its tables and to the table's share columns; a missing robot is named."""
+    import pytest
+
+    from roleswitch_sim.experiments import policies, transfer
+    q = [np.full((48, 3), float(i)) for i in range(4)]
+    policies.write_policies(tmp_path, "lab", q, {"sensor": "camera_ideal"})
+    assert transfer.team_size(tmp_path) == 4
+    v4 = transfer.policy_version(tmp_path)
+    policies.write_policies(tmp_path / "pair", "lab", q[:2], {"sensor": "camera_ideal"})
+    assert transfer.team_size(tmp_path / "pair") == 2 and transfer.policy_version(tmp_path / "pair") != v4
+    shares = [[0.9, 0.05, 0.05], [0.3, 0.3, 0.4], [0.5, 0.5, 0.0], [0.2, 0.1, 0.7]]
+    rows = _transfer_rows("engine_camera", range(1, 11), lambda s: s % 2 == 0, shares)
+    text = transfer.table(transfer.summarise(rows))
+    assert "robot4 F/S/M %" in text and "| 20 / 10 / 70 |" in text
+    (tmp_path / "lab_robot3.yaml").unlink()
+    with pytest.raises(SystemExit, match="lab_robot3.yaml"):
+        transfer.team_size(tmp_path)
+    text = policies.format_share_table("lab", policies.share_table(q))
+    assert "4-robot" in text and "r4 all/com" in text

@@ -90,10 +90,10 @@ SPECIALISED_SHARE = 0.6      # §7: one robot >= 60 % FORAGER, the other >= 60 %
 
 
 def is_specialised(role_shares: list[list[float]]) -> bool:
-    """One robot >= 60 % of its time alive as FORAGER, the other >= 60 % as SOLDIER or MECHANIC."""
-    if len(role_shares) != 2:
+    """One robot >= 60 % of its time alive as FORAGER, another >= 60 % as SOLDIER or MECHANIC
+    (in a pair: the one and the other, §7's reading)."""
+    if len(role_shares) < 2:
         return False
-    f = [s[0] for s in role_shares]
-    g = [s[1] + s[2] for s in role_shares]
-    return (f[0] >= SPECIALISED_SHARE and g[1] >= SPECIALISED_SHARE) or (
-        f[1] >= SPECIALISED_SHARE and g[0] >= SPECIALISED_SHARE)
+    f = [s[0] >= SPECIALISED_SHARE for s in role_shares]
+    g = [s[1] + s[2] >= SPECIALISED_SHARE for s in role_shares]
+    return any(f[i] and g[j] for i in range(len(f)) for j in range(len(g)) if i != j)

@@ -85,6 +85,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--sensor", choices=SENSORS, default="all_round",
                     help="policy: the robots' sensor in training (camera: the node graph's field of view and "
                          "sonars; default all_round, the paper's simulations)")
+    ap.add_argument("--team-size", type=_positive("--team-size"), default=2,
+                    help="policy: the robots in the trained team (default 2, §7's pair)")
     ap.add_argument("--out", default="results", help="output directory (resumes if it holds runs)")
     ap.add_argument("--workers", type=_positive("--workers"), default=os.cpu_count() or 1,
                     help="local worker processes (default: all cores)")
@@ -139,7 +141,7 @@ def run_policy(plan: grid.Plan, maps: tuple[str, ...], store: RunStore, out: Pat
     from .policies import choose_pair, format_share_table, pair_folder, share_table, write_policies
     from .task import run_task, sensor_provenance
     texts = []
-    for task in grid.policy_tasks(plan, maps, a.sensor):
+    for task in grid.policy_tasks(plan, maps, a.sensor, a.team_size):
         if task.training_trials == 0:           # the random-table baseline: rows only
             _run([task], store, a, f"policy baseline ({task.map})")
             continue
@@ -160,7 +162,8 @@ def run_policy(plan: grid.Plan, maps: tuple[str, ...], store: RunStore, out: Pat
                     "exploration_rate": task.exploration_rate, "exploration_decay": task.exploration_decay,
                     "discount": 0.8, "reward_fn": task.reward_fn,
                     "command": f"experiments policy --maps {task.map} --training-trials {task.training_trials} "
-                               f"--seed {task.seed}",
+                               f"--seed {task.seed}" + (f" --team-size {task.team_size}" if task.team_size != 2
+                                                        else ""),
                     **sensor_provenance(task.sensor),
                     "greedy_iterations": greedy["iterations"], "greedy_role_shares": greedy["role_shares"],
                     "visited_states": [v.count("1") for v in greedy["visited"]]} | evidence
@@ -240,7 +243,7 @@ def _main(a) -> int:
                 pmaps = _maps(a.maps, ("lab", "map1")) if a.command == "policy" else ("lab", maps[0])
                 pol_dir = Path(a.policies) if a.policies else out / "policies"
                 pplan = dataclasses.replace(plan, maps=pmaps)
-                planned |= {task_hash(t) for t in grid.policy_tasks(pplan, pmaps, a.sensor)}
+                planned |= {task_hash(t) for t in grid.policy_tasks(pplan, pmaps, a.sensor, a.team_size)}
                 policy_text = run_policy(pplan, pmaps, store, out, pol_dir, a)
             print(f"experiments: {cmd}{' + tuned' if cmd == 'tune' and a.command == 'all' else ''} done at "
                   f"{time.perf_counter() - t0:.0f} s", flush=True)

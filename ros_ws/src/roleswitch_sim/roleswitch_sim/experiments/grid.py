@@ -159,18 +159,18 @@ def enemy_tasks(plan: Plan) -> list[Task]:
     return out
 
 
-def policy_tasks(plan: Plan, maps: tuple[str, ...], sensor: str = "all_round") -> list[Task]:
-    """Per map: its 2-robot trainings (lab: policy_trainings of them) and, on lab, the
-    same number of untrained teams (random tables, greedy) as the baseline; the robots
-    perceive with `sensor` (task.SENSORS)."""
+def policy_tasks(plan: Plan, maps: tuple[str, ...], sensor: str = "all_round", team_size: int = 2) -> list[Task]:
+    """Per map: its trainings of `team_size` robots (lab: policy_trainings of them) and, on
+    lab, the same number of untrained teams (random tables, greedy) as the baseline; the
+    robots perceive with `sensor` (task.SENSORS). §7's pair: team_size 2."""
     out = []
     for m in maps:
         cell = PAPER_TUNED.get(m, UNTUNED)
-        if m == "lab":      # the baseline first: the trained pair's provenance quotes it
-            out.append(_q(plan, "policy", m, "qlearn", 2, cell, worlds=plan.policy_trainings, training=0,
+        if m == "lab":      # the baseline first: the trained team's provenance quotes it
+            out.append(_q(plan, "policy", m, "qlearn", team_size, cell, worlds=plan.policy_trainings, training=0,
                           tag="random_tables", sensor=sensor))
-            out.append(_q(plan, "policy", m, "qlearn", 2, cell, worlds=plan.policy_trainings, tag="trained",
-                          sensor=sensor))
+            out.append(_q(plan, "policy", m, "qlearn", team_size, cell, worlds=plan.policy_trainings,
+                          tag="trained", sensor=sensor))
         else:
-            out.append(_q(plan, "policy", m, "qlearn", 2, cell, worlds=1, tag="trained", sensor=sensor))
+            out.append(_q(plan, "policy", m, "qlearn", team_size, cell, worlds=1, tag="trained", sensor=sensor))
     return out

@@ -75,6 +75,9 @@ def choose_pair(rows: Sequence[dict], all_rows: Sequence[dict]) -> tuple[int, di
 
 
 def format_share_table(map_name: str, rows: Sequence[dict], greedy: Sequence[dict] = (), n: int = 0) -> str:
+    robots = sum(1 for k in rows[0] if k.startswith("robot") and k.endswith("_all"))
+    if robots != 2:
+        return _format_team_shares(map_name, rows, robots, greedy, n)
     head = (f"role shares of the shipped 2-robot policy ({map_name}): % of the {len(FEASIBLE_STATES)} feasible / "
             f"{len(COMMON_STATES)} common states\n"
             f"{'role':<9} {'r1 all':>7} {'r1 com':>7} {'r2 all':>7} {'r2 com':>7}   | paper: "
@@ -84,20 +87,35 @@ def format_share_table(map_name: str, rows: Sequence[dict], greedy: Sequence[dic
         lines.append(f"{r['role']:<9} {r['robot1_all']:7.1f} {r['robot1_common']:7.1f} {r['robot2_all']:7.1f} "
                      f"{r['robot2_common']:7.1f}   |        {r['paper_robot1_all']:6.1f} {r['paper_robot1_common']:6.1f} "
                      f"{r['paper_robot2_all']:6.1f} {r['paper_robot2_common']:6.1f}")
-    if greedy:
-        vis = [[v.count("1") for v in g["visited"]] for g in greedy]
-        lines.append(f"over {n} training(s): visited feasible states per robot, median "
-                     f"{np.median([v for pair in vis for v in pair]):.0f} of {len(FEASIBLE_STATES)}; "
-                     "shares over visited states only, mean over trainings (robot 1 / robot 2):")
-        for role in ROLES:
-            per = [[visited_shares(g["policy"][i], g["visited"][i])[role] for g in greedy] for i in range(2)]
-            lines.append(f"  {role:<9} " + " / ".join(f"{np.nanmean(p):5.1f}" if np.isfinite(p).any() else "  —"
-                                                     for p in map(np.array, per)))
-        shares = np.array([[s for robot in g["role_shares"] for s in robot] for g in greedy]).mean(axis=0)
-        lines.append("  time shares in the greedy runs, mean (F, S, M): robot 1 "
-                     + ", ".join(f"{100 * v:.0f} %" for v in shares[:3]) + "; robot 2 "
-                     + ", ".join(f"{100 * v:.0f} %" for v in shares[3:]))
-    return "\n".join(lines)
+    return "\n".join(lines + _greedy_lines(greedy, n, 2))
+
+
+def _format_team_shares(map_name: str, rows: Sequence[dict], robots: int, greedy: Sequence[dict], n: int) -> str:
+    """A team of `robots` != 2: its shares per robot (the paper reports only its pair's)."""
+    lines = [f"role shares of the shipped {robots}-robot policy ({map_name}): % of the {len(FEASIBLE_STATES)} "
+             f"feasible / {len(COMMON_STATES)} common states (robot: all / common)",
+             f"{'role':<9} " + " ".join(f"{f'r{i + 1} all/com':>13}" for i in range(robots))]
+    for r in rows:
+        lines.append(f"{r['role']:<9} " + " ".join(f"{r[f'robot{i + 1}_all']:6.1f}/{r[f'robot{i + 1}_common']:<6.1f}"
+                                                 for i in range(robots)))
+    return "\n".join(lines + _greedy_lines(greedy, n, robots))
+
+
+def _greedy_lines(greedy: Sequence[dict], n: int, robots: int) -> list[str]:
+    if not greedy:
+        return []
+    vis = [[v.count("1") for v in g["visited"]] for g in greedy]
+    lines = [f"over {n} training(s): visited feasible states per robot, median "
+             f"{np.median([v for team in vis for v in team]):.0f} of {len(FEASIBLE_STATES)}; "
+             f"shares over visited states only, mean over trainings ({' / '.join(f'robot {i + 1}' for i in range(robots))}):"]
+    for role in ROLES:
+        per = [[visited_shares(g["policy"][i], g["visited"][i])[role] for g in greedy] for i in range(robots)]
+        lines.append(f"  {role:<9} " + " / ".join(f"{np.nanmean(p):5.1f}" if np.isfinite(p).any() else "  —"
+                                                 for p in map(np.array, per)))
+    shares = np.array([[s for robot in g["role_shares"] for s in robot] for g in greedy]).mean(axis=0)
+    lines.append("  time shares in the greedy runs, mean (F, S, M): " + "; ".join(
+        f"robot {i + 1} " + ", ".join(f"{100 * v:.0f} %" for v in shares[3 * i:3 * i + 3]) for i in range(robots)))
+    return lines
 
 
 def code_version() -> str:

@@ -57,11 +57,22 @@ MIN_RECALL = 0.90        # every trigger's recall against the twin's camera sens
 FIRST_DOMAIN = 140       # --jobs N: the graph runs use ROS domains D..D+N-1, D = $ROS_DOMAIN_ID or this
 
 
+def team_size(policies: Path) -> int:
+    """The robots of the lab team in `policies`: its robot 1's provenance team_size (a pair
+    if it has none); every one of their files must be there."""
+    from roleswitch_robot.core.policy import load_policy
+    n = int(load_policy(policies / "lab_robot1.yaml")[1].get("team_size") or 2)
+    missing = [f"lab_robot{i}.yaml" for i in range(1, n + 1) if not (policies / f"lab_robot{i}.yaml").exists()]
+    if missing:
+        raise SystemExit(f"transfer: {policies} holds a team of {n} (lab_robot1.yaml team_size) but not {missing[0]}")
+    return n
+
+
 def policy_version(policies: Path) -> str:
-    """A hash of the pair's tables (not of the files: a rewrite with new provenance keeps it)."""
+    """A hash of the team's tables (not of the files: a rewrite with new provenance keeps it)."""
     from roleswitch_robot.core.policy import load_policy
     h = hashlib.sha256()
-    for i in (1, 2):
+    for i in range(1, team_size(policies) + 1):
         h.update(load_policy(policies / f"lab_robot{i}.yaml")[0].tobytes())
     return h.hexdigest()[:12]
 
@@ -73,7 +84,7 @@ def _shares(role_time: np.ndarray) -> list[list[float]]:
 
 def run_engine(seed: int, policies: Path, out: Path, condition: str = "engine") -> dict:
     """The twin `condition` of seed's run; its trace in out/<condition>.npz."""
-    w = twin_worlds("lab", 2, seed, "qlearn", str(policies), False, MAX_ITERATIONS,
+    w = twin_worlds("lab", team_size(policies), seed, "qlearn", str(policies), False, MAX_ITERATIONS,
                     camera_model=TWIN_CAMERA[condition])
     t = Trace.new(source=condition, seed=seed)
     t0 = time.perf_counter()
@@ -92,7 +103,8 @@ def run_graph(condition: str, seed: int, policies: Path, out: Path, engine_trace
     env.pop("ROS_LOCALHOST_ONLY", None)
     if domain is not None:
         env["ROS_DOMAIN_ID"] = str(domain)
-    cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--policy", str(policies),
+    n = team_size(policies)
+    cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", str(n), "--policy", str(policies),
            "--learning", "false", "--mode", "lockstep", "--seed", str(seed), "--max-iterations", str(MAX_ITERATIONS),
            "--lockstep-timeout", "20", "--time-limit", "3600", "--exit-on-finish", "--out", str(out),
            "--trace", str(out / "trace.npz"), *(["--composed"] if composed else []), *GRAPH_ARGS[condition]]
@@ -104,7 +116,7 @@ def run_graph(condition: str, seed: int, policies: Path, out: Path, engine_trace
     d = first_divergence(load_trace(engine_trace), load_trace(out / "trace.npz"))
     row = {"cleared": s["cleared"], "iterations": s["iterations"], "end": s["end"], "digest": s["state_digest"],
            "role_shares": [[s["role_shares"][f"robot{i}"][r] for r in ("FORAGER", "SOLDIER", "MECHANIC")]
-                           for i in (1, 2)],
+                           for i in range(1, n + 1)],
            "deaths": s["deaths"], "intercepts": s["intercepts"], "repairs": s["repairs"],
            "lockstep_timeouts": s["lockstep_timeouts"], "equal_to_engine": d is None,
            "first_divergence": None if d is None else d.iteration,
@@ -261,18 +273,20 @@ def _ratio(a: int, b: int) -> float | None:
 
 def table(summary: dict) -> str:
     def pct(v): return "—" if v is None else f"{100 * v:.1f}"
+    robots = max(len(r["shares"]) for r in summary.values()) if summary else 2
     lines = ["| condition | cleared (Wilson 95 %) | clear rate − twin (95 %) | iterations / twin (95 %) | "
-             "robot1 F/S/M % | robot2 F/S/M % | share gap | = twin | median first divergence | transfers |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             + "".join(f"robot{i + 1} F/S/M % | " for i in range(robots))
+             + "share gap | = twin | median first divergence | transfers |",
+             "|---|---|---|---|" + "---|" * robots + "---|---|---|---|"]
     for c, r in summary.items():
-        sh = [" / ".join(f"{100 * v:.0f}" for v in robot) for robot in r["shares"]]
+        sh = " | ".join(" / ".join(f"{100 * v:.0f}" for v in robot) for robot in r["shares"])
         head = f"| {c} | {r['cleared']}/{r['seeds']} ({100 * r['wilson95'][0]:.0f}–{100 * r['wilson95'][1]:.0f} %) "
         if "twin" not in r:
-            lines.append(head + f"| — | — | {sh[0]} | {sh[1]} | — | — | — | — |")
+            lines.append(head + f"| — | — | {sh} | — | — | — | — |")
             continue
         d, q = r["clear_difference"], r["iterations_ratio"]
         lines.append(head + f"| {100 * d[0]:+.0f} pts [{100 * d[1]:+.0f}, {100 * d[2]:+.0f}] (− {r['twin']}) "
-                     f"| {q[0]:.2f} [{q[1]:.2f}, {q[2]:.2f}] | {sh[0]} | {sh[1]} | {r['share_gap_points']:.1f} pts "
+                     f"| {q[0]:.2f} [{q[1]:.2f}, {q[2]:.2f}] | {sh} | {r['share_gap_points']:.1f} pts "
                      f"| {r['equal']}/{r['seeds']} | {r['median_divergence']:.0f} "
                      f"| **{'yes' if r['transfers'] else 'no'}** |")
     for field, what in (("sensor_triggers", "the camera sensor's (the twin's sensor)"), ("triggers", "the geometric ones")):
