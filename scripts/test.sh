@@ -10,4 +10,5 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST   # tests never leave the machine
 # compile the numba kernels up front, engine and node kernels at once (2 cores): under a minute on a
 # fresh machine, a few seconds from the cache afterwards
 python -m roleswitch_sim.tools.warmup --all
-exec python -m pytest tests "$@"
+# two workers, each on its own ROS domain (tests/conftest.py): the graph tests mostly wait
+exec python -m pytest tests -n "${TEST_WORKERS:-2}" "$@"
