@@ -188,7 +188,7 @@ def specialisation(rows: Sequence[dict]) -> dict | None:
     out = {}
     for tag in ("trained", "random_tables"):
         rs = [r for r in rows if r["experiment"] == "policy" and r["map"] == "lab" and r.get("tag") == tag
-              and r.get("mode") == "greedy"]
+              and r.get("mode") == "greedy" and r["team_size"] == 2]       # C7 is of §7's pair
         if not rs:
             return None
         k = sum(is_specialised(r["role_shares"]) for r in rs)

@@ -39,7 +39,7 @@ class Row(TypedDict):
     end: str                             # cleared / all_dead / cap / stopped
     since_last_delivery: int
     fsa_shares: list[dict[str, float]] | None     # capped runs only
-    role_shares: list[list[float]] | None         # teams of 1-2 robots only
+    role_shares: list[list[float]] | None         # teams of 1-2 robots and policy teams only
     training_curve: list[int] | None
     engine_version: str | None           # set when stored (runner.RunStore.add): the engine's behaviour version
     wall_s: float

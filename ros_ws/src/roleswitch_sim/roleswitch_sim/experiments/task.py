@@ -166,10 +166,15 @@ def _row(task: Task, worlds, b: int, spec, training: int, mode: str | None, curv
         "repairs": c["repairs"], "intercepts": c["intercepts"],
         "end": worlds.end_reason(b), "since_last_delivery": c["iterations"] - c["last_delivery"],
         "fsa_shares": fsa_shares(worlds, b) if worlds.end_reason(b) == "cap" else None,
-        "role_shares": role_shares(worlds, b) if task.team_size <= 2 else None,
+        "role_shares": role_shares(worlds, b) if _per_robot(task) else None,
         "training_curve": curve,
         "engine_version": None, "wall_s": round(wall / worlds.B, 4),
     }
+
+
+def _per_robot(task: Task) -> bool:
+    """Rows with each robot's shares and policy: teams of 1-2, and every team trained to ship."""
+    return task.team_size <= 2 or task.experiment == "policy"
 
 
 def role_shares(worlds, b: int) -> list[list[float]]:
@@ -235,7 +240,7 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
     run_to_end(worlds)
     wall = time.perf_counter() - t0
     greedy = [_row(task, worlds, b, spec, training, "greedy", None, wall) for b in range(worlds.B)]
-    if task.team_size <= 2:          # §7: the learned tables, state by state
+    if _per_robot(task):             # §7: the learned tables, state by state
         for b, row in enumerate(greedy):
             row["policy"], row["visited"] = policy_strings(trained_q[b], initial_q[b])
     rows += greedy

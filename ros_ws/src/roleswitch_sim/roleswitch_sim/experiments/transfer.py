@@ -353,7 +353,7 @@ def main(argv: list[str] | None = None) -> int:
         d = res["difference"]
         line = (f"{a.condition}, {res['seeds']} seeds: A ({a.a_policies}) cleared {res['cleared_a']}, B "
                 f"({a.b_policies}) cleared {res['cleared_b']}; B - A {100 * d[0]:+.0f} points "
-                f"[{100 * d[1]:+.0f}, {100 * d[2]:+.0f}]; B transfers better: {'yes' if res['better'] else 'no'}")
+                f"[{100 * d[1]:+.0f}, {100 * d[2]:+.0f}]; B clears more often: {'yes' if res['better'] else 'no'}")
         print(line)
         if a.write_doc:
             replace_section(a.write_doc, a.section, f"`transfer compare`: {line}")
