@@ -125,6 +125,26 @@ def test_two_poles_of_one_code_side_by_side_are_read_as_the_camera_reads_them(de
     assert np.allclose(cam, read, atol=0.35), (cam, read)
 
 
+def test_a_dead_robot_beside_a_mine_behind_it_is_read_as_the_camera_reads_it():
+    """A dead robot 1.7 m ahead (YELLOW BLUE YELLOW) and two mines side by side (ORANGE
+    BLUE ORANGE, one wider pole to the detector) 3 m ahead, stepped aside: the middle bands
+    join. While the joint band is narrow enough to stack with the dead robot's end bands
+    the detector reads the dead robot; once the mines' columns widen it past that, it reads
+    neither (the lab's cluster of mines behind a dead robot). The sensor reads as the camera."""
+    x, y = BASE[0] - 8.0, BASE[1] + 8.0
+    read_dead = []
+    for aside in (0.0, 0.1, 0.15, 0.2, 0.25, 0.3):
+        w = scene([(x, y, 0.0), (x + 1.7, y, math.pi / 2)])
+        w.R[0, 1, R_STATUS] = KILLED
+        for m, lateral in enumerate((aside, aside + 0.2)):
+            w.M[0, m, M_X], w.M[0, m, M_Y], w.M[0, m, M_STATE] = x + 3.0, y + lateral, MINE_GROUND
+        assert "ROBOT_DEAD" in kinds(sensed(w, camera=False))   # (map 1's robots sense mines nearer)
+        cam = "ROBOT_DEAD" in kinds(seen_by_camera(w))
+        assert ("ROBOT_DEAD" in kinds(sensed(w))) == cam, aside
+        read_dead.append(cam)
+    assert read_dead[0] and not all(read_dead), read_dead     # both cases are met
+
+
 @pytest.mark.parametrize("ahead, aside", [(0.30, 0.0), (0.34, 0.15), (0.45, 0.0), (0.6, 0.15)])
 def test_a_mine_in_the_last_half_metre_is_read_as_blob_detector_reads_it(ahead, aside):
     """A mine nearer than 0.48 m leaves the picture at its top and bottom; blob_detector

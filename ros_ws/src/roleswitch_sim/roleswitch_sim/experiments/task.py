@@ -72,7 +72,9 @@ def sensor_provenance(sensor: str) -> dict:
            "obstacles_from": "sonar" if c["sonar_percept"] else "nearest points"}
     if c.get("camera_sensor") is not None:
         cs = c["camera_sensor"]
-        out.update(camera_model=cs.model, camera_min_pixels=cs.min_pixels, camera_range_sigma=cs.range_sigma)
+        from ..world.camera_sensor import sensor_version
+        out.update(camera_model=cs.model, camera_min_pixels=cs.min_pixels, camera_range_sigma=cs.range_sigma,
+                   camera_sensor_version=sensor_version())
     return out
 
 

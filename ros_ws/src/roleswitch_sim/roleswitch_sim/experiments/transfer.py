@@ -151,10 +151,9 @@ SENSOR_CONDITIONS = ("engine_camera", "engine_real_camera")
 
 
 def sensor_version() -> str:
-    """A hash of the camera sensor's measured limits (camera_sensor.yaml): the camera twins'
-    rows are of these limits."""
-    from ..world.camera_sensor import load_limits
-    return hashlib.sha256(json.dumps(load_limits(), sort_keys=True).encode()).hexdigest()[:12]
+    """The camera sensor's version (its limits and code): the camera twins' rows are of it."""
+    from ..world.camera_sensor import sensor_version as version
+    return version()
 
 
 def current(rows: list[dict], policies: Path) -> list[dict]:

@@ -14,7 +14,8 @@ blob only when world_sim's renderer would paint it so that blob_detector reads i
 - no other pole (not SMALLER times farther) is painted in or next to its columns with a
   band of one of its colours in or next to the rows of that colour's band: the two bands
   touch, the detector's colour blobs join them, and it reads neither pole (joined by the
-  middle bands only, the nearer of the two is still read); two poles of the same code,
+  middle bands only, the nearer of the two is still read while the joint middle band is
+  no wider than the detector stacks with the nearer's end bands); two poles of the same code,
   band beside band, join into one wider pole that the detector reads: the sensor gives
   the nearer one, at the centre of the joined columns (a cluster of mines is seen);
 and reads it as the detector does: the bearing of the visible run's centre column, the
@@ -27,6 +28,8 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import hashlib
+import json
 import math
 import os
 import tempfile
@@ -196,6 +199,14 @@ def camera_sensor(model: str = "ideal", camera=None, palette=None, path: Path = 
                         mount_height=camera.mount_height, pole_radius=palette.radius,
                         pole_bottom=palette.base_height, pole_top=palette.base_height + palette.pole_height,
                         min_pixels=int(lim["min_pixels"]), range_sigma=lim["range_sigma"], band_colours=colours)
+
+
+def sensor_version(path: Path = CAMERA_SENSOR_FILE) -> str:
+    """A hash of the camera sensor: its measured limits and this module's code (what a row
+    or a policy made with the sensor was made with)."""
+    h = hashlib.sha256(json.dumps(load_limits(path), sort_keys=True).encode())
+    h.update(Path(__file__).read_bytes())
+    return h.hexdigest()[:12]
 
 
 def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) -> None:
@@ -405,10 +416,28 @@ def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_oc
                             middle_bands = True
                         else:
                             end_bands = True
-        # joined only by the middle bands, the nearer pole's chain keeps the joint blob
-        if (end_bands or (middle_bands and odepth <= depth)) and _readable(o, occ, n_occ, cols, wp):
+        # joined only by the middle bands, the nearer pole's chain keeps the joint blob unless
+        # the blob is too wide to stack with its end bands
+        if (end_bands or (middle_bands and (odepth <= depth or _too_wide(a, b, depth, o, occ, n_occ, wp)))) and \
+                _readable(o, occ, n_occ, cols, wp):
             return True
     return False
+
+
+@njit
+def _too_wide(a: float, b: float, depth: float, o: int, occ, n_occ: int, wp: np.ndarray) -> bool:
+    """The middle band of this pole (columns [a, b)) joined with that of the farther pole o
+    (with o's cluster: the poles of its code beside it, _joined) is too wide for the
+    detector to stack it with this pole's end bands (its stacking test: widths within 1.7
+    times + 2 px). The detector trims a blob's columns that hold under half the rows of its
+    tallest column, so o's columns count only if its middle band is at least half as tall."""
+    odepth = occ[O_DEPTH, o]
+    t0, b0 = _band_span(depth, 1, wp)
+    t1, b1 = _band_span(odepth, 1, wp)
+    if 2.0 * (b1 - t1) < b0 - t0:
+        return False
+    oa, ob = _joined(occ[O_A, o], occ[O_B, o], odepth, occ[O_ID, o], occ[O_KIND, o], occ, n_occ, wp)
+    return max(b, ob) - max(min(a, oa), 0.0) > 1.7 * (b - a) + 2.0
 
 
 @njit
