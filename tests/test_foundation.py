@@ -31,9 +31,12 @@ def test_env_sh_keeps_a_user_override():
 
 
 def _snapshot() -> dict[str, float]:
+    """mtimes of the install space's files; not Python's bytecode caches, which any test's
+    node writes there on a first import (the other pytest worker's, in the same seconds)."""
     snap = {}
     for base in (ROOT / "ros_ws" / "install", ROOT / ".venv" / "share"):
-        for dirpath, _dirs, files in os.walk(base):
+        for dirpath, dirs, files in os.walk(base):
+            dirs[:] = [d for d in dirs if d != "__pycache__"]
             for f in files:
                 p = os.path.join(dirpath, f)
                 snap[p] = os.lstat(p).st_mtime_ns
