@@ -108,3 +108,17 @@ def test_a_team_of_four_is_written_read_and_tabled_robot_by_robot(tmp_path):
         transfer.team_size(tmp_path)
     text = policies.format_share_table("lab", policies.share_table(q))
     assert "4-robot" in text and "r4 all/com" in text
+
+
+def test_the_team_size_claim_by_its_rule():
+    """C8: supported when every larger team's paired interval lies above the pair's clear
+    rate in every condition, contradicted when one lies entirely below, else not decided."""
+    from roleswitch_sim.experiments.transfer import compare_pairs, judge_teams
+    pair = [{"condition": "graph_camera", "seed": s, "cleared": s % 2 == 0} for s in range(1, 101)]
+    more = [{"condition": "graph_camera", "seed": s, "cleared": s % 5 != 0} for s in range(1, 101)]
+    same = [dict(r) for r in pair]
+    fewer = [{"condition": "graph_camera", "seed": s, "cleared": s % 10 == 0} for s in range(1, 101)]
+    up, flat, down = (compare_pairs(pair, rows, "graph_camera") for rows in (more, same, fewer))
+    assert judge_teams([up, up]) == "supported"
+    assert judge_teams([up, flat]) == "not decided"
+    assert judge_teams([up, down]) == "contradicted"

@@ -314,6 +314,35 @@ def compare_pairs(rows_a: list[dict], rows_b: list[dict], condition: str) -> dic
             "cleared_b": sum(b[s]["cleared"] for s in seeds), "difference": list(d), "better": bool(d[1] > 0.0)}
 
 
+def judge_teams(comparisons: list[dict]) -> str:
+    """C8 (docs/REPRODUCTION.md, written before the run) from compare_pairs of each larger
+    team against the pair (b = the team, a = the pair), in every condition: supported when
+    every interval lies above 0, contradicted when one lies entirely below 0."""
+    if any(c["difference"][2] < 0.0 for c in comparisons):
+        return "contradicted"
+    return "supported" if comparisons and all(c["better"] for c in comparisons) else "not decided"
+
+
+def teams_table(base: tuple[str, str], teams: list[tuple[str, str, str]], conditions: list[str]) -> str:
+    """The C8 table: per team (label, rows folder, policies) and condition, the pair's and
+    the team's clears on the seeds both have and the paired difference, then the verdict."""
+    pair = current(load_rows(Path(base[0]) / "runs.jsonl"), Path(base[1]))
+    lines = ["| team | condition | seeds | pair cleared | team cleared | team − pair (95 %) |", "|---|---|---|---|---|---|"]
+    comparisons = []
+    for label, folder, policies in teams:
+        rows = current(load_rows(Path(folder) / "runs.jsonl"), Path(policies))
+        for cond in conditions:
+            c = compare_pairs(pair, rows, cond)
+            comparisons.append(c)
+            d = c["difference"]
+            lines.append(f"| {label} | {cond} | {c['seeds']} | {c['cleared_a']} | {c['cleared_b']} | "
+                         f"{100 * d[0]:+.0f} pts [{100 * d[1]:+.0f}, {100 * d[2]:+.0f}] |")
+    seeds = min(c["seeds"] for c in comparisons)
+    verdict = judge_teams(comparisons)
+    lines += ["", f"C8 ({seeds} seeds{' of the rule' + chr(39) + 's 100' if seeds < 100 else ''}): **{verdict}**"]
+    return "\n".join(lines)
+
+
 def _seeds(text: str) -> list[int]:
     if "-" in text:
         a, b = text.split("-", 1)
@@ -345,7 +374,27 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--condition", default="graph_camera", choices=CONDITIONS)
     c.add_argument("--write-doc", default=None, help="also put the line into this markdown file's --section")
     c.add_argument("--section", default="camera_pair_compare")
+    t = sub.add_parser("teams", help="C8: larger teams against the pair, each condition on the same seeds")
+    t.add_argument("--pair", required=True, metavar="ROWS:POLICIES", help="the pair's runs folder and policies")
+    t.add_argument("--team", action="append", required=True, metavar="LABEL=ROWS:POLICIES")
+    t.add_argument("--conditions", default="engine_camera,graph_camera")
+    t.add_argument("--write-doc", default=None)
+    t.add_argument("--section", default="c8")
     a = ap.parse_args(argv)
+    if a.cmd == "teams":
+        try:
+            base = tuple(a.pair.split(":", 1))
+            teams = [(lab, *rest.split(":", 1)) for lab, rest in (x.split("=", 1) for x in a.team)]
+            if len(base) != 2 or any(len(x) != 3 for x in teams):
+                raise ValueError
+        except ValueError:
+            print("transfer teams: --pair ROWS:POLICIES and --team LABEL=ROWS:POLICIES expected", file=sys.stderr)
+            return 2
+        text = teams_table(base, teams, a.conditions.split(","))   # type: ignore[arg-type]
+        print(text)
+        if a.write_doc:
+            replace_section(a.write_doc, a.section, text)
+        return 0
     if a.cmd == "compare":
         res = compare_pairs(current(load_rows(Path(a.a) / "runs.jsonl"), Path(a.a_policies)),
                             current(load_rows(Path(a.b) / "runs.jsonl"), Path(a.b_policies)), a.condition)
