@@ -328,18 +328,26 @@ def teams_table(base: tuple[str, str], teams: list[tuple[str, str, str]], condit
     the team's clears on the seeds both have and the paired difference, then the verdict."""
     pair = current(load_rows(Path(base[0]) / "runs.jsonl"), Path(base[1]))
     lines = ["| team | condition | seeds | pair cleared | team cleared | team − pair (95 %) |", "|---|---|---|---|---|---|"]
-    comparisons = []
+    comparisons, missing = [], False
     for label, folder, policies in teams:
         rows = current(load_rows(Path(folder) / "runs.jsonl"), Path(policies))
         for cond in conditions:
-            c = compare_pairs(pair, rows, cond)
+            try:
+                c = compare_pairs(pair, rows, cond)
+            except SystemExit:                   # not run yet: the claim cannot be supported
+                lines.append(f"| {label} | {cond} | 0 | — | — | not run |")
+                missing = True
+                continue
             comparisons.append(c)
             d = c["difference"]
             lines.append(f"| {label} | {cond} | {c['seeds']} | {c['cleared_a']} | {c['cleared_b']} | "
                          f"{100 * d[0]:+.0f} pts [{100 * d[1]:+.0f}, {100 * d[2]:+.0f}] |")
-    seeds = min(c["seeds"] for c in comparisons)
+    seeds = min((c["seeds"] for c in comparisons), default=0)
     verdict = judge_teams(comparisons)
-    lines += ["", f"C8 ({seeds} seeds{' of the rule' + chr(39) + 's 100' if seeds < 100 else ''}): **{verdict}**"]
+    if missing and verdict == "supported":
+        verdict = "not decided"
+    lines += ["", f"C8 ({seeds} seeds{' of the rule' + chr(39) + 's 100' if seeds < 100 else ''}"
+              f"{', a condition not run' if missing else ''}): **{verdict}**"]
     return "\n".join(lines)
 
 
