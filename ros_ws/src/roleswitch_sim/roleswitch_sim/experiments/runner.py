@@ -18,7 +18,7 @@ from roleswitch_robot.files import atomic_path
 
 from . import choices
 from .row import CELL
-from .task import Task, run_task
+from .task import CAMERA_SENSOR_MODELS, Task, run_task
 from .version import engine_version
 
 ORDER = CELL + ("training_trials", "seed", "world", "mode")     # the canonical order of runs.jsonl
@@ -28,8 +28,13 @@ def task_hash(task: Task) -> str:
     """The resume key of runs.jsonl rows: the task and the engine's behaviour version on
     its map (experiments.version), so a run of an engine that behaves otherwise is not
     taken as done (the random streams come from task.key() alone: the same seed still
-    means the same worlds)."""
-    return hashlib.sha256((task.key() + "|" + engine_version(task.map)).encode()).hexdigest()[:16]
+    means the same worlds); a task whose robots sense with the camera sensor, also the
+    sensor's version (its limits and code are not in the engine's probe)."""
+    key = task.key() + "|" + engine_version(task.map)
+    if task.sensor in CAMERA_SENSOR_MODELS:
+        from ..world.camera_sensor import sensor_version
+        key += "|" + sensor_version()
+    return hashlib.sha256(key.encode()).hexdigest()[:16]
 
 
 def _sort_key(row: dict) -> tuple:
