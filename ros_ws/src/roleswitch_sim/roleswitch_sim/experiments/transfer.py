@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..nodes.trigger_log import UNKNOWN, triggers_path
+from ..world.camera_sensor import sensor_version  # the camera twins' rows are of its version
 from ..world.trace import Trace, first_divergence
 from .report import publish, replace_section
 from .stats import paired_difference, paired_ratio, wilson
@@ -148,12 +149,6 @@ def load_rows(path: Path) -> list[dict]:
 
 CAMERA_CONDITIONS = ("graph_camera", "graph_real_camera")
 SENSOR_CONDITIONS = ("engine_camera", "engine_real_camera")
-
-
-def sensor_version() -> str:
-    """The camera sensor's version (its limits and code): the camera twins' rows are of it."""
-    from ..world.camera_sensor import sensor_version as version
-    return version()
 
 
 def current(rows: list[dict], policies: Path) -> list[dict]:
@@ -308,7 +303,7 @@ def compare_pairs(rows_a: list[dict], rows_b: list[dict], condition: str) -> dic
     b = {r["seed"]: r for r in rows_b if r["condition"] == condition}
     seeds = sorted(set(a) & set(b))
     if len(seeds) < 2:
-        raise SystemExit(f"transfer compare: fewer than 2 common seeds in {condition}")
+        raise ValueError(f"fewer than 2 common seeds in {condition}")
     d = paired_difference([float(b[s]["cleared"]) for s in seeds], [float(a[s]["cleared"]) for s in seeds])
     return {"condition": condition, "seeds": len(seeds), "cleared_a": sum(a[s]["cleared"] for s in seeds),
             "cleared_b": sum(b[s]["cleared"] for s in seeds), "difference": list(d), "better": bool(d[1] > 0.0)}
@@ -334,7 +329,7 @@ def teams_table(base: tuple[str, str], teams: list[tuple[str, str, str]], condit
         for cond in conditions:
             try:
                 c = compare_pairs(pair, rows, cond)
-            except SystemExit:                   # not run yet: the claim cannot be supported
+            except ValueError:                   # not run yet: the claim cannot be supported
                 lines.append(f"| {label} | {cond} | 0 | — | — | not run |")
                 missing = True
                 continue
@@ -346,8 +341,9 @@ def teams_table(base: tuple[str, str], teams: list[tuple[str, str, str]], condit
     verdict = judge_teams(comparisons)
     if missing and verdict == "supported":
         verdict = "not decided"
-    lines += ["", f"C8 ({seeds} seeds{' of the rule' + chr(39) + 's 100' if seeds < 100 else ''}"
-              f"{', a condition not run' if missing else ''}): **{verdict}**"]
+    of_100 = " of the rule's 100" if seeds < 100 else ""
+    not_run = ", a condition not run" if missing else ""
+    lines += ["", f"C8 ({seeds} seeds{of_100}{not_run}): **{verdict}**"]
     return "\n".join(lines)
 
 
@@ -404,8 +400,12 @@ def main(argv: list[str] | None = None) -> int:
             replace_section(a.write_doc, a.section, text)
         return 0
     if a.cmd == "compare":
-        res = compare_pairs(current(load_rows(Path(a.a) / "runs.jsonl"), Path(a.a_policies)),
-                            current(load_rows(Path(a.b) / "runs.jsonl"), Path(a.b_policies)), a.condition)
+        try:
+            res = compare_pairs(current(load_rows(Path(a.a) / "runs.jsonl"), Path(a.a_policies)),
+                                current(load_rows(Path(a.b) / "runs.jsonl"), Path(a.b_policies)), a.condition)
+        except ValueError as e:
+            print(f"transfer compare: {e}", file=sys.stderr)
+            return 2
         d = res["difference"]
         line = (f"{a.condition}, {res['seeds']} seeds: A ({a.a_policies}) cleared {res['cleared_a']}, B "
                 f"({a.b_policies}) cleared {res['cleared_b']}; B - A {100 * d[0]:+.0f} points "
