@@ -313,6 +313,7 @@ def test_the_vision_version_is_what_the_camera_path_renders_and_detects(tmp_path
     monkeypatch.setattr(version, "_memo", {})
     a = version.vision_probe(samples=3)
     assert a == version.vision_probe(samples=3) and len(a) == 12
+    assert version.vision_probe(samples=3, model="real_camera") != a       # another camera, other images
     with monkeypatch.context() as m:
         poles = render.world_poles
         m.setattr(render, "world_poles", lambda w, b, i: poles(w, b, i)[1:])     # the base pole not drawn
@@ -322,11 +323,31 @@ def test_the_vision_version_is_what_the_camera_path_renders_and_detects(tmp_path
         m.setattr(detector.BarcodeDetector, "detect", lambda self, img, cam: real(self, img, cam)[1:])
         assert version.vision_probe(samples=3) != a
     with monkeypatch.context() as m:
-        m.setattr(version, "vision_probe", lambda: "v1")
-        assert version.vision_version() == "v1"
+        m.setattr(version, "vision_probe", lambda model: "v1" + model)
+        m.setattr(version, "_aliases", lambda: {})
+        assert version.vision_version("ideal") == "v1ideal"
         m.setattr(version, "_memo", {})
-        m.setattr(version, "vision_probe", lambda: "v2")
-        assert version.vision_version() == "v1"                # from the cache, not probed again
+        m.setattr(version, "vision_probe", lambda model: "v2" + model)
+        assert version.vision_version("ideal") == "v1ideal"          # from the cache, not probed again
+        assert version.vision_version("real_camera") == "v2real_camera"
+        with pytest.raises(ValueError, match="unknown camera 'fisheye'"):
+            version.vision_version("fisheye")
+
+
+def test_an_older_trees_name_for_both_cameras_names_each_camera_it_still_describes(monkeypatch):
+    """experiments.version.camera_names: a name that an older tree gave both cameras at once
+    is today's name of a camera whose probe it recorded as today's, and of no other."""
+    from roleswitch_sim.experiments import version
+    aliases = {"vision": {"old0both": {"ideal": "i1", "real_camera": "r1"}, "old1both": {"ideal": "i1", "real_camera": "r0"}}}
+    monkeypatch.setattr(version, "_aliases", lambda: aliases)
+    assert version.camera_names("vision", "ideal", "i1") == ["old0both", "old1both", "i1"]
+    assert version.camera_name("vision", "ideal", "i1") == "old0both"
+    assert version.camera_names("vision", "real_camera", "r2") == ["r2"]         # it moved: its own name
+    assert version.camera_names("sensor", "ideal", "i1") == ["i1"]
+    monkeypatch.setattr(version, "_raw", lambda kind, model: {"ideal": "i1", "real_camera": "r2"}[model])
+    assert version.same_camera("vision", "ideal", "old1both") and version.same_camera("vision", "ideal", "i1")
+    assert not version.same_camera("vision", "real_camera", "old0both")
+    assert not version.same_camera("vision", "ideal", None)
 
 
 def test_migrate_relabels_only_rows_it_can_rebuild_on_maps_whose_behaviour_did_not_change():
@@ -394,8 +415,8 @@ def test_the_committed_results_are_of_todays_engine():
 def test_the_committed_camera_rows_are_of_todays_vision():
     """The camera conditions' rows that docs/results' transfer tables use (the last of each
     condition and seed) carry today's vision version (experiments.version.vision_version)."""
-    from roleswitch_sim.experiments.transfer import CAMERA_CONDITIONS
-    from roleswitch_sim.experiments.version import vision_version
+    from roleswitch_sim.experiments.transfer import CAMERA_CONDITIONS, SENSOR_CONDITIONS, camera_of
+    from roleswitch_sim.experiments.version import same_camera
     files = sorted((ROOT / "docs" / "results").glob("transfer*/runs.jsonl"))
     assert files
     for f in files:
@@ -403,7 +424,10 @@ def test_the_committed_camera_rows_are_of_todays_vision():
         for line in f.read_text().splitlines():
             r = json.loads(line)
             last[(r["condition"], r["seed"])] = r
-        stale = {k for k, r in last.items() if k[0] in CAMERA_CONDITIONS and r.get("vision_version") != vision_version()}
+        stale = {k for k, r in last.items() if k[0] in CAMERA_CONDITIONS and
+                 not same_camera("vision", camera_of(k[0]), r.get("vision_version"))}
+        stale |= {k for k, r in last.items() if k[0] in SENSOR_CONDITIONS and
+                  not same_camera("sensor", camera_of(k[0]), r.get("sensor_version"))}
         assert not stale, f"{f.relative_to(ROOT)}: {sorted(stale)[:5]}"
 
 

@@ -122,3 +122,27 @@ def test_the_team_size_claim_by_its_rule():
     assert judge_teams([up, up]) == "supported"
     assert judge_teams([up, flat]) == "not decided"
     assert judge_teams([up, down]) == "contradicted"
+
+
+def test_a_change_seen_through_one_camera_reruns_only_that_cameras_rows(monkeypatch, tmp_path):
+    """transfer.current: a camera row is kept when the name it carries is today's behaviour
+    of the camera it saw through (version.same_camera), whatever the other camera did."""
+    from roleswitch_sim.experiments import transfer, version
+    today = {("vision", "ideal"): "vi", ("vision", "real_camera"): "vr2",
+             ("sensor", "ideal"): "si", ("sensor", "real_camera"): "sr"}
+    monkeypatch.setattr(version, "_raw", lambda kind, model: today[kind, model])
+    monkeypatch.setattr(version, "_aliases", lambda: {"vision": {"both0": {"ideal": "vi", "real_camera": "vr1"}},
+                                                       "sensor": {"both0": {"ideal": "si", "real_camera": "sr"}}})
+    monkeypatch.setattr(transfer, "policy_version", lambda p: "pol")
+    monkeypatch.setattr(transfer, "engine_version", lambda m: "eng")
+    base = {"policies": "pol", "engine_version": "eng", "seed": 1}
+    rows = [dict(base, condition="graph_camera", vision_version="both0", sensor_version="both0"),
+            dict(base, condition="graph_real_camera", vision_version="both0", sensor_version="both0"),
+            dict(base, condition="engine_real_camera", sensor_version="both0"),
+            dict(base, condition="engine_camera", sensor_version="si-old"),
+            dict(base, condition="engine")]
+    kept = {r["condition"] for r in transfer.current(rows, tmp_path)}
+    assert kept == {"graph_camera", "engine_real_camera", "engine"}
+    assert transfer.camera_versions("graph_real_camera") == {"vision_version": "vr2", "sensor_version": "both0"}
+    assert transfer.camera_versions("engine_camera") == {"sensor_version": "both0"}
+    assert transfer.camera_versions("graph_geometric") == {}

@@ -32,8 +32,8 @@ def task_hash(task: Task) -> str:
     sensor's version (its limits and code are not in the engine's probe)."""
     key = task.key() + "|" + engine_version(task.map)
     if task.sensor in CAMERA_SENSOR_MODELS:
-        from ..world.camera_sensor import sensor_version
-        key += "|" + sensor_version()
+        from .version import sensor_version
+        key += "|" + sensor_version(CAMERA_SENSOR_MODELS[task.sensor])
     return hashlib.sha256(key.encode()).hexdigest()[:16]
 
 

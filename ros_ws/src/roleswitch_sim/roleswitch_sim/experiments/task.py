@@ -72,9 +72,9 @@ def sensor_provenance(sensor: str) -> dict:
            "obstacles_from": "sonar" if c["sonar_percept"] else "nearest points"}
     if c.get("camera_sensor") is not None:
         cs = c["camera_sensor"]
-        from ..world.camera_sensor import sensor_version
+        from .version import sensor_version
         out.update(camera_model=cs.model, camera_min_pixels=cs.min_pixels, camera_range_sigma=cs.range_sigma,
-                   camera_sensor_version=sensor_version())
+                   camera_sensor_version=sensor_version(cs.model))
     return out
 
 

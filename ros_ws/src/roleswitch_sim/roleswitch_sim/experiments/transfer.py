@@ -34,12 +34,11 @@ from pathlib import Path
 import numpy as np
 
 from ..nodes.trigger_log import UNKNOWN, triggers_path
-from ..world.camera_sensor import sensor_version  # the camera twins' rows are of its version
 from ..world.trace import Trace, first_divergence
 from .report import publish, replace_section
 from .stats import paired_difference, paired_ratio, wilson
 from .twin import load_trace, run_twin, twin_worlds
-from .version import engine_version, vision_version
+from .version import engine_version, same_camera, sensor_version, vision_version
 
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])   # the checkout (scripts/)
 CONDITIONS = ("engine", "engine_camera", "engine_real_camera", "graph_geometric", "graph_camera",
@@ -155,14 +154,30 @@ def current(rows: list[dict], policies: Path) -> list[dict]:
     """The rows of these policies, this engine, (camera conditions) this vision and (camera
     twins) these sensor limits; the last row of a (condition, seed) wins."""
     version = {"policies": policy_version(policies), "engine_version": engine_version("lab")}
-    vision, sensor = vision_version(), sensor_version()
     keep = {}
     for r in rows:
         if r["policies"] == version["policies"] and r["engine_version"] == version["engine_version"] and \
-                (r["condition"] not in CAMERA_CONDITIONS or r.get("vision_version") == vision) and \
-                (r["condition"] not in SENSOR_CONDITIONS or r.get("sensor_version") == sensor):
+                (r["condition"] not in CAMERA_CONDITIONS or
+                 same_camera("vision", camera_of(r["condition"]), r.get("vision_version"))) and \
+                (r["condition"] not in SENSOR_CONDITIONS or
+                 same_camera("sensor", camera_of(r["condition"]), r.get("sensor_version"))):
             keep[(r["condition"], r["seed"])] = r
     return list(keep.values())
+
+
+def camera_versions(condition: str) -> dict:
+    """The versions a condition's row is made with: a graph camera run's camera path, and
+    the camera sensor of its twin (its own, for a twin)."""
+    camera = camera_of(condition)
+    if camera is None:
+        return {}
+    out = {"vision_version": vision_version(camera)} if condition in CAMERA_CONDITIONS else {}
+    return dict(out, sensor_version=sensor_version(camera))
+
+
+def camera_of(condition: str) -> str | None:
+    """The camera a condition sees through (its twin's camera sensor's, for a graph run)."""
+    return TWIN_CAMERA.get(condition) or TWIN_CAMERA.get(TWINS.get(condition, ""))
 
 
 def _one(cond: str, seed: int, out: Path, policies: Path, composed: bool, domains: queue.Queue,
@@ -187,8 +202,7 @@ def run(out: Path, seeds: list[int], conditions: list[str], policies: Path, comp
     from concurrent.futures import ThreadPoolExecutor
     out.mkdir(parents=True, exist_ok=True)
     runs = out / "runs.jsonl"
-    version = {"policies": policy_version(policies), "engine_version": engine_version("lab"),
-               "vision_version": vision_version(), "sensor_version": sensor_version()}
+    version = {"policies": policy_version(policies), "engine_version": engine_version("lab")}
     done = {(r["condition"], r["seed"]) for r in current(load_rows(runs), policies)}
     todo = [(c, s) for s in seeds for c in conditions if (c, s) not in done]
     print(f"transfer: {len(seeds)} seeds x {len(conditions)} conditions, {len(done)} rows kept, {len(todo)} to run "
@@ -202,7 +216,7 @@ def run(out: Path, seeds: list[int], conditions: list[str], policies: Path, comp
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
         rows = pool.map(lambda t: _one(*t, out, policies, composed, domains, lock), todo)
         for n, ((cond, seed), row) in enumerate(zip(todo, rows)):
-            row = {"condition": cond, "seed": seed, **version, **row}
+            row = {"condition": cond, "seed": seed, **version, **camera_versions(cond), **row}
             with open(runs, "a") as f:          # in task order, whatever order the runs end in
                 f.write(json.dumps(row) + "\n")
             el = time.perf_counter() - t0

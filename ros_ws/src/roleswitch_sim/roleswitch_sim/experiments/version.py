@@ -141,7 +141,8 @@ def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> 
 # ---------------------------------------------------------------- the camera's version
 VISION_PROBE_MAPS = ("lab", "map1")
 VISION_PROBE_SAMPLES = 30          # every 50 iterations: the lab's enemy comes out after 600
-VISION_PROBE_MODELS = ("", "real_camera")     # ideal and the transfer table's real camera
+CAMERA_PROBE_MODELS = {"ideal": "", "real_camera": "real_camera"}   # a camera's name -> its camera_model preset
+ALIASES_FILE = Path(__file__).with_name("version_aliases.json")
 
 
 @functools.cache
@@ -155,11 +156,12 @@ def vision_source_hash() -> str:
                            + core_jit.source_hash(robot_vision.DEFAULT_PALETTE)).encode()).hexdigest()[:16]
 
 
-def vision_probe(samples: int = VISION_PROBE_SAMPLES) -> str:
-    """12 hex digits over what the graph's camera path does: world_sim's renderer (its
-    default camera and noise) with and without the real-camera model, then blob_detector's
-    BarcodeDetector and its blobs, for both robots of a run every 50 iterations on the lab
-    and map 1 (enemy, mines, markers, dead robots), over the images' bytes and the blobs."""
+def vision_probe(samples: int = VISION_PROBE_SAMPLES, model: str = "ideal") -> str:
+    """12 hex digits over what the graph's camera path does through camera `model`
+    (CAMERA_PROBE_MODELS): world_sim's renderer (its default camera and noise, the model's
+    degradations), then blob_detector's BarcodeDetector and its blobs, for the robots of a
+    run every 50 iterations on the lab and map 1 (enemy, mines, markers, dead robots),
+    over the images' bytes and the blobs."""
     from roleswitch_robot.core.teams import parse_team
     from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
     from roleswitch_sim.vision.camera_model import preset
@@ -168,8 +170,8 @@ def vision_probe(samples: int = VISION_PROBE_SAMPLES) -> str:
     from roleswitch_sim.world.state import Worlds
     palette, camera = load_palette(), Camera()
     detector = BarcodeDetector(palette, read_cut_ends=True)      # as blob_detector reads
-    renderers = [Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=PROBE_SEED), preset(m))
-                 for m in VISION_PROBE_MODELS]
+    renderers = [Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=PROBE_SEED),
+                          preset(CAMERA_PROBE_MODELS[model]))]
     h = hashlib.sha256()
     for map_name in VISION_PROBE_MAPS:
         spec = load_map(map_name)
@@ -191,13 +193,87 @@ def vision_probe(samples: int = VISION_PROBE_SAMPLES) -> str:
     return h.hexdigest()[:12]
 
 
-def vision_version() -> str:
-    """The behaviour version of the camera path (vision_probe), cached per vision source
-    as engine_version is per engine source: a camera condition's rows are kept only for
-    the vision they were measured with, and a refactor that renders and detects the same
-    keeps them."""
-    key = f"vision|{vision_source_hash()}|{source_hash()}"
-    return _cached(key, vision_probe)
+def vision_version(model: str) -> str:
+    """The behaviour version of the camera path through camera `model` (vision_probe),
+    cached per vision source as engine_version is per engine source: a camera condition's
+    rows are kept only for the vision they were measured with, a refactor that renders and
+    detects the same keeps them, and a change seen through one camera only keeps the
+    other camera's rows. Named as rows name it (camera_name)."""
+    return camera_name("vision", model, _raw("vision", model))
+
+
+def sensor_probe(model: str) -> str:
+    """12 hex digits over what the engine does with the camera sensor of camera `model`
+    (its limits in camera_sensor.yaml, its code, the palette's codes): a learning pair on
+    the lab and the hand-coded team on map 1, each run with the protocol's run_task, over
+    their rows and final states."""
+    global _probing
+    from roleswitch_sim.experiments.task import Task, run_task
+    sensor = {"ideal": "camera_ideal", "real_camera": "camera_real"}[model]
+    common = {"experiment": "probe", "seed": PROBE_SEED, "max_iterations": PROBE_ITERATIONS, "sensor": sensor}
+    h = hashlib.sha256()
+    _probing = True
+    try:
+        for task in (Task(map="lab", team="qlearn", team_size=2, trials=2, training_trials=2, **common),
+                     Task(map="map1", team="het_3_1_2", team_size=6, trials=2, **common)):
+            rows, worlds = run_task(task, return_worlds=True)
+            for row in rows:
+                h.update(json.dumps({k: v for k, v in row.items() if k not in _UNSTABLE}, sort_keys=True).encode())
+            h.update(state_digest(worlds).encode())
+    finally:
+        _probing = False
+    return h.hexdigest()[:12]
+
+
+def sensor_version(model: str) -> str:
+    """The behaviour version of the engine's camera sensor of camera `model` (sensor_probe),
+    cached per engine source and the model's limits: what a camera twin's row, a policy
+    trained with the sensor and the training's resume key are made with. Named as rows
+    name it (camera_name)."""
+    if _probing:
+        return "probe"
+    return camera_name("sensor", model, _raw("sensor", model))
+
+
+def _raw(kind: str, model: str) -> str:
+    """Today's behaviour version of `model`'s camera path ("vision") or camera sensor
+    ("sensor"), probed once per source (and, for the sensor, per limits) on this machine."""
+    if model not in CAMERA_PROBE_MODELS:
+        raise ValueError(f"unknown camera {model!r}; expected one of: {', '.join(CAMERA_PROBE_MODELS)}")
+    if kind == "vision":
+        return _cached(f"vision|{model}|{vision_source_hash()}|{source_hash()}", lambda: vision_probe(model=model))
+    from ..world.camera_sensor import load_limits
+    limits = json.dumps(load_limits().get(model), sort_keys=True)
+    return _cached(f"sensor|{model}|{source_hash()}|{limits}", lambda: sensor_probe(model))
+
+
+# ------------------------------------------------ names that older trees gave a version
+def camera_names(kind: str, model: str, version: str) -> list[str]:
+    """Every name a row of this behaviour may carry: the names of older trees that versioned
+    both cameras at once, where that tree behaved so through `model` (ALIASES_FILE, written
+    by `--aliases TREE` from the tree itself), sorted, then `version`."""
+    aliases = _aliases().get(kind, {})
+    return sorted(old for old, per_model in aliases.items() if per_model.get(model) == version) + [version]
+
+
+def camera_name(kind: str, model: str, version: str) -> str:
+    """The name rows, policies and resume keys carry: the oldest recorded for this behaviour
+    (camera_names' first), so that a change seen through one camera keeps the other's."""
+    return camera_names(kind, model, version)[0]
+
+
+def same_camera(kind: str, model: str, name: str | None) -> bool:
+    """A row's recorded name (its vision_version or sensor_version) is of today's behaviour
+    through `model`."""
+    return name in camera_names(kind, model, _raw(kind, model))
+
+
+@functools.cache
+def _aliases() -> dict:
+    try:
+        return json.loads(ALIASES_FILE.read_text()).get("aliases", {})
+    except FileNotFoundError:
+        return {}
 
 
 def _cached(key: str, compute) -> str:
@@ -236,31 +312,92 @@ def _map_key(map_name: str) -> str:
     return map_name
 
 
-def probe_tree(tree: str | Path, maps: list[str]) -> dict[str, str]:
-    """The probe of another checkout (e.g. the commit a results file was run with): this
-    file run against that tree's packages, in a subprocess; {map: version}."""
-    import subprocess
-    import sys
+def _tree_env(tree: str | Path) -> tuple[Path, dict]:
     src = Path(tree).resolve() / "ros_ws" / "src"
     if not (src / "roleswitch_sim" / "roleswitch_sim").is_dir():
         raise ValueError(f"{tree}: not a roleswitch checkout (no ros_ws/src/roleswitch_sim)")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(str(src / p) for p in ("roleswitch_robot", "roleswitch_sim")),
                NUMBA_CACHE_DIR=os.path.join(os.path.dirname(_cache_file()), "numba_probe_trees"))
-    out = subprocess.run([sys.executable, __file__, "--maps", ",".join(maps)], env=env, capture_output=True,
-                         text=True, cwd=str(src), check=False)
+    return src, env
+
+
+def _in_tree(tree: str | Path, args: list[str]) -> list[list[str]]:
+    """This file run with `args` against another checkout's packages, in a subprocess: its
+    output's lines, split."""
+    import subprocess
+    import sys
+    src, env = _tree_env(tree)
+    # -P: not the script's folder first on sys.path (experiments/select.py would shadow select)
+    out = subprocess.run([sys.executable, "-P", __file__, *args], env=env, capture_output=True, text=True, cwd=str(src),
+                         check=False)
     if out.returncode != 0:
         raise RuntimeError(f"probing {tree} failed:\n{out.stderr[-2000:]}")
-    return dict(line.split() for line in out.stdout.splitlines() if line.strip())
+    return [line.split() for line in out.stdout.splitlines() if line.strip()]
+
+
+def probe_tree(tree: str | Path, maps: list[str]) -> dict[str, str]:
+    """The probe of another checkout (e.g. the commit a results file was run with): this
+    file run against that tree's packages, in a subprocess; {map: version}."""
+    return dict(_in_tree(tree, ["--maps", ",".join(maps)]))
+
+
+def write_aliases(tree: str | Path) -> dict:
+    """Record what an older checkout's names for both cameras at once (its vision_version()
+    and camera sensor's sensor_version()) mean per camera: each camera's probes run against
+    that tree's packages. Added to ALIASES_FILE (a temp file renamed over it)."""
+    import subprocess
+    lines = _in_tree(tree, ["--cameras"])
+    commit = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short=12", "HEAD"], capture_output=True,
+                            text=True, check=False).stdout.strip() or str(tree)
+    try:
+        doc = json.loads(ALIASES_FILE.read_text())
+    except FileNotFoundError:
+        doc = {"about": "names that trees versioning both cameras at once gave a version, per camera "
+                        "(python -m roleswitch_sim.experiments.version --aliases TREE)", "aliases": {}, "trees": {}}
+    for kind, old, model, version in lines:
+        doc["aliases"].setdefault(kind, {}).setdefault(old, {})[model] = version
+        doc["trees"][old] = commit
+    tmp = ALIASES_FILE.with_name(f"{ALIASES_FILE.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")
+    os.replace(tmp, ALIASES_FILE)
+    _aliases.cache_clear()
+    return doc
+
+
+def _print_cameras() -> None:
+    """The tree on PYTHONPATH: its own names for both cameras at once, and this file's probes
+    of each camera through it (write_aliases)."""
+    from roleswitch_sim.experiments import version as own
+    from roleswitch_sim.world import camera_sensor as own_sensor
+    try:
+        names = {"vision": own.vision_version(), "sensor": own_sensor.sensor_version()}
+    except (TypeError, AttributeError):
+        return                   # a tree that names each camera's versions itself
+    for model in CAMERA_PROBE_MODELS:
+        print("vision", names["vision"], model, vision_probe(model=model), flush=True)
+        print("sensor", names["sensor"], model, sensor_probe(model), flush=True)
 
 
 if __name__ == "__main__":       # the probe of whatever tree is on PYTHONPATH (probe_tree)
     import argparse
-    ap = argparse.ArgumentParser(description="print each map's behaviour probe")
-    ap.add_argument("--maps", required=True)
-    try:        # this tree's own version module: its rows must not probe again from inside the probe
-        from roleswitch_sim.experiments import version as _own
-        _own._probing = True
-    except ImportError:     # a tree from before behaviour versions
-        pass
-    for name in ap.parse_args().maps.split(","):
-        print(name, probe(name), flush=True)
+    ap = argparse.ArgumentParser(description="print each map's behaviour probe, or record an older tree's "
+                                             "camera names")
+    ap.add_argument("--maps", help="print each map's engine probe, of the tree on PYTHONPATH")
+    ap.add_argument("--cameras", action="store_true", help="print the tree's camera names and this file's probes")
+    ap.add_argument("--aliases", metavar="TREE", help="record what TREE's camera names mean per camera")
+    a = ap.parse_args()
+    if a.aliases:
+        doc = write_aliases(a.aliases)
+        print(json.dumps(doc["aliases"], indent=1, sort_keys=True))
+    elif a.cameras:
+        _print_cameras()
+    elif a.maps:
+        try:        # this tree's own version module: its rows must not probe again from inside the probe
+            from roleswitch_sim.experiments import version as _own
+            _own._probing = True
+        except ImportError:     # a tree from before behaviour versions
+            pass
+        for name in a.maps.split(","):
+            print(name, probe(name), flush=True)
+    else:
+        ap.error("give --maps, --cameras or --aliases")

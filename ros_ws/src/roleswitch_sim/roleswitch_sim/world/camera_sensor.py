@@ -28,8 +28,6 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
-import hashlib
-import json
 import math
 import os
 import tempfile
@@ -201,18 +199,11 @@ def camera_sensor(model: str = "ideal", camera=None, palette=None, path: Path = 
                         min_pixels=int(lim["min_pixels"]), range_sigma=lim["range_sigma"], band_colours=colours)
 
 
-def sensor_version(path: Path = CAMERA_SENSOR_FILE) -> str:
-    """A hash of the camera sensor: its measured limits and this module's code (what a row
-    or a policy made with the sensor was made with)."""
-    h = hashlib.sha256(json.dumps(load_limits(path), sort_keys=True).encode())
-    h.update(Path(__file__).read_bytes())
-    return h.hexdigest()[:12]
-
-
 def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) -> None:
     """Store measured limits (atomic: a temp file renamed over the old one)."""
     from ..experiments.version import vision_version
-    doc = {"measured_by": command, "date": datetime.date.today().isoformat(), "vision_version": vision_version(),
+    doc = {"measured_by": command, "date": datetime.date.today().isoformat(),
+           "vision_version": {m: vision_version(m) for m in limits},
            "models": {m: {"min_pixels": int(v["min_pixels"]), "range_sigma": float(v["range_sigma"])}
                       for m, v in limits.items()}}
     text = ("# The camera sensor's limits (world/camera_sensor.py), per camera model: the smallest pole\n"
