@@ -76,12 +76,18 @@ def probe(map_name: str) -> str:
     """12 hex digits over the probe's rows and final states on `map_name`. Only Task,
     run_task and the state arrays are used, so this file also probes an older tree
     (`python version.py --maps ...` with that tree's packages on PYTHONPATH)."""
+    return _digest_of(probe_tasks(map_name))
+
+
+def _digest_of(tasks: list) -> str:
+    """12 hex digits over the tasks' rows (without the fields that are not behaviour) and
+    final states, each run with the protocol's run_task."""
     global _probing
     from roleswitch_sim.experiments.task import run_task
     h = hashlib.sha256()
     _probing = True
     try:
-        for task in probe_tasks(map_name):
+        for task in tasks:
             rows, worlds = run_task(task, return_worlds=True)
             for row in rows:
                 h.update(json.dumps({k: v for k, v in row.items() if k not in _UNSTABLE}, sort_keys=True).encode())
@@ -207,22 +213,11 @@ def sensor_probe(model: str) -> str:
     (its limits in camera_sensor.yaml, its code, the palette's codes): a learning pair on
     the lab and the hand-coded team on map 1, each run with the protocol's run_task, over
     their rows and final states."""
-    global _probing
-    from roleswitch_sim.experiments.task import Task, run_task
+    from roleswitch_sim.experiments.task import Task
     sensor = {"ideal": "camera_ideal", "real_camera": "camera_real"}[model]
     common = {"experiment": "probe", "seed": PROBE_SEED, "max_iterations": PROBE_ITERATIONS, "sensor": sensor}
-    h = hashlib.sha256()
-    _probing = True
-    try:
-        for task in (Task(map="lab", team="qlearn", team_size=2, trials=2, training_trials=2, **common),
-                     Task(map="map1", team="het_3_1_2", team_size=6, trials=2, **common)):
-            rows, worlds = run_task(task, return_worlds=True)
-            for row in rows:
-                h.update(json.dumps({k: v for k, v in row.items() if k not in _UNSTABLE}, sort_keys=True).encode())
-            h.update(state_digest(worlds).encode())
-    finally:
-        _probing = False
-    return h.hexdigest()[:12]
+    return _digest_of([Task(map="lab", team="qlearn", team_size=2, trials=2, training_trials=2, **common),
+                       Task(map="map1", team="het_3_1_2", team_size=6, trials=2, **common)])
 
 
 def sensor_version(model: str) -> str:
