@@ -29,7 +29,8 @@ def task_hash(task: Task) -> str:
     its map (experiments.version), so a run of an engine that behaves otherwise is not
     taken as done (the random streams come from task.key() alone: the same seed still
     means the same worlds); a task whose robots sense with the camera sensor, also the
-    sensor's version (its limits and code are not in the engine's probe)."""
+    sensor's version for its camera (version.sensor_version: the engine's probe does not
+    sense with it)."""
     key = task.key() + "|" + engine_version(task.map)
     if task.sensor in CAMERA_SENSOR_MODELS:
         from .version import sensor_version

@@ -151,8 +151,9 @@ SENSOR_CONDITIONS = ("engine_camera", "engine_real_camera")
 
 
 def current(rows: list[dict], policies: Path) -> list[dict]:
-    """The rows of these policies, this engine, (camera conditions) this vision and (camera
-    twins) these sensor limits; the last row of a (condition, seed) wins."""
+    """The rows of these policies, this engine and, through a camera, today's behaviour of
+    its camera path (graph runs) and camera sensor (twins) (version.same_camera); the last
+    row of a (condition, seed) wins."""
     version = {"policies": policy_version(policies), "engine_version": engine_version("lab")}
     keep = {}
     for r in rows:

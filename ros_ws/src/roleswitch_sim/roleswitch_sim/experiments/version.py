@@ -176,8 +176,8 @@ def vision_probe(samples: int = VISION_PROBE_SAMPLES, model: str = "ideal") -> s
     from roleswitch_sim.world.state import Worlds
     palette, camera = load_palette(), Camera()
     detector = BarcodeDetector(palette, read_cut_ends=True)      # as blob_detector reads
-    renderers = [Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=PROBE_SEED),
-                          preset(CAMERA_PROBE_MODELS[model]))]
+    renderer = Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=PROBE_SEED),
+                        preset(CAMERA_PROBE_MODELS[model]))
     h = hashlib.sha256()
     for map_name in VISION_PROBE_MAPS:
         spec = load_map(map_name)
@@ -192,10 +192,9 @@ def vision_probe(samples: int = VISION_PROBE_SAMPLES, model: str = "ideal") -> s
         for _ in range(samples):
             w.step(50)
             for i in range(w.N):
-                for ren in renderers:
-                    img = render_robot_view(ren, w, 0, i)
-                    h.update(np.ascontiguousarray(img).tobytes())
-                    h.update(repr(detections_to_blobs(detector.detect(img, camera))).encode())
+                img = render_robot_view(renderer, w, 0, i)
+                h.update(np.ascontiguousarray(img).tobytes())
+                h.update(repr(detections_to_blobs(detector.detect(img, camera))).encode())
     return h.hexdigest()[:12]
 
 
@@ -213,8 +212,8 @@ def sensor_probe(model: str) -> str:
     (its limits in camera_sensor.yaml, its code, the palette's codes): a learning pair on
     the lab and the hand-coded team on map 1, each run with the protocol's run_task, over
     their rows and final states."""
-    from roleswitch_sim.experiments.task import Task
-    sensor = {"ideal": "camera_ideal", "real_camera": "camera_real"}[model]
+    from roleswitch_sim.experiments.task import CAMERA_SENSOR_MODELS, Task
+    sensor = next(name for name, m in CAMERA_SENSOR_MODELS.items() if m == model)
     common = {"experiment": "probe", "seed": PROBE_SEED, "max_iterations": PROBE_ITERATIONS, "sensor": sensor}
     return _digest_of([Task(map="lab", team="qlearn", team_size=2, trials=2, training_trials=2, **common),
                        Task(map="map1", team="het_3_1_2", team_size=6, trials=2, **common)])
@@ -252,8 +251,9 @@ def camera_names(kind: str, model: str, version: str) -> list[str]:
 
 
 def camera_name(kind: str, model: str, version: str) -> str:
-    """The name rows, policies and resume keys carry: the oldest recorded for this behaviour
-    (camera_names' first), so that a change seen through one camera keeps the other's."""
+    """The name rows, policies and resume keys carry: the first of camera_names (an older
+    tree's name when one is recorded for this behaviour), so that a change seen through one
+    camera keeps the other camera's names."""
     return camera_names(kind, model, version)[0]
 
 
