@@ -14,6 +14,7 @@ from roleswitch_robot.core.percept import KIND_NAMES
 from roleswitch_robot.core.status import ALIVE, KILLED
 from roleswitch_robot.core.teams import parse_team
 from roleswitch_robot.vision import BarcodeDetector, Camera, load_palette
+from roleswitch_sim.vision.camera_model import preset
 from roleswitch_sim.vision.render import SENSOR_NOISE, Effects, Renderer, render_robot_view
 from roleswitch_sim.world import rules
 from roleswitch_sim.world.camera_sensor import (
@@ -22,6 +23,7 @@ from roleswitch_sim.world.camera_sensor import (
     camera_sensor,
     load_limits,
     read_range,
+    write_limits,
 )
 from roleswitch_sim.world.layout import (
     K_ACTIVE,
@@ -214,8 +216,45 @@ def test_the_limits_file_is_checked_by_field(tmp_path):
     bad.write_text("models:\n  ideal: {min_pixels: 2, range_sigma: -1}\n")
     with pytest.raises(CameraSensorError, match=r"models\.ideal\.range_sigma"):
         load_limits(bad)
+    bad.write_text("models:\n  ideal: {min_pixels: 2, range_sigma: 0.0, margin_px: -1}\n")
+    with pytest.raises(CameraSensorError, match=r"models\.ideal\.margin_px"):
+        load_limits(bad)
+    bad.write_text("models:\n  ideal: {min_pixels: 2, range_sigma: 0.0}\n")
+    assert load_limits(bad)["ideal"]["margin_px"] == 1.0          # older files: the edge column
     with pytest.raises(ValueError, match="no limits for camera model 'fisheye'"):
         camera_sensor("fisheye")
+
+
+def test_the_limits_written_are_the_limits_read(tmp_path):
+    limits = {"ideal": {"min_pixels": 2, "range_sigma": 0.001, "margin_px": 1.0},
+              "real_camera": {"min_pixels": 4, "range_sigma": 0.04, "margin_px": 3.0}}
+    path = tmp_path / "limits.yaml"
+    write_limits(path, limits, "test")
+    assert load_limits(path) == {m: {k: float(x) for k, x in v.items()} for m, v in limits.items()}
+    sensor = camera_sensor("real_camera", CAM, PAL, path)
+    assert (sensor.min_pixels, sensor.margin_px) == (4, 3.0)
+
+
+def test_through_the_real_camera_a_pole_near_the_frames_side_is_kept_where_the_camera_reads_it():
+    """The base 4-7 m ahead (depth), moved aside until its outer edge is `gap` px from the
+    frame's side. Through the real camera's blur, mosaic and JPEG chroma its colour
+    reaches the side from farther in, and the detector refuses a pole cut by a side: from
+    3 px in it reads every one, nearer the side only some. The sensor's margin (3 px,
+    measured by pole_curve's edge curve) keeps exactly the first."""
+    model = preset("real_camera")
+    for gap, every in ((1.0, False), (2.0, False), (3.0, True), (4.0, True)):
+        sensor_reads = camera_reads = 0
+        for depth in (4.0, 5.0, 6.0, 7.0):
+            for side in (1.0, -1.0):
+                # facing -y from `depth` above the base: its centre column cx - f L / depth, L to the left (+x)
+                r_px = CAM.fx * PAL.radius / depth
+                lateral = side * (CAM.cx - gap - r_px) * depth / CAM.fx
+                w = scene([(BASE[0] - lateral, BASE[1] + depth, -math.pi / 2)], model="real_camera")
+                assert kinds(sensed(w, camera=False)) == ["BASE"]
+                sensor_reads += kinds(sensed(w)) == ["BASE"]
+                camera_reads += "BASE" in kinds(seen_by_camera(w, model=model))
+        assert sensor_reads == (8 if every else 0), (gap, sensor_reads)
+        assert (camera_reads == 8) == every, (gap, camera_reads)
 
 
 @pytest.mark.parametrize("dead_load, dead_pole_seen", [("keep", True), ("drop", False)])

@@ -105,3 +105,51 @@ def test_the_sweep_reads_small_poles_under_bayer_and_jpeg():
             assert false == 0, (family, camera, width)
             if family.startswith("bayer") or width >= 4.5:
                 assert found == n, (family, camera, width, found, n)
+
+
+def real_camera_chain(bgr: np.ndarray, rng: np.random.Generator, red_gain: float = 1.1) -> np.ndarray:
+    """A whole camera, in its order, written here: lens blur (sigma 0.8 px), vignetting
+    (a fifth darker in the corners), an RGGB mosaic with sensor noise (sigma 3), bilinear
+    demosaicing, a white balance off (red x red_gain, blue x (2 - red_gain)), gamma 1.2,
+    Pillow's JPEG 80."""
+    img = cv2.GaussianBlur(bgr.astype(np.float32), (0, 0), 0.8)
+    h, w = img.shape[:2]
+    yy, xx = np.mgrid[0:h, 0:w]
+    r2 = ((xx - w / 2) ** 2 + (yy - h / 2) ** 2) / ((w / 2) ** 2 + (h / 2) ** 2)
+    img *= (1.0 - 0.2 * r2)[..., None]
+    img += rng.normal(0.0, 3.0, img.shape)
+    img = bayer_then_demosaic(np.clip(img + 0.5, 0, 255).astype(np.uint8), "bilinear").astype(np.float32)
+    img *= np.array([2.0 - red_gain, 1.0, red_gain], np.float32)     # B, G, R gains
+    img = 255.0 * (np.clip(img, 0, 255) / 255.0) ** (1 / 1.2)
+    return pillow_jpeg(np.clip(img + 0.5, 0, 255).astype(np.uint8), 80)
+
+
+def read_shaded_poles(n: int, widths: tuple[float, float], seed: int, degrade) -> tuple[list, list]:
+    """n shaded poles (kinds in turn) of widths in `widths`, each alone on a plain near-grey
+    background, through `degrade(img, rng)`: (the poles missed, the false reads)."""
+    rng = np.random.default_rng(seed)
+    kinds = sorted(PAL.codes)
+    missed, false = [], []
+    for s in range(n):
+        kind, width = kinds[s % len(kinds)], float(rng.uniform(*widths))
+        u = float(rng.uniform(30, CAM90.width - 30))
+        grey = int(rng.integers(70, 190))
+        bg = tuple(int(np.clip(grey + t, 0, 255)) for t in rng.integers(-12, 13, 3))
+        img = degrade(shaded_pole(kind, u, width, CAM90, bg), rng)
+        bearing = math.atan2(CAM90.cx - u, CAM90.fx)
+        dets = DET.detect(img, CAM90)
+        hits = [d for d in dets if d.kind == kind and abs(d.bearing - bearing) < math.radians(2)]
+        if not hits:
+            missed.append((kind, round(width, 2), round(u, 1), bg))
+        false += [d.kind for d in dets if d not in hits]
+    return missed, false
+
+
+@pytest.mark.parametrize("red_gain", [1.1, 0.9], ids=["warm", "cool"])
+def test_a_4_px_pole_through_a_whole_camera_chain_is_read(red_gain):
+    """4-5 px wide poles (8-10 m on the 80-degree camera) through every degradation of a
+    real camera at once: a dark middle band between bright ones (ROBOT_DEAD's BLUE between
+    YELLOW, BASE's under a cool cast) loses its boundary rows to blur on both sides and must
+    still count as a band. The goal: >= 99 % read, no false decode."""
+    missed, false = read_shaded_poles(180, (4.0, 5.0), 31, lambda i, r: real_camera_chain(i, r, red_gain))
+    assert len(missed) <= 0.01 * 180 and not false, (len(missed), missed[:10], false)

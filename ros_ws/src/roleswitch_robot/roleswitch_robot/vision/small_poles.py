@@ -96,6 +96,16 @@ def _runs(labels: np.ndarray) -> list[tuple[int, int, int]]:
     return out
 
 
+def band_rows(a: tuple[int, int, int], b: tuple[int, int, int], d: tuple[int, int, int]) -> tuple[float, float, float]:
+    """[rows] each of three stacked runs (colour, first row, rows), counted up to the middle
+    of the unclassified rows between it and its neighbour: on a 4-5 px pole the blur gives
+    each boundary's rows to neither band, and a dark middle band between bright ones
+    (BLUE between YELLOW) loses one to each side."""
+    gap_ab = b[1] - (a[1] + a[2])
+    gap_bd = d[1] - (b[1] + b[2])
+    return a[2] + 0.5 * gap_ab, b[2] + 0.5 * (gap_ab + gap_bd), d[2] + 0.5 * gap_bd
+
+
 def chroma(img: np.ndarray) -> np.ndarray:
     """max - min over the three channels of a BGR uint8 image, per pixel (float32)."""
     b, g, r = cv2.split(np.ascontiguousarray(img))
@@ -144,7 +154,7 @@ class ProfileReader:
             if kind is None:
                 continue
             span = d[1] + d[2] - a[1]
-            if span < MIN_HEIGHT or 7.5 * min(a[2], b[2], d[2]) < span:
+            if span < MIN_HEIGHT or 7.5 * min(band_rows(a, b, d)) < span:
                 continue                        # a band under 40 % of a third of the pole
             pk = (peak[i], peak[j], peak[k])
             weighed = tuple(v / self._weight[r[0]] for v, r in zip(pk, (a, b, d)))

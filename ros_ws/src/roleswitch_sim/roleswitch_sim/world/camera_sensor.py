@@ -3,8 +3,9 @@
 The engine's geometric sensor (MissionLab's DETECT_OBJECT) sees every pole within range,
 through robots and nearer poles, at any size in the picture. The camera sensor keeps a
 blob only when world_sim's renderer would paint it so that blob_detector reads it:
-- its whole width lies inside the frame, at least `margin` px from each side (the
-  detector refuses a pole cut by a side);
+- its whole width lies inside the frame, at least `margin_px` painted columns from each
+  side (the detector refuses a pole cut by a side; through a real camera's blur, mosaic
+  and JPEG chroma a pole's colour reaches the side from farther in: measured per model);
 - it is painted at least `min_pixels` columns wide and each of its bands at least that
   many rows tall, the smallest size the detector reads at >= 99 % on its own curve
   (tools vision_pole_curve, per camera model, in camera_sensor.yaml);
@@ -102,6 +103,7 @@ SMALLER = 2.0               # a pole this many times farther paints bands under 
 BAND_BASE = 32              # a code's band colours packed in base 32 (palettes of up to 31 colours)
 O_DEPTH, O_A, O_B, O_ID, O_KIND = 0, 1, 2, 3, 4   # rows of the occluder buffer
 OCCLUDER_ROWS = 5
+DEFAULT_MARGIN_PX = 1.0     # [px] a limits file without margin_px: the renderer's edge column
 
 
 class CameraSensorError(ValueError):
@@ -123,7 +125,7 @@ class CameraSensor:
     min_pixels: int             # [px] read at >= 99 % when its columns and each band's rows are this many
     range_sigma: float          # relative RMS of the read range beyond the painted rows' rounding
     band_colours: tuple[int, ...] = ()   # per kind ENEMY..ROBOT_DEAD: its bands' colours (pack_bands)
-    margin_px: float = 1.0      # [px] the whole pole this far inside each side of the frame
+    margin_px: float = DEFAULT_MARGIN_PX   # [px] the whole pole this far inside each side of the frame
 
     def row(self, wp: np.ndarray | None = None) -> np.ndarray:
         """A copy of the world parameter row `wp` (default: all zero) with this sensor on."""
@@ -151,7 +153,8 @@ def without_camera(wp: np.ndarray) -> np.ndarray:
 
 
 def load_limits(path: Path = CAMERA_SENSOR_FILE) -> dict[str, dict[str, float]]:
-    """{camera model: {min_pixels, range_sigma}} from the sensor's file, checked."""
+    """{camera model: {min_pixels, range_sigma, margin_px}} from the sensor's file, checked
+    (margin_px, the gap to the frame's side from which a pole is read, defaults to 1 px)."""
     try:
         doc = yaml.safe_load(Path(path).read_text())
     except (OSError, yaml.YAMLError) as e:
@@ -164,8 +167,8 @@ def load_limits(path: Path = CAMERA_SENSOR_FILE) -> dict[str, dict[str, float]]:
         if not isinstance(v, dict):
             raise CameraSensorError(f"{path}: field 'models.{name}': expected a mapping, got {v!r}")
         row = {}
-        for key, lo, hi in (("min_pixels", 1, 100), ("range_sigma", 0.0, 0.5)):
-            x = v.get(key)
+        for key, lo, hi in (("min_pixels", 1, 100), ("range_sigma", 0.0, 0.5), ("margin_px", 0.0, 50.0)):
+            x = v.get(key, DEFAULT_MARGIN_PX if key == "margin_px" else None)
             if isinstance(x, bool) or not isinstance(x, (int, float)) or not lo <= x <= hi:
                 raise CameraSensorError(f"{path}: field 'models.{name}.{key}': expected a number in [{lo}, {hi}], "
                                         f"got {x!r}")
@@ -196,7 +199,8 @@ def camera_sensor(model: str = "ideal", camera=None, palette=None, path: Path = 
     return CameraSensor(model=model, width=camera.width, focal=camera.fx, cx=camera.cx, cy=camera.cy,
                         mount_height=camera.mount_height, pole_radius=palette.radius,
                         pole_bottom=palette.base_height, pole_top=palette.base_height + palette.pole_height,
-                        min_pixels=int(lim["min_pixels"]), range_sigma=lim["range_sigma"], band_colours=colours)
+                        min_pixels=int(lim["min_pixels"]), range_sigma=lim["range_sigma"], band_colours=colours,
+                        margin_px=lim["margin_px"])
 
 
 def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) -> None:
@@ -204,11 +208,13 @@ def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) 
     from ..experiments.version import vision_version
     doc = {"measured_by": command, "date": datetime.date.today().isoformat(),
            "vision_version": {m: vision_version(m) for m in limits},
-           "models": {m: {"min_pixels": int(v["min_pixels"]), "range_sigma": float(v["range_sigma"])}
+           "models": {m: {"min_pixels": int(v["min_pixels"]), "range_sigma": float(v["range_sigma"]),
+                          "margin_px": float(v.get("margin_px", DEFAULT_MARGIN_PX))}
                       for m, v in limits.items()}}
     text = ("# The camera sensor's limits (world/camera_sensor.py), per camera model: the smallest pole\n"
             "# size [px: painted columns and rows per band] the detector reads at >= 99 %, and the\n"
-            "# relative RMS of its range beyond the rounding of the painted rows.\n"
+            "# relative RMS of its range beyond the rounding of the painted rows, and the gap [px] to\n"
+            "# the frame's side from which every pole is read at >= 99 %.\n"
             "# Written by: rs_run roleswitch_sim tools vision_pole_curve --write FILE\n"
             + yaml.safe_dump(doc, sort_keys=False))
     fd, tmp = tempfile.mkstemp(dir=Path(path).parent, prefix=".camera_sensor.")

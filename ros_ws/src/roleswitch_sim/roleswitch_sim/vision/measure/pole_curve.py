@@ -13,6 +13,9 @@ are tabled by width and by painted size: the fewer of the columns and of any ban
 the renderer paints it in. The smallest painted size from which every larger one is read
 at >= 99 % is the camera sensor's pixel limit for that camera model; the read ranges,
 against the range the painted rows give, give the relative error the sensor adds.
+The edge curve places poles 4-25 px wide at gaps of 0.5-5 px from a side of the frame
+and tables the rate by the painted gap (columns between the pole and the side): the
+smallest gap from which every larger one is read at >= 99 % is the sensor's margin.
 `--write FILE` stores the limits (world/camera_sensor.yaml is the sensor's), with this
 command and the vision version they were measured on.
 """
@@ -52,6 +55,62 @@ def width_scenes(width_px: float, n: int, rng: np.random.Generator, palette: Pal
     return out
 
 
+EDGE_GAPS = tuple(0.5 + 0.25 * k for k in range(19))           # 0.5 .. 5.0 px
+EDGE_WIDTHS = (4.0, 25.0)                                       # [px] poles the edge curve places
+
+
+def edge_scenes(gap_px: float, n: int, rng: np.random.Generator, palette: Palette,
+                camera: Camera) -> list[tuple[Pole, float, float, int]]:
+    """n single poles (kinds in turn) of random widths in EDGE_WIDTHS, gap_px from the
+    left or the right side of the frame (in turn): (pole, bearing, range, painted gap)."""
+    kinds = sorted(palette.codes)
+    out = []
+    for k in range(n):
+        w = float(rng.uniform(*EDGE_WIDTHS))
+        depth = 2.0 * camera.fx * palette.radius / w
+        u = gap_px + w / 2 if k % 2 == 0 else camera.width - gap_px - w / 2
+        y = (camera.cx - u) * depth / camera.fx
+        painted = np.rint(u - w / 2) if k % 2 == 0 else camera.width - np.rint(u + w / 2)
+        out.append((Pole(kinds[k % len(kinds)], depth, y), math.atan2(y, depth), math.hypot(depth, y), int(painted)))
+    return out
+
+
+def _reader(model_name: str, seed: int, palette: Palette, camera: Camera):
+    """A function image, pole, bearing -> the detection of that pole (or None)."""
+    renderer = Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=seed), preset(model_name))
+    detector = BarcodeDetector(palette)
+
+    def read(pole: Pole, bearing: float, frame: tuple[int, int]):
+        img = renderer.render(0.0, 0.0, 0.0, [pole], frame=frame)
+        hits = [d for d in detector.detect(img, camera) if d.kind == pole.kind and abs(d.bearing - bearing) < MATCH]
+        return hits[0] if hits else None
+    return read
+
+
+def edge_curve(model_name: str = "", per_gap: int = 40, seed: int = 1, palette: Palette | None = None,
+               camera: Camera | None = None, gaps=EDGE_GAPS) -> dict[int, dict]:
+    """{painted gap [px]: row} of poles near a side of the frame (edge_scenes)."""
+    palette = palette or load_palette()
+    camera = camera or Camera()
+    read = _reader(model_name, seed, palette, camera)
+    rng = np.random.default_rng(seed + 1)
+    by_gap: dict = {}
+    for g in gaps:
+        for n, (pole, bearing, rng_m, painted) in enumerate(edge_scenes(g, per_gap, rng, palette, camera)):
+            row = by_gap.setdefault(painted, _row())
+            row["of"] += 1
+            hit = read(pole, bearing, (5000 + int(g * 100), n))
+            if hit is not None:
+                row["read"] += 1
+                row["errors"].append(hit.range / rng_m - 1.0)
+    return dict(sorted(by_gap.items()))
+
+
+def margin_limit(by_gap: dict[int, dict], goal: float = GOAL) -> float:
+    """The smallest painted gap from which every larger one is read at >= goal (inf if none)."""
+    return pixel_limit(by_gap, goal)
+
+
 def curve(model_name: str = "", per_width: int = 40, seed: int = 1, palette: Palette | None = None,
           camera: Camera | None = None, widths=WIDTHS) -> dict[str, dict]:
     """{"by_width": {width: row}, "by_pixels": {painted pixels: row}}, a row being read,
@@ -59,23 +118,20 @@ def curve(model_name: str = "", per_width: int = 40, seed: int = 1, palette: Pal
     painted rows' range ("residuals", camera_sensor.read_range)."""
     palette = palette or load_palette()
     camera = camera or Camera()
-    model = preset(model_name)
-    renderer = Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=seed), model)
-    detector = BarcodeDetector(palette)
+    read = _reader(model_name, seed, palette, camera)
     wp = camera_sensor(model_name or "ideal", camera, palette).row()
     rng = np.random.default_rng(seed)
     by_width: dict = {}
     by_pixels: dict = {}
     for w in widths:
         for n, (pole, bearing, rng_m) in enumerate(width_scenes(w, per_width, rng, palette, camera)):
-            img = renderer.render(0.0, 0.0, 0.0, [pole], frame=(int(w * 10), n))
-            hits = [d for d in detector.detect(img, camera) if d.kind == pole.kind and abs(d.bearing - bearing) < MATCH]
+            hit = read(pole, bearing, (int(w * 10), n))
             for row in (by_width.setdefault(w, _row()), by_pixels.setdefault(int(painted_size(pole.x, pole.y, wp)), _row())):
                 row["of"] += 1
-                if hits:
+                if hit is not None:
                     row["read"] += 1
-                    row["errors"].append(hits[0].range / rng_m - 1.0)
-                    row["residuals"].append(hits[0].range / read_range(rng_m, pole.x, wp) - 1.0)
+                    row["errors"].append(hit.range / rng_m - 1.0)
+                    row["residuals"].append(hit.range / read_range(rng_m, pole.x, wp) - 1.0)
     return {"by_width": by_width, "by_pixels": dict(sorted(by_pixels.items()))}
 
 
@@ -125,7 +181,9 @@ def main(argv: list[str] | None = None) -> int:
         limit = pixel_limit(res["by_pixels"])
         med, rms = range_error(res["by_pixels"], limit)
         _, residual = range_error(res["by_pixels"], limit, "residuals")
-        found[m or "ideal"] = {"min_pixels": limit, "range_sigma": round(residual, 4)}
+        edges = edge_curve(m, a.per_width, a.seed)
+        margin = margin_limit(edges)
+        found[m or "ideal"] = {"min_pixels": limit, "range_sigma": round(residual, 4), "margin_px": float(margin)}
         head = "  read    of     rate   Wilson 95 %      range error median / RMS"
         print(f"camera {m or 'ideal'}: by the pole's width [px]\n   width{head}")
         for w, row in res["by_width"].items():
@@ -136,10 +194,15 @@ def main(argv: list[str] | None = None) -> int:
             print(_line(str(px), row))
         print(f"  -> read at >= {GOAL:.0%} from {limit} painted px; range error median {med:.2%}, RMS {rms:.2%}; "
               f"beyond the painted rows' rounding RMS {residual:.2%}", flush=True)
+        print(f"camera {m or 'ideal'}: poles {EDGE_WIDTHS[0]:.0f}-{EDGE_WIDTHS[1]:.0f} px wide by the painted gap "
+              f"to the frame's side [px]\n     gap{head}")
+        for g, row in edges.items():
+            print(_line(str(g), row))
+        print(f"  -> read at >= {GOAL:.0%} from a gap of {margin} px", flush=True)
     if a.write:
         write_limits(Path(a.write), found, " ".join(["pole_curve"] + (argv if argv is not None else sys.argv[1:])))
         print(f"wrote {a.write}")
-    return 0 if all(math.isfinite(v["min_pixels"]) for v in found.values()) else 1
+    return 0 if all(math.isfinite(v["min_pixels"]) and math.isfinite(v["margin_px"]) for v in found.values()) else 1
 
 
 if __name__ == "__main__":
