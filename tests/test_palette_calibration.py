@@ -103,16 +103,20 @@ def test_a_palettes_chroma_is_checked_and_one_is_the_shipped_behaviour(tmp_path)
 def test_the_readme_claim_on_a_warm_cast():
     """README, palette calibration: under a warm cast (R x1.35, B x0.65), photos at 1.5, 2.5
     and 4 m, in 100 scenes of 1-3 poles at 1-8 m (tools vision_casts --scenes 100 --casts
-    warm): the shipped palette finds under 80 %, the one calibrated from the near photos'
-    colours alone misses poles at 6-8 m, the calibrated one finds at least 99 %; no false decode."""
+    warm): the shipped palette finds under 80 %, the calibrated one and the one fitted to
+    the near photos' colours alone each find at least 99 %, no false decode; through a
+    JPEG 60 the calibrated one finds more of the poles at 6-8 m than the near-only one."""
     from roleswitch_sim.vision.measure.casts import cast_row, rate
     row = cast_row("warm", 100, (1.5, 2.5, 4.0), seed=1)
     f, n = rate(row["shipped"])
     assert f < 0.8 * n
-    near_far = row["near only"]["bands"][(6, 8)]
-    assert near_far[0] < near_far[1]
-    f, n = rate(row["calibrated"])
-    assert f >= 0.99 * n and row["calibrated"]["false"] == 0, row["calibrated"]
+    for name in ("near only", "calibrated"):
+        f, n = rate(row[name])
+        assert f >= 0.99 * n and row[name]["false"] == 0, (name, row[name])
+    jpeg = cast_row("warm", 100, (1.5, 2.5, 4.0), seed=1, lens=Lens(jpeg=60))
+    far = {name: jpeg[name]["bands"][(6, 8)][0] for name in ("near only", "calibrated")}
+    assert far["calibrated"] > far["near only"], far
+    assert jpeg["calibrated"]["false"] == 0
 
 
 def test_the_report_says_what_the_photos_cover_and_what_the_palette_finds_across_range(tmp_path, capsys):
