@@ -19,6 +19,7 @@ from roleswitch_sim.vision.render import SENSOR_NOISE, Effects, Renderer, render
 from roleswitch_sim.world import rules
 from roleswitch_sim.world.camera_sensor import (
     CameraSensorError,
+    _span,
     band_rows,
     camera_sensor,
     load_limits,
@@ -220,19 +221,20 @@ def test_the_limits_file_is_checked_by_field(tmp_path):
     with pytest.raises(CameraSensorError, match=r"models\.ideal\.margin_px"):
         load_limits(bad)
     bad.write_text("models:\n  ideal: {min_pixels: 2, range_sigma: 0.0}\n")
-    assert load_limits(bad)["ideal"]["margin_px"] == 1.0          # older files: the edge column
+    assert load_limits(bad)["ideal"]["margin_px"] == 1.0          # older files: the edge column,
+    assert load_limits(bad)["ideal"]["join_px"] == 0.0            # and poles join when they touch
     with pytest.raises(ValueError, match="no limits for camera model 'fisheye'"):
         camera_sensor("fisheye")
 
 
 def test_the_limits_written_are_the_limits_read(tmp_path):
-    limits = {"ideal": {"min_pixels": 2, "range_sigma": 0.001, "margin_px": 1.0},
-              "real_camera": {"min_pixels": 4, "range_sigma": 0.04, "margin_px": 3.0}}
+    limits = {"ideal": {"min_pixels": 2, "range_sigma": 0.001, "margin_px": 1.0, "join_px": 0.0},
+              "real_camera": {"min_pixels": 4, "range_sigma": 0.04, "margin_px": 3.0, "join_px": 3.0}}
     path = tmp_path / "limits.yaml"
     write_limits(path, limits, "test")
     assert load_limits(path) == {m: {k: float(x) for k, x in v.items()} for m, v in limits.items()}
     sensor = camera_sensor("real_camera", CAM, PAL, path)
-    assert (sensor.min_pixels, sensor.margin_px) == (4, 3.0)
+    assert (sensor.min_pixels, sensor.margin_px, sensor.join_px) == (4, 3.0, 3.0)
 
 
 def test_through_the_real_camera_a_pole_near_the_frames_side_is_kept_where_the_camera_reads_it():
@@ -255,6 +257,29 @@ def test_through_the_real_camera_a_pole_near_the_frames_side_is_kept_where_the_c
                 camera_reads += "BASE" in kinds(seen_by_camera(w, model=model))
         assert sensor_reads == (8 if every else 0), (gap, sensor_reads)
         assert (camera_reads == 8) == every, (gap, camera_reads)
+
+
+@pytest.mark.parametrize("model, gap, joined", [("real_camera", 1, True), ("real_camera", 2, True),
+                                                ("real_camera", 6, False), ("ideal", 1, False)])
+def test_two_poles_a_few_columns_apart_join_through_the_real_camera(model, gap, joined):
+    """A dead robot 1.7 m ahead and a mine 2 % farther, `gap` painted columns to its right;
+    their middle bands are both BLUE. Through the real camera's blur, mosaic and JPEG the
+    gap fills with BLUE (pole_curve's join curve: under half read both up to 3 px) and the detector
+    reads neither; the ideal camera's gap stays background from 1 px. The sensor says the
+    same as the camera in each case."""
+    x, y = BASE[0] - 8.0, BASE[1] + 8.0
+    w = scene([(x, y, 0.0), (x + 1.7, y, math.pi / 2)], model=model)
+    w.R[0, 1, R_STATUS] = KILLED
+    wp = w.wp
+    a, b = _span(1.7, 0.0, PAL.radius, wp)
+    d2 = 1.734
+    half2 = CAM.fx * PAL.radius / d2
+    u2 = b + gap + half2                          # its painted columns start at b + gap
+    w.M[0, 0, M_X], w.M[0, 0, M_Y], w.M[0, 0, M_STATE] = x + d2, y + (CAM.cx - u2) * d2 / CAM.fx, MINE_GROUND
+    assert _span(d2, (CAM.cx - u2) * d2 / CAM.fx, PAL.radius, wp)[0] == b + gap
+    assert kinds(sensed(w, camera=False)) == ["MINE", "ROBOT_DEAD"]
+    camera = sorted(set(kinds(seen_by_camera(w, model=preset(model) if model != "ideal" else None))))
+    assert kinds(sensed(w)) == camera == ([] if joined else ["MINE", "ROBOT_DEAD"])
 
 
 @pytest.mark.parametrize("dead_load, dead_pole_seen", [("keep", True), ("drop", False)])

@@ -76,21 +76,8 @@ DEGRADE = {"bayer bilinear": lambda i: bayer_then_demosaic(i, "bilinear"),
 def test_a_small_shaded_pole_painted_elsewhere_is_read(family):
     """4.5-5 px wide (6.4-7.1 m on a 90-degree camera, where an independent renderer lost
     6 of 50), every kind, at sub-pixel positions across the frame: all read, nothing false."""
-    rng = np.random.default_rng(2024)
-    kinds = sorted(PAL.codes)
-    missed, false = [], []
-    for s in range(36):
-        kind, width = kinds[s % len(kinds)], float(rng.uniform(4.5, 5.0))
-        u = float(rng.uniform(20, CAM90.width - 20))
-        grey = int(rng.integers(60, 200))
-        bg = tuple(int(np.clip(grey + t, 0, 255)) for t in rng.integers(-12, 13, 3))    # plain, near grey
-        img = DEGRADE[family](shaded_pole(kind, u, width, CAM90, bg))
-        bearing = math.atan2(CAM90.cx - u, CAM90.fx)
-        dets = DET.detect(img, CAM90)
-        hits = [d for d in dets if d.kind == kind and abs(d.bearing - bearing) < math.radians(2)]
-        if not hits:
-            missed.append((kind, round(width, 2), round(u, 1), bg))
-        false += [d.kind for d in dets if d not in hits]
+    missed, false = read_shaded_poles(36, (4.5, 5.0), 2024, lambda img, rng: DEGRADE[family](img),
+                                      side=20, grey=(60, 200))
     assert not missed and not false, (missed, false)
 
 
@@ -124,17 +111,19 @@ def real_camera_chain(bgr: np.ndarray, rng: np.random.Generator, red_gain: float
     return pillow_jpeg(np.clip(img + 0.5, 0, 255).astype(np.uint8), 80)
 
 
-def read_shaded_poles(n: int, widths: tuple[float, float], seed: int, degrade) -> tuple[list, list]:
-    """n shaded poles (kinds in turn) of widths in `widths`, each alone on a plain near-grey
-    background, through `degrade(img, rng)`: (the poles missed, the false reads)."""
+def read_shaded_poles(n: int, widths: tuple[float, float], seed: int, degrade, side: float = 30,
+                      grey: tuple[int, int] = (70, 190)) -> tuple[list, list]:
+    """n shaded poles (kinds in turn) of widths in `widths`, at least `side` px from the
+    frame's sides, each alone on a plain background near a grey level in `grey`, through
+    `degrade(img, rng)`: (the poles missed, the false reads)."""
     rng = np.random.default_rng(seed)
     kinds = sorted(PAL.codes)
     missed, false = [], []
     for s in range(n):
         kind, width = kinds[s % len(kinds)], float(rng.uniform(*widths))
-        u = float(rng.uniform(30, CAM90.width - 30))
-        grey = int(rng.integers(70, 190))
-        bg = tuple(int(np.clip(grey + t, 0, 255)) for t in rng.integers(-12, 13, 3))
+        u = float(rng.uniform(side, CAM90.width - side))
+        level = int(rng.integers(*grey))
+        bg = tuple(int(np.clip(level + t, 0, 255)) for t in rng.integers(-12, 13, 3))
         img = degrade(shaded_pole(kind, u, width, CAM90, bg), rng)
         bearing = math.atan2(CAM90.cx - u, CAM90.fx)
         dets = DET.detect(img, CAM90)

@@ -12,7 +12,9 @@ blob only when world_sim's renderer would paint it so that blob_detector reads i
 - nearer poles (robots carry theirs), and obstacles, leave a visible run of its columns
   at least that wide and at least half its width (the detector refuses a pole under half
   its width for its height);
-- no other pole (not SMALLER times farther) is painted in or next to its columns with a
+- no other pole (not SMALLER times farther) is painted in or next to its columns (at most
+  `join_px` columns apart: through a real camera's blur, mosaic and JPEG the gap between
+  two poles fills with their colours; measured per model) with a
   band of one of its colours in or next to the rows of that colour's band: the two bands
   touch, the detector's colour blobs join them, and it reads neither pole (joined by the
   middle bands only, the nearer of the two is still read while the joint middle band is
@@ -84,6 +86,7 @@ from .layout import (
     WP_CAM_CX,
     WP_CAM_CY,
     WP_CAM_FOCAL,
+    WP_CAM_JOIN,
     WP_CAM_MARGIN,
     WP_CAM_MIN_PX,
     WP_CAM_MOUNT,
@@ -104,6 +107,8 @@ BAND_BASE = 32              # a code's band colours packed in base 32 (palettes 
 O_DEPTH, O_A, O_B, O_ID, O_KIND = 0, 1, 2, 3, 4   # rows of the occluder buffer
 OCCLUDER_ROWS = 5
 DEFAULT_MARGIN_PX = 1.0     # [px] a limits file without margin_px: the renderer's edge column
+DEFAULT_JOIN_PX = 0.0       # [px] a limits file without join_px: poles join when their columns touch
+OPTIONAL = {"margin_px": DEFAULT_MARGIN_PX, "join_px": DEFAULT_JOIN_PX}
 
 
 class CameraSensorError(ValueError):
@@ -126,6 +131,7 @@ class CameraSensor:
     range_sigma: float          # relative RMS of the read range beyond the painted rows' rounding
     band_colours: tuple[int, ...] = ()   # per kind ENEMY..ROBOT_DEAD: its bands' colours (pack_bands)
     margin_px: float = DEFAULT_MARGIN_PX   # [px] the whole pole this far inside each side of the frame
+    join_px: float = DEFAULT_JOIN_PX       # [px] two poles at most this many columns apart join
 
     def row(self, wp: np.ndarray | None = None) -> np.ndarray:
         """A copy of the world parameter row `wp` (default: all zero) with this sensor on."""
@@ -141,6 +147,7 @@ class CameraSensor:
         wp[WP_POLE_BOTTOM], wp[WP_POLE_TOP] = self.pole_bottom, self.pole_top
         wp[WP_CAM_MIN_PX], wp[WP_CAM_RANGE_SIGMA], wp[WP_CAM_MARGIN] = \
             self.min_pixels, self.range_sigma, self.margin_px
+        wp[WP_CAM_JOIN] = self.join_px
         for k, bands in enumerate(self.band_colours):
             wp[WP_BANDS_ENEMY + k] = bands
 
@@ -153,8 +160,9 @@ def without_camera(wp: np.ndarray) -> np.ndarray:
 
 
 def load_limits(path: Path = CAMERA_SENSOR_FILE) -> dict[str, dict[str, float]]:
-    """{camera model: {min_pixels, range_sigma, margin_px}} from the sensor's file, checked
-    (margin_px, the gap to the frame's side from which a pole is read, defaults to 1 px)."""
+    """{camera model: {min_pixels, range_sigma, margin_px, join_px}} from the sensor's file,
+    checked (margin_px, the gap to the frame's side from which a pole is read, defaults to
+    1 px; join_px, the gap up to which two poles join, to 0 px: touching)."""
     try:
         doc = yaml.safe_load(Path(path).read_text())
     except (OSError, yaml.YAMLError) as e:
@@ -167,8 +175,9 @@ def load_limits(path: Path = CAMERA_SENSOR_FILE) -> dict[str, dict[str, float]]:
         if not isinstance(v, dict):
             raise CameraSensorError(f"{path}: field 'models.{name}': expected a mapping, got {v!r}")
         row = {}
-        for key, lo, hi in (("min_pixels", 1, 100), ("range_sigma", 0.0, 0.5), ("margin_px", 0.0, 50.0)):
-            x = v.get(key, DEFAULT_MARGIN_PX if key == "margin_px" else None)
+        for key, lo, hi in (("min_pixels", 1, 100), ("range_sigma", 0.0, 0.5), ("margin_px", 0.0, 50.0),
+                            ("join_px", 0.0, 50.0)):
+            x = v.get(key, OPTIONAL.get(key))
             if isinstance(x, bool) or not isinstance(x, (int, float)) or not lo <= x <= hi:
                 raise CameraSensorError(f"{path}: field 'models.{name}.{key}': expected a number in [{lo}, {hi}], "
                                         f"got {x!r}")
@@ -200,7 +209,7 @@ def camera_sensor(model: str = "ideal", camera=None, palette=None, path: Path = 
                         mount_height=camera.mount_height, pole_radius=palette.radius,
                         pole_bottom=palette.base_height, pole_top=palette.base_height + palette.pole_height,
                         min_pixels=int(lim["min_pixels"]), range_sigma=lim["range_sigma"], band_colours=colours,
-                        margin_px=lim["margin_px"])
+                        margin_px=lim["margin_px"], join_px=lim["join_px"])
 
 
 def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) -> None:
@@ -209,12 +218,13 @@ def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) 
     doc = {"measured_by": command, "date": datetime.date.today().isoformat(),
            "vision_version": {m: vision_version(m) for m in limits},
            "models": {m: {"min_pixels": int(v["min_pixels"]), "range_sigma": float(v["range_sigma"]),
-                          "margin_px": float(v.get("margin_px", DEFAULT_MARGIN_PX))}
+                          **{k: float(v.get(k, d)) for k, d in OPTIONAL.items()}}
                       for m, v in limits.items()}}
     text = ("# The camera sensor's limits (world/camera_sensor.py), per camera model: the smallest pole\n"
             "# size [px: painted columns and rows per band] the detector reads at >= 99 %, and the\n"
             "# relative RMS of its range beyond the rounding of the painted rows, and the gap [px] to\n"
-            "# the frame's side from which every pole is read at >= 99 %.\n"
+            "# the frame's side from which every pole is read at >= 99 %, and the gap [px] between two\n"
+            "# poles up to which their bands join (the camera reads both of under half of such pairs).\n"
             "# Written by: rs_run roleswitch_sim tools vision_pole_curve --write FILE\n"
             + yaml.safe_dump(doc, sort_keys=False))
     fd, tmp = tempfile.mkstemp(dir=Path(path).parent, prefix=".camera_sensor.")
@@ -354,9 +364,11 @@ def _aligned(depth: float, odepth: float, wp: np.ndarray) -> bool:
 
 
 @njit
-def _beside(o: int, a: float, b: float, depth: float, oid: float, occ) -> bool:
-    """Occluder o is another pole, in or next to columns [a, b), not SMALLER times farther."""
-    return occ[O_ID, o] != oid and occ[O_KIND, o] >= 0.0 and occ[O_A, o] <= b and occ[O_B, o] >= a and \
+def _beside(o: int, a: float, b: float, depth: float, oid: float, occ, wp: np.ndarray) -> bool:
+    """Occluder o is another pole, in or next to columns [a, b) (at most join_px columns
+    apart), not SMALLER times farther."""
+    join = wp[WP_CAM_JOIN]
+    return occ[O_ID, o] != oid and occ[O_KIND, o] >= 0.0 and occ[O_A, o] <= b + join and occ[O_B, o] >= a - join and \
         occ[O_DEPTH, o] <= SMALLER * depth
 
 
@@ -380,7 +392,7 @@ def _joined(a: float, b: float, depth: float, oid: float, kind: float, occ, n_oc
     touch: the one wider pole the detector reads (in the frame)."""
     lo, hi = a, b
     for o in range(n_occ):
-        if _beside(o, a, b, depth, oid, occ) and _joins(o, depth, kind, occ, wp):
+        if _beside(o, a, b, depth, oid, occ, wp) and _joins(o, depth, kind, occ, wp):
             lo, hi = min(lo, occ[O_A, o]), max(hi, occ[O_B, o])
     return max(lo, 0.0), min(hi, wp[WP_CAM_WIDTH])
 
@@ -394,7 +406,7 @@ def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_oc
     of the same code, band beside band, joins this one instead (_joined): only the nearer
     of the two is read."""
     for o in range(n_occ):
-        if not _beside(o, a, b, depth, oid, occ):
+        if not _beside(o, a, b, depth, oid, occ, wp):
             continue
         okind, odepth = occ[O_KIND, o], occ[O_DEPTH, o]
         if _joins(o, depth, kind, occ, wp):

@@ -85,6 +85,7 @@ WP_POLE_RADIUS, WP_POLE_BOTTOM, WP_POLE_TOP = _wp(3)                       # [m]
 WP_CAM_MIN_PX, WP_CAM_RANGE_SIGMA, WP_CAM_MARGIN = _wp(3)                  # [px], relative, [px]
 # per object kind, in KIND_* order from ENEMY to ROBOT_DEAD: its bands' colours (camera_sensor.pack_bands)
 WP_BANDS_ENEMY, WP_BANDS_BASE, WP_BANDS_MINE, WP_BANDS_MARKER, WP_BANDS_ROBOT_ALIVE, WP_BANDS_ROBOT_DEAD = _wp(6)
+WP_CAM_JOIN = _wp()        # [px] two poles this many columns apart or nearer join in the camera's image
 N_WP = _wp.count
 
 # Rows of sensing's blob buffer (kind, x, y in the robot frame, range, id).

@@ -16,6 +16,11 @@ against the range the painted rows give, give the relative error the sensor adds
 The edge curve places poles 4-25 px wide at gaps of 0.5-5 px from a side of the frame
 and tables the rate by the painted gap (columns between the pole and the side): the
 smallest gap from which every larger one is read at >= 99 % is the sensor's margin.
+The join curve places two poles whose middle bands share a colour (8-30 px wide, one 2 %
+nearer) side by side and tables, by the painted gap between them, how often the camera
+reads both: where the blur, mosaic and JPEG fill the gap with that colour the middle
+bands join and the detector reads neither. The largest gap at which it reads both of
+under half of the pairs is the sensor's join_px (a deterministic sensor errs least so).
 `--write FILE` stores the limits (world/camera_sensor.yaml is the sensor's), with this
 command and the vision version they were measured on.
 """
@@ -106,6 +111,51 @@ def edge_curve(model_name: str = "", per_gap: int = 40, seed: int = 1, palette: 
     return dict(sorted(by_gap.items()))
 
 
+JOIN_GAPS = tuple(range(0, 9))                                  # [px] painted gaps between two poles
+JOIN_WIDTHS = (8.0, 30.0)
+
+
+def middle_pairs(palette: Palette) -> list[tuple[str, str]]:
+    """Pairs of kinds whose middle bands have one colour (their bands join when they touch)."""
+    kinds = sorted(palette.codes)
+    return [(a, b) for i, a in enumerate(kinds) for b in kinds[i + 1:] if palette.codes[a][1] == palette.codes[b][1]]
+
+
+def join_curve(model_name: str = "", per_gap: int = 36, seed: int = 1, palette: Palette | None = None,
+               camera: Camera | None = None) -> dict[int, dict]:
+    """{painted gap [px]: {"both", "neither", "of"}} of two poles side by side (middle_pairs)."""
+    palette = palette or load_palette()
+    camera = camera or Camera()
+    renderer = Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=seed), preset(model_name))
+    detector = BarcodeDetector(palette)
+    pairs = middle_pairs(palette)
+    rng = np.random.default_rng(seed + 2)
+    out: dict = {}
+    for g in JOIN_GAPS:
+        for n in range(per_gap):
+            a, b = pairs[n % len(pairs)]
+            w = float(rng.uniform(*JOIN_WIDTHS))
+            depth = 2.0 * camera.fx * palette.radius / w
+            u1 = float(rng.uniform(30.0, camera.width - 30.0 - 2 * w - g))
+            u2 = u1 + w + g
+            poles = [Pole(a, depth, (camera.cx - u1) * depth / camera.fx),
+                     Pole(b, 1.02 * depth, 1.02 * (camera.cx - u2) * depth / camera.fx)]
+            painted = int(np.rint(u2 - w / 2) - np.rint(u1 + w / 2))
+            kinds = {d.kind for d in detector.detect(renderer.render(0.0, 0.0, 0.0, poles, frame=(7000 + g, n)), camera)}
+            row = out.setdefault(painted, {"both": 0, "neither": 0, "of": 0})
+            row["of"] += 1
+            row["both"] += a in kinds and b in kinds
+            row["neither"] += a not in kinds and b not in kinds
+    return dict(sorted(out.items()))
+
+
+def join_limit(by_gap: dict[int, dict]) -> int:
+    """The largest painted gap at which the camera reads both poles of under half of the
+    pairs (-1 if none): a deterministic sensor errs least by joining them up to it."""
+    joined = [g for g, r in by_gap.items() if r["both"] < 0.5 * r["of"]]
+    return max(joined, default=-1)
+
+
 def margin_limit(by_gap: dict[int, dict], goal: float = GOAL) -> float:
     """The smallest painted gap from which every larger one is read at >= goal (inf if none)."""
     return pixel_limit(by_gap, goal)
@@ -183,7 +233,9 @@ def main(argv: list[str] | None = None) -> int:
         _, residual = range_error(res["by_pixels"], limit, "residuals")
         edges = edge_curve(m, a.per_width, a.seed)
         margin = margin_limit(edges)
-        found[m or "ideal"] = {"min_pixels": limit, "range_sigma": round(residual, 4), "margin_px": float(margin)}
+        joins = join_curve(m, seed=a.seed)
+        found[m or "ideal"] = {"min_pixels": limit, "range_sigma": round(residual, 4), "margin_px": float(margin),
+                               "join_px": float(max(0, join_limit(joins)))}
         head = "  read    of     rate   Wilson 95 %      range error median / RMS"
         print(f"camera {m or 'ideal'}: by the pole's width [px]\n   width{head}")
         for w, row in res["by_width"].items():
@@ -199,6 +251,11 @@ def main(argv: list[str] | None = None) -> int:
         for g, row in edges.items():
             print(_line(str(g), row))
         print(f"  -> read at >= {GOAL:.0%} from a gap of {margin} px", flush=True)
+        print(f"camera {m or 'ideal'}: two poles whose middle bands share a colour, by the painted gap between them [px]\n"
+              f"     gap   both  neither    of")
+        for g, row in joins.items():
+            print(f"  {g:>6}  {row['both']:5d}  {row['neither']:7d} {row['of']:5d}")
+        print(f"  -> both read of under half of the pairs up to a gap of {join_limit(joins)} px", flush=True)
     if a.write:
         write_limits(Path(a.write), found, " ".join(["pole_curve"] + (argv if argv is not None else sys.argv[1:])))
         print(f"wrote {a.write}")
