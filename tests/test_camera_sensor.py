@@ -259,6 +259,26 @@ def test_through_the_real_camera_a_pole_near_the_frames_side_is_kept_where_the_c
         assert (camera_reads == 8) == every, (gap, camera_reads)
 
 
+@pytest.mark.xfail(strict=True, reason="the sensor refuses a pole whose middle band joins another's end band; "
+                   "the fix changes the ideal camera's sensor, so it waits for a rerun of its results")
+@pytest.mark.parametrize("model", ["ideal", "real_camera"])
+def test_a_dead_robot_before_the_base_is_read_when_its_middle_band_joins_the_bases_end_band(model):
+    """A dead robot 1.77 m ahead (YELLOW BLUE YELLOW) and the base 2.15 m ahead (BLUE YELLOW
+    BLUE) showing a 7-px strip beside it: the base's BLUE end bands touch the dead robot's
+    BLUE middle band in two rows each, so the blobs join; the detector's band core keeps
+    the dead robot's band (the strip's rows are under half the joint width) and reads it,
+    and the base's chain breaks. The sensor reads the same (a calibration run on the lab
+    met this scene for hundreds of samples)."""
+    f = CAM.fx
+    ox, oy = BASE[0] - (CAM.cx - 183.0) * 2.15 / f, BASE[1] + 2.15     # facing -y: the base's centre at column 183
+    dead = (ox + (CAM.cx - 174.5) * 1.77 / f, oy - 1.77)
+    w = scene([(ox, oy, -math.pi / 2), (dead[0], dead[1], 0.0)], model=model)
+    w.R[0, 1, R_STATUS] = KILLED
+    assert kinds(sensed(w, camera=False)) == ["BASE", "ROBOT_DEAD"]
+    camera = sorted(set(kinds(seen_by_camera(w, model=preset(model) if model != "ideal" else None))))
+    assert kinds(sensed(w)) == camera == ["ROBOT_DEAD"]
+
+
 @pytest.mark.parametrize("model, gap, joined", [("real_camera", 1, True), ("real_camera", 2, True),
                                                 ("real_camera", 6, False), ("ideal", 1, False)])
 def test_two_poles_a_few_columns_apart_join_through_the_real_camera(model, gap, joined):
