@@ -275,7 +275,7 @@ def test_a_dead_robot_before_the_base_is_read_when_its_middle_band_joins_the_bas
     w = scene([(ox, oy, -math.pi / 2), (dead[0], dead[1], 0.0)], model=model)
     w.R[0, 1, R_STATUS] = KILLED
     assert kinds(sensed(w, camera=False)) == ["BASE", "ROBOT_DEAD"]
-    camera = sorted(set(kinds(seen_by_camera(w, model=preset(model) if model != "ideal" else None))))
+    camera = sorted(set(kinds(seen_by_camera(w, model=preset(model)))))
     assert kinds(sensed(w)) == camera == ["ROBOT_DEAD"]
 
 
@@ -298,7 +298,7 @@ def test_two_poles_a_few_columns_apart_join_through_the_real_camera(model, gap, 
     w.M[0, 0, M_X], w.M[0, 0, M_Y], w.M[0, 0, M_STATE] = x + d2, y + (CAM.cx - u2) * d2 / CAM.fx, MINE_GROUND
     assert _span(d2, (CAM.cx - u2) * d2 / CAM.fx, PAL.radius, wp)[0] == b + gap
     assert kinds(sensed(w, camera=False)) == ["MINE", "ROBOT_DEAD"]
-    camera = sorted(set(kinds(seen_by_camera(w, model=preset(model) if model != "ideal" else None))))
+    camera = sorted(set(kinds(seen_by_camera(w, model=preset(model)))))
     assert kinds(sensed(w)) == camera == ([] if joined else ["MINE", "ROBOT_DEAD"])
 
 

@@ -80,14 +80,23 @@ def edge_scenes(gap_px: float, n: int, rng: np.random.Generator, palette: Palett
     return out
 
 
-def _reader(model_name: str, seed: int, palette: Palette, camera: Camera):
-    """A function image, pole, bearing -> the detection of that pole (or None)."""
+def _camera_path(model_name: str, seed: int, palette: Palette, camera: Camera):
+    """A function poles, frame -> what the graph's camera path (world_sim's renderer with
+    its noise and the camera model, blob_detector's detector) reads of them."""
     renderer = Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=seed), preset(model_name))
     detector = BarcodeDetector(palette)
 
+    def detect(poles: list[Pole], frame: tuple[int, int]):
+        return detector.detect(renderer.render(0.0, 0.0, 0.0, poles, frame=frame), camera)
+    return detect
+
+
+def _reader(model_name: str, seed: int, palette: Palette, camera: Camera):
+    """A function pole, bearing, frame -> the detection of that pole alone (or None)."""
+    detect = _camera_path(model_name, seed, palette, camera)
+
     def read(pole: Pole, bearing: float, frame: tuple[int, int]):
-        img = renderer.render(0.0, 0.0, 0.0, [pole], frame=frame)
-        hits = [d for d in detector.detect(img, camera) if d.kind == pole.kind and abs(d.bearing - bearing) < MATCH]
+        hits = [d for d in detect([pole], frame) if d.kind == pole.kind and abs(d.bearing - bearing) < MATCH]
         return hits[0] if hits else None
     return read
 
@@ -126,8 +135,7 @@ def join_curve(model_name: str = "", per_gap: int = 36, seed: int = 1, palette: 
     """{painted gap [px]: {"both", "neither", "of"}} of two poles side by side (middle_pairs)."""
     palette = palette or load_palette()
     camera = camera or Camera()
-    renderer = Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=seed), preset(model_name))
-    detector = BarcodeDetector(palette)
+    detect = _camera_path(model_name, seed, palette, camera)
     pairs = middle_pairs(palette)
     rng = np.random.default_rng(seed + 2)
     out: dict = {}
@@ -141,7 +149,7 @@ def join_curve(model_name: str = "", per_gap: int = 36, seed: int = 1, palette: 
             poles = [Pole(a, depth, (camera.cx - u1) * depth / camera.fx),
                      Pole(b, 1.02 * depth, 1.02 * (camera.cx - u2) * depth / camera.fx)]
             painted = int(np.rint(u2 - w / 2) - np.rint(u1 + w / 2))
-            kinds = {d.kind for d in detector.detect(renderer.render(0.0, 0.0, 0.0, poles, frame=(7000 + g, n)), camera)}
+            kinds = {d.kind for d in detect(poles, (7000 + g, n))}
             row = out.setdefault(painted, {"both": 0, "neither": 0, "of": 0})
             row["of"] += 1
             row["both"] += a in kinds and b in kinds
