@@ -113,6 +113,34 @@ def test_a_pole_behind_a_pole_is_hidden_and_a_half_hidden_one_is_read_where_it_s
     assert abs(cam["BASE"] - read["BASE"]) < 0.35 and abs(cam["BASE"] - geo["BASE"]) > 0.1
 
 
+@pytest.mark.parametrize("model, depth", [("ideal", 2.2), ("ideal", 2.9), ("ideal", 3.3), ("ideal", 4.1),
+                                          ("real_camera", 2.2), ("real_camera", 2.9), ("real_camera", 3.3),
+                                          pytest.param("real_camera", 4.1, marks=pytest.mark.xfail(
+                                              strict=True, reason="a 4-px sliver beside a nearer pole loses "
+                                              "a column to the real camera's blur; the sensor reads it"))])
+def test_a_pole_hidden_but_a_sliver_is_read_where_the_detectors_width_test_reads_it(model, depth):
+    """The base `depth` ahead and a marker halfway, moved aside 6-14 cm: it uncovers a
+    run of the base's columns from 0 to nearly all. The detector refuses a pole whose
+    widest band, with a column each side, is under half the width its height implies
+    (2 w + 2 < implied), so it reads some slivers under half the painted width (odd
+    widths, heights rounded up); the sensor follows the same test, column for column."""
+    x, y = BASE[0], BASE[1] + depth
+    th = facing(x, y, BASE)
+    seen, under_half_read = [], 0
+    for off in np.arange(0.06, 0.14, 0.004):
+        w = scene([(x, y, th)], markers=[(x + off, y - depth / 2)], model=model)
+        sensor, camera = "BASE" in kinds(sensed(w)), "BASE" in kinds(seen_by_camera(w, model=preset(model)))
+        assert sensor == camera, (round(off, 3), sensor, camera)
+        seen.append(camera)
+        # the visible run by hand: the marker's columns cover the base's from the left
+        a, b = _span(depth, 0.0, PAL.radius, w.wp)
+        ma, mb = _span(depth / 2, -off, PAL.radius, w.wp)
+        run = b - max(a, mb) if ma <= a else max(0.0, ma - a)
+        under_half_read += camera and run < 0.5 * (b - a)
+    assert seen[0] is False and seen[-1] is True
+    assert under_half_read > 0                    # the case a half-width rule gets wrong
+
+
 @pytest.mark.parametrize("depth", [2.0, 4.0, 6.0])
 @pytest.mark.parametrize("gap, behind", [(0.2, 0.0), (0.22, 0.3), (0.26, 0.0), (0.4, 0.3)])
 def test_two_poles_of_one_code_side_by_side_are_read_as_the_camera_reads_them(depth, gap, behind):
@@ -259,8 +287,6 @@ def test_through_the_real_camera_a_pole_near_the_frames_side_is_kept_where_the_c
         assert (camera_reads == 8) == every, (gap, camera_reads)
 
 
-@pytest.mark.xfail(strict=True, reason="the sensor refuses a pole whose middle band joins another's end band; "
-                   "the fix changes the ideal camera's sensor, so it waits for a rerun of its results")
 @pytest.mark.parametrize("model", ["ideal", "real_camera"])
 def test_a_dead_robot_before_the_base_is_read_when_its_middle_band_joins_the_bases_end_band(model):
     """A dead robot 1.77 m ahead (YELLOW BLUE YELLOW) and the base 2.15 m ahead (BLUE YELLOW

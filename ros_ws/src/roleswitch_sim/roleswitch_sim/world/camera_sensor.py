@@ -10,15 +10,17 @@ blob only when world_sim's renderer would paint it so that blob_detector reads i
   many rows tall, the smallest size the detector reads at >= 99 % on its own curve
   (tools vision_pole_curve, per camera model, in camera_sensor.yaml);
 - nearer poles (robots carry theirs), and obstacles, leave a visible run of its columns
-  at least that wide and at least half its width (the detector refuses a pole under half
-  its width for its height);
+  at least that wide and, with a column each side, at least half the width its painted
+  height implies (the detector's test: it refuses a pole under half its width for its
+  height);
 - no other pole (not SMALLER times farther) is painted in or next to its columns (at most
   `join_px` columns apart: through a real camera's blur, mosaic and JPEG the gap between
   two poles fills with their colours; measured per model) with a
   band of one of its colours in or next to the rows of that colour's band: the two bands
   touch, the detector's colour blobs join them, and it reads neither pole (joined by the
-  middle bands only, the nearer of the two is still read while the joint middle band is
-  no wider than the detector stacks with the nearer's end bands); two poles of the same code,
+  nearer pole's middle band only, to any band of the farther, the nearer is still read
+  while the joint middle band is no wider than the detector stacks with its end bands);
+  two poles of the same code,
   band beside band, join into one wider pole that the detector reads: the sensor gives
   the nearer one, at the centre of the joined columns (a cluster of mines is seen);
 and reads it as the detector does: the bearing of the visible run's centre column, the
@@ -345,6 +347,15 @@ def _band_span(depth: float, band: int, wp: np.ndarray) -> tuple[float, float]:
 
 
 @njit
+def implied_width(depth: float, wp: np.ndarray) -> float:
+    """The width [px] the detector expects of a pole painted as tall as one `depth` ahead
+    (its rows times the pole's width-to-height ratio): it refuses one whose widest band
+    is under half of it, less a column each side (2 w + 2 < implied)."""
+    rows = _row(wp[WP_POLE_BOTTOM], depth, wp) - _row(wp[WP_POLE_TOP], depth, wp)
+    return rows * 2.0 * wp[WP_POLE_RADIUS] / (wp[WP_POLE_TOP] - wp[WP_POLE_BOTTOM])
+
+
+@njit
 def painted_size(depth: float, lateral: float, wp: np.ndarray) -> float:
     """The fewer of the columns and of any band's rows a pole `depth` ahead and `lateral`
     to the left is painted in (the sensor's size test)."""
@@ -402,7 +413,8 @@ def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_oc
     """Another pole in or next to columns [a, b), not SMALLER times farther, with at least
     a readable run of its own columns in sight (nearer poles hide the rest), and a band of
     one of this pole's colours touching the rows of this pole's band of that colour: an end
-    band (the chains break), or the middle bands when the other pole is the nearer. A pole
+    band (the chains break), or its middle band when the other pole is the nearer or the
+    joint blob is too wide to stack (_too_wide). A pole
     of the same code, band beside band, joins this one instead (_joined): only the nearer
     of the two is read."""
     for o in range(n_occ):
@@ -413,7 +425,7 @@ def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_oc
             if (odepth < depth or (odepth == depth and occ[O_ID, o] < oid)) and _readable(o, occ, n_occ, cols, wp):
                 return True
             continue
-        end_bands = middle_bands = False
+        broken = False
         for p in range(3):
             colour = _band_colour(kind, p, wp)
             for q in range(3):
@@ -421,28 +433,26 @@ def _merges(a: float, b: float, depth: float, oid: float, kind: float, occ, n_oc
                     t0, b0 = _band_span(depth, p, wp)
                     t1, b1 = _band_span(odepth, q, wp)
                     if t0 <= b1 and t1 <= b0:
-                        if p == 1 and q == 1:
-                            middle_bands = True
-                        else:
-                            end_bands = True
-        # joined only by the middle bands, the nearer pole's chain keeps the joint blob unless
-        # the blob is too wide to stack with its end bands
-        if (end_bands or (middle_bands and (odepth <= depth or _too_wide(a, b, depth, o, occ, n_occ, wp)))) and \
-                _readable(o, occ, n_occ, cols, wp):
+                        # an end band joined breaks the chain; this pole's middle band joined
+                        # with a farther pole's band keeps the joint blob unless it is too
+                        # wide to stack with this pole's end bands
+                        broken = broken or p != 1 or odepth <= depth or \
+                            _too_wide(a, b, depth, o, q, occ, n_occ, wp)
+        if broken and _readable(o, occ, n_occ, cols, wp):
             return True
     return False
 
 
 @njit
-def _too_wide(a: float, b: float, depth: float, o: int, occ, n_occ: int, wp: np.ndarray) -> bool:
-    """The middle band of this pole (columns [a, b)) joined with that of the farther pole o
-    (with o's cluster: the poles of its code beside it, _joined) is too wide for the
+def _too_wide(a: float, b: float, depth: float, o: int, q: int, occ, n_occ: int, wp: np.ndarray) -> bool:
+    """The middle band of this pole (columns [a, b)) joined with band q of the farther pole
+    o (with o's cluster: the poles of its code beside it, _joined) is too wide for the
     detector to stack it with this pole's end bands (its stacking test: widths within 1.7
     times + 2 px). The detector trims a blob's columns that hold under half the rows of its
-    tallest column, so o's columns count only if its middle band is at least half as tall."""
+    tallest column, so o's columns count only if its band q is at least half as tall."""
     odepth = occ[O_DEPTH, o]
     t0, b0 = _band_span(depth, 1, wp)
-    t1, b1 = _band_span(odepth, 1, wp)
+    t1, b1 = _band_span(odepth, q, wp)
     if 2.0 * (b1 - t1) < b0 - t0:
         return False
     oa, ob = _joined(occ[O_A, o], occ[O_B, o], odepth, occ[O_ID, o], occ[O_KIND, o], occ, n_occ, wp)
@@ -497,7 +507,7 @@ def camera_reads(i, R, M, K, k_hi, Wb, obstacles, wp, c, s, blobs, n, occ, cols)
         if _merges(a, b, depth, blobs[B_ID, j], blobs[B_KIND, j], occ, n_occ, cols, wp):
             continue
         start, run = _visible_run(int(a), int(b), depth, blobs[B_ID, j], occ, n_occ, cols)
-        if run < min_px or run < 0.5 * (b - a):
+        if run < min_px or 2.0 * run + 2.0 < implied_width(depth, wp):
             continue
         lo, hi = _joined(float(start), float(start + run), depth, blobs[B_ID, j], blobs[B_KIND, j], occ, n_occ, wp)
         bearing = math.atan2(wp[WP_CAM_CX] - 0.5 * (lo + hi), f)
