@@ -8,8 +8,10 @@ item 3; the rule is in docs/REPRODUCTION.md, "Learning on the graph", written be
 the lab trains 2 robots from fresh tables for T trials in each of worlds 0..E-1 of seed 1
 (trial t in episode t + 1, as sim.sh --trials does; a world's run depends on its seed and
 world number only); then the node graph trains through rendered images (`sim.sh --trials
-T`, lockstep, camera perception, blob_detector) in world 0 of seed 1, the engine's first. Resumable: the engine's band is kept in engine.json; the graph's
-training resumes from its checkpoints (sim.sh --resume). `report`: the curve of the graph
+T`, lockstep, camera perception, blob_detector) in world 0 of seed 1, the engine's first.
+Resumable: the engine's band is kept in engine.json (a band made with another camera
+sensor version is computed again; `--engine-only` stops there); the graph's training
+resumes from its checkpoints (sim.sh --resume). `report`: the curve of the graph
 against the engine's pointwise 95 % band (plot), the rule's verdict.
 """
 from __future__ import annotations
@@ -138,6 +140,13 @@ def _doc_path(out: Path) -> str:
     return "/".join(parts[parts.index("docs") + 1:]) if "docs" in parts else str(out)
 
 
+def band_sensor_version(sensor: str) -> str | None:
+    """The behaviour version of the engine band's camera sensor (None: the field of view)."""
+    from .version import sensor_version
+    model = SENSOR_MODELS[sensor]
+    return None if model is None else sensor_version(model)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="graph_learning", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -147,6 +156,8 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--engine-worlds", type=int, default=ENGINE_WORLDS)
     r.add_argument("--sensor", choices=list(SENSOR_MODELS), default="fov",
                    help="the engine band's sensor: the camera's field of view, or a camera's camera sensor")
+    r.add_argument("--engine-only", action="store_true",
+                   help="the engine's band only (computed again when its camera sensor changed); no graph run")
     p = sub.add_parser("report", help="the plot and the verdict; --write-doc puts them into a markdown file")
     p.add_argument("--out", default="results/graph_learning")
     p.add_argument("--write-doc", default=None)
@@ -158,18 +169,27 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"--trials >= 1 and --engine-worlds >= 2 expected, got {a.trials}, {a.engine_worlds}")
         out.mkdir(parents=True, exist_ok=True)
         band = out / "engine.json"
-        if band.exists() and json.loads(band.read_text()).get("sensor", "fov") != a.sensor:
+        kept = json.loads(band.read_text()) if band.exists() else None
+        if kept is not None and kept.get("sensor", "fov") != a.sensor:
             print(f"graph_learning: {band} is a band of another sensor; remove it or use another --out",
                   file=sys.stderr)
             return 2
-        if not band.exists():
+        version = band_sensor_version(a.sensor)
+        if kept is not None and kept.get("sensor_version") != version:
+            print(f"graph_learning: {band} was made with camera sensor {kept.get('sensor_version')}, "
+                  f"today's is {version}: computing the band again", flush=True)
+            kept = None
+        if kept is None:
             t0 = time.perf_counter()
             res, cleared = engine_band(a.engine_worlds, a.trials, progress=lambda m: print(m, flush=True),
                                        camera_model=SENSOR_MODELS[a.sensor])
             with atomic_path(band) as tmp:
                 tmp.write_text(json.dumps({"trials": a.trials, "worlds": a.engine_worlds, "seed": GRAPH_SEED,
-                                           "sensor": a.sensor, "results": res, "cleared": cleared}) + "\n")
+                                           "sensor": a.sensor, "sensor_version": version, "results": res,
+                                           "cleared": cleared}) + "\n")
             print(f"graph_learning: engine band in {time.perf_counter() - t0:.0f} s", flush=True)
+        if a.engine_only:
+            return 0
         t0 = time.perf_counter()
         rows = graph_training(out, a.trials, GRAPH_SEED)
         print(f"graph_learning: {len(rows)} trials on the graph in {(time.perf_counter() - t0) / 60:.1f} min",
