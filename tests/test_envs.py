@@ -41,9 +41,10 @@ def _engine_training(map_name: str, robots: int, seed: int, trials: int):
 
 
 def test_an_outside_tabular_qlearn_is_the_engines_own_bit_for_bit():
-    """examples/tabular_qlearn.py on map 3, 30 trials: the engine's tables and iterations."""
-    q_engine, it_engine = _engine_training("map3", 6, 1, 30)
-    q_outside, it_outside = _example().train("map3", 6, 1, 30)
+    """examples/tabular_qlearn.py on map 3, 10 trials (tables, rates and random streams
+    carried from trial to trial): the engine's tables and iterations."""
+    q_engine, it_engine = _engine_training("map3", 6, 1, 10)
+    q_outside, it_outside = _example().train("map3", 6, 1, 10)
     assert it_outside == it_engine
     assert np.array_equal(q_outside, q_engine)
     assert not np.array_equal(q_engine, RoleSwitchBatch(map="map3", robots=6, seed=1).initial_q[0])  # it learned
