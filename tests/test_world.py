@@ -494,12 +494,22 @@ def test_the_world_cli_answers_bad_input_in_one_line(args, says):
     assert out.returncode == 2 and says in out.stderr and "Traceback" not in out.stderr, out.stderr
 
 
-def test_phase_profile_times_the_engines_own_functions(capsys):
-    from roleswitch_sim.tools import phase_profile
-    assert phase_profile.main(["--map", "lab", "--iterations", "50", "--reps", "200"]) == 0
-    out = capsys.readouterr().out
+def test_phase_profile_times_the_engines_own_functions():
+    """The benchmark command's loops and report, run as Python (NUMBA_DISABLE_JIT: its
+    compiled loops inline the whole engine, a minute of compiling on a fresh machine for
+    a check of the tool, not of the engine), and its argument errors."""
+    import os
+    import subprocess
+    import sys
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    cmd = [sys.executable, "-m", "roleswitch_sim.tools.phase_profile", "--map", "lab"]
+    out = subprocess.run([*cmd, "--iterations", "5", "--reps", "3"], capture_output=True, text=True, env=env,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
     for phase in ("full iteration", "sense", "decide (robot_step)", "world rules", "world alone"):
-        assert phase in out, out
+        assert phase in out.stdout, out.stdout
+    bad = subprocess.run([*cmd, "--reps", "0"], capture_output=True, text=True, env=env, timeout=120)
+    assert bad.returncode == 2 and "--reps >= 1" in bad.stderr and "Traceback" not in bad.stderr, bad.stderr
 
 
 # ---------------------------------------------------------------- why a run ended (issue 14)

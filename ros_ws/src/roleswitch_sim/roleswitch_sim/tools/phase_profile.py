@@ -98,6 +98,8 @@ def main(argv=None) -> int:
     ap.add_argument("--iterations", type=int, default=3000)
     ap.add_argument("--reps", type=int, default=20000)
     a = ap.parse_args(argv)
+    if a.reps < 1 or a.iterations < 0:
+        ap.error(f"--reps >= 1 and --iterations >= 0 expected, got {a.reps}, {a.iterations}")
     w = Worlds(load_map(a.map), parse_team("homogeneous", 6), 1, seed=1)
     w.step(a.iterations)
     b = 0
@@ -118,9 +120,10 @@ def main(argv=None) -> int:
     }
     for f in args.values():
         f(10)
+    full_reps = max(1, a.reps // 10)
     t_full0 = time.perf_counter()
-    w.step(a.reps // 10)
-    full = (time.perf_counter() - t_full0) / (a.reps // 10) / w.N * 1e9
+    w.step(full_reps)
+    full = (time.perf_counter() - t_full0) / full_reps / w.N * 1e9
     rows = []
     for name, f in args.items():
         t0 = time.perf_counter()
