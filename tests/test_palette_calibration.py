@@ -62,11 +62,11 @@ def test_the_calibrated_palette_finds_poles_out_to_8_m_in_a_new_labs_light(case,
     cast, distances, lens = CASES[case]
     folder = photos(tmp_path / "poles", cast, distances, lens)
     cal, _ = calibrate(collect(folder, list(PAL.codes)), PAL, check_range=False)
-    shipped = find_rate(PAL, cast, 40, lens)
     calibrated = find_rate(cal, cast, 40, lens)
-    assert calibrated[0] >= 0.99 * calibrated[1] and calibrated[2] == 0, (shipped, calibrated)
-    if case in ("warm", "tungsten, noisy", "cool, bayer"):
-        assert shipped[0] < 0.95 * shipped[1], shipped          # the casts the calibration is for
+    assert calibrated[0] >= 0.99 * calibrated[1] and calibrated[2] == 0, calibrated
+    if case in ("warm", "tungsten, noisy", "cool, bayer"):   # the casts the calibration is for
+        shipped = find_rate(PAL, cast, 40, lens)
+        assert shipped[0] < 0.95 * shipped[1], shipped
 
 
 def test_under_the_strongest_cast_the_dull_blue_is_weighed_and_far_poles_are_read(tmp_path):
