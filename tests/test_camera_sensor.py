@@ -382,3 +382,15 @@ def test_a_detections_box_is_cut_to_the_frame_before_it_is_published():
     assert box_in_frame((310, 230, 20, 30), 320, 240) == (310, 230, 10, 10)
     assert box_in_frame((12, 40, 6, 18), 320, 240) == (12, 40, 6, 18)
     assert box_in_frame((-9, -9, 3, 3), 320, 240) == (0, 0, 0, 0)
+
+
+def test_the_occlusion_curve_of_the_ideal_camera_turns_where_the_sensors_width_test_does():
+    """pole_curve's occlusion curve (poles hidden behind a nearer pole of no shared colour
+    but for a run of columns): the ideal camera reads none with a negative spare (twice
+    the run plus 2 px under the width the painted height implies) and every one from 0,
+    where the sensor's width test keeps them."""
+    from roleswitch_sim.vision.measure.pole_curve import occlusion_curve
+    hidden = occlusion_curve("", per_run=4, seed=2, min_run=2)
+    assert any(k < 0 for k in hidden) and any(k >= 0 for k in hidden)
+    for spare, row in hidden.items():
+        assert row["read"] == (row["of"] if spare >= 0 else 0), (spare, row)

@@ -21,6 +21,10 @@ nearer) side by side and tables, by the painted gap between them, how often the 
 reads both: where the blur, mosaic and JPEG fill the gap with that colour the middle
 bands join and the detector reads neither. The largest gap at which it reads both of
 under half of the pairs is the sensor's join_px (a deterministic sensor errs least so).
+The occlusion curve hides poles 8-25 px wide behind a nearer pole of no shared colour but
+for a run of columns, and tables the rate by the run's spare columns beyond the
+detector's width test (the sensor keeps a hidden pole from 0 spare columns); it is
+printed, not written.
 `--write FILE` stores the limits (world/camera_sensor.yaml is the sensor's), with this
 command and the vision version they were measured on.
 """
@@ -36,7 +40,7 @@ import numpy as np
 from roleswitch_robot.vision import BarcodeDetector, Camera, Palette, load_palette
 
 from ...experiments.stats import wilson
-from ...world.camera_sensor import camera_sensor, painted_size, read_range, write_limits
+from ...world.camera_sensor import _span, camera_sensor, implied_width, painted_size, read_range, write_limits
 from ..camera_model import preset
 from ..render import SENSOR_NOISE, Effects, Pole, Renderer
 
@@ -157,6 +161,47 @@ def join_curve(model_name: str = "", per_gap: int = 36, seed: int = 1, palette: 
     return dict(sorted(out.items()))
 
 
+OCCLUSION_WIDTHS = (8.0, 25.0)                                  # [px] poles the occlusion curve hides
+
+
+def disjoint_pairs(palette: Palette) -> list[tuple[str, str]]:
+    """(pole, occluder) kinds whose codes share no colour (their bands never join)."""
+    kinds = sorted(palette.codes)
+    return [(a, b) for a in kinds for b in kinds if a != b and not set(palette.codes[a]) & set(palette.codes[b])]
+
+
+def occlusion_curve(model_name: str = "", per_run: int = 12, seed: int = 1, palette: Palette | None = None,
+                    camera: Camera | None = None, min_run: int = 1) -> dict[int, dict]:
+    """{spare columns: row} of poles 8-25 px wide that a pole of no shared colour, half as
+    far, hides but for a run of `min_run` or more painted columns on one side. The spare
+    columns are the run beyond the detector's width test (2 run + 2 >= the width the
+    painted height implies): floor(run - implied / 2 + 1); 0 is the narrowest it passes."""
+    palette = palette or load_palette()
+    camera = camera or Camera()
+    detect = _camera_path(model_name, seed, palette, camera)
+    wp = camera_sensor(model_name or "ideal", camera, palette).row()
+    pairs = disjoint_pairs(palette)
+    rng = np.random.default_rng(seed + 3)
+    out: dict = {}
+    for n in range(per_run * 24):
+        kind, other = pairs[n % len(pairs)]
+        w = float(rng.uniform(*OCCLUSION_WIDTHS))
+        depth = 2.0 * camera.fx * palette.radius / w
+        u = float(rng.uniform(2.0 * w + 4.0, camera.width - 2.0 * w - 4.0))
+        a, b = _span(depth, (camera.cx - u) * depth / camera.fx, palette.radius, wp)
+        run = int(rng.integers(min_run, max(min_run + 1, int(b - a))))
+        half2 = 2.0 * w / 2.0                     # the occluder, half as far, is twice as wide
+        # it covers the pole's columns but `run` on the right (n even) or on the left
+        u2 = b - run - half2 if n % 2 == 0 else a + run + half2
+        poles = [Pole(kind, depth, (camera.cx - u) * depth / camera.fx),
+                 Pole(other, depth / 2.0, (camera.cx - u2) * depth / 2.0 / camera.fx)]
+        spare = math.floor(run - implied_width(depth, wp) / 2.0 + 1.0)
+        row = out.setdefault(spare, _row())
+        row["of"] += 1
+        row["read"] += any(d.kind == kind for d in detect(poles, (9000 + run, n)))
+    return dict(sorted(out.items()))
+
+
 def join_limit(by_gap: dict[int, dict]) -> int:
     """The largest painted gap at which the camera reads both poles of under half of the
     pairs (-1 if none): a deterministic sensor errs least by joining them up to it."""
@@ -264,6 +309,14 @@ def main(argv: list[str] | None = None) -> int:
         for g, row in joins.items():
             print(f"  {g:>6}  {row['both']:5d}  {row['neither']:7d} {row['of']:5d}")
         print(f"  -> both read of under half of the pairs up to a gap of {join_limit(joins)} px", flush=True)
+        hidden = occlusion_curve(m, seed=a.seed, min_run=int(limit) if math.isfinite(limit) else 1)
+        print(f"camera {m or 'ideal'}: poles {OCCLUSION_WIDTHS[0]:.0f}-{OCCLUSION_WIDTHS[1]:.0f} px wide hidden "
+              f"but a run of >= {limit} columns by a nearer pole of no shared colour, by the run's spare columns "
+              f"beyond the detector's width test\n   spare{head}")
+        for k, row in hidden.items():
+            print(_line(str(k), row))
+        print(f"  -> read at >= {GOAL:.0%} from {pixel_limit(hidden)} spare columns (the sensor keeps from 0)",
+              flush=True)
     if a.write:
         write_limits(Path(a.write), found, " ".join(["pole_curve"] + (argv if argv is not None else sys.argv[1:])))
         print(f"wrote {a.write}")
