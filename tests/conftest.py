@@ -155,3 +155,53 @@ def spin_until(node, predicate, timeout: float, executor=None) -> bool:
         if predicate():
             return True
     return predicate()
+
+
+_MAINS_DRIVER = r'''
+import json, os, sys, tempfile, traceback
+from importlib.metadata import entry_points
+eps = {e.name: e for e in entry_points(group="console_scripts")}
+report = os.fdopen(os.dup(1), "w")
+out = []
+for executable, args, cwd in json.loads(sys.argv[1]):
+    os.chdir(cwd)
+    sys.argv = [executable, *args]
+    with tempfile.TemporaryFile("w+") as err, tempfile.TemporaryFile("w+") as std:
+        saved = os.dup(1), os.dup(2)
+        os.dup2(std.fileno(), 1)
+        os.dup2(err.fileno(), 2)
+        rc = 0
+        try:
+            eps[executable].load()()
+        except SystemExit as e:
+            if isinstance(e.code, str):
+                print(e.code, file=sys.stderr)
+            rc = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+        except BaseException:
+            traceback.print_exc()
+            rc = 1
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            os.close(saved[0])
+            os.close(saved[1])
+        err.seek(0)
+        std.seek(0)
+        out.append([rc, err.read(), std.read()])
+report.write(json.dumps(out) + "\n")
+report.close()
+'''
+
+
+def run_mains(cases: list[tuple[str, list[str], Path]], timeout: float = 300.0) -> list[tuple[int, str, str]]:
+    """Each (executable, arguments, working folder) run by its console-script main, one
+    after another in one Python process (what `ros2 run` runs, without a process start
+    each): [(exit status, stderr, stdout)]. For mains that end by themselves (bad input)."""
+    import json
+    proc = subprocess.run([sys.executable, "-c", _MAINS_DRIVER, json.dumps([[e, a, str(c)] for e, a, c in cases])],
+                          capture_output=True, text=True, timeout=timeout, env=os.environ.copy(),
+                          stdin=subprocess.DEVNULL)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return [tuple(r) for r in json.loads(proc.stdout.strip().splitlines()[-1])]

@@ -1,6 +1,8 @@
 """Every node answers a bad parameter with one line naming the parameter and the value,
-and a non-zero exit (no traceback): the sweep the ROS-citizen issue asked for. world_sim's
-own cases are in test_world_sim_parts; role_selector's controller there too."""
+and a non-zero exit (no traceback). The nodes' mains run one after another in one
+process (a process start each would cost more than the checks); one case also runs as
+its own process, as the scripts start nodes. world_sim's own cases are in
+test_world_sim_parts; role_selector's controller there too."""
 from __future__ import annotations
 
 import subprocess
@@ -8,7 +10,7 @@ import sys
 
 import pytest
 
-from conftest import RS_RUN, requires_ros
+from conftest import RS_RUN, requires_ros, run_mains
 
 CASES = [   # package, executable, parameter, value, what stderr must say
     ("roleswitch_robot", "blob_detector", "palette", "/nonexistent/palette.yaml",
@@ -33,13 +35,33 @@ CASES = [   # package, executable, parameter, value, what stderr must say
 ]
 
 
+@pytest.fixture(scope="module")
+def answers(tmp_path_factory):
+    """Every case's (exit status, stderr, stdout, its working folder), the nodes' mains
+    run one after another in one process (conftest.run_mains)."""
+    folders = [tmp_path_factory.mktemp(f"{c[1]}-{c[2]}") for c in CASES]
+    runs = run_mains([(c[1], ["--ros-args", "-p", f"{c[2]}:={c[3]}"], f) for c, f in zip(CASES, folders)])
+    return {(c[1], c[2]): (*r, f) for c, r, f in zip(CASES, runs, folders)}
+
+
 @requires_ros
 @pytest.mark.parametrize("package, executable, param, value, says", CASES,
                          ids=[f"{c[1]}-{c[2]}" for c in CASES])
-def test_a_bad_parameter_is_answered_in_one_line(package, executable, param, value, says, tmp_path):
-    out = subprocess.run([sys.executable, str(RS_RUN), package, executable, "--ros-args", "-p", f"{param}:={value}"],
-                         stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=90, cwd=tmp_path)
+def test_a_bad_parameter_is_answered_in_one_line(package, executable, param, value, says, answers):
+    rc, err, _, folder = answers[(executable, param)]
+    assert rc != 0, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and says in lines[0], err
+    assert not list(folder.iterdir())            # nothing written (the recorder's default output) on refusal
+
+
+@requires_ros
+def test_a_bad_parameter_through_ros2_run_exits_non_zero_in_one_line(tmp_path):
+    """The same answer from a process started as the scripts start nodes (rs_run)."""
+    _, executable, param, value, says = CASES[0]
+    out = subprocess.run([sys.executable, str(RS_RUN), "roleswitch_robot", executable, "--ros-args", "-p",
+                          f"{param}:={value}"], stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                         timeout=90, cwd=tmp_path)
     assert out.returncode != 0, out.stderr
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and says in lines[0], out.stderr
-    assert not list(tmp_path.iterdir())          # nothing written (the recorder's default output) on refusal

@@ -244,25 +244,32 @@ def test_the_blob_overlay_outlines_every_blob_in_the_images_header():
     assert blobs_to_image_marker(Blobs()).points == []
 
 
-@requires_ros
-@pytest.mark.parametrize("param, value, says", [
+WORLD_SIM_CASES = [   # parameter, value, what world_sim must say
     ("enemy", "telepathy", "parameter enemy must be one of scripted, teleop, got 'telepathy'"),
     ("camera_model", "fisheye", "parameter camera_model: unknown camera model 'fisheye'; expected one of: ideal,"),
     ("mode", "fast", "parameter mode must be one of lockstep, realtime, got 'fast'"),
     ("perception", "telepathic", "parameter perception must be one of camera, geometric, camera_sensor, got 'telepathic'"),
     ("stuck_at", "['robot9:10']", "parameter stuck_at: expected 'robotN:ITERATION' with N in 1..2"),
     ("resend", "-1.0", "parameter resend must be a positive number, got -1.0"),
-])
-def test_world_sim_refuses_a_bad_parameter_in_one_line(param, value, says):
-    import subprocess
-    import sys
+]
 
-    from conftest import RS_RUN
-    out = subprocess.run([sys.executable, str(RS_RUN), "roleswitch_sim", "world_sim", "--ros-args", "-p",
-                          f"{param}:={value}"], capture_output=True, text=True, timeout=60)
-    assert out.returncode != 0
-    assert says in out.stderr + out.stdout, out.stderr[-2000:]
-    assert "Traceback" not in out.stderr
+
+@pytest.fixture(scope="module")
+def world_sim_answers(tmp_path_factory):
+    """world_sim's main on each case, one after another in one process (conftest.run_mains)."""
+    from conftest import run_mains
+    folder = tmp_path_factory.mktemp("world_sim")
+    runs = run_mains([("world_sim", ["--ros-args", "-p", f"{p}:={v}"], folder) for p, v, _ in WORLD_SIM_CASES])
+    return {p: r for (p, _, _), r in zip(WORLD_SIM_CASES, runs)}
+
+
+@requires_ros
+@pytest.mark.parametrize("param, value, says", WORLD_SIM_CASES)
+def test_world_sim_refuses_a_bad_parameter_in_one_line(param, value, says, world_sim_answers):
+    rc, err, out = world_sim_answers[param]
+    assert rc != 0
+    assert says in err + out, err[-2000:]
+    assert "Traceback" not in err
 
 
 def _rotate(q, v):
