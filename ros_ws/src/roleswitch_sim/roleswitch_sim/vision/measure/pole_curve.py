@@ -170,12 +170,13 @@ def disjoint_pairs(palette: Palette) -> list[tuple[str, str]]:
     return [(a, b) for a in kinds for b in kinds if a != b and not set(palette.codes[a]) & set(palette.codes[b])]
 
 
-def occlusion_curve(model_name: str = "", per_run: int = 12, seed: int = 1, palette: Palette | None = None,
+def occlusion_curve(model_name: str = "", per_run: int = 40, seed: int = 1, palette: Palette | None = None,
                     camera: Camera | None = None, min_run: int = 1) -> dict[int, dict]:
-    """{spare columns: row} of poles 8-25 px wide that a pole of no shared colour, half as
-    far, hides but for a run of `min_run` or more painted columns on one side. The spare
-    columns are the run beyond the detector's width test (2 run + 2 >= the width the
-    painted height implies): floor(run - implied / 2 + 1); 0 is the narrowest it passes."""
+    """{spare columns: row} of 24 * per_run poles 8-25 px wide that a pole of no shared
+    colour, half as far, hides but for a run of `min_run` or more columns on one side.
+    The spare columns are the run beyond the detector's width test (2 run + 2 >= the
+    width the painted height implies): floor(run - implied / 2 + 1); 0 is the narrowest
+    it passes."""
     palette = palette or load_palette()
     camera = camera or Camera()
     detect = _camera_path(model_name, seed, palette, camera)
@@ -309,7 +310,7 @@ def main(argv: list[str] | None = None) -> int:
         for g, row in joins.items():
             print(f"  {g:>6}  {row['both']:5d}  {row['neither']:7d} {row['of']:5d}")
         print(f"  -> both read of under half of the pairs up to a gap of {join_limit(joins)} px", flush=True)
-        hidden = occlusion_curve(m, seed=a.seed, min_run=int(limit) if math.isfinite(limit) else 1)
+        hidden = occlusion_curve(m, a.per_width, a.seed, min_run=int(limit) if math.isfinite(limit) else 1)
         print(f"camera {m or 'ideal'}: poles {OCCLUSION_WIDTHS[0]:.0f}-{OCCLUSION_WIDTHS[1]:.0f} px wide hidden "
               f"but a run of >= {limit} columns by a nearer pole of no shared colour, by the run's spare columns "
               f"beyond the detector's width test\n   spare{head}")
