@@ -1,5 +1,5 @@
-"""Learning on the node graph through the cameras, against the engine's band (issue 21
-item 3; the rule is in docs/REPRODUCTION.md, "Learning on the graph", written before the run).
+"""Learning on the node graph through the cameras, against the engine's band (the rule is
+in docs/REPRODUCTION.md, "Learning on the graph", written before the run).
 
     rs_run roleswitch_sim graph_learning run --out results/graph_learning      # engine band + graph training
     rs_run roleswitch_sim graph_learning report --out results/graph_learning --write-doc docs/REPRODUCTION.md
