@@ -2,8 +2,9 @@
 node started afterwards answers at once instead of compiling first.
 
     python -m roleswitch_sim.tools.warmup          # the node kernels
-    python -m roleswitch_sim.tools.warmup --all    # and the fast engine, in a second process at the same time,
-                                                   # then the engine with outside decisions (envs/)
+    python -m roleswitch_sim.tools.warmup --all    # and the fast engine with the camera sensor's own functions,
+                                                   # in a second process at the same time, then the engine
+                                                   # with outside decisions (envs/)
 
 numba compiles on one core, so `--all` compiles both at once on two cores. Times on a
 cold cache here are in docs/PERFORMANCE.md (compile time). scripts/test.sh runs it
@@ -33,6 +34,23 @@ def warm() -> float:
     w = Worlds(load_map("lab"), homogeneous_team(2), 1, 1)
     w.sonar(0)
     w.apply_rules(0)
+    w.blobs_seen(0, 0)                  # geometric perception (a minute to compile on its own)
+    return time.perf_counter() - t0
+
+
+def warm_camera_sensor() -> float:
+    """The camera sensor's functions that tools and tests call one by one (pole_curve,
+    the calibration): compiled apart from the engine's step, which inlines them."""
+    t0 = time.perf_counter()
+    from roleswitch_robot.vision import Camera, load_palette
+
+    from ..world.camera_sensor import _span, band_rows, camera_sensor, implied_width, painted_size, read_range
+    wp = camera_sensor("ideal", Camera(), load_palette()).row()
+    _span(4.0, 0.5, 0.1, wp)
+    band_rows(4.0, wp)
+    implied_width(4.0, wp)
+    painted_size(4.0, 0.5, wp)
+    read_range(4.0, 4.0, wp)
     return time.perf_counter() - t0
 
 
@@ -72,6 +90,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     if argv == ["--engine"]:
         print(f"warmup: engine ready in {warm_engine():.1f} s", flush=True)
+        print(f"warmup: the camera sensor's own functions ready in {warm_camera_sensor():.1f} s", flush=True)
         return 0
     engine = subprocess.Popen([sys.executable, "-m", "roleswitch_sim.tools.warmup", "--engine"]) if argv else None
     try:
