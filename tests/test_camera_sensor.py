@@ -394,3 +394,27 @@ def test_the_occlusion_curve_of_the_ideal_camera_turns_where_the_sensors_width_t
     assert any(k < 0 for k in hidden) and any(k >= 0 for k in hidden)
     for spare, row in hidden.items():
         assert row["read"] == (row["of"] if spare >= 0 else 0), (spare, row)
+
+
+def test_pole_curves_classes_split_each_painted_size_by_its_columns_and_rows():
+    """The by-class table (kind, painted columns, rows per band) partitions the painted-size
+    table: each class's size is the fewer of its columns and rows, and the counts add up."""
+    from roleswitch_sim.vision.measure.pole_curve import curve
+    res = curve("real_camera", per_width=6, widths=(3.0, 3.5, 4.0, 4.5))
+    by_size: dict = {}
+    for (kind, cols, rows), row in res["by_class"].items():
+        assert kind in PAL.codes and cols >= 1 and rows >= 1
+        got = by_size.setdefault(min(cols, rows), [0, 0])
+        got[0], got[1] = got[0] + row["read"], got[1] + row["of"]
+    assert by_size == {px: [r["read"], r["of"]] for px, r in res["by_pixels"].items()}
+    assert sum(of for _, of in by_size.values()) == 24
+
+
+@pytest.mark.parametrize("args, says", [(["--maps", "map9"], "unknown map or camera: map9"),
+                                        (["--cameras", "fisheye"], "unknown map or camera: fisheye"),
+                                        (["--limits", "/nonexistent/limits.yaml"], "/nonexistent/limits.yaml: cannot read")])
+def test_the_calibration_refuses_an_unknown_map_camera_or_limits_file_in_one_line(args, says, capsys):
+    from roleswitch_sim.vision.measure.calibration import main
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    assert e.value.code == 2 and says in capsys.readouterr().err

@@ -31,7 +31,7 @@ from roleswitch_robot.core.triggers import trigger_bits_of
 from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
 
 from ...experiments.stats import wilson
-from ...world.camera_sensor import camera_sensor, without_camera
+from ...world.camera_sensor import CAMERA_SENSOR_FILE, camera_sensor, without_camera
 from ...world.maps import DEAD_LOADS, VISITED_MAPS, load_map
 from ...world.state import Worlds
 from ..camera_model import CameraModel, preset
@@ -51,13 +51,15 @@ def geometric_blobs(w: Worlds, b: int, i: int, wp: np.ndarray | None = None) -> 
 
 def agreement(map_name: str, team: str, size: int, iterations: int, every: int, camera: Camera, seed: int,
               runs: int = 1, noise: float = SENSOR_NOISE, model: CameraModel | None = None,
-              visited_map: str = "arena", model_name: str = "", sensor: str = "fov", dead_load: str = "keep") -> dict:
+              visited_map: str = "arena", model_name: str = "", sensor: str = "fov", dead_load: str = "keep",
+              limits: str | None = None) -> dict:
     """Sampled over `runs` runs (world ids 0..runs-1 of `seed`), each up to `iterations`
     iterations; `model`: the camera's degradations (default: preset(model_name), ideal);
     `visited_map` "literal": robots blind to the arena's walls (the scenes before the
     searching-stall fix; they explore otherwise, so they meet other scenes); `sensor`
     "camera": the robots perceive with the engine's camera sensor (else the field of view);
-    `dead_load`: the map's rule for a dead carrier's mine (world.maps.DEAD_LOADS)."""
+    `dead_load`: the map's rule for a dead carrier's mine (world.maps.DEAD_LOADS); `limits`:
+    another file of the camera sensor's limits (default world/camera_sensor.yaml)."""
     if sensor not in SENSORS:
         raise ValueError(f"sensor must be one of {', '.join(SENSORS)}, got {sensor!r}")
     spec = dataclasses.replace(load_map(map_name), dead_load=dead_load)
@@ -66,7 +68,7 @@ def agreement(map_name: str, team: str, size: int, iterations: int, every: int, 
     model = model if model is not None else preset(model_name)
     ren = Renderer(pal, camera, Effects(noise_sigma=noise, seed=seed), model)
     det = BarcodeDetector(pal, read_cut_ends=True)        # as blob_detector reads (near poles too)
-    cam_sensor = camera_sensor(model_name or "ideal", camera, pal)
+    cam_sensor = camera_sensor(model_name or "ideal", camera, pal, path=limits or CAMERA_SENSOR_FILE)
     tally = Tally()
     done = 0
     for run in range(runs):

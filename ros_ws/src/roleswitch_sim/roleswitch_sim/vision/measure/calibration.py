@@ -2,7 +2,8 @@
 trigger, camera and map — the calibration table.
 
     rs_run roleswitch_sim tools vision_calibration [--workers 2] [--dead-load keep]
-        [--write-doc docs/PERFORMANCE.md]
+        [--maps lab,map1] [--cameras ideal,real_camera] [--limits FILE]
+        [--write-doc docs/PERFORMANCE.md [--section camera_calibration]]
 
 Four vision_agreement runs with the robots sensing through the camera sensor (lab: 60
 runs of a Q-learning pair from fresh tables, learning, up to 6,000 iterations each,
@@ -13,7 +14,8 @@ against the camera path's triggers in the same world states, with Wilson 95 % in
 and the camera path's recall against the geometric truth (the field of view alone).
 The goal is >= 97 % precision and recall for every trigger; the command exits 1 when a
 cell with camera 1s misses it. `--write-doc` puts the table in the doc's
-`camera_calibration` section.
+`camera_calibration` section (or `--section`). `--limits` runs the sensor with another
+limits file (a written alternative to world/camera_sensor.yaml's measured limits).
 """
 from __future__ import annotations
 
@@ -21,22 +23,23 @@ import argparse
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 from roleswitch_robot.vision import Camera
 
 from ...experiments.stats import wilson
+from ...world.camera_sensor import CameraSensorError, load_limits
 from ...world.maps import DEAD_LOADS
 from .agreement import TRIGGERS, agreement
 
 GOAL = 0.97
 RUNS = (("lab", "qlearn", 2, 60, 6000, 2), ("map1", "homogeneous", 6, 2, 40000, 20))   # map, team, size, runs, ...
-MODELS = ("", "real_camera")
 
 
 def _one(args: tuple) -> tuple[str, str, dict]:
-    (map_name, team, size, runs, iterations, every), model, dead_load = args
+    (map_name, team, size, runs, iterations, every), model, dead_load, limits = args
     res = agreement(map_name, team, size, iterations, every, Camera(), seed=1, runs=runs, model_name=model,
-                    sensor="camera", dead_load=dead_load)
+                    sensor="camera", dead_load=dead_load, limits=limits)
     return map_name, model or "ideal", res
 
 
@@ -69,9 +72,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dead-load", default="keep", choices=DEAD_LOADS,
                     help="what a robot killed carrying does with its mine (keep: no mine pole hides it)")
+    ap.add_argument("--maps", default=",".join(r[0] for r in RUNS), help="comma-separated, of: "
+                    + ", ".join(r[0] for r in RUNS))
+    ap.add_argument("--cameras", default="ideal,real_camera", help="comma-separated, of: ideal, real_camera")
+    ap.add_argument("--limits", default=None, metavar="YAML", help="the camera sensor's limits (default: "
+                    "world/camera_sensor.yaml)")
     ap.add_argument("--write-doc", default=None, metavar="MD")
+    ap.add_argument("--section", default="camera_calibration", help="the doc's section to replace")
     a = ap.parse_args(argv)
-    jobs = [(run, model, a.dead_load) for run in RUNS for model in MODELS]
+    maps, cameras = a.maps.split(","), a.cameras.split(",")
+    bad = [m for m in maps if m not in {r[0] for r in RUNS}] + [c for c in cameras if c not in ("ideal", "real_camera")]
+    if bad:
+        ap.error(f"unknown map or camera: {', '.join(bad)}")
+    if a.limits is not None:
+        try:
+            load_limits(Path(a.limits))
+        except CameraSensorError as e:                    # names the file, the field and the value
+            ap.error(str(e))
+    jobs = [(run, "" if model == "ideal" else model, a.dead_load, a.limits)
+            for run in RUNS if run[0] in maps for model in cameras]
     results, t0 = [], time.perf_counter()
     with ProcessPoolExecutor(max_workers=max(1, a.workers)) as pool:
         for res in pool.map(_one, jobs):
@@ -79,12 +98,13 @@ def main(argv: list[str] | None = None) -> int:
             print(f"vision_calibration: {res[0]} {res[1]} done ({len(results)}/{len(jobs)}, "
                   f"{(time.perf_counter() - t0) / 60:.1f} min)", file=sys.stderr, flush=True)
     text, met = table(results)
-    text += (f"\n\n`vision_calibration --dead-load {a.dead_load}`: goal (>= {GOAL:.0%} precision and recall, every "
+    flags = f"--dead-load {a.dead_load}" + (f" --limits {a.limits}" if a.limits else "")
+    text += (f"\n\n`vision_calibration {flags}`: goal (>= {GOAL:.0%} precision and recall, every "
              f"trigger with camera 1s) {'met' if met else 'NOT met'}.")
     print(text)
     if a.write_doc:
         from ...experiments.report import replace_section
-        replace_section(a.write_doc, "camera_calibration", text)
+        replace_section(a.write_doc, a.section, text)
     return 0 if met else 1
 
 

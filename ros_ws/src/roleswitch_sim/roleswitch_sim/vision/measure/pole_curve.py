@@ -40,7 +40,15 @@ import numpy as np
 from roleswitch_robot.vision import BarcodeDetector, Camera, Palette, load_palette
 
 from ...experiments.stats import wilson
-from ...world.camera_sensor import _span, camera_sensor, implied_width, painted_size, read_range, write_limits
+from ...world.camera_sensor import (
+    _span,
+    band_rows,
+    camera_sensor,
+    implied_width,
+    painted_size,
+    read_range,
+    write_limits,
+)
 from ..camera_model import preset
 from ..render import SENSOR_NOISE, Effects, Pole, Renderer
 
@@ -217,7 +225,8 @@ def margin_limit(by_gap: dict[int, dict], goal: float = GOAL) -> float:
 
 def curve(model_name: str = "", per_width: int = 40, seed: int = 1, palette: Palette | None = None,
           camera: Camera | None = None, widths=WIDTHS) -> dict[str, dict]:
-    """{"by_width": {width: row}, "by_pixels": {painted pixels: row}}, a row being read,
+    """{"by_width": {width: row}, "by_pixels": {painted pixels: row}, "by_class": {(kind,
+    painted columns, painted rows per band): row}}, a row being read,
     of, and the read ranges' relative errors against the truth ("errors") and against the
     painted rows' range ("residuals", camera_sensor.read_range)."""
     palette = palette or load_palette()
@@ -227,16 +236,20 @@ def curve(model_name: str = "", per_width: int = 40, seed: int = 1, palette: Pal
     rng = np.random.default_rng(seed)
     by_width: dict = {}
     by_pixels: dict = {}
+    by_class: dict = {}
     for w in widths:
         for n, (pole, bearing, rng_m) in enumerate(width_scenes(w, per_width, rng, palette, camera)):
             hit = read(pole, bearing, (int(w * 10), n))
-            for row in (by_width.setdefault(w, _row()), by_pixels.setdefault(int(painted_size(pole.x, pole.y, wp)), _row())):
+            a, b = _span(pole.x, pole.y, palette.radius, wp)
+            cls = (pole.kind, int(b - a), int(band_rows(pole.x, wp)))
+            for row in (by_width.setdefault(w, _row()), by_pixels.setdefault(int(painted_size(pole.x, pole.y, wp)), _row()),
+                        by_class.setdefault(cls, _row())):
                 row["of"] += 1
                 if hit is not None:
                     row["read"] += 1
                     row["errors"].append(hit.range / rng_m - 1.0)
                     row["residuals"].append(hit.range / read_range(rng_m, pole.x, wp) - 1.0)
-    return {"by_width": by_width, "by_pixels": dict(sorted(by_pixels.items()))}
+    return {"by_width": by_width, "by_pixels": dict(sorted(by_pixels.items())), "by_class": dict(sorted(by_class.items()))}
 
 
 def _row() -> dict:
@@ -270,6 +283,18 @@ def _line(label, row) -> str:
             f"  [{lo:.3f}, {hi:.3f}]   {np.median(np.abs(e)):.4f} / {np.sqrt(np.mean(e * e)):.4f}")
 
 
+def _print_classes(model: str, by_class: dict, limit: float, head: str) -> None:
+    """The rates just below and at the pixel limit by kind and painted columns and rows:
+    whether a deterministic size rule could follow the camera there."""
+    if not math.isfinite(limit):
+        return
+    print(f"camera {model}: by kind, painted columns and rows per band, the fewer of them {int(limit) - 1} or {int(limit)}\n"
+          f"  kind         cols rows{head}")
+    for (kind, cols, rows), row in by_class.items():
+        if min(cols, rows) in (limit - 1, limit) and max(cols, rows) <= limit:
+            print(f"  {kind:<12} {cols:4d} {rows:4d}" + _line("", row)[8:])
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="pole_curve", description=__doc__.split("\n")[0])
     ap.add_argument("--per-width", type=int, default=40)
@@ -300,6 +325,7 @@ def main(argv: list[str] | None = None) -> int:
             print(_line(str(px), row))
         print(f"  -> read at >= {GOAL:.0%} from {limit} painted px; range error median {med:.2%}, RMS {rms:.2%}; "
               f"beyond the painted rows' rounding RMS {residual:.2%}", flush=True)
+        _print_classes(m or "ideal", res["by_class"], limit, head)
         print(f"camera {m or 'ideal'}: poles {EDGE_WIDTHS[0]:.0f}-{EDGE_WIDTHS[1]:.0f} px wide by the painted gap "
               f"to the frame's side [px]\n     gap{head}")
         for g, row in edges.items():
