@@ -20,7 +20,6 @@ one whose weakest band is strongest.
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 
 import cv2
@@ -79,10 +78,11 @@ def _labels(pixels: np.ndarray, lut: list[np.ndarray]) -> np.ndarray:
     """The palette colour index of each pixel of a 1 x n BGR row (-1: none; the lowest bit wins)."""
     h, s, v = cv2.split(cv2.cvtColor(pixels, cv2.COLOR_BGR2HSV))
     bits = cv2.bitwise_and(cv2.bitwise_and(cv2.LUT(h, lut[0]), cv2.LUT(s, lut[1])), cv2.LUT(v, lut[2]))[0]
-    out = np.full(len(bits), -1, np.int32)
-    for k in range(8):
-        out[(out < 0) & ((bits >> k) & 1 == 1)] = k
-    return out
+    return _LOWEST_BIT[bits]
+
+
+# the index of each byte's lowest set bit (-1 for 0)
+_LOWEST_BIT = np.array([-1] + [(b & -b).bit_length() - 1 for b in range(1, 256)], np.int32)
 
 
 def _runs(labels: np.ndarray) -> list[tuple[int, int, int]]:
@@ -123,7 +123,7 @@ class ProfileReader:
 
     def labels(self, img: np.ndarray, column: int, y0: int, y1: int) -> tuple[np.ndarray, np.ndarray]:
         """(colour index per row, the profile's chroma per row) of columns column, column + 1."""
-        prof = img[y0:y1, column:column + 2].astype(np.float32).mean(axis=1)
+        prof = (img[y0:y1, column].astype(np.float32) + img[y0:y1, column + 1]) * 0.5    # the two columns' mean
         pixels = np.clip(prof + 0.5, 0, 255).astype(np.uint8)[None]
         lab = _labels(pixels, self._strict)
         c = prof.max(axis=1) - prof.min(axis=1)
@@ -136,33 +136,52 @@ class ProfileReader:
             lab = np.where((lab < 0) & vivid, _labels(pixels, self._relaxed), lab)
         return lab, c
 
-    def read_column(self, img: np.ndarray, column: int, y0: int, y1: int) -> list[ProfileRead]:
-        """Every code read down columns column, column + 1 between rows y0 and y1."""
-        lab, c = self.labels(img, column, y0, y1)
+    def read_column(self, img: np.ndarray, column: int, y0: int, y1: int,
+                    labelled: tuple[np.ndarray, np.ndarray] | None = None) -> list[ProfileRead]:
+        """Every code read down columns column, column + 1 between rows y0 and y1;
+        `labelled`: labels(img, column, 0, height), whose rows y0..y1 are the same (every
+        step of labels is row by row)."""
+        lab, c = self.labels(img, column, y0, y1) if labelled is None else (labelled[0][y0:y1], labelled[1][y0:y1])
         runs = _runs(lab)
         peak = [float(c[s:s + n].max()) for _, s, n in runs]
         out = []
-        for i, j, k in itertools.combinations(range(len(runs)), 3):
-            a, b, d = runs[i], runs[j], runs[k]
-            if any(n > (MAX_GAP if self._blends[x[0], y[0]] >> col & 1 else 1)
-                   for x, y, between in ((a, b, runs[i + 1:j]), (b, d, runs[j + 1:k])) for col, _, n in between):
-                continue                        # between two bands: 1-row strips, or their blend's
-            if b[1] - (a[1] + a[2]) > MAX_GAP or d[1] - (b[1] + b[2]) > MAX_GAP:
-                continue
-            code = (self.names[a[0]], self.names[b[0]], self.names[d[0]])
-            kind = self.palette.kind_of(code)
-            if kind is None:
-                continue
-            span = d[1] + d[2] - a[1]
-            if span < MIN_HEIGHT or 7.5 * min(band_rows(a, b, d)) < span:
-                continue                        # a band under 40 % of a third of the pole
-            pk = (peak[i], peak[j], peak[k])
-            weighed = tuple(v / self._weight[r[0]] for v, r in zip(pk, (a, b, d)))
-            if min(weighed) < MIN_BAND_CHROMA * max(weighed):
-                continue
-            out.append(ProfileRead(kind, code, column, y0 + a[1], y0 + d[1] + d[2],
-                                   tuple((y0 + r[1], r[2]) for r in (a, b, d)), min(pk)))
+        for i, a in enumerate(runs):
+            for j in range(i + 1, len(runs)):
+                b = runs[j]
+                if b[1] - (a[1] + a[2]) > MAX_GAP:
+                    break                       # runs go down the column: every later one is farther
+                if not self._bridged(a, b, runs[i + 1:j]):
+                    continue
+                for k in range(j + 1, len(runs)):
+                    d = runs[k]
+                    if d[1] - (b[1] + b[2]) > MAX_GAP:
+                        break
+                    if not self._bridged(b, d, runs[j + 1:k]):
+                        continue
+                    r = self._pole_read(a, b, d, (peak[i], peak[j], peak[k]), column, y0)
+                    if r is not None:
+                        out.append(r)
         return out
+
+    def _bridged(self, x: tuple[int, int, int], y: tuple[int, int, int], between: list) -> bool:
+        """Between two bands only 1-row strips, or strips of their blend's colours (MAX_GAP)."""
+        blend = self._blends[x[0], y[0]]
+        return all(n <= (MAX_GAP if blend >> col & 1 else 1) for col, _, n in between)
+
+    def _pole_read(self, a, b, d, pk: tuple[float, float, float], column: int, y0: int) -> ProfileRead | None:
+        """Three runs as a pole of the palette's codes, or None."""
+        code = (self.names[a[0]], self.names[b[0]], self.names[d[0]])
+        kind = self.palette.kind_of(code)
+        if kind is None:
+            return None
+        span = d[1] + d[2] - a[1]
+        if span < MIN_HEIGHT or 7.5 * min(band_rows(a, b, d)) < span:
+            return None                         # a band under 40 % of a third of the pole
+        weighed = tuple(v / self._weight[r[0]] for v, r in zip(pk, (a, b, d)))
+        if min(weighed) < MIN_BAND_CHROMA * max(weighed):
+            return None
+        return ProfileRead(kind, code, column, y0 + a[1], y0 + d[1] + d[2],
+                           tuple((y0 + r[1], r[2]) for r in (a, b, d)), min(pk))
 
     def width(self, read: ProfileRead) -> float:
         """[px] the pole's width in the image, from its height."""
@@ -175,6 +194,8 @@ class ProfileReader:
         h, w = img.shape[:2]
         reads: list[ProfileRead] = []
         seen: list[tuple[float, int]] = []
+        done: set[tuple[int, int, int]] = set()     # columns read already: a second read adds the same
+        labelled: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         for x, y, bw, bh in seeds:
             u = x + 0.5 * bw
             if any(tx - 1 <= u <= tx + tw + 1 and ty - 1 <= y <= ty + th + 1 for tx, ty, tw, th in taken) or \
@@ -185,8 +206,11 @@ class ProfileReader:
             y0, y1 = max(0, y - reach), min(h, y + bh + reach)
             base = math.floor(u - 1.0)
             for col in (base - 1, base, base + 1):
-                if 1 <= col and col + 2 < w - 1:
-                    reads += self.read_column(img, col, y0, y1)
+                if 1 <= col and col + 2 < w - 1 and (col, y0, y1) not in done:
+                    done.add((col, y0, y1))
+                    if col not in labelled:
+                        labelled[col] = self.labels(img, col, 0, h)
+                    reads += self.read_column(img, col, y0, y1, labelled[col])
         kept: list[ProfileRead] = []
         boxes = list(taken)
         for r in sorted(reads, key=lambda r: -r.score):
