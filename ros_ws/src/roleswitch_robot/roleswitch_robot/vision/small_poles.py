@@ -136,12 +136,11 @@ class ProfileReader:
             lab = np.where((lab < 0) & vivid, _labels(pixels, self._relaxed), lab)
         return lab, c
 
-    def read_column(self, img: np.ndarray, column: int, y0: int, y1: int,
-                    labelled: tuple[np.ndarray, np.ndarray] | None = None) -> list[ProfileRead]:
-        """Every code read down columns column, column + 1 between rows y0 and y1;
-        `labelled`: labels(img, column, 0, height), whose rows y0..y1 are the same (every
-        step of labels is row by row)."""
-        lab, c = self.labels(img, column, y0, y1) if labelled is None else (labelled[0][y0:y1], labelled[1][y0:y1])
+    def read_column(self, labelled: tuple[np.ndarray, np.ndarray], column: int, y0: int, y1: int) -> list[ProfileRead]:
+        """Every code read down columns column, column + 1 between rows y0 and y1, from
+        `labelled` = labels(img, column, 0, height) (every step of labels is row by row, so
+        rows y0..y1 of it are the labels of that window)."""
+        lab, c = labelled[0][y0:y1], labelled[1][y0:y1]
         runs = _runs(lab)
         peak = [float(c[s:s + n].max()) for _, s, n in runs]
         out = []
@@ -210,7 +209,7 @@ class ProfileReader:
                     done.add((col, y0, y1))
                     if col not in labelled:
                         labelled[col] = self.labels(img, col, 0, h)
-                    reads += self.read_column(img, col, y0, y1, labelled[col])
+                    reads += self.read_column(labelled[col], col, y0, y1)
         kept: list[ProfileRead] = []
         boxes = list(taken)
         for r in sorted(reads, key=lambda r: -r.score):

@@ -34,6 +34,7 @@ from .agreement import TRIGGERS, agreement
 
 GOAL = 0.97
 RUNS = (("lab", "qlearn", 2, 60, 6000, 2), ("map1", "homogeneous", 6, 2, 40000, 20))   # map, team, size, runs, ...
+CAMERAS = ("ideal", "real_camera")
 
 
 def _one(args: tuple) -> tuple[str, str, dict]:
@@ -74,14 +75,14 @@ def main(argv: list[str] | None = None) -> int:
                     help="what a robot killed carrying does with its mine (keep: no mine pole hides it)")
     ap.add_argument("--maps", default=",".join(r[0] for r in RUNS), help="comma-separated, of: "
                     + ", ".join(r[0] for r in RUNS))
-    ap.add_argument("--cameras", default="ideal,real_camera", help="comma-separated, of: ideal, real_camera")
+    ap.add_argument("--cameras", default=",".join(CAMERAS), help="comma-separated, of: " + ", ".join(CAMERAS))
     ap.add_argument("--limits", default=None, metavar="YAML", help="the camera sensor's limits (default: "
                     "world/camera_sensor.yaml)")
     ap.add_argument("--write-doc", default=None, metavar="MD")
     ap.add_argument("--section", default="camera_calibration", help="the doc's section to replace")
     a = ap.parse_args(argv)
     maps, cameras = a.maps.split(","), a.cameras.split(",")
-    bad = [m for m in maps if m not in {r[0] for r in RUNS}] + [c for c in cameras if c not in ("ideal", "real_camera")]
+    bad = [m for m in maps if m not in {r[0] for r in RUNS}] + [c for c in cameras if c not in CAMERAS]
     if bad:
         ap.error(f"unknown map or camera: {', '.join(bad)}")
     if a.limits is not None:

@@ -241,9 +241,9 @@ def curve(model_name: str = "", per_width: int = 40, seed: int = 1, palette: Pal
         for n, (pole, bearing, rng_m) in enumerate(width_scenes(w, per_width, rng, palette, camera)):
             hit = read(pole, bearing, (int(w * 10), n))
             a, b = _span(pole.x, pole.y, palette.radius, wp)
-            cls = (pole.kind, int(b - a), int(band_rows(pole.x, wp)))
+            cols, rows = int(b - a), int(band_rows(pole.x, wp))
             for row in (by_width.setdefault(w, _row()), by_pixels.setdefault(int(painted_size(pole.x, pole.y, wp)), _row()),
-                        by_class.setdefault(cls, _row())):
+                        by_class.setdefault((pole.kind, cols, rows), _row())):
                 row["of"] += 1
                 if hit is not None:
                     row["read"] += 1
@@ -277,9 +277,14 @@ def range_error(by_pixels: dict[int, dict], limit: float, key: str = "errors") -
 
 
 def _line(label, row) -> str:
+    return f"  {label:>6}" + _rates(row)
+
+
+def _rates(row) -> str:
+    """A row's read, of, rate with its Wilson interval, and range error median / RMS."""
     lo, hi = wilson(row["read"], row["of"])
     e = np.array(row["errors"] or [math.nan])
-    return (f"  {label:>6}  {row['read']:5d} {row['of']:5d}  {row['read'] / max(1, row['of']):7.1%}"
+    return (f"  {row['read']:5d} {row['of']:5d}  {row['read'] / max(1, row['of']):7.1%}"
             f"  [{lo:.3f}, {hi:.3f}]   {np.median(np.abs(e)):.4f} / {np.sqrt(np.mean(e * e)):.4f}")
 
 
@@ -292,7 +297,7 @@ def _print_classes(model: str, by_class: dict, limit: float, head: str) -> None:
           f"  kind         cols rows{head}")
     for (kind, cols, rows), row in by_class.items():
         if min(cols, rows) in (limit - 1, limit) and max(cols, rows) <= limit:
-            print(f"  {kind:<12} {cols:4d} {rows:4d}" + _line("", row)[8:])
+            print(f"  {kind:<12} {cols:4d} {rows:4d}" + _rates(row))
 
 
 def main(argv: list[str] | None = None) -> int:
