@@ -1,4 +1,4 @@
-"""The node graph (issue 7): world_sim + per-robot nodes as separate processes, in lockstep,
+"""The node graph: world_sim + per-robot nodes as separate processes, in lockstep,
 on this test's own ROS domain, discovery on loopback. Each test starts its own graph."""
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ from conftest import ROOT, end_script, requires_ros, spin_until
 pytestmark = [requires_ros]
 
 ROBOT_NODES = ("blob_detector", "trigger_node", "role_selector", "behaviour")
-ATTACK_ITERATIONS = 500    # lab, enemy out at 100: the seed-2 run intercepts and delivers twice by 500
-ATTACK_SEED = 2            # (chosen on the camera graph after issue 20: seeds 1, 2, 4 intercept by 500, 5 and 6 do not)
+ATTACK_ITERATIONS = 250    # lab, enemy out at 100: the seed-2 run intercepts by 170 and delivers a mine by 210
+ATTACK_SEED = 2            # (on the camera graph seeds 1, 2, 4 intercept by 500, 5 and 6 do not)
 LAB_YAML = ROOT / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "maps" / "lab.yaml"
 
 

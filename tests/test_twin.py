@@ -316,37 +316,6 @@ def test_graph_runs_the_engines_robot_homogeneous(tmp_path, seed):
     print(line)
 
 
-@requires_ros
-def test_learning_on_the_graph_is_the_engines_training(tmp_path):
-    """Issue 21 item 2: sim.sh --trials 3 from fresh tables (geometric perception, lockstep)
-    is the engine's training of the same world: every trial's world state, the same
-    iterations per trial, the same final Q-tables (saved after every trial and at the end)."""
-    from roleswitch_robot.core.policy import load_policy
-    from roleswitch_robot.core.states import FEASIBLE_STATES
-    from roleswitch_sim.experiments.twin import train_twin, twin_worlds
-    from roleswitch_sim.world.trace import Trace, first_divergence
-
-    out, save = tmp_path / "train", tmp_path / "tables"
-    summary = run_geometric_sim(out, 10, ["--composed", "--learning", "true", "--trials", "3", "--save", str(save),
-                                          "--max-iterations", "2500"], timeout=600)
-    w = twin_worlds("lab", 2, 10, "qlearn", learning=True, max_iterations=2500)   # seed 10: three short trials
-    engine = Trace.new()
-    digest, results = train_twin(w, 3, engine)
-    assert [t["result"] for t in summary["trials"]] == results
-    assert first_divergence(engine, Trace.load(out / "trace.npz")) is None
-    assert summary["state_digest"] == digest and summary["lockstep_timeouts"] == 0
-    for i in range(2):
-        q, prov = load_policy(save / f"lab_robot{i + 1}.yaml")
-        feasible = list(FEASIBLE_STATES)
-        assert np.array_equal(q[feasible], w.Q[0, i][feasible]), i
-        assert prov["trial"] == 2 and prov["learning"] is True
-    log = (out / "logs" / "world_sim.log").read_text()
-    assert "trial 3/3:" in log and (out / "curve.csv").exists() and (out / "curve.png").exists()
-    rows = (out / "curve.csv").read_text().splitlines()
-    assert len(rows) == 4 and rows[0].startswith("trial,episode,iterations,result")
-    print(f"3 trials on the graph = the engine's training: {results}")
-
-
 def _descendants(root: int, *words: str) -> list[int]:
     """PIDs of the processes under `root` (this test's sim.sh) whose command line has every
     one of `words`."""
@@ -371,13 +340,17 @@ def _descendants(root: int, *words: str) -> list[int]:
 
 @requires_ros
 def test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tables(tmp_path):
-    """Issue 21 item 4: kill -9 of robot 1's role_selector in the middle of trial 2 stops the
-    training; the rerun with --resume says where it resumes (a torn later checkpoint is
-    named and skipped) and ends with the engine's tables of an uninterrupted training."""
+    """sim.sh --trials 3 from fresh tables (geometric perception, lockstep) is the engine's
+    training of the same world, through a crash: kill -9 of robot 1's role_selector in the
+    middle of trial 2 stops the training; the rerun with --resume says where it resumes (a
+    torn later checkpoint is named and skipped), runs trials 2 and 3 as the engine's world
+    states iteration by iteration, and ends with the engine's tables of an uninterrupted
+    training (saved after every trial and at the end)."""
     from roleswitch_robot import checkpoint as ck
     from roleswitch_robot.core.policy import load_policy
     from roleswitch_robot.core.states import FEASIBLE_STATES
     from roleswitch_sim.experiments.twin import train_twin, twin_worlds
+    from roleswitch_sim.world.trace import Trace, first_divergence
 
     save, ckpt = tmp_path / "tables", tmp_path / "tables" / "checkpoints"
     cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--seed", "10",
@@ -408,15 +381,35 @@ def test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tab
                                           "--max-iterations", "2500", "--resume"], timeout=600)
     log = (out / "logs" / "world_sim.log").read_text()
     assert "resuming from" in log and "trial 2 of 3" in log, log[-2000:]
-    w = twin_worlds("lab", 2, 10, "qlearn", learning=True, max_iterations=2500)
-    _, results = train_twin(w, 3, None)
+    w = twin_worlds("lab", 2, 10, "qlearn", learning=True, max_iterations=2500)   # seed 10: three short trials
+    engine = Trace.new()
+    _, results = train_twin(w, 3, engine)
     assert [t["result"] for t in summary["trials"]] == results      # the curve: trial 1's row from the checkpoint
+    # trials 2 and 3, the resumed run's, are the engine's world states iteration by iteration
+    later = Trace({p: rows[results[0]:] for p, rows in engine.rows.items()}, engine.meta)
+    graph = Trace.load(out / "trace.npz")
+    assert len(graph) == len(later) and first_divergence(later, graph) is None
+    assert summary["state_digest"] == _digest_of_trace(later) and summary["lockstep_timeouts"] == 0
     for i in range(2):
         q, prov = load_policy(save / f"lab_robot{i + 1}.yaml")
         feasible = list(FEASIBLE_STATES)
         assert np.array_equal(q[feasible], w.Q[0, i][feasible]), i
-        assert prov["trial"] == 2
-    print(f"killed in trial 2, resumed from the trial-2 checkpoint: {results}, tables equal")
+        assert prov["trial"] == 2 and prov["learning"] is True
+    assert "trial 3/3:" in log and (out / "curve.csv").exists() and (out / "curve.png").exists()
+    rows = (out / "curve.csv").read_text().splitlines()
+    assert len(rows) == 4 and rows[0].startswith("trial,episode,iterations,result")
+    print(f"killed in trial 2, resumed from the trial-2 checkpoint: {results}, trials 2-3 and tables equal")
+
+
+def _digest_of_trace(trace) -> str:
+    """The state digest world_sim's summary gives for the iterations of `trace`."""
+    import hashlib
+
+    from roleswitch_sim.world.trace import digest_of
+    h = hashlib.blake2b(digest_size=12)
+    for t in range(len(trace)):
+        h.update(bytes.fromhex(digest_of({p: rows[t] for p, rows in trace.rows.items()})))
+    return h.hexdigest()
 
 
 def test_world_0_of_the_engines_band_is_the_graphs_world():
