@@ -60,6 +60,6 @@ provenance:
   random_tables: 50
   random_tables_specialised: 12
   random_tables_wilson95: [0.143, 0.374]
-  shipped_by: 'issue 20 item 5''s rule (docs/REPRODUCTION.md, ''Train for the sensor you deploy''): graph_camera on seeds
+  shipped_by: 'the rule (docs/REPRODUCTION.md, ''Train for the sensor you deploy''): graph_camera on seeds
     1-30, this pair cleared 23 of 30, the all-round pair (policies/all_round) 14 of 30; paired difference +30 points [+3,
     +57] (bootstrap 95 %), above 0: shipped. Engine twin (camera field of view): 21 of 30.'

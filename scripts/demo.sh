@@ -9,7 +9,7 @@
 #   scripts/demo.sh [--out demo_out] [--seed 1] [--max-iterations 15000] [--guard 1800]
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-OUT=demo_out; MAX_IT=15000; GUARD=1800; SEED=1   # seed 1: not chosen for clearing (README: the clear rate over 30 seeds)
+OUT=demo_out; MAX_IT=15000; GUARD=1800; SEED=1   # seed 1: not chosen for clearing (docs/REPRODUCTION.md: the clear rate over 100 seeds)
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT="$2"; shift 2 ;;

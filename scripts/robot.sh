@@ -16,7 +16,7 @@
 #   RosAria/pose and RosAria/sonar_pointcloud2.
 # --camera TOPIC: the image topic of your camera driver (default camera/image_raw; its
 #   camera_info is expected beside it). The electromagnet listens on `electromagnet`
-#   (std_msgs/Bool): wire a relay node to it. See README "Running on a real robot".
+#   (std_msgs/Bool): wire a relay node to it. See docs/HOWTO.md "Run on a real robot".
 # Discovery: LOCALHOST unless you export ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET before.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

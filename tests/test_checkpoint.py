@@ -1,4 +1,4 @@
-"""Checkpoints of learning on the graph (issue 21 item 4): what each process writes at a
+"""Checkpoints of learning on the graph : what each process writes at a
 trial boundary, and which trial a rerun resumes from when files are missing or torn."""
 from __future__ import annotations
 

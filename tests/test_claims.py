@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from roleswitch_sim.experiments import cells, claims
+from roleswitch_sim.experiments import cell_comparisons, claims
 
 
 def _row(experiment, m, team, world, iterations, cleared=True, mode=None, tag=None, size=6, **kw):
@@ -92,15 +92,15 @@ def test_convergence_rule_tells_a_flat_curve_from_a_falling_one():
 
 
 def test_specialisation_rule():
-    assert cells.is_specialised([[0.9, 0.05, 0.05], [0.1, 0.5, 0.4]])
-    assert cells.is_specialised([[0.2, 0.7, 0.1], [0.65, 0.0, 0.35]])
-    assert not cells.is_specialised([[0.9, 0.05, 0.05], [0.7, 0.2, 0.1]])     # both forage
-    assert not cells.is_specialised([[0.5, 0.5, 0.0], [0.5, 0.0, 0.5]])
+    assert cell_comparisons.is_specialised([[0.9, 0.05, 0.05], [0.1, 0.5, 0.4]])
+    assert cell_comparisons.is_specialised([[0.2, 0.7, 0.1], [0.65, 0.0, 0.35]])
+    assert not cell_comparisons.is_specialised([[0.9, 0.05, 0.05], [0.7, 0.2, 0.1]])     # both forage
+    assert not cell_comparisons.is_specialised([[0.5, 0.5, 0.0], [0.5, 0.0, 0.5]])
     # a team: some robot forages, another guards or mends (one robot cannot be both)
-    assert cells.is_specialised([[0.5, 0.5, 0.0], [0.9, 0.1, 0.0], [0.1, 0.1, 0.8]])
-    assert not cells.is_specialised([[0.9, 0.1, 0.0], [0.8, 0.2, 0.0], [0.7, 0.3, 0.0]])
-    assert not cells.is_specialised([[0.9, 0.1, 0.0]])                          # one robot
-    assert not cells.is_specialised([[0.5, 0.45, 0.05]] * 4)
+    assert cell_comparisons.is_specialised([[0.5, 0.5, 0.0], [0.9, 0.1, 0.0], [0.1, 0.1, 0.8]])
+    assert not cell_comparisons.is_specialised([[0.9, 0.1, 0.0], [0.8, 0.2, 0.0], [0.7, 0.3, 0.0]])
+    assert not cell_comparisons.is_specialised([[0.9, 0.1, 0.0]])                          # one robot
+    assert not cell_comparisons.is_specialised([[0.5, 0.45, 0.05]] * 4)
     rows = []
     for w in range(40):
         spec = [[0.9, 0.05, 0.05], [0.1, 0.5, 0.4]]

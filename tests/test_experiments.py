@@ -1,4 +1,4 @@
-"""The experiment CLI (issue 5): tasks, resumable store, fit, role shares, the quick run's
+"""The experiment CLI: tasks, resumable store, fit, role shares, the quick run's
 schema, resume, and the Dask path against a LocalCluster on 127.0.0.1."""
 from __future__ import annotations
 
@@ -54,9 +54,9 @@ def test_task_identity_and_streams_are_stable():
     assert task_hash(tiny(reward_fn="R1")) != task_hash(a)
     p = tiny(reward_fn="R1").robot_params()
     assert (p.reward_fix, p.reward_mine) == (50.0, 10.0)
-    assert Task("teams", "map3", "het_3_1_2", 6, 1, 1).make_team().roles.count(FORAGER) == 3
+    assert Task(experiment="teams", map="map3", team="het_3_1_2", team_size=6, seed=1, trials=1).make_team().roles.count(FORAGER) == 3
     with pytest.raises(ValueError, match="unknown team 'het3'"):
-        Task("teams", "map3", "het3", 6, 1, 1).make_team()
+        Task(experiment="teams", map="map3", team="het3", team_size=6, seed=1, trials=1).make_team()
 
 
 def test_run_task_is_deterministic_and_reports_every_field():
@@ -261,7 +261,7 @@ def test_pool_workers_end_when_experiments_is_killed(tmp_path):
 
 def test_resuming_after_an_engine_change_reruns_instead_of_mixing(tmp_path, monkeypatch):
     from roleswitch_sim.experiments import version
-    t = Task("teams", "map3", "homogeneous", 2, 1, 2, max_iterations=300)
+    t = Task(experiment="teams", map="map3", team="homogeneous", team_size=2, seed=1, trials=2, max_iterations=300)
     store = RunStore(tmp_path)
     rows = run_task(t)
     store.add(t, rows)
@@ -354,13 +354,13 @@ def test_migrate_relabels_only_rows_it_can_rebuild_on_maps_whose_behaviour_did_n
 
     from roleswitch_sim.experiments import migrate
     from roleswitch_sim.experiments.version import engine_version
-    t = Task("teams", "map3", "homogeneous", 2, 1, 2, max_iterations=300)
+    t = Task(experiment="teams", map="map3", team="homogeneous", team_size=2, seed=1, trials=2, max_iterations=300)
     rows = run_task(t)
     old = "0123456789ab"
     stored = hashlib.sha256((t.key() + "|" + old).encode()).hexdigest()[:16]
     rows = [dict(r, engine_version=old, task=stored) for r in rows]
     assert migrate.rebuild(rows, stored, old) is None          # its cap (300) is not one a row can say
-    t = Task("teams", "map3", "homogeneous", 2, 1, 2, max_iterations=10_000)
+    t = Task(experiment="teams", map="map3", team="homogeneous", team_size=2, seed=1, trials=2, max_iterations=10_000)
     rows = run_task(t)
     stored = hashlib.sha256((t.key() + "|" + old).encode()).hexdigest()[:16]
     rows = [dict(r, engine_version=old, task=stored) for r in rows]
@@ -430,7 +430,7 @@ def test_the_committed_camera_rows_are_of_todays_vision():
 # stages of the protocol, in order; a module may import its own stage's and earlier ones
 EXPERIMENT_STAGES = (("helpers", {"stats", "row", "choices"}),
                      ("run", {"task", "version", "grid", "runner", "migrate"}),
-                     ("select", {"cells", "select", "policies"}),
+                     ("select", {"cell_comparisons", "tune_selection", "policies"}),
                      ("claims", {"claims"}),
                      ("report", {"report", "plots"}))
 
@@ -448,7 +448,7 @@ def _experiment_imports(path) -> set[str]:
 
 
 def test_the_experiments_flow_one_way():
-    """Issue 22 item 3: run (grid -> tasks -> rows) -> select -> claims -> report; no module
+    """The pipeline: run (grid -> tasks -> rows) -> select -> claims -> report; no module
     of an earlier stage imports a later one (entry points such as cli may import all)."""
     folder = ROOT / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "experiments"
     stage_of = {m: k for k, (_, mods) in enumerate(EXPERIMENT_STAGES) for m in mods}
@@ -462,7 +462,7 @@ def test_the_experiments_flow_one_way():
 
 def test_a_row_has_the_fields_of_row_in_their_order():
     from roleswitch_sim.experiments.row import ROW_FIELDS
-    rows = run_task(Task("teams", "map3", "qlearn", 2, 1, 1, training_trials=1, max_iterations=300))
+    rows = run_task(Task(experiment="teams", map="map3", team="qlearn", team_size=2, seed=1, trials=1, training_trials=1, max_iterations=300))
     assert [list(r) for r in rows] == [list(ROW_FIELDS), list(ROW_FIELDS) + ["policy", "visited"]]
 
 
@@ -474,7 +474,7 @@ def test_an_open_choice_changes_the_world_and_the_engine_version_and_reaches_the
     from roleswitch_sim.world.maps import load_map
     monkeypatch.setenv("ROLESWITCH_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(version, "_memo", {})
-    t = Task("teams", "map4", "het_3_1_2", 6, 1, 2, max_iterations=10_000)
+    t = Task(experiment="teams", map="map4", team="het_3_1_2", team_size=6, seed=1, trials=2, max_iterations=10_000)
     ours = (t.robot_params(), choices.spec_of(load_map("map4")), version.engine_version("map4"), run_task(t))
     with choices.using("intercept_radius", 3.0):
         assert choices.spec_of(load_map("map4")).intercept_radius == 3.0

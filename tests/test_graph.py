@@ -283,7 +283,9 @@ def test_policy_transfer_role_selector_decides_as_the_engine(processes, rclpy_co
     from roleswitch_sim.world.state import Worlds
 
     # train in the engine, save robot 1's table as a policy file
-    _, trained = run_task(Task("policy", "lab", "qlearn", 2, 5, 1, 3, "R4", 0.3, 0.3, 0.9, 100_000), return_worlds=True)
+    _, trained = run_task(Task(experiment="policy", map="lab", team="qlearn", team_size=2, seed=5, trials=1, training_trials=3,
+                              reward_fn="R4", learning_rate=0.3, exploration_rate=0.3, exploration_decay=0.9,
+                              max_iterations=100_000), return_worlds=True)
     q = trained.Q[0, 0].copy()
     policy = tmp_path / "lab_robot1.yaml"
     save_policy(policy, q, {"map": "lab"})

@@ -181,7 +181,7 @@ def test_robot_sh_on_stand_in_drivers_with_a_degraded_camera(rclpy_context, tmp_
 
 @requires_ros
 def test_learning_on_the_robot_checkpoints_marks_trials_and_resumes_after_kill_9(rclpy_context, tmp_path):
-    """Issue 21 item 5: robot.sh --learning true --save F on the stand-in drivers: the table
+    """robot.sh --learning true --save F on the stand-in drivers: the table
     changes in the states it visits, is checkpointed every N decisions, the operator's
     trial_end starts the next trial (checkpointed), and after kill -9 of role_selector the
     same command resumes from F having lost at most N decisions."""

@@ -65,3 +65,41 @@ def test_a_bad_parameter_through_ros2_run_exits_non_zero_in_one_line(tmp_path):
     assert out.returncode != 0, out.stderr
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and says in lines[0], out.stderr
+
+
+@requires_ros
+def test_every_robot_parameter_is_a_node_parameter_of_the_same_name_and_range(rclpy_context):
+    """RobotParams is the one declaration: each field is a ROS parameter of role_selector,
+    behaviour or trigger_node under its own name, with its default and its range (the
+    descriptor's additional_constraints); a flag may be a ROS bool."""
+    import dataclasses
+    import inspect
+
+    from roleswitch_robot.core.params import FLAGS, RobotParams, valid_range
+    from roleswitch_robot.nodes import behaviour, role_selector, trigger_node
+
+    defaults = RobotParams()
+    seen: dict[str, list[str]] = {}
+    for module, cls in ((role_selector, role_selector.RoleSelector), (behaviour, behaviour.Behaviour),
+                        (trigger_node, trigger_node.TriggerNode)):
+        node = cls(context=rclpy_context)
+        try:
+            for f in dataclasses.fields(RobotParams):
+                if not node.has_parameter(f.name):
+                    continue
+                seen.setdefault(f.name, []).append(node.get_name())
+                desc = node.describe_parameter(f.name)
+                value = node.get_parameter(f.name).value
+                assert desc.additional_constraints == valid_range(f.name), (node.get_name(), f.name)
+                want = getattr(defaults, f.name)
+                assert (value == bool(want) if isinstance(value, bool) and f.name in FLAGS
+                        else value == float(want)), (node.get_name(), f.name, value)
+        finally:
+            node.destroy_node()
+        # none declared by hand: no declare_parameter call names a RobotParams field
+        src = inspect.getsource(module)
+        by_hand = [f.name for f in dataclasses.fields(RobotParams) if f'declare_parameter("{f.name}"' in src]
+        assert not by_hand, f"{module.__name__} declares {by_hand} by hand"
+    missing = [f.name for f in dataclasses.fields(RobotParams) if f.name not in seen]
+    assert not missing, f"robot parameters no node declares: {missing}"
+    assert seen["detect_range"] == ["behaviour", "trigger_node"] and seen["learning"] == ["role_selector"]

@@ -101,7 +101,7 @@ def test_a_palettes_chroma_is_checked_and_one_is_the_shipped_behaviour(tmp_path)
 
 
 def test_the_readme_claim_on_a_warm_cast():
-    """README, palette calibration: under a warm cast (R x1.35, B x0.65), photos at 1.5, 2.5
+    """docs/HOWTO.md, palette calibration: under a warm cast (R x1.35, B x0.65), photos at 1.5, 2.5
     and 4 m, in 100 scenes of 1-3 poles at 1-8 m (tools vision_casts --scenes 100 --casts
     warm): the shipped palette finds under 80 %, the calibrated one and the one fitted to
     the near photos' colours alone each find at least 99 %, no false decode; through a

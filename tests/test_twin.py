@@ -1,4 +1,4 @@
-"""One robot, two worlds (issue 20): the node graph in lockstep with geometric perception
+"""One robot, two worlds: the node graph in lockstep with geometric perception
 runs the engine's robot bit for bit. Unit tests of the exact channels between them (no ROS
 needed for most), of the traces and the first-divergence tool, and of the parameters a
 graph robot really gets; the rclpy tests run sim.sh against the engine's twin."""
@@ -99,7 +99,7 @@ def test_geometric_blobs_fold_to_the_engines_percept():
     from roleswitch_robot.core.percept import add_obstacle, fold_blobs, new_percept
     from roleswitch_robot.ros.convert import blob_rows, cloud_to_echoes, sonar_to_cloud, stamp_of
     from roleswitch_robot.vision import Camera
-    from roleswitch_sim.experiments.twin import twin_worlds
+    from roleswitch_sim.experiments.engine_twin import twin_worlds
     from roleswitch_sim.nodes.world_messages import geometric_blobs
 
     w = twin_worlds("map1", 6, 4, "handcoded")
@@ -125,8 +125,8 @@ def test_geometric_blobs_fold_to_the_engines_percept():
 
 # ------------------------------------------------------------------ traces and where runs part
 def test_first_divergence_names_the_iteration_robot_and_field_where_runs_part(tmp_path):
-    from roleswitch_sim.experiments.twin import load_trace, run_twin, twin_worlds
-    from roleswitch_sim.world.trace import Trace, TraceError, first_divergence
+    from roleswitch_sim.experiments.engine_twin import load_trace, run_twin, twin_worlds
+    from roleswitch_sim.world.run_trace import Trace, TraceError, first_divergence
 
     def run(tweak=None):
         w = twin_worlds("lab", 2, 3, "qlearn", learning=False, max_iterations=600)
@@ -156,7 +156,7 @@ def test_first_divergence_names_the_iteration_robot_and_field_where_runs_part(tm
     a.save(tmp_path / "a.npz")
     b.save(tmp_path / "b.npz")
     c.save(tmp_path / "c.npz")
-    cli = [sys.executable, "-m", "roleswitch_sim.experiments.twin", "compare"]
+    cli = [sys.executable, "-m", "roleswitch_sim.experiments.engine_twin", "compare"]
     r = subprocess.run([*cli, str(tmp_path / "a.npz"), str(tmp_path / "b.npz")], capture_output=True, text=True)
     assert r.returncode == 0 and "equal: 600 iterations" in r.stdout, r.stdout + r.stderr
     r = subprocess.run([*cli, str(tmp_path / "a.npz"), str(tmp_path / "c.npz")], capture_output=True, text=True)
@@ -195,7 +195,7 @@ def test_map_robot_parameters_reach_engine_and_params_file(tmp_path):
 
 
 def test_the_shipped_params_file_never_overrides_the_command_line():
-    """The cause of the graph's gap (issue 20): under a node section of robot.yaml, ROS 2
+    """The cause of a gap between graph and engine: under a node section of robot.yaml, ROS 2
     let the file's `policy: ""` and `learning: true` win over sim.sh's and robot.sh's
     `-p policy:=... -p learning:=false`, so every robot ran a fresh random table, learning.
     Every key of the shipped file is now under `/**:`."""
@@ -260,8 +260,8 @@ def run_geometric_sim(out, seed: int, extra: list[str], timeout: float) -> dict:
 def run_sim_and_twin(tmp_path, seed: int, sim: list[str], twin: dict, composed: bool = True) -> tuple[dict, str]:
     """sim.sh in lockstep with geometric perception to the run's end, and the engine's
     twin; returns the graph's summary and the comparison's line."""
-    from roleswitch_sim.experiments.twin import run_twin, twin_worlds
-    from roleswitch_sim.world.trace import Trace, first_divergence
+    from roleswitch_sim.experiments.engine_twin import run_twin, twin_worlds
+    from roleswitch_sim.world.run_trace import Trace, first_divergence
 
     out = tmp_path / f"sim{seed}"
     summary = run_geometric_sim(out, seed, [*(["--composed"] if composed else []), *sim], timeout=400)
@@ -349,8 +349,8 @@ def test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tab
     from roleswitch_robot import checkpoint as ck
     from roleswitch_robot.core.policy import load_policy
     from roleswitch_robot.core.states import FEASIBLE_STATES
-    from roleswitch_sim.experiments.twin import train_twin, twin_worlds
-    from roleswitch_sim.world.trace import Trace, first_divergence
+    from roleswitch_sim.experiments.engine_twin import train_twin, twin_worlds
+    from roleswitch_sim.world.run_trace import Trace, first_divergence
 
     save, ckpt = tmp_path / "tables", tmp_path / "tables" / "checkpoints"
     cmd = ["bash", str(ROOT / "scripts" / "sim.sh"), "--map", "lab", "--robots", "2", "--seed", "10",
@@ -405,7 +405,7 @@ def _digest_of_trace(trace) -> str:
     """The state digest world_sim's summary gives for the iterations of `trace`."""
     import hashlib
 
-    from roleswitch_sim.world.trace import digest_of
+    from roleswitch_sim.world.run_trace import digest_of
     h = hashlib.blake2b(digest_size=12)
     for t in range(len(trace)):
         h.update(bytes.fromhex(digest_of({p: rows[t] for p, rows in trace.rows.items()})))
@@ -414,8 +414,8 @@ def _digest_of_trace(trace) -> str:
 
 def test_world_0_of_the_engines_band_is_the_graphs_world():
     """graph_learning's band steps worlds 0..E-1 at once; world 0 must be twin_worlds' own."""
+    from roleswitch_sim.experiments.engine_twin import train_twin, twin_worlds
     from roleswitch_sim.experiments.graph_learning import engine_band
-    from roleswitch_sim.experiments.twin import train_twin, twin_worlds
     alone = train_twin(twin_worlds("lab", 2, 1, "qlearn", learning=True, max_iterations=15_000), 2, None)[1]
     band, cleared = engine_band(3, 2, seed=1, progress=lambda m: None)
     assert band[0] == alone and band[1] != alone, (band, alone)

@@ -1,4 +1,4 @@
-"""Barcode vision (issue 6): palette, camera, renderer, detector; errors; truth agreement."""
+"""Barcode vision: palette, camera, renderer, detector; errors; truth agreement."""
 from __future__ import annotations
 
 import math
@@ -168,7 +168,7 @@ def test_triggers_from_images_agree_with_geometric_triggers():
     assert lab["rate"] >= 0.99 and map1["rate"] >= 0.99, (lab, map1)
 
 
-# ---------------------------------------------------------------- a real camera (issue 12)
+# ---------------------------------------------------------------- a real camera
 def test_the_shipped_palette_has_no_band_pair_that_blends_into_a_third_colour():
     import warnings
 
@@ -264,7 +264,7 @@ def test_palette_calibration_refuses_bad_input_in_one_line(tmp_path, capsys):
     assert not (tmp_path / "p.yaml").exists()
 
 
-# --- issue 20 item 7: what a widened sweep found; images painted here by hand, not rendered
+# --- what a widened sweep found; images painted here by hand, not rendered
 
 def _paint_pole(img, kind, x, top, width, band):
     """A pole of `kind` painted as three flat bands (BGR), columns x..x+width, rows top.."""

@@ -1,4 +1,4 @@
-"""One definition of each vocabulary (issue 15): the core's status, roles, marker commands
+"""One definition of each vocabulary : the core's status, roles, marker commands
 and events are the message constants, and every layout table fills its slots exactly."""
 from __future__ import annotations
 
@@ -108,7 +108,7 @@ def test_the_fsa_time_slots_follow_the_fsa_states():
     assert layout.R_FSA_T9 - layout.R_FSA_T0 + 1 == len(FSA_NAMES) and layout.R_FSA_T9 < layout.R_MK_BEST < layout.N_ROBOT
 
 
-# ---------------------------------------------------------------- state by name (issue 22)
+# ---------------------------------------------------------------- state by name
 _LAYOUT_MODULES = ("core.layout", "core.params", "core.percept", "world.layout")
 _COLUMN = ("R_", "W_", "WP_", "M_", "K_", "P_", "OB_", "EN_", "DD_", "MI_", "MK_", "BA_", "RB_")
 _STATE_ARRAYS = {"R", "P", "Q", "V", "M", "K", "W", "H", "S", "E", "wp", "params"}
@@ -131,7 +131,7 @@ def _column_uses(path) -> list[str]:
 
 
 def test_nothing_outside_the_engine_reads_state_by_a_layout_column():
-    """Issue 22: nodes, experiments and tools read and write world and robot state through
+    """Nodes, experiments and tools read and write world and robot state through
     named functions of world/ (Worlds) and the robot core, never by a layout constant or a
     column subscript of a state array; the files still waiting are listed, with why."""
     src = ROOT / "ros_ws" / "src"

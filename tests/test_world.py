@@ -512,7 +512,7 @@ def test_phase_profile_times_the_engines_own_functions():
     assert bad.returncode == 2 and "--reps >= 1" in bad.stderr and "Traceback" not in bad.stderr, bad.stderr
 
 
-# ---------------------------------------------------------------- why a run ended (issue 14)
+# ---------------------------------------------------------------- why a run ended
 def test_each_run_records_why_it_ended_its_last_delivery_and_fsa_time():
     from roleswitch_robot.core.fsa import FSA_NAMES
     from roleswitch_robot.core.teams import homogeneous_team

@@ -1,4 +1,4 @@
-"""world_sim's parts without a running graph (issue 15): the stepping clock, the run
+"""world_sim's parts without a running graph: the stepping clock, the run
 metrics, the message builders and the named world API they read."""
 from __future__ import annotations
 
@@ -151,7 +151,7 @@ def test_the_teleop_enemy_keeps_its_heading_in_its_own_slot():
 
 
 def test_the_teleop_enemy_obeys_the_human_shown_hidden_and_taken_out_by_an_intercept():
-    """Issue 21 item 7: the human's enemy is in the arena from the start (the map's scripted
+    """The human's enemy is in the arena from the start (the map's scripted
     wait does not apply), moves whether shown or hidden, stays hidden until shown (no timer),
     and a soldier's intercept takes it out where it stands; a scripted enemy refuses."""
     from roleswitch_robot.core.layout import R_ROLE, R_X, R_Y

@@ -14,59 +14,65 @@ import numpy as np
 from .slots import Slots
 
 
+def _field(default: float, doc: str):
+    """A RobotParams field with its documentation (unit, meaning, source): what a node's
+    ROS parameter of the same name describes itself with."""
+    return dataclasses.field(default=default, metadata={"doc": doc})
+
+
 @dataclasses.dataclass
 class RobotParams:
     # --- triggers (PAPER §3) ---
-    detect_range: float = 30.0        # [m] Detect_Enemy / Detect_Dead range (paper: 30.0 m)
-    safety_margin: float = 3.0        # [m] Is_Invasion / Is_DieOff: one object this close is enough [open]
+    detect_range: float = _field(30.0, "[m] Detect_Enemy / Detect_Dead range (paper: 30.0 m)")
+    safety_margin: float = _field(3.0, "[m] Is_Invasion / Is_DieOff: one object this close is enough [open]")
     # --- sensing of the other objects (MissionLab DETECT_OBJECT ranges are [open]) ---
-    mine_range: float = 3.0           # [m] mines are small: seen only close up, so foragers must explore
+    mine_range: float = _field(3.0, "[m] mines are small: seen only close up, so foragers must explore")
     # --- motion (Pioneer2-DXE) ---
-    max_speed: float = 0.5            # [m/s] a safe Pioneer2-DXE speed (hardware max ~1.6 m/s)
-    max_turn: float = 1.75            # [rad/s] about 100 deg/s
-    turn_gain: float = 2.5            # [1/s] angular rate per rad of heading error
-    dt: float = 0.1                   # [s] one iteration: 0.05 m per iteration at max_speed
+    max_speed: float = _field(0.5, "[m/s] a safe Pioneer2-DXE speed (hardware max ~1.6 m/s)")
+    max_turn: float = _field(1.75, "[rad/s] about 100 deg/s")
+    turn_gain: float = _field(2.5, "[1/s] angular rate per rad of heading error")
+    dt: float = _field(0.1, "[s] one iteration: 0.05 m per iteration at max_speed")
     # --- motor schemas: gains of the weighted sums (PAPER §5) ---
-    avoid_gain: float = 1.5           # AVOID_OBSTACLES weight
-    sphere_of_influence: float = 1.2  # [m] obstacles farther than this (from the robot's surface) are ignored
-    avoid_safety: float = 0.1         # [m] surface distance at which repulsion is maximal
-    wander_gain: float = 0.4          # WANDER weight
-    wander_persistence: float = 30.0  # [iterations] a wander direction is kept this long
-    move_to_gain: float = 1.0         # MOVE_TO weight
-    avoid_past_gain: float = 0.8      # AVOID_PAST weight (EXPLORE)
-    past_cell: float = 2.0            # [m] cell of the per-robot visited map
-    herd_gain: float = 0.6            # MOVE_TO(centre of the group) weight in HERDING
-    herd_wander_gain: float = 0.6     # WANDER weight in HERDING
-    herd_distance: float = 4.0        # [m] no pull to the group centre closer than this
+    avoid_gain: float = _field(1.5, "AVOID_OBSTACLES weight")
+    sphere_of_influence: float = _field(1.2, "[m] obstacles farther than this (from the robot's surface) are ignored")
+    avoid_safety: float = _field(0.1, "[m] surface distance at which repulsion is maximal")
+    wander_gain: float = _field(0.4, "WANDER weight")
+    wander_persistence: float = _field(30.0, "[iterations] a wander direction is kept this long")
+    move_to_gain: float = _field(1.0, "MOVE_TO weight")
+    avoid_past_gain: float = _field(0.8, "AVOID_PAST weight (EXPLORE)")
+    past_cell: float = _field(2.0, "[m] cell of the per-robot visited map")
+    herd_gain: float = _field(0.6, "MOVE_TO(centre of the group) weight in HERDING")
+    herd_wander_gain: float = _field(0.6, "WANDER weight in HERDING")
+    herd_distance: float = _field(4.0, "[m] no pull to the group centre closer than this")
     # --- object handling (PAPER: 0.1 m thresholds) ---
-    near_marker: float = 0.1          # [m] "when near it (< 0.1 m)"
-    pickup_reach: float = 0.35        # [m] centre-to-mine distance at which the electromagnet grabs (radius 0.25 + 0.1)
-    base_drop_radius: float = 0.4     # [m] drop when this close to the base pole: inside even the lab's 0.5 m basket
-    fix_reach: float = 0.6            # [m] centre-to-centre distance of a mechanic's bump (2 * radius + 0.1)
-    marker_offset: float = 0.3        # [m] a marker is dropped this far from the mine, towards the robot
-    enemy_track_timeout: float = 50.0  # [iterations] an enemy estimate older than this is forgotten
+    near_marker: float = _field(0.1, "[m] 'when near it (< 0.1 m)'")
+    pickup_reach: float = _field(0.35, "[m] centre-to-mine distance at which the electromagnet grabs (radius 0.25 + 0.1)")
+    base_drop_radius: float = _field(0.4, "[m] drop when this close to the base pole: inside even the lab's 0.5 m basket")
+    fix_reach: float = _field(0.6, "[m] centre-to-centre distance of a mechanic's bump (2 * radius + 0.1)")
+    marker_offset: float = _field(0.3, "[m] a marker is dropped this far from the mine, towards the robot")
+    enemy_track_timeout: float = _field(50.0, "[iterations] an enemy estimate older than this is forgotten")
     # --- Q-learner (PAPER §4, MissionLab QLEARN defaults) ---
-    learning_rate: float = 0.1        # alpha
-    learning_rate_decay: float = 0.9  # alpha *= this once per trial
-    exploration_rate: float = 0.1     # epsilon (random role with this probability)
-    exploration_decay: float = 1.0    # epsilon *= this once per trial
-    discount: float = 0.8             # gamma
-    action_timeout: float = 300.0     # [iterations] the learner is re-consulted after this long in a role
-    reward_mine: float = 20.0         # reward for dropping a mine at the base (R4)
-    reward_fix: float = 10.0          # reward for repairing a dead robot as MECHANIC (R4)
-    q_init_low: float = 1.0           # Q initialised uniformly in [low, high)
-    q_init_high: float = 2.0
-    learning: float = 1.0             # 1 = learn, 0 = frozen table, greedy (pure transfer)
+    learning_rate: float = _field(0.1, "alpha")
+    learning_rate_decay: float = _field(0.9, "alpha *= this once per trial")
+    exploration_rate: float = _field(0.1, "epsilon (random role with this probability)")
+    exploration_decay: float = _field(1.0, "epsilon *= this once per trial")
+    discount: float = _field(0.8, "gamma")
+    action_timeout: float = _field(300.0, "[iterations] the learner is re-consulted after this long in a role")
+    reward_mine: float = _field(20.0, "reward for dropping a mine at the base (R4)")
+    reward_fix: float = _field(10.0, "reward for repairing a dead robot as MECHANIC (R4)")
+    q_init_low: float = _field(1.0, "Q initialised uniformly in [low, high)")
+    q_init_high: float = _field(2.0, "upper end of the initial Q range")
+    learning: float = _field(1.0, "1 = learn, 0 = frozen table, greedy (pure transfer)")
     # --- markers (MissionLab's foragers marked mine patches; the paper's real robots did not) ---
-    use_markers: float = 1.0          # 1 = drop / follow / remove markers; 0 = go for a seen mine directly
+    use_markers: float = _field(1.0, "1 = drop / follow / remove markers; 0 = go for a seen mine directly")
     # --- a crowded marker (docs/MODEL.md "foragers jam on a marker") ---
-    marker_patience: float = 50.0     # [iterations] no progress towards the marker for this long (5 s) while
-                                      # within marker_crowd counts as near it; 0 = only near_marker (the jam)
-    marker_crowd: float = 1.0         # [m] within this of the marker, others may block the last 0.1 m
+    marker_patience: float = _field(50.0, "[iterations] no progress towards the marker for this long (5 s) "
+                                    "while within marker_crowd counts as near it; 0 = only near_marker (the jam)")
+    marker_crowd: float = _field(1.0, "[m] within this of the marker, others may block the last 0.1 m")
     # --- the arena the visited map knows (docs/MODEL.md "the searching stall") ---
-    arena_width: float = 0.0          # [m] odom x extent of the arena, walls at 0 and this; 0 = unknown
-    arena_height: float = 0.0         # [m] odom y extent; AVOID_PAST treats cells outside as neither
-                                      # visited nor unvisited (0 = unknown: every cell counts as it is)
+    arena_width: float = _field(0.0, "[m] odom x extent of the arena, walls at 0 and this; 0 = unknown")
+    arena_height: float = _field(0.0, "[m] odom y extent; AVOID_PAST treats cells outside as neither "
+                                  "visited nor unvisited (0 = unknown: every cell counts as it is)")
 
     def array(self) -> np.ndarray:
         """The parameter vector the kernels read (P_* order), after checking every value
@@ -97,6 +103,14 @@ NON_NEGATIVE = {"turn_gain", "avoid_gain", "avoid_safety", "wander_gain", "move_
                 "arena_width", "arena_height"}
 UNIT = {"learning_rate", "learning_rate_decay", "exploration_rate", "exploration_decay", "discount"}
 FLAGS = {"learning", "use_markers"}
+
+
+def valid_range(name: str) -> str:
+    """What parameter `name` may be, in words ('> 0', '>= 0', 'in [0, 1]', '0 or 1', 'finite')."""
+    for names, words in ((POSITIVE, "> 0"), (NON_NEGATIVE, ">= 0"), (UNIT, "in [0, 1]"), (FLAGS, "0 or 1")):
+        if name in names:
+            return words
+    return "finite"
 
 
 def _valid(name: str, v: float) -> tuple[bool, str]:

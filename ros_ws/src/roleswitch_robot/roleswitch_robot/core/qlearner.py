@@ -38,7 +38,7 @@ from .params import (
     P_Q_INIT_LOW,
 )
 from .roles import N_ROLES
-from .states import N_STATES
+from .states import N_STATES, bits_of_state
 
 REASON_START, REASON_EVENT, REASON_TRIGGERS, REASON_TIMEOUT = 0, 1, 2, 3
 
@@ -129,6 +129,6 @@ def record_decision(r: np.ndarray, s: int, a: int, reason: int) -> None:
     r[R_QL_PREV_A] = a
     r[R_QL_TIMER] = 0.0
     r[R_QL_REWARD] = 0.0
-    r[R_QL_BITS] = s % 16
+    r[R_QL_BITS] = bits_of_state(s)
     r[R_QL_DECISIONS] += 1.0
     r[R_QL_REASON] = reason

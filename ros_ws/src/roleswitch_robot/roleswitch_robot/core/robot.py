@@ -50,7 +50,7 @@ from .layout import (
 from .params import P_REWARD_FIX, P_REWARD_MINE
 from .percept import BA_COUNT, BA_X, BA_Y, EN_COUNT, EN_X, EN_Y
 from .roles import MECHANIC
-from .states import state_index
+from .states import DD_BIT, DE_BIT, state_index
 from .teams import FIXED, HANDCODED, handcoded_role
 from .triggers import trigger_bits_of
 
@@ -95,8 +95,8 @@ def accumulate_reward(r: np.ndarray, params: np.ndarray) -> bool:
 @njit
 def select_role_bits(r: np.ndarray, q: np.ndarray, params: np.ndarray, states: np.ndarray, k: int,
                      bits: int) -> int:
-    """The controller's role for this iteration from the four trigger bits (DE*8 + II*4 +
-    DD*2 + ID) and the event flags in r (QLEARN: consult only when due). Exploration
+    """The controller's role for this iteration from the four trigger bits (core.states)
+    and the event flags in r (QLEARN: consult only when due). Exploration
     draws from stream k, the learner's own (rng.learner_key): the role_selector node
     and the behaviour node each have their own stream, so the engine's robot does too.
     The ROS role_selector calls this with the bits of a Triggers message."""
@@ -105,7 +105,7 @@ def select_role_bits(r: np.ndarray, q: np.ndarray, params: np.ndarray, states: n
     if ctrl == FIXED:
         return role
     if ctrl == HANDCODED:
-        return handcoded_role((bits & 8) != 0, (bits & 2) != 0)
+        return handcoded_role((bits & DE_BIT) != 0, (bits & DD_BIT) != 0)
     # QLEARN: rewards of this iteration's events, then consult if an event, a trigger
     # change or the action timeout says so.
     reason = ql.consult_reason(r, bits, accumulate_reward(r, params), params)

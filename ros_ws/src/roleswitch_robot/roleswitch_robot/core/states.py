@@ -10,35 +10,53 @@ from __future__ import annotations
 from .jit import njit
 from .roles import N_ROLES, ROLES, role_index
 
-N_STATES = 16 * N_ROLES
+# The trigger bits of a state index, written here once: index = role * N_TRIGGER_STATES + bits.
+DE_BIT, II_BIT, DD_BIT, ID_BIT = 8, 4, 2, 1
+N_TRIGGER_STATES = 16
+N_STATES = N_TRIGGER_STATES * N_ROLES
 
 
 @njit
 def trigger_bits(detect_enemy: bool, is_invasion: bool, detect_dead: bool, is_dieoff: bool) -> int:
-    return int(detect_enemy) * 8 + int(is_invasion) * 4 + int(detect_dead) * 2 + int(is_dieoff)
+    return (int(detect_enemy) * DE_BIT + int(is_invasion) * II_BIT
+            + int(detect_dead) * DD_BIT + int(is_dieoff) * ID_BIT)
 
 
 @njit
 def state_index(bits: int, role: int) -> int:
-    return role * 16 + bits
+    return role * N_TRIGGER_STATES + bits
+
+
+@njit
+def bits_of_state(index: int) -> int:
+    return index % N_TRIGGER_STATES
+
+
+@njit
+def role_of_state(index: int) -> int:
+    return index // N_TRIGGER_STATES
+
+
+def triggers_of_bits(bits: int) -> tuple[bool, bool, bool, bool]:
+    """(detect_enemy, is_invasion, detect_dead, is_dieoff) of the four trigger bits."""
+    return (bits & DE_BIT != 0, bits & II_BIT != 0, bits & DD_BIT != 0, bits & ID_BIT != 0)
 
 
 def is_feasible(index: int) -> bool:
-    bits = index % 16
-    de, ii, dd, id_ = bits >> 3 & 1, bits >> 2 & 1, bits >> 1 & 1, bits & 1
+    de, ii, dd, id_ = triggers_of_bits(bits_of_state(index))
     return not (ii and not de) and not (id_ and not dd)
 
 
 FEASIBLE_STATES: tuple[int, ...] = tuple(s for s in range(N_STATES) if is_feasible(s))
 # The states in which neither is_invasion nor is_dieoff holds (the paper's "common" ones).
-COMMON_STATES: tuple[int, ...] = tuple(s for s in FEASIBLE_STATES if not (s >> 2 & 1) and not (s & 1))
+COMMON_STATES: tuple[int, ...] = tuple(s for s in FEASIBLE_STATES if not s & II_BIT and not s & ID_BIT)
 
 
 def state_name(index: int) -> str:
     if not 0 <= index < N_STATES:
         raise ValueError(f"state index {index} outside 0..{N_STATES - 1}")
-    bits, role = index % 16, index // 16
-    return f"DE{bits >> 3 & 1}-II{bits >> 2 & 1}-DD{bits >> 1 & 1}-ID{bits & 1}/{ROLES[role]}"
+    de, ii, dd, id_ = triggers_of_bits(bits_of_state(index))
+    return f"DE{de:d}-II{ii:d}-DD{dd:d}-ID{id_:d}/{ROLES[role_of_state(index)]}"
 
 
 def parse_state(name: str) -> int:
@@ -49,10 +67,10 @@ def parse_state(name: str) -> int:
         keys = ("DE", "II", "DD", "ID")
         if len(parts) != 4 or any(not p.startswith(k) or p[2:] not in ("0", "1") for p, k in zip(parts, keys)):
             raise ValueError
-        bits = sum(int(p[2:]) << (3 - j) for j, p in enumerate(parts))
+        bits = trigger_bits(*(p[2:] == "1" for p in parts))
     except ValueError:
         raise ValueError(f"malformed state name {name!r}; expected like 'DE0-II0-DD1-ID0/FORAGER'") from None
-    return role_index(role) * 16 + bits
+    return state_index(bits, role_index(role))
 
 
 FEASIBLE_NAMES: tuple[str, ...] = tuple(state_name(s) for s in FEASIBLE_STATES)

@@ -13,6 +13,7 @@ import numpy as np
 from .jit import njit
 from .params import P_SAFETY_MARGIN
 from .percept import DD_COUNT, DD_SUM, EN_COUNT, EN_SUM
+from .states import trigger_bits
 
 
 @njit
@@ -43,6 +44,5 @@ def is_dieoff(p: np.ndarray, params: np.ndarray) -> bool:
 
 @njit
 def trigger_bits_of(p: np.ndarray, params: np.ndarray) -> int:
-    """DE*8 + II*4 + DD*2 + ID (the low four bits of a state index)."""
-    return (int(detect_enemy(p)) * 8 + int(is_invasion(p, params)) * 4
-            + int(detect_dead(p)) * 2 + int(is_dieoff(p, params)))
+    """The four triggers of percept p as the trigger bits of a state index (states.trigger_bits)."""
+    return trigger_bits(detect_enemy(p), is_invasion(p, params), detect_dead(p), is_dieoff(p, params))

@@ -13,7 +13,6 @@ and events all stamped k (StampSync), so a seed gives one run whatever the callb
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 
@@ -34,7 +33,6 @@ from ..core.layout import (
     VISITED_CELLS,
     new_robot_row,
 )
-from ..core.params import RobotParams
 from ..core.percept import add_obstacle, fold_blobs, new_percept
 from ..core.robot import begin_step, behave, update_memory
 from ..core.roles import FORAGER, MECHANIC, N_ROLES, ROLES
@@ -53,7 +51,8 @@ from ..ros.convert import (
     yaw_of_quaternion,
 )
 from ..ros.diagnostics import OK, WARN, Rate, publish_diagnostics
-from ..ros.spin import core_params, param_descriptor, positive_param, run_node, typed_param
+from ..ros.robot_parameters import FIELDS, declare_robot_params, robot_params
+from ..ros.spin import param_descriptor, positive_param, run_node, typed_param
 from ..ros.stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 from ..warm import warm_kernels
 from .role_selector import LEARNER_FIELDS
@@ -66,12 +65,9 @@ class Behaviour(Node):
         super().__init__("behaviour", **node_options)
         warm_kernels()       # loaded now, not at the first blob / echo of a timed run
         d = param_descriptor
-        defaults = RobotParams()
         # the learner's parameters are role_selector's (`learning` is a bool there: in one
         # process, robot_stack, both nodes get every -p)
-        fields = [f.name for f in dataclasses.fields(RobotParams) if f.name not in LEARNER_FIELDS]
-        for name in fields:
-            self.declare_parameter(name, float(getattr(defaults, name)), d(description=f"core parameter {name}"))
+        fields = declare_robot_params(self, (f for f in FIELDS if f not in LEARNER_FIELDS))
         self.declare_parameter("robot_radius", 0.25, d(description="[m] for sonar ranges from the rim"))
         self.declare_parameter("sonar_max_range", 5.0, d(description="[m] echoes at or beyond this are no echo"))
         self.declare_parameter("cmd_rate", 10.0, d(description="[Hz] cmd_vel is republished this often"))
@@ -84,8 +80,7 @@ class Behaviour(Node):
         self.declare_parameter("checkpoint_dir", "", d(description="learning on the graph: checkpoint the random "
                                                        "stream here at every trial boundary ('' = none)"))
         self.declare_parameter("resume_from", "", d(description="a behaviour checkpoint to resume its stream from"))
-        self.params = core_params(self, lambda: defaults.replace(
-            **{name: typed_param(self, name, float) for name in fields}).array())
+        self.params = robot_params(self, fields)
         self.dt = typed_param(self, "dt", float)
         self.radius, self.sonar_max = positive_param(self, "robot_radius"), positive_param(self, "sonar_max_range")
         self.timeout = positive_param(self, "perception_timeout")

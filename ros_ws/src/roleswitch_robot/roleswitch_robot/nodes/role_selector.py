@@ -31,7 +31,6 @@ from ..core.layout import (
     REASONS,
     new_robot_row,
 )
-from ..core.params import RobotParams
 from ..core.policy import PolicyError, load_policy
 from ..core.robot import select_role_bits
 from ..core.roles import N_ROLES, ROLES, role_index
@@ -41,7 +40,8 @@ from ..core.status import ALIVE, KILLED, STUCK
 from ..core.teams import FIXED, HANDCODED, QLEARN
 from ..ros.convert import ROLE_QOS, apply_reward_event, iteration_of, trigger_bits
 from ..ros.diagnostics import OK, WARN, publish_diagnostics
-from ..ros.spin import core_params, param_descriptor, run_node, typed_param
+from ..ros.robot_parameters import declare_robot_params, robot_params
+from ..ros.spin import param_descriptor, run_node, typed_param
 from ..ros.stamp_sync import EVENTS, STATUS, StampSync, stamp_key
 from ..vision.camera import Camera
 from ..warm import warm_kernels
@@ -51,6 +51,7 @@ Q_PARAMS = ("learning_rate", "learning_rate_decay", "exploration_rate", "explora
             "action_timeout", "reward_mine", "reward_fix")
 # RobotParams fields that are this node's alone (behaviour leaves them out: `learning` is a bool here)
 LEARNER_FIELDS = (*Q_PARAMS, "learning", "q_init_low", "q_init_high")
+OWN_FIELDS = (*LEARNER_FIELDS, "dt")      # the RobotParams fields this node declares
 LIVE = ("learning", "exploration_rate")   # the parameters `ros2 param set` changes while running
 LEARNER_STREAM = 1   # index into self.states: the learner's stream (0: the robot's, for the initial table)
 
@@ -59,16 +60,32 @@ class RoleSelector(Node):
     def __init__(self, **node_options) -> None:
         super().__init__("role_selector", **node_options)
         warm_kernels()       # loaded now, not at the first blob / echo of a timed run
+        self._declare_parameters()
+        ctrl, role = self._read_parameters()
+        self.q = np.zeros((N_STATES, N_ROLES))
+        self.decisions = 0       # over the robot's life (checkpointed): R_QL_DECISIONS counts one trial's
+        self.provenance: dict = {}
+        policy = typed_param(self, "policy", str)
+        if policy:
+            self._load_table(policy)
+        else:
+            ql.init_q(self.q, self.params, self.states, 0)
+        self.r = new_robot_row(0.0, 0.0, 0.0, role, CONTROLLERS[ctrl])
+        ql.start_trial(self.r, self.trial0, self.params)   # (live changes: _set_live)
+        self.last_key: tuple[int, int] | None = None
+        self.last_role: Role | None = None
+        self.last_triggers_wall = -float("inf")
+        self.trial = self.trial0
+        self.world_trial: int | None = None     # the world's trial (RobotStatus.trial), once seen
+        self.world_trial0 = 0                   # ... and the first one seen (a resumed world starts at K)
+        self._wire()
+
+    def _declare_parameters(self) -> None:
         d = param_descriptor
-        defaults = RobotParams()
         self.declare_parameter("controller", "qlearn", d(description="qlearn | handcoded | fixed"))
         self.declare_parameter("role", "FORAGER", d(description="start role (the role of a fixed controller)"))
         self.declare_parameter("policy", "", d(description="policy YAML to load ('' = fresh random table)"))
-        self.declare_parameter("learning", True, d(description="false: greedy on a frozen table (transfer); "
-                                                   "can change while running", live=True))
-        for name in Q_PARAMS:
-            self.declare_parameter(name, float(getattr(defaults, name)), d(description=f"Q-learner {name}",
-                                                                           live=name in LIVE))
+        declare_robot_params(self, OWN_FIELDS, live=LIVE, as_bool=("learning",))
         self.declare_parameter("trial", 0, d(description="trial number: rates are rate * decay**trial"))
         self.declare_parameter("seed", 1, d(description="random seed"))
         self.declare_parameter("robot_index", 1, d(description="this robot's number (its random stream)"))
@@ -78,11 +95,13 @@ class RoleSelector(Node):
                                                         "trial ends and shutdown)"))
         self.declare_parameter("checkpoint_dir", "", d(description="learning on the graph: checkpoint table, trial "
                                                        "and random stream here at every trial boundary ('' = none)"))
-        self.declare_parameter("dt", defaults.dt, d(description="[s] per world iteration (stamps -> iterations)"))
         self.declare_parameter("camera_hfov", math.degrees(Camera().hfov),
                                d(description="[deg] the camera's field of view (a policy trained otherwise: warned)"))
         self.declare_parameter("lockstep", False, d(description="simulation: decide on the triggers, status and events "
                                                                 "stamped with the same iteration"))
+
+    def _read_parameters(self) -> tuple[str, int]:
+        """The parameters into the node's state; (controller, start role)."""
         ctrl = typed_param(self, "controller", str).lower()
         if ctrl not in CONTROLLERS:
             raise SystemExit(f"role_selector: parameter controller: expected one of {', '.join(CONTROLLERS)}, got {ctrl!r}")
@@ -90,8 +109,7 @@ class RoleSelector(Node):
             role = role_index(typed_param(self, "role", str))
         except ValueError as e:
             raise SystemExit(f"role_selector: parameter role: {e}") from None
-        kw = {n: typed_param(self, n, float) for n in Q_PARAMS} | {"learning": 1.0 if typed_param(self, "learning", bool) else 0.0}
-        self.params = core_params(self, lambda: defaults.replace(**kw).array())
+        self.params = robot_params(self, OWN_FIELDS, as_bool=("learning",))
         self.dt = typed_param(self, "dt", float, lambda x: x > 0, "a number > 0")
         self.index = typed_param(self, "robot_index", int, lambda i: i >= 1, "an integer >= 1")
         # the engine's streams of this robot in world 0: [0] its robot stream (the initial
@@ -100,35 +118,31 @@ class RoleSelector(Node):
                                         [rng.robot_key(0, self.index - 1), rng.learner_key(0, self.index - 1)])
         self.start_role = role
         self.trial0 = typed_param(self, "trial", int, lambda t: t >= 0, "an integer >= 0")
-        self.q = np.zeros((N_STATES, N_ROLES))
         self.save_path = typed_param(self, "save_path", str)
         self.checkpoint_dir = typed_param(self, "checkpoint_dir", str)
         self.checkpoint_every = typed_param(self, "checkpoint_every", int, lambda n: n >= 0, "an integer >= 0")
-        self.decisions = 0       # over the robot's life (checkpointed): R_QL_DECISIONS counts one trial's
-        self.provenance: dict = {}
-        policy = typed_param(self, "policy", str)
-        if policy:
+        return ctrl, role
+
+    def _load_table(self, policy: str) -> None:
+        """The table of a policy file; a checkpoint's trial, decisions and learner stream go on."""
+        try:
+            self.q, self.provenance = load_policy(policy)
+        except PolicyError as e:
+            raise SystemExit(f"role_selector: {e}") from None
+        if "learner" in self.provenance:
             try:
-                self.q, self.provenance = load_policy(policy)
-            except PolicyError as e:
+                self.trial0, self.states[LEARNER_STREAM], self.decisions = \
+                    checkpoint.learner_state(self.provenance, policy)
+            except checkpoint.CheckpointError as e:
                 raise SystemExit(f"role_selector: {e}") from None
-            if "learner" in self.provenance:        # a checkpoint: its trial and the learner's stream go on
-                try:
-                    self.trial0, self.states[LEARNER_STREAM], self.decisions = \
-                        checkpoint.learner_state(self.provenance, policy)
-                except checkpoint.CheckpointError as e:
-                    raise SystemExit(f"role_selector: {e}") from None
-                self.provenance.pop("learner")
-                self.get_logger().info(f"resuming from checkpoint {policy}: trial {self.trial0}, "
-                                       f"{self.decisions} decisions, its random stream")
-            self.get_logger().info(f"policy {policy} loaded ({'learning' if typed_param(self, 'learning', bool) else 'frozen, greedy'})")
-            self._check_sensor(policy, typed_param(self, "camera_hfov", float))
-        else:
-            ql.init_q(self.q, self.params, self.states, 0)
-        self.r = new_robot_row(0.0, 0.0, 0.0, role, CONTROLLERS[ctrl])
-        ql.start_trial(self.r, self.trial0, self.params)   # (live changes: _set_live)
-        self.last_key: tuple[int, int] | None = None
-        self.last_role: Role | None = None
+            self.provenance.pop("learner")
+            self.get_logger().info(f"resuming from checkpoint {policy}: trial {self.trial0}, "
+                                   f"{self.decisions} decisions, its random stream")
+        self.get_logger().info(f"policy {policy} loaded ({'learning' if typed_param(self, 'learning', bool) else 'frozen, greedy'})")
+        self._check_sensor(policy, typed_param(self, "camera_hfov", float))
+
+    def _wire(self) -> None:
+        """Publishers, subscriptions, services and the live-parameter callback."""
         self.pub = self.create_publisher(Role, "role", ROLE_QOS)
         self.sync = StampSync(("triggers", STATUS), self._iteration_ready, with_events=True,
                               on_repeat=self._answer_again) if typed_param(self, "lockstep", bool) else None
@@ -140,10 +154,6 @@ class RoleSelector(Node):
         self.create_service(Trigger, "save_policy", self._save_srv)
         # on robots: the operator's "trial ended" (operator.sh key T) reaches every learner
         self.create_subscription(Empty, "/trial_end", self._trial_end, 10)
-        self.last_triggers_wall = -float("inf")
-        self.trial = self.trial0
-        self.world_trial: int | None = None     # the world's trial (RobotStatus.trial), once seen
-        self.world_trial0 = 0                   # ... and the first one seen (a resumed world starts at K)
         self.add_on_set_parameters_callback(self._set_live)
         publish_diagnostics(self, self._diagnostics)
 

@@ -9,12 +9,12 @@ from rclpy.node import Node
 
 from roleswitch_msgs.msg import Blobs, Triggers
 
-from ..core.params import RobotParams
 from ..core.percept import fold_blobs, new_percept
 from ..core.row import ParamRow, PerceptRow
 from ..core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold
 from ..ros.convert import blob_rows
-from ..ros.spin import core_params, param_descriptor, run_node, typed_param
+from ..ros.robot_parameters import declare_robot_params, robot_params
+from ..ros.spin import run_node
 from ..warm import warm_kernels
 
 
@@ -22,14 +22,8 @@ class TriggerNode(Node):
     def __init__(self, **node_options) -> None:
         super().__init__("trigger_node", **node_options)
         warm_kernels()       # loaded now, not at the first blob / echo of a timed run
-        defaults = RobotParams()
-        self.declare_parameter("detect_range", defaults.detect_range,
-                               param_descriptor(description="[m] Detect_Enemy / Detect_Dead range"))
-        self.declare_parameter("safety_margin", defaults.safety_margin,
-                               param_descriptor(description="[m] Is_Invasion / Is_DieOff distance"))
-        self.params = core_params(self, lambda: defaults.replace(
-            detect_range=typed_param(self, "detect_range", float),
-            safety_margin=typed_param(self, "safety_margin", float)).array())
+        fields = declare_robot_params(self, ("detect_range", "safety_margin"))
+        self.params = robot_params(self, fields)
         self.pub = self.create_publisher(Triggers, "triggers", 10)
         self.create_subscription(Blobs, "blobs", self._blobs, 10)
 

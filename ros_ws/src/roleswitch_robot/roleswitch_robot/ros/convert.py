@@ -150,7 +150,7 @@ def cloud_to_echoes(msg: PointCloud2, radius: float, max_range: float) -> list[t
 
 
 def trigger_bits(msg) -> int:
-    """A Triggers message's four booleans as the core's trigger bits (DE*8 + II*4 + DD*2 + ID)."""
+    """A Triggers message's four booleans as the core's trigger bits (core.states)."""
     return state_trigger_bits(msg.detect_enemy, msg.is_invasion, msg.detect_dead, msg.is_dieoff)
 
 

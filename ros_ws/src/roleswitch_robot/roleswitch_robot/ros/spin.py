@@ -75,6 +75,17 @@ def drop_qos_event_handlers(node: Node) -> None:
         entity.event_handlers = []
 
 
+def log_at(node: Node, level: str, line: str) -> None:
+    """Log `line` at `level` ('error', 'warning' or 'info'). One call site per severity:
+    rclpy refuses a call site that logs at a severity other than its first one's."""
+    if level == "error":
+        node.get_logger().error(line)
+    elif level == "warning":
+        node.get_logger().warning(line)
+    else:
+        node.get_logger().info(line)
+
+
 def param_descriptor(description: str = "", live: bool = False) -> ParameterDescriptor:
     """Dynamically typed, so `-p rate_hz:=10` is accepted for a float parameter; the node
     converts with `typed_param`, which names the parameter when the value is wrong.

@@ -32,6 +32,7 @@ from pettingzoo.utils import wrappers
 from roleswitch_robot.core.params import DEFAULT_REWARD_FN
 from roleswitch_robot.core.percept import N_PERCEPT
 from roleswitch_robot.core.roles import N_ROLES
+from roleswitch_robot.core.states import bits_of_state, role_of_state, triggers_of_bits
 
 from ..world.layout import END_CAP
 from ..world.state import MAX_ITERATIONS
@@ -84,8 +85,7 @@ class _Core:
         if self.observation_kind == "percept":
             return self.batch.percept()[0, i]
         s = int(self.d.state[0, i])
-        bits = s % 16
-        return np.array([bits >> 3 & 1, bits >> 2 & 1, bits >> 1 & 1, bits & 1, s // 16], dtype=np.int64)
+        return np.array([*triggers_of_bits(bits_of_state(s)), role_of_state(s)], dtype=np.int64)
 
     def _info(self, i: int) -> dict:
         d = self.d

@@ -1,7 +1,7 @@
 """The choices the paper leaves open, each with the value we use and two alternatives
 chosen by a criterion of their own (the robots' geometry, the paper's words, halving and
-doubling where nothing else speaks), written down before any alternative was run (issue
-23 item 3; docs/REPRODUCTION.md "How the verdicts move with our choices").
+doubling where nothing else speaks), written down before any alternative was run (docs/REPRODUCTION.md "How the verdicts
+move with our choices").
 
 A choice is made for a whole process (`using`): the maps' specs and robots pass through
 `spec_of` / `params_of` in experiments.task, so every task, and the engine's behaviour

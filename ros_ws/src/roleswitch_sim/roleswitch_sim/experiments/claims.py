@@ -3,14 +3,15 @@
 Every comparison is paired (the same world ids, task.py) and made on the ratio of geometric
 means of iterations with a bootstrap interval over worlds (stats.py); completion rates get
 Wilson intervals. `judge(rows)` returns the verdicts; `results_markdown(rows)` the results
-section of docs/REPRODUCTION.md; `plots(rows, out)` the figures.
+section of docs/REPRODUCTION.md (report.py); plots.py draws the figures.
 """
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 from . import stats
-from .cells import (
+from .cell_comparisons import (
     FIG5_TEAMS,
     cleared_pairs,
     fmt_ratio,
@@ -37,13 +38,27 @@ def _verdict(supported: bool, contradicted: bool) -> str:
     return "supported" if supported else ("contradicted" if contradicted else "not decided")
 
 
-def judge(rows: Sequence[dict]) -> list[dict]:
-    """One dict per claim: name, verdict, evidence (markdown)."""
-    maps = maps_of([r for r in rows if r["experiment"] == "teams"])
-    out = []
-    cell = {(m, t): teams_cell(rows, m, t) for m in maps for t in FIG5_TEAMS}
+@dataclasses.dataclass(frozen=True)
+class Evidence:
+    """What every claim reads: the rows, the maps of the teams experiment, and each (map,
+    Figure 5 team) cell's runs by world."""
+    rows: Sequence[dict]
+    maps: list[str]
+    cell: dict[tuple[str, str], dict]
 
-    # C1: 2/2/2 completes more scenarios than 3/1/2 (all maps pooled, paired by world)
+
+def judge(rows: Sequence[dict]) -> list[dict]:
+    """One dict per claim (CLAIMS, in order) that the rows can judge: claim, text, verdict,
+    key, evidence (markdown)."""
+    maps = maps_of([r for r in rows if r["experiment"] == "teams"])
+    ev = Evidence(rows, maps, {(m, t): teams_cell(rows, m, t) for m in maps for t in FIG5_TEAMS})
+    return [v for claim in CLAIMS for v in claim(ev)]
+
+
+def c1_balanced_completes_more(ev: Evidence) -> list[dict]:
+    """C1: 2/2/2 completes more scenarios than 3/1/2 (all maps pooled, paired by world)."""
+    maps, cell = ev.maps, ev.cell
+    out: list[dict] = []
     a, b = cleared_pairs(cell, maps)
     if len(a) >= 2:
         d, lo, hi = stats.paired_difference(a, b)
@@ -53,8 +68,13 @@ def judge(rows: Sequence[dict]) -> list[dict]:
                     "key": f"2/2/2 − 3/1/2 cleared {100 * d:+.1f} points [{100 * lo:+.1f}, {100 * hi:+.1f}]",
                     "evidence": f"cleared {ka}/{n} vs {kb}/{n}; difference {100 * d:+.1f} points "
                                 f"[{100 * lo:+.1f}, {100 * hi:+.1f}] (paired bootstrap 95 %)"})
+    return out
 
-    # C2: heterogeneous slower than the others on every map except map 4
+
+def c2_heterogeneous_slower(ev: Evidence) -> list[dict]:
+    """C2: heterogeneous slower than the others on every map except map 4."""
+    maps, cell = ev.maps, ev.cell
+    out: list[dict] = []
     slower, faster, total = 0, 0, 0
     for m in maps:
         if m == "map4":
@@ -79,8 +99,13 @@ def judge(rows: Sequence[dict]) -> list[dict]:
                                                           f"map 4 3/1/2 / homogeneous {fmt_ratio(r4)} (90 %)"),
                     "evidence": f"{slower} of {total} (map ≠ 4, heterogeneous team, other team) ratios with the "
                                 f"95 % interval above 1, {faster} below 1; {m4}"})
+    return out
 
-    # C3: the homogeneous team is best on average over the maps
+
+def c3_homogeneous_best(ev: Evidence) -> list[dict]:
+    """C3: the homogeneous team is best on average over the maps."""
+    maps, cell = ev.maps, ev.cell
+    out: list[dict] = []
     parts, sup, con = [], True, False
     for o in ("het_3_1_2", "het_2_2_2", "qlearn"):
         r = maps_ratio([(cell[m, o], cell[m, "homogeneous"]) for m in maps])
@@ -93,8 +118,13 @@ def judge(rows: Sequence[dict]) -> list[dict]:
         out.append({"claim": "C3", "text": "the homogeneous hand-coded team is best on average over all maps",
                     "verdict": _verdict(sup, con), "key": parts[-1], "evidence": "; ".join(parts) + " (all maps, each map weighs "
                                                                                    "the same, 95 %)"})
+    return out
 
-    # C4: untuned Q-learning fewer iterations than the heterogeneous teams; < 10x homogeneous except map 1
+
+def c4_untuned_qlearning(ev: Evidence) -> list[dict]:
+    """C4: untuned Q-learning fewer iterations than the heterogeneous teams; < 10x homogeneous except map 1."""
+    maps, cell = ev.maps, ev.cell
+    out: list[dict] = []
     fa, na, fa_con, tb, nb, tb_con = 0, 0, 0, 0, 0, 0
     worst = []
     for m in maps:
@@ -119,8 +149,13 @@ def judge(rows: Sequence[dict]) -> list[dict]:
                     "evidence": f"Q / heterogeneous: {fa} of {na} with the 95 % interval below 1 ({fa_con} above); "
                                 f"Q / homogeneous below 10x on {tb} of {nb} maps other than map 1 "
                                 f"(ratios {', '.join(worst)})"})
+    return out
 
-    # C5: tuned Q-learning matches or beats the homogeneous team, per map
+
+def c5_tuned_qlearning(ev: Evidence) -> list[dict]:
+    """C5: tuned Q-learning matches or beats the homogeneous team, per map."""
+    rows, maps, cell = ev.rows, ev.maps, ev.cell
+    out: list[dict] = []
     for tag in ("ours", "paper"):
         verdicts = []
         for m in maps:
@@ -141,8 +176,13 @@ def judge(rows: Sequence[dict]) -> list[dict]:
                         "key": f"{sum(v in ('beats', 'matches') for _, v, _ in verdicts)}/{len(verdicts)} maps match "
                                f"or beat, {sum(v == 'worse' for _, v, _ in verdicts)} worse",
                         "evidence": "; ".join(f"{m} {v} ({fmt_ratio(r)})" for m, v, r in verdicts)})
+    return out
 
-    # C6: Figure 7 — team size matters more than the reward function (sizes 2..12)
+
+def c6_team_size_over_reward(ev: Evidence) -> list[dict]:
+    """C6: Figure 7 — team size matters more than the reward function (sizes 2..12)."""
+    rows = ev.rows
+    out: list[dict] = []
     sweep = [r for r in rows if r["experiment"] == "sweep"]
     smaps = maps_of(sweep)
     rfs = sorted({r["reward_fn"] for r in sweep if r["team_size"] in (2, 12)})
@@ -167,8 +207,13 @@ def judge(rows: Sequence[dict]) -> list[dict]:
                     "evidence": "12 / 2 robots: " + ", ".join(f"{rf} {fmt_ratio(r)}" for rf, r in falls)
                                 + "; spread of the reward functions (max/min) by size: "
                                 + ", ".join(f"{k}: {s:.2f}" for k, s in spreads)})
+    return out
 
-    # C7: §7 — a 2-robot training specialises
+
+def c7_pair_specialises(ev: Evidence) -> list[dict]:
+    """C7: §7 — a 2-robot training specialises."""
+    rows = ev.rows
+    out: list[dict] = []
     spec = specialisation(rows)
     if spec:
         t, b = spec["trained"], spec["random_tables"]
@@ -182,6 +227,9 @@ def judge(rows: Sequence[dict]) -> list[dict]:
     return out
 
 
+# The claims in the order the report lists them; each judges what its rows allow (none: []).
+CLAIMS = (c1_balanced_completes_more, c2_heterogeneous_slower, c3_homogeneous_best, c4_untuned_qlearning,
+          c5_tuned_qlearning, c6_team_size_over_reward, c7_pair_specialises)
 
 
 def specialisation(rows: Sequence[dict]) -> dict | None:

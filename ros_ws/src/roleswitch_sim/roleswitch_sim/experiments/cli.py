@@ -25,7 +25,7 @@ from pathlib import Path
 from roleswitch_robot.files import atomic_path
 
 from ..world.maps import MapError, load_map
-from . import choices, claims, grid, plots, report, select
+from . import choices, claims, grid, plots, report, tune_selection
 from .runner import RunStore, ensure_engine, execute, local_pool, task_hash
 from .task import SENSORS
 
@@ -272,24 +272,24 @@ def _cells(best: dict | None) -> dict | None:
 def tune(plan: grid.Plan, store: RunStore, a, pool, planned: set[str]) -> dict[str, grid.Cell]:
     """Staged tuning: stage 1 over every cell on a few tuning worlds; the best
     STAGE2_CELLS of each map (quick: 1) and the paper's cell on more; stage 2's best two
-    (the finalists) on more again; the best of stage 3 (select.finalists_verdict says
+    (the finalists) on more again; the best of stage 3 (tune_selection.finalists_verdict says
     whether it separates from the runner-up)."""
     s1 = grid.tune_tasks(plan, 1)
     _run(s1, store, a, "tune stage 1 (Table 2)", pool)
     planned |= {task_hash(t) for t in s1}
     rows = store.rows_in(planned)
     k = 1 if plan.quick else grid.STAGE2_CELLS
-    top = {m: [c for c, _, _ in select.tune_scores(rows, m, "stage1")[:k]] for m in plan.maps}
+    top = {m: [c for c, _, _ in tune_selection.tune_scores(rows, m, "stage1")[:k]] for m in plan.maps}
     s2 = grid.tune_tasks(plan, 2, top)
     _run(s2, store, a, "tune stage 2", pool)
     planned |= {task_hash(t) for t in s2}
     rows = store.rows_in(planned)
-    finalists = {m: [c for c, _, _ in select.tune_scores(rows, m, "stage2")[:grid.STAGE3_CELLS]] for m in plan.maps}
+    finalists = {m: [c for c, _, _ in tune_selection.tune_scores(rows, m, "stage2")[:grid.STAGE3_CELLS]] for m in plan.maps}
     s3 = grid.tune_tasks(plan, 3, finalists)
     _run(s3, store, a, "tune stage 3 (the finalists)", pool)
     planned |= {task_hash(t) for t in s3}
     rows = store.rows_in(planned)
-    return {m: select.tune_scores(rows, m, "stage3")[0][0] for m in plan.maps}
+    return {m: tune_selection.tune_scores(rows, m, "stage3")[0][0] for m in plan.maps}
 
 
 def write_results(doc: Path, text: str) -> None:

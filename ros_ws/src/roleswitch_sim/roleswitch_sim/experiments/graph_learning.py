@@ -29,9 +29,9 @@ import numpy as np
 from roleswitch_robot.files import atomic_path
 
 from ..world.run import run_trials
+from .engine_twin import twin_worlds
 from .report import publish
 from .stats import wilson
-from .twin import twin_worlds
 
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])
 TRIALS, ENGINE_WORLDS, GRAPH_SEED = 30, 50, 1

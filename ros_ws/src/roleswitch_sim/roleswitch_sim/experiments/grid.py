@@ -43,12 +43,12 @@ TUNE_EXPLORATION_RATES = (0.1, 0.3)
 TUNE_EXPLORATION_DECAYS = (0.1, 0.98, 0.9995)
 TUNE_ALPHA_DECAYS = (0.9, 1.0)
 STAGE2_CELLS = 4             # the best stage-1 cells that go on to stage 2 (with the paper's)
-STAGE3_CELLS = 2             # the finalists: stage 2's best two, on stage 3's worlds (issue 23)
+STAGE3_CELLS = 2             # the finalists: stage 2's best two, on stage 3's worlds
 QUICK_TUNE: tuple[Cell, ...] = ((0.1, 0.3, 0.98, 0.9), (0.3, 0.1, 0.9995, 1.0))
 SWEEP_REWARDS = ("R1", "R2", "R3", "R4", "R5")
 SWEEP_SIZES = (2, 4, 6, 8, 10, 12)             # Figure 7
 LARGE_SIZES = (16, 24, 32, 48)                 # beyond the paper: R4 only
-TEAM_SIZES = (2, 4, 6, 8, 12, 16, 24, 32, 48)  # the team-size study (issue 14)
+TEAM_SIZES = (2, 4, 6, 8, 12, 16, 24, 32, 48)  # the team-size study
 ENEMY_SPEEDS = (0.3, 0.5, 0.75)                # [m/s] slower than, as fast as, faster than the robots
 ENEMY_SEEN_RANGES = (10.0, 30.0)               # [m] seen late, seen at the paper's 30 m
 ENEMY_MAPS = ("map1", "map3", "map4")
@@ -78,15 +78,16 @@ def _q(plan: Plan, experiment: str, m: str, team: str, size: int, cell: Cell, re
        tag: str = "", worlds: int | None = None, training: int | None = None, first_world: int = 0,
        **kw) -> Task:
     lr, er, ed, ad = cell
-    return Task(experiment, m, team, size, plan.seed, worlds or plan.worlds,
-                plan.training_trials if training is None else training, reward_fn, lr, er, ed,
-                plan.max_iterations, tag, learning_rate_decay=ad, first_world=first_world, **kw)
+    return Task(experiment=experiment, map=m, team=team, team_size=size, seed=plan.seed,
+                trials=worlds or plan.worlds, training_trials=plan.training_trials if training is None else training,
+                reward_fn=reward_fn, learning_rate=lr, exploration_rate=er, exploration_decay=ed,
+                learning_rate_decay=ad, max_iterations=plan.max_iterations, tag=tag, first_world=first_world, **kw)
 
 
 def _fixed(plan: Plan, experiment: str, m: str, team: str, size: int = 6, worlds: int | None = None,
            **kw) -> Task:
-    return Task(experiment, m, team, size, plan.seed, worlds or plan.worlds, 0, max_iterations=plan.max_iterations,
-                **kw)
+    return Task(experiment=experiment, map=m, team=team, team_size=size, seed=plan.seed,
+                trials=worlds or plan.worlds, max_iterations=plan.max_iterations, **kw)
 
 
 def teams_tasks(plan: Plan) -> list[Task]:

@@ -23,6 +23,8 @@ from .task import SENSORS, Task
 from .version import engine_version, probe_tree
 
 _CAPS = (1_000_000, 300_000, 100_000, 50_000, 20_000, 10_000)   # max_iterations a row does not record
+_FROM_ROW = ("experiment", "map", "team", "team_size", "seed", "training_trials", "reward_fn", "learning_rate",
+             "exploration_rate", "exploration_decay", "learning_rate_decay", "enemy_speed", "enemy_seen_range")
 
 
 def rebuild(group: list[dict], old_hash: str, old_version: str) -> Task | None:
@@ -31,10 +33,8 @@ def rebuild(group: list[dict], old_hash: str, old_version: str) -> Task | None:
     worlds = sorted({g["world"] for g in group})
     for cap in _CAPS:
         for sensor in SENSORS:
-            t = Task(r["experiment"], r["map"], r["team"], r["team_size"], r["seed"], len(worlds),
-                     r["training_trials"], r["reward_fn"], r["learning_rate"], r["exploration_rate"],
-                     r["exploration_decay"], cap, r["tag"] or "", r["learning_rate_decay"], worlds[0],
-                     r["enemy_speed"], r["enemy_seen_range"], sensor)
+            t = Task(**{k: r[k] for k in _FROM_ROW}, trials=len(worlds), max_iterations=cap, tag=r["tag"] or "",
+                     first_world=worlds[0], sensor=sensor)
             if hashlib.sha256((t.key() + "|" + old_version).encode()).hexdigest()[:16] == old_hash:
                 return t
     return None

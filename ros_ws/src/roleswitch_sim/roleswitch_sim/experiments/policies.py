@@ -12,7 +12,7 @@ from roleswitch_robot.core.policy import PROVENANCE_KEYS, PolicyError, load_poli
 from roleswitch_robot.core.roles import ROLES
 from roleswitch_robot.core.states import COMMON_STATES, FEASIBLE_STATES
 
-from . import cells
+from . import cell_comparisons
 from .stats import wilson
 
 # docs/PAPER.md §6: share of states in which each role is chosen (robot 1 all / common, robot 2 all / common) [%]
@@ -52,11 +52,11 @@ def visited_shares(policy: str, visited: str) -> dict[str, float]:
 
 def choose_pair(rows: Sequence[dict], all_rows: Sequence[dict]) -> tuple[int, dict]:
     """The training to ship from a policy task's rows: among the trainings whose greedy run
-    specialises (cells.is_specialised) and clears, the one with the most visited states,
+    specialises (cell_comparisons.is_specialised) and clears, the one with the most visited states,
     then the fewest greedy iterations (none such: the same order over all trainings, the
     cleared first). Returns its world index in the batch and the evidence for its provenance."""
     greedy = [r for r in rows if r.get("mode") == "greedy"]
-    spec = [r for r in greedy if cells.is_specialised(r["role_shares"])]
+    spec = [r for r in greedy if cell_comparisons.is_specialised(r["role_shares"])]
     pool = [r for r in spec if r["cleared"]] or greedy
     best = min(pool, key=lambda r: (not r["cleared"], -sum(v.count("1") for v in r["visited"]), r["iterations"],
                                     r["trial"]))
@@ -64,8 +64,8 @@ def choose_pair(rows: Sequence[dict], all_rows: Sequence[dict]) -> tuple[int, di
     lo, hi = wilson(k, n)
     base = [r for r in all_rows if r["experiment"] == "policy" and r["map"] == best["map"]
             and r.get("tag") == "random_tables" and r.get("mode") == "greedy"]
-    kb = sum(cells.is_specialised(r["role_shares"]) for r in base)
-    ev = {"specialised": bool(cells.is_specialised(best["role_shares"])),
+    kb = sum(cell_comparisons.is_specialised(r["role_shares"]) for r in base)
+    ev = {"specialised": bool(cell_comparisons.is_specialised(best["role_shares"])),
           "trainings": n, "trainings_specialised": k, "specialised_wilson95": [round(lo, 3), round(hi, 3)]}
     if base:
         blo, bhi = wilson(kb, len(base))
@@ -129,8 +129,8 @@ def code_version() -> str:
 def pair_folder(out_dir: str | Path, map_name: str, sensor: str) -> Path:
     """Where a pair trained with `sensor` is written: `out_dir`, unless the pair there for
     this map was trained with another sensor — then `out_dir/<sensor>/`. A training never
-    replaces a pair shipped for another sensor (the lab's shipped pair is the camera's since
-    issue 20; the protocol's all-round §7 pair goes to policies/all_round/)."""
+    replaces a pair shipped for another sensor (the lab's shipped pair is the camera's; the
+    protocol's all-round §7 pair goes to policies/all_round/)."""
     first = Path(out_dir) / f"{map_name}_robot1.yaml"
     if first.exists():
         try:

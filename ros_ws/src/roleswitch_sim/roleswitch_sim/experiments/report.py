@@ -16,7 +16,7 @@ from roleswitch_robot.core.roles import ROLES
 from roleswitch_robot.files import atomic_path
 
 from . import stats
-from .cells import (
+from .cell_comparisons import (
     FIG5_TEAMS,
     cleared_pairs,
     fmt_ratio,
@@ -38,12 +38,12 @@ from .claims import (
 )
 from .grid import LARGE_SIZES, PAPER_TUNED, SWEEP_SIZES, TEAM_SIZES
 from .row import CELL
-from .select import (
+from .stats import geometric_mean_ci, wilson
+from .task import Task
+from .tune_selection import (
     finalists_verdict,
     tune_scores,
 )
-from .stats import geometric_mean_ci, wilson
-from .task import Task
 
 GROUP = CELL + ("mode", "training_trials")      # one line of summary.csv
 SUMMARY_FIELDS = GROUP + ("runs", "cleared", "cleared_low", "cleared_high", "geo_mean", "geo_low", "geo_high",
@@ -166,7 +166,8 @@ def endings_markdown(rows: Sequence[dict]) -> list[str]:
 def _roles_of(row: dict) -> list[str]:
     """Each robot's starting role in a run's team (fixed for heterogeneous teams)."""
 
-    team = Task(row["experiment"], row["map"], row["team"], row["team_size"], row["seed"], 1).make_team()
+    team = Task(experiment=row["experiment"], map=row["map"], team=row["team"], team_size=row["team_size"],
+                seed=row["seed"], trials=1).make_team()
     return [ROLES[r] for r in team.roles]
 
 

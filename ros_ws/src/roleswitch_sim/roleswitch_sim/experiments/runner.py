@@ -179,7 +179,7 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
         from distributed import Client, as_completed
         with Client(scheduler, timeout="30s") as client:
             # one worker compiles first; the others then load its cache when they share
-            # NUMBA_CACHE_DIR (README: Dask), instead of every worker compiling at once
+            # NUMBA_CACHE_DIR (docs/REPRODUCTION.md: Dask), instead of every worker compiling at once
             client.submit(_warm_worker, pure=False).result()
             futures = {client.submit(_single_threaded_run, t, choices.active(), pure=False): t for t in todo}
             for fut in as_completed(futures):

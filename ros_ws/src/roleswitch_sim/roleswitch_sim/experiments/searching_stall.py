@@ -1,4 +1,4 @@
-"""The searching stall of issue 23, replayed: one Figure 5 run that reaches the cap alive,
+"""The searching stall (docs/MODEL.md), replayed: one Figure 5 run that reaches the cap alive,
 and where its foragers spend their time (near a wall, pinned in a corner, in which part of
 the arena), with the world drawn at the end.
 

@@ -1,4 +1,4 @@
-"""A second stage for the verdicts that hinge on one comparison (issue 23 item 4).
+"""A second stage for the verdicts that hinge on one comparison.
 
 C2 and C4 are "not decided" because one map-4 comparison's interval straddles its rule's
 threshold. `power` says, from the spread the protocol observed (the paired per-world log
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import cells, claims, grid
+from . import cell_comparisons, claims, grid
 from .report import publish
 from .runner import RunStore, execute, task_hash
 
@@ -45,11 +45,11 @@ def power(rows: list[dict]) -> list[dict]:
     the worlds that would decide it."""
     out = []
     for claim, m, a, b, level, threshold in HINGES:
-        x, y = cells.paired(cells.teams_cell(rows, m, a), cells.teams_cell(rows, m, b))
+        x, y = cell_comparisons.paired(cell_comparisons.teams_cell(rows, m, a), cell_comparisons.teams_cell(rows, m, b))
         if len(x) < 2:
             continue
         d = np.log(np.asarray(x, float)) - np.log(np.asarray(y, float))
-        r = cells.ratio(cells.teams_cell(rows, m, a), cells.teams_cell(rows, m, b), level=level)
+        r = cell_comparisons.ratio(cell_comparisons.teams_cell(rows, m, a), cell_comparisons.teams_cell(rows, m, b), level=level)
         delta = float(d.mean()) - math.log(threshold)
         sd = float(d.std(ddof=1))
         need = math.inf if delta == 0 else ((Z[level] + Z_POWER) * sd / abs(delta)) ** 2
@@ -85,15 +85,15 @@ def report(rows: list[dict], stage2: list[dict]) -> tuple[str, dict]:
              "| claim | comparison | stage 1 (30 worlds) | worlds to decide | stage 2 | decides |",
              "|---|---|---|---|---|---|"]
     for h in hinges:
-        r2 = cells.ratio(cells.teams_cell(stage2, h["map"], h["a"]), cells.teams_cell(stage2, h["map"], h["b"]),
+        r2 = cell_comparisons.ratio(cell_comparisons.teams_cell(stage2, h["map"], h["a"]), cell_comparisons.teams_cell(stage2, h["map"], h["b"]),
                           level=h["level"])
         dec = r2 is not None and (r2[1] > h["threshold"] or r2[2] < h["threshold"])
         h["stage2"] = r2
         lines.append(f"| {h['claim']} | {h['map']} {claims.LABEL.get(h['a'], h['a'])} / "
                      f"{claims.LABEL.get(h['b'], h['b'])} vs {h['threshold']:g} ({100 * h['level']:.0f} %) | "
-                     f"{cells.fmt_ratio(h['ratio'])} | {h['worlds_needed']} | "
+                     f"{cell_comparisons.fmt_ratio(h['ratio'])} | {h['worlds_needed']} | "
                      + ("not replayed | stage 1 decides |" if h["decided"] else
-                        f"{cells.fmt_ratio(r2)} | {'yes' if dec else 'no'} |"))
+                        f"{cell_comparisons.fmt_ratio(r2)} | {'yes' if dec else 'no'} |"))
     first = {v["claim"]: v for v in claims.judge(rows)}
     open_claims = {h["claim"] for h in hinges if not h["decided"]}     # the second stage plays only these
     swapped = [r for r in rows if not (r["experiment"] == "teams" and r["map"] == "map4")] + stage2
@@ -128,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     n = plan_worlds(hinges)
     if a.command == "power":
         for h in hinges:
-            print(f"{h['claim']} {h['map']} {h['a']} / {h['b']} vs {h['threshold']:g}: {cells.fmt_ratio(h['ratio'])} "
+            print(f"{h['claim']} {h['map']} {h['a']} / {h['b']} vs {h['threshold']:g}: {cell_comparisons.fmt_ratio(h['ratio'])} "
                   f"({'decided' if h['decided'] else 'undecided'}), sd of log ratio {h['sd_log']}, "
                   f"worlds to decide {h['worlds_needed']}")
         print(f"second stage: {n} worlds")

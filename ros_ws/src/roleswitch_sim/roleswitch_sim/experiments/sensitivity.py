@@ -1,4 +1,4 @@
-"""How the verdicts move with our choices (issue 23 item 3).
+"""How the verdicts move with our choices.
 
 For every open choice of experiments.choices and each of its written alternatives, and
 for our own values beside them, a reduced protocol on the same paired worlds: maps 1, 3

@@ -78,7 +78,7 @@ def sensor_provenance(sensor: str) -> dict:
     return out
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, kw_only=True)
 class Task:
     experiment: str                   # teams, tune, tuned, sweep, policy
     map: str

@@ -1,7 +1,7 @@
 """Transfer, measured: a lab pair (learning off) on seeds of the lab, in these conditions —
 
     engine             the engine's twin of the graph's robot (the camera's field of view,
-                       sonar avoidance: experiments.twin)
+                       sonar avoidance: experiments.engine_twin)
     engine_camera      the same twin sensing with the camera sensor of the ideal camera
     engine_real_camera the same twin sensing with the camera sensor of the real camera
     graph_geometric    the node graph, lockstep, world_sim's geometric perception
@@ -34,10 +34,10 @@ from pathlib import Path
 import numpy as np
 
 from ..nodes.trigger_log import UNKNOWN, triggers_path
-from ..world.trace import Trace, first_divergence
+from ..world.run_trace import Trace, first_divergence
+from .engine_twin import load_trace, run_twin, twin_worlds
 from .report import publish, replace_section
 from .stats import paired_difference, paired_ratio, wilson
-from .twin import load_trace, run_twin, twin_worlds
 from .version import engine_version, same_camera, sensor_version, vision_version
 
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])   # the checkout (scripts/)

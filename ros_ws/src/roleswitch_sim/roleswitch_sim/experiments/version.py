@@ -64,14 +64,6 @@ def probe_tasks(map_name: str) -> list:
             Task(team="het_2_2_2", team_size=6, enemy_speed=0.75, enemy_seen_range=10.0, **common)]
 
 
-def state_digest(w) -> str:
-    """Worlds.digest(); a tree from before it has the same digest as tools.state_hashes."""
-    if hasattr(w, "digest"):
-        return w.digest()
-    from roleswitch_sim.tools.state_hashes import state_hash  # trees of issue 20 to c606bd9
-    return state_hash(w)
-
-
 def probe(map_name: str) -> str:
     """12 hex digits over the probe's rows and final states on `map_name`. Only Task,
     run_task and the state arrays are used, so this file also probes an older tree
@@ -91,7 +83,7 @@ def _digest_of(tasks: list) -> str:
             rows, worlds = run_task(task, return_worlds=True)
             for row in rows:
                 h.update(json.dumps({k: v for k, v in row.items() if k not in _UNSTABLE}, sort_keys=True).encode())
-            h.update(state_digest(worlds).encode())
+            h.update(worlds.digest().encode())
     finally:
         _probing = False
     return h.hexdigest()[:12]
@@ -322,7 +314,7 @@ def _in_tree(tree: str | Path, args: list[str]) -> list[list[str]]:
     import subprocess
     import sys
     src, env = _tree_env(tree)
-    # -P: not the script's folder first on sys.path (experiments/select.py would shadow select)
+    # -P: the script's folder is not first on sys.path, so none of its modules shadows the standard library's
     out = subprocess.run([sys.executable, "-P", __file__, *args], env=env, capture_output=True, text=True, cwd=str(src),
                          check=False)
     if out.returncode != 0:

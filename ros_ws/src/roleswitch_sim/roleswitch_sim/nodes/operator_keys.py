@@ -1,4 +1,4 @@
-"""The operator console's keys and status line, without ROS (the node is nodes/operator.py).
+"""The operator console's keys and status line, without ROS (the node is nodes/operator_console.py).
 
 In the paper a person drives the enemy (an AmigoBot) and places and removes the "dead
 robot" pole. The keys follow teleop_twist_keyboard's layout, so a ROS user's fingers

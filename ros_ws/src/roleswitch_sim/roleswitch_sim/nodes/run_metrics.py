@@ -9,8 +9,8 @@ import numpy as np
 
 from roleswitch_robot.core.roles import ROLES
 
+from ..world.run_trace import digest_of, world_rows
 from ..world.state import Worlds
-from ..world.trace import digest_of, world_rows
 
 
 class RunMetrics:
@@ -76,7 +76,7 @@ class RunMetrics:
 
     def stepped(self, worlds: Worlds, b: int, missed: int) -> None:
         """World b took a step: `missed` live robots had no fresh answer; the new world
-        state (world.trace.world_rows: what the engine's twin of the run digests too) goes
+        state (world.run_trace.world_rows: what the engine's twin of the run digests too) goes
         into the digest."""
         self.missed += missed
         self.digest.update(bytes.fromhex(digest_of(world_rows(worlds, b))))

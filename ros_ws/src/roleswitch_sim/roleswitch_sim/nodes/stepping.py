@@ -16,7 +16,7 @@ first steps late. `time_limit` > 0 ends the run after that many wall seconds of 
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 MODES = ("lockstep", "realtime")
@@ -66,6 +66,19 @@ class StepClock:
     def all_answered(self, answered: Sequence[int], k: int) -> bool:
         """Lockstep: may iteration k be stepped at once (an answer just came in)?"""
         return self.mode == "lockstep" and not self.waiting and all(a >= k for a in answered)
+
+    def news(self, d: Decision, names: Callable[[Sequence[int]], str], now: float) -> list[tuple[str, str]]:
+        """What a tick's decision `d` tells the user about start-up: [(log level, line)]."""
+        out = []
+        if d.gave_up:
+            out.append(("warning", f"no answer from {names(d.gave_up)} after {self.startup_timeout:.0f} s: "
+                                   "starting without them"))
+        if d.waiting_for:
+            out.append(("info", f"waiting for the first answer of {names(d.waiting_for)} "
+                                f"({now - self.started:.0f} s of {self.startup_timeout:.0f} s)"))
+        if d.started:
+            out.append(("info", "every robot answered: running"))
+        return out
 
     def tick(self, now: float, k: int, answered: Sequence[int], cmd_age: Sequence[float] = ()) -> Decision:
         """answered[i]: the last iteration robot i answered (-1: none yet); cmd_age[i]:

@@ -5,6 +5,7 @@ import math
 
 from geometry_msgs.msg import Point, Pose2D, TransformStamped
 from nav_msgs.msg import Odometry
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
@@ -20,6 +21,8 @@ WORLD_FRAME = "world"     # the arena; each robot's odom frame starts there (ide
 # REP 103 optical frame (z forward, x right, y down) in a body frame (x forward, y left, z up)
 OPTICAL_IN_BODY = (-0.5, 0.5, -0.5, 0.5)
 SONAR_HEIGHT = 0.2        # [m] the Pioneer's sonar rings above the floor [open: about bumper height]
+# /tf_static as tf2's static broadcaster offers it: latched for late listeners
+TF_STATIC_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def odom_frame(name: str) -> str:

@@ -29,7 +29,7 @@ def _src_path(tree: Path) -> str:
 
 def _bench(tree: Path, cache: Path, args: list[str]) -> dict[tuple[str, str], float]:
     env = dict(os.environ, PYTHONPATH=_src_path(tree), NUMBA_CACHE_DIR=str(cache))
-    # the bench's module where that tree has it (tools/ since issue 22; the package's top before)
+    # the bench's module where that tree has it (tools/, or the package's top in older trees)
     moved = (tree / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "tools" / "bench.py").exists()
     module = "roleswitch_sim.tools.bench" if moved else "roleswitch_sim.bench"
     out = subprocess.run([sys.executable, "-m", module, *args], env=env, capture_output=True, text=True, cwd=tree)

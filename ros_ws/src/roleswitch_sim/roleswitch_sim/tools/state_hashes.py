@@ -9,7 +9,7 @@ One line per map and team: the first 16 hex digits of a SHA-256 over every state
 world rows up to N_W_HASHED: the teleop enemy's heading, added later, is never touched
 by the engine; streams up to 2N + 1: the learners' own streams came after). A team whose
 robots never explore (fixed roles, the hand-coded team) prints the same line before and
-after issue 20; a learning team does not.
+after the learners got their own streams; a learning team does not.
 """
 from __future__ import annotations
 

@@ -6,7 +6,7 @@
 The graph: `scripts/sim.sh --map lab --robots 2 --mode lockstep --composed --learning true
 --trials T` (fresh tables, trial t in episode t + 1), once per perception; its rate is
 taken between its first and last trial lines in world_sim's log (start-up apart), and
-its wall from start to exit beside it. The engine: the graph's twin (experiments.twin:
+its wall from start to exit beside it. The engine: the graph's twin (experiments.engine_twin:
 the same robots, the camera's field of view) training worlds 0..B-1 (world 0 is the
 graph's) for T trials each, one world after the other on one thread, then all B at once
 on every core (world.run.run_trials: each world on to its next trial as soon as its last
@@ -36,7 +36,7 @@ def engine_rate(trials: int, seed: int, worlds: int, batched: bool) -> dict:
     all at once on every core (batched), or one after the other on one thread."""
     import numba
 
-    from ..experiments.twin import twin_worlds
+    from ..experiments.engine_twin import twin_worlds
     from ..world.run import run_trials
     make = lambda ids: twin_worlds("lab", 2, seed, "qlearn", learning=True,  # noqa: E731
                                    max_iterations=MAX_ITERATIONS, world_ids=ids)

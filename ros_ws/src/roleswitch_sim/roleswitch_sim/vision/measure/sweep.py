@@ -9,7 +9,7 @@ errors within 8 m, and false decodes (a detection of a kind not there, also on d
 scenes: non-palette patches and one- and two-band palette pieces). A pole counts as found
 when a detection of its kind lies within 2 deg of it.
 
-`--widened` varies, scene by scene, what the plain sweep holds fixed (issue 20: another
+`--widened` varies, scene by scene, what the plain sweep holds fixed (another
 renderer found misses it did not): anti-aliased pole edges (painted at 4x and averaged
 down, as a lens and sensor integrate), pole width and band height, the background's
 colours, the Bayer mosaic's phase against the pixel grid and the demosaicing algorithm,

@@ -5,12 +5,12 @@
 the map's robots. `twin_worlds` builds that world in the engine as the graph's robots
 see it — the camera's field of view, avoidance from the 16 sonars (the behaviour node
 reads world_sim's sonar clouds), the same controllers, tables and parameters — and
-`run_twin` steps it, recording the world state after every iteration (world.trace). The
+`run_twin` steps it, recording the world state after every iteration (world.run_trace). The
 two traces must be equal row by row; `compare` says where they are not.
 
-    python -m roleswitch_sim.experiments.twin engine --map lab --robots 2 --seed 1 \\
+    python -m roleswitch_sim.experiments.engine_twin engine --map lab --robots 2 --seed 1 \\
         --policy policies --learning false --out engine.npz
-    python -m roleswitch_sim.experiments.twin compare engine.npz sim_out/trace.npz
+    python -m roleswitch_sim.experiments.engine_twin compare engine.npz sim_out/trace.npz
 """
 from __future__ import annotations
 
@@ -28,8 +28,8 @@ from roleswitch_robot.vision import Camera
 
 from ..world.camera_sensor import camera_sensor
 from ..world.maps import MapError, load_map
+from ..world.run_trace import Trace, TraceError, first_divergence
 from ..world.state import Worlds
-from ..world.trace import Trace, TraceError, first_divergence
 
 CONTROLLERS = ("qlearn", "handcoded", "fixed")
 CAMERA_HFOV = Camera().hfov      # world_sim's default camera_hfov
@@ -101,7 +101,7 @@ def train_twin(w: Worlds, trials: int, trace: Trace | None = None) -> tuple[str,
 
 
 def _digest(w: Worlds) -> str:
-    from ..world.trace import digest_of, world_rows
+    from ..world.run_trace import digest_of, world_rows
     return digest_of(world_rows(w, 0))
 
 
