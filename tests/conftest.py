@@ -41,6 +41,9 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
 os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".cache" / "numba"))
 os.environ.setdefault("PYTHONUNBUFFERED", "1")
+from roleswitch_robot.compile_setup import set_up  # noqa: E402  (after NUMBA_CACHE_DIR is set)
+
+set_up()      # the compiled code cached, the inliner without its copies: as every entry point makes it
 
 RS_RUN = ROOT / "scripts" / "rs-run"
 

@@ -269,7 +269,7 @@ def test_resuming_after_an_engine_change_reruns_instead_of_mixing(tmp_path, monk
     assert RunStore(tmp_path).done(t)
     seed = t.stream_seed()
     monkeypatch.setattr(version, "_memo", {})
-    monkeypatch.setattr(version, "probe", lambda map_name: "0123456789ab")   # as if map3's behaviour changed
+    monkeypatch.setattr(version, "probe", lambda map_name, choice=None: "0123456789ab")   # as if map3's behaviour changed
     monkeypatch.setenv("ROLESWITCH_CACHE_DIR", str(tmp_path / "cache"))
     assert not RunStore(tmp_path).done(t) and t.stream_seed() == seed    # rerun, on the same worlds
 
@@ -467,30 +467,33 @@ def test_a_row_has_the_fields_of_row_in_their_order():
 
 
 def test_an_open_choice_changes_the_world_and_the_engine_version_and_reaches_the_workers(tmp_path, monkeypatch):
-    """experiments.choices: a written alternative changes the maps' specs / robots it names
-    (never the lab's own robot), only written values are taken, the behaviour version keys
-    on it (rows never mix with ours) and a pool worker makes the same choice."""
+    """experiments.choices: a written alternative, a field of the task, changes the maps'
+    specs / robots it names (never the lab's own robot), only written values are taken,
+    the behaviour version keys on it (rows never mix with ours, the task key does not
+    move) and a pool worker, given the task, runs the same choice."""
+    import dataclasses
+
     from roleswitch_sim.experiments import choices, runner, version
     from roleswitch_sim.world.maps import load_map
     monkeypatch.setenv("ROLESWITCH_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(version, "_memo", {})
     t = Task(experiment="teams", map="map4", team="het_3_1_2", team_size=6, seed=1, trials=2, max_iterations=10_000)
-    ours = (t.robot_params(), choices.spec_of(load_map("map4")), version.engine_version("map4"), run_task(t))
-    with choices.using("intercept_radius", 3.0):
-        assert choices.spec_of(load_map("map4")).intercept_radius == 3.0
-        assert choices.spec_of(load_map("lab")).intercept_radius == load_map("lab").intercept_radius
-        assert version.engine_version("map4") != ours[2]
-        in_worker = runner._single_threaded_run(t, choices.active())
-    with choices.using("mine_range", 6.0):
-        assert t.robot_params().mine_range == 6.0 and choices.spec_of(load_map("map4")).mine_sense_range == 6.0
-    assert choices.active() is None and t.robot_params() == ours[0]
+    ours = (t.robot_params(), version.engine_version("map4"), run_task(t))
+    wide = dataclasses.replace(t, choice=("intercept_radius", 3.0))
+    assert choices.spec_of(load_map("map4"), wide.choice).intercept_radius == 3.0
+    assert choices.spec_of(load_map("lab"), wide.choice).intercept_radius == load_map("lab").intercept_radius
+    assert choices.spec_of(load_map("map4"), None) == load_map("map4")
+    assert version.engine_version("map4", wide.choice) != ours[1]
+    assert wide.key() == t.key() and runner.task_hash(wide) != runner.task_hash(t)
+    far = dataclasses.replace(t, choice=("mine_range", 6.0))
+    assert far.robot_params().mine_range == 6.0 and t.robot_params() == ours[0]
+    in_worker = runner._single_threaded_run(wide)
     strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]   # noqa: E731
-    assert strip(runner._single_threaded_run(t, ("intercept_radius", 3.0))) == strip(in_worker)
-    assert [r["iterations"] for r in in_worker] != [r["iterations"] for r in ours[3]] or \
-        [r["intercepts"] for r in in_worker] != [r["intercepts"] for r in ours[3]]
+    assert strip(run_task(wide)) == strip(in_worker)
+    assert [r["iterations"] for r in in_worker] != [r["iterations"] for r in ours[2]] or \
+        [r["intercepts"] for r in in_worker] != [r["intercepts"] for r in ours[2]]
     with pytest.raises(ValueError, match="neither ours"):
-        with choices.using("mine_range", 4.0):
-            pass
+        dataclasses.replace(t, choice=("mine_range", 4.0))
 
 
 def test_the_second_stage_power_estimate_matches_a_hand_computed_case():

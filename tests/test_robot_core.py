@@ -549,8 +549,10 @@ sys.exit(1 if missing or len(used) < 15 else 0)
 _INLINE_PROBE = r'''
 import hashlib
 import numpy as np
+from roleswitch_robot import compile_setup, numba_inliner
 from roleswitch_robot.core import jit
 from roleswitch_sim.tools.engine_asm import neutral
+compile_setup.set_up()
 
 @jit.njit
 def leaf(a, i):
@@ -578,12 +580,12 @@ a = np.random.default_rng(1).random((5, 7))
 out = np.zeros(5)
 top(a, out)
 asm = neutral(top.inspect_asm(top.signatures[0]))
-print(jit.INLINE_WITHOUT_COPIES, out.tolist(), hashlib.sha256(asm.encode()).hexdigest())
+print(numba_inliner.applied(), out.tolist(), hashlib.sha256(asm.encode()).hexdigest())
 '''
 
 
 def test_numba_inlines_the_same_machine_code_without_its_thrown_away_ir_copies(tmp_path):
-    """core.jit spares numba's inliner the deep copies of IR it discards (compile time,
+    """The compile set-up spares numba's inliner the deep copies of IR it discards (compile time,
     docs/PERFORMANCE.md §5). A chain of inlined helpers (a loop, branches, the same helper
     inlined at three call sites, two levels deep) compiles to the same machine code
     (numba's per-process names made neutral, as tools engine_asm does) and the same numbers as with

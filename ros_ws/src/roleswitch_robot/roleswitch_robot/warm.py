@@ -24,6 +24,7 @@ def warm_kernels() -> float:
     if _warmed:
         return 0.0
     t0 = time.perf_counter()
+    from .compile_setup import set_up
     from .core import qlearner as ql
     from .core import rng
     from .core.fsa import initial_state
@@ -37,6 +38,7 @@ def warm_kernels() -> float:
     from .core.teams import QLEARN
     from .core.triggers import detect_dead, detect_enemy, is_dieoff, is_invasion, threshold, trigger_bits_of
 
+    set_up()
     params = RobotParams().array()
     states = rng.stream_states(1, [1, 2])
     rng.skip(states, 0, 3)

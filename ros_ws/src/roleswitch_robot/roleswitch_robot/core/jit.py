@@ -1,21 +1,27 @@
-"""numba settings for the core: compiled with an on-disk cache.
+"""The decorators of the core's compiled functions, and where each one's compiled code is
+cached.
 
 numba keys a cached function on its own file only, not on the functions it calls from
 other files: an edit to, say, schemas.py would leave a stale compiled robot_step in the
-cache. So the cache lives in a folder named after a hash of every core source file
-(NUMBA_CACHE_DIR/<hash>): any change to the core starts a fresh cache. Code outside the
-core that compiles callers of other files widens the hash with `set_cache_scope`.
+cache. So a function is cached in a folder named after a hash of every core source file
+and of the files its decorators name (`scoped`): any change to them starts a fresh cache.
+Decorating changes nothing of numba's: a function is registered here, and its on-disk
+cache is switched on by the compile set-up (roleswitch_robot.compile_setup.set_up), which
+whoever runs the compiled code calls first.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 import numba
 
-_CORE_DIR = Path(__file__).resolve().parent
-_BASE = os.environ.get("NUMBA_CACHE_DIR") or str(Path.home() / ".cache" / "roleswitch-numba")
+CORE_DIR = Path(__file__).resolve().parent
+_uncached: list[tuple[object, tuple[Path, ...]]] = []   # decorated before the set-up: (dispatcher, scope)
+_cache_base: list[str] = []                              # the set-up's cache folder, once it is made
 
 
 def source_hash(*sources: str | Path, pattern: str = "*.py") -> str:
@@ -30,65 +36,55 @@ def source_hash(*sources: str | Path, pattern: str = "*.py") -> str:
     return h.hexdigest()
 
 
-def set_cache_scope(*sources: str | Path) -> None:
-    """Cache the functions decorated from now on under a hash of the core and of
-    `sources` (files, or folders of .py files): call it before decorating functions
-    that call into those files. Name only files with compiled code, so that editing
-    plain Python beside them does not cost a recompile."""
-    numba.config.CACHE_DIR = os.path.join(_BASE, source_hash(_CORE_DIR, *sources)[:16])
+@functools.cache
+def _scope_hash(scope: tuple[Path, ...]) -> str:
+    return source_hash(CORE_DIR, *scope)[:16]
 
 
-set_cache_scope()
+def cache_folder(base: str, scope: tuple[Path, ...] = ()) -> str:
+    """The folder under `base` of the functions decorated with scope `scope`."""
+    return os.path.join(base, _scope_hash(tuple(Path(s).resolve() for s in scope)))
 
 
-def _inline_without_copies() -> bool:
-    """Spare numba's inliner two deep copies of IR it throws away (compile time only).
-
-    For every call to an `inline="always"` function numba (0.68) builds the callee's IR
-    afresh (`InlineWorker.inline_function` runs its front end for that call site), then
-    `inline_ir` deep-copies it twice: once to splice in, once more as an "unmutated"
-    original that both of its callers discard. The fresh IR is referenced nowhere else,
-    so neither copy protects anything; they were most of the engine's cold compile
-    (docs/PERFORMANCE.md §5: 61 % of it in `copy_ir`). While `inline_function` runs, the
-    `copy` module that `inline_ir` sees hands back what it is given. Applied only to the
-    numba this project pins and only if `inline_ir` still makes the copies; the cached
-    machine code is the same either way (tests/test_robot_core.py checks it).
-    ROLESWITCH_NUMBA_COPIES=1 leaves numba as it is."""
-    import copy
-    import inspect
-
-    from numba.core import inline_closurecall as icc
-    if os.environ.get("ROLESWITCH_NUMBA_COPIES") == "1" or numba.__version__ != "0.68.1":
-        return False
-    if "callee_ir_original = copy_ir(callee_ir)" not in inspect.getsource(icc.InlineWorker.inline_ir):
-        return False
-
-    class _Uncopied:
-        def __getattr__(self, name: str):
-            return getattr(copy, name)
-
-        @staticmethod
-        def deepcopy(x, memo=None):
-            return x
-
-    uncopied, fresh_ir_inline = _Uncopied(), icc.InlineWorker.inline_function
-
-    def inline_function(self, *args, **kwargs):
-        before, icc.copy = icc.copy, uncopied          # nested inlining restores its caller's
-        try:
-            return fresh_ir_inline(self, *args, **kwargs)
-        finally:
-            icc.copy = before
-    inline_function.__wrapped__ = fresh_ir_inline
-    icc.InlineWorker.inline_function = inline_function
-    return True
+def _enable(dispatcher, scope: tuple[Path, ...]) -> None:
+    before = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = cache_folder(_cache_base[0], scope)   # numba's locator reads it here, once
+    try:
+        dispatcher.enable_caching()
+    finally:
+        numba.config.CACHE_DIR = before
 
 
-INLINE_WITHOUT_COPIES = _inline_without_copies()
+def enable_caching(base: str) -> int:
+    """Cache every function decorated so far, and each one decorated from now on, under
+    `base` (the first call's base holds for the process); how many were switched on now."""
+    if not _cache_base:
+        _cache_base.append(base)
+    n = len(_uncached)
+    while _uncached:
+        _enable(*_uncached.pop())
+    return n
 
-# fastmath stays off: it would let the compiler reorder float sums and break bit-for-bit
-# reproducibility.
-#
+
+def scoped(*sources: str | Path) -> tuple[Callable, Callable]:
+    """(njit, njit_once) whose cache is also keyed on `sources` (files with compiled code
+    that the decorated functions call): editing plain Python beside them costs no compile."""
+    scope = tuple(Path(s).resolve() for s in sources)
+
+    def decorator(**options) -> Callable:
+        def decorate(f):
+            d = numba.njit(f, **options)
+            if _cache_base:
+                _enable(d, scope)
+            else:
+                _uncached.append((d, scope))
+            return d
+        return decorate
+    # fastmath stays off: it would let the compiler reorder float sums and break
+    # bit-for-bit reproducibility.
+    return decorator(nogil=True, inline="always"), decorator(nogil=True, _nrt=False)
+
+
 # Two decorators. numba's own inlining (inline="always") copies a function's IR into
 # every caller before typing: it lets LLVM optimise across the many small array-taking
 # helpers and spares each call its reference counting (with none of it the engine ran 4x
@@ -101,5 +97,4 @@ INLINE_WITHOUT_COPIES = _inline_without_copies()
 #   (_nrt=False): it allocates nothing, and the incref/decref of every array slice in
 #   it (free inside a parallel loop's body, where arrays carry no reference count) would
 #   otherwise cost 60 % of its time. numba refuses to compile it if it ever allocates.
-njit = numba.njit(cache=True, nogil=True, inline="always")
-njit_once = numba.njit(cache=True, nogil=True, _nrt=False)
+njit, njit_once = scoped()

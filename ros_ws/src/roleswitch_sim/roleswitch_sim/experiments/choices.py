@@ -3,17 +3,16 @@ chosen by a criterion of their own (the robots' geometry, the paper's words, hal
 doubling where nothing else speaks), written down before any alternative was run (docs/REPRODUCTION.md "How the verdicts
 move with our choices").
 
-A choice is made for a whole process (`using`): the maps' specs and robots pass through
-`spec_of` / `params_of` in experiments.task, so every task, and the engine's behaviour
-probe (experiments.version), sees it. Its rows therefore carry another engine version
-than ours and never mix with them on resume.
+A choice is a field of the task that runs under it (`Task.choice`, a (name, value) pair
+checked by `check`): the task's map and robots pass through `spec_of` / `params_of`, and
+its engine version (experiments.version) is probed under it. Its rows therefore carry
+another engine version than ours and never mix with them on resume. Nothing here is
+process-wide: a pool worker receives the choice in the task.
 """
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import functools
-from collections.abc import Iterator
 from typing import Any
 
 from roleswitch_robot.core.params import RobotParams
@@ -75,32 +74,22 @@ CHOICES: dict[str, Choice] = {c.name: c for c in (
            spec_field="dead_load", maps=MAP_NAMES),
 )}
 
-_active: tuple[str, Any] | None = None
+Made = tuple[str, Any] | None     # a choice as a task carries it: (name, value), or None for ours
 
 
-def active() -> tuple[str, Any] | None:
-    return _active
-
-
-def label() -> str:
-    """'ours', or NAME=VALUE of the choice in force."""
-    return "ours" if _active is None else f"{_active[0]}={_active[1]}"
-
-
-@contextlib.contextmanager
-def using(name: str, value: Any) -> Iterator[None]:
-    """Make choice `name` = `value` for this process while the block runs."""
-    global _active
+def check(name: str, value: Any) -> tuple[str, Any]:
+    """(name, value) of choice `name` = `value`; ValueError naming what is wrong."""
     if name not in CHOICES:
         raise ValueError(f"unknown choice {name!r}; expected one of {', '.join(CHOICES)}")
     c = CHOICES[name]
     if value not in [v for v, _ in c.alternatives] + [c.ours[0]]:
         raise ValueError(f"choice {name}: {value!r} is neither ours ({c.ours[0]!r}) nor a written alternative")
-    before, _active = _active, (name, value)
-    try:
-        yield
-    finally:
-        _active = before
+    return name, value
+
+
+def label(choice: Made) -> str:
+    """'ours', or NAME=VALUE of `choice`."""
+    return "ours" if choice is None else f"{choice[0]}={choice[1]}"
 
 
 def parse(text: str) -> tuple[str, Any]:
@@ -119,21 +108,21 @@ def _applies(c: Choice, map_name: str) -> bool:
     return map_name in c.maps if c.maps else map_name != "lab"
 
 
-def spec_of(spec):
-    """The map as the choice in force makes it."""
-    if _active is None:
+def spec_of(spec, choice: Made):
+    """The map as `choice` makes it."""
+    if choice is None:
         return spec
-    c = CHOICES[_active[0]]
+    c = CHOICES[choice[0]]
     if c.spec_field and _applies(c, spec.name):
-        return dataclasses.replace(spec, **{c.spec_field: type(getattr(spec, c.spec_field))(_active[1])})
+        return dataclasses.replace(spec, **{c.spec_field: type(getattr(spec, c.spec_field))(choice[1])})
     return spec
 
 
-def params_of(spec, params: RobotParams) -> RobotParams:
-    """A robot of map `spec` as the choice in force makes it."""
-    if _active is None:
+def params_of(spec, params: RobotParams, choice: Made) -> RobotParams:
+    """A robot of map `spec` as `choice` makes it."""
+    if choice is None:
         return params
-    name, value = _active
+    name, value = choice
     c = CHOICES[name]
     if name == "visited_map":
         return blind_to_arena(params) if value == "literal" else params
@@ -150,6 +139,5 @@ def changes(choice: tuple[str, Any], map_name: str) -> bool:
     from ..world.maps import load_map
     spec = load_map(map_name)
     params = spec.robot_params()
-    with using(*choice):
-        return spec_of(spec) != spec or params_of(spec, params) != params
+    return spec_of(spec, choice) != spec or params_of(spec, params, choice) != params
 

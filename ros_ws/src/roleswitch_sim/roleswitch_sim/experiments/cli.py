@@ -185,17 +185,16 @@ def _interrupt(signum, frame) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = parser()
     a = ap.parse_args(argv)
-    if a.choice is None:
-        return _main(a)
-    try:
-        name, value = choices.parse(a.choice)
-    except ValueError as e:
-        ap.error(f"--choice {e}")
-    with choices.using(name, value):
-        return _main(a)
+    choice = None
+    if a.choice is not None:
+        try:
+            choice = choices.parse(a.choice)
+        except ValueError as e:
+            ap.error(f"--choice {e}")
+    return _main(a, choice)
 
 
-def _main(a) -> int:
+def _main(a, choice: tuple | None) -> int:
     signal.signal(signal.SIGTERM, _interrupt)
     base = QUICK if a.quick else FULL
     worlds = a.worlds or base["worlds"]
@@ -203,7 +202,8 @@ def _main(a) -> int:
     maps = _maps(a.maps, QUICK["maps"] if a.quick else grid.PAPER_MAPS)
     sizes = {k: base[k] for k in ("tune_worlds", "sweep_worlds", "sweep_training", "enemy_worlds", "enemy_training",
                                   "policy_trainings", "enemy_maps", "curve_trials") if k in base}
-    plan = grid.Plan(maps, worlds, training, a.seed, base.get("max_iterations", 1_000_000), a.quick, **sizes)
+    plan = grid.Plan(maps, worlds, training, a.seed, base.get("max_iterations", 1_000_000), a.quick, **sizes,
+                     choice=choice)
     out = Path(a.out)
     if a.command == "report":        # the results section of docs/REPRODUCTION.md from what --out holds
         if not (out / "runs.jsonl").exists():

@@ -72,6 +72,7 @@ class Plan:
     policy_trainings: int = 50
     enemy_maps: tuple[str, ...] = ENEMY_MAPS
     curve_trials: int = 60
+    choice: tuple | None = None       # an open choice's alternative every task runs under (experiments.choices)
 
 
 def _q(plan: Plan, experiment: str, m: str, team: str, size: int, cell: Cell, reward_fn: str = "R4",
@@ -81,13 +82,14 @@ def _q(plan: Plan, experiment: str, m: str, team: str, size: int, cell: Cell, re
     return Task(experiment=experiment, map=m, team=team, team_size=size, seed=plan.seed,
                 trials=worlds or plan.worlds, training_trials=plan.training_trials if training is None else training,
                 reward_fn=reward_fn, learning_rate=lr, exploration_rate=er, exploration_decay=ed,
-                learning_rate_decay=ad, max_iterations=plan.max_iterations, tag=tag, first_world=first_world, **kw)
+                learning_rate_decay=ad, max_iterations=plan.max_iterations, tag=tag, first_world=first_world,
+                choice=plan.choice, **kw)
 
 
 def _fixed(plan: Plan, experiment: str, m: str, team: str, size: int = 6, worlds: int | None = None,
            **kw) -> Task:
     return Task(experiment=experiment, map=m, team=team, team_size=size, seed=plan.seed,
-                trials=worlds or plan.worlds, max_iterations=plan.max_iterations, **kw)
+                trials=worlds or plan.worlds, max_iterations=plan.max_iterations, choice=plan.choice, **kw)
 
 
 def teams_tasks(plan: Plan) -> list[Task]:

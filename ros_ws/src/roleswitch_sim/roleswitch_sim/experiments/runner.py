@@ -16,7 +16,6 @@ from pathlib import Path
 
 from roleswitch_robot.files import atomic_path
 
-from . import choices
 from .row import CELL
 from .task import CAMERA_SENSOR_MODELS, Task, run_task
 from .version import engine_version
@@ -31,7 +30,7 @@ def task_hash(task: Task) -> str:
     means the same worlds); a task whose robots sense with the camera sensor, also the
     sensor's version for its camera (version.sensor_version: the engine's probe does not
     sense with it)."""
-    key = task.key() + "|" + engine_version(task.map)
+    key = task.key() + "|" + engine_version(task.map, task.choice)
     if task.sensor in CAMERA_SENSOR_MODELS:
         from .version import sensor_version
         key += "|" + sensor_version(CAMERA_SENSOR_MODELS[task.sensor])
@@ -70,7 +69,7 @@ class RunStore:
         return [r for r in self.rows if r.get("task") == h]
 
     def add(self, task: Task, rows: Sequence[dict]) -> None:
-        h, version = task_hash(task), engine_version(task.map)
+        h, version = task_hash(task), engine_version(task.map, task.choice)
         rows = [dict(r, engine_version=version, task=h) for r in rows]     # which engine, which task
         with open(self.path, "a") as f:
             f.write("".join(json.dumps(r) + "\n" for r in rows))
@@ -107,16 +106,12 @@ class RunStore:
             os.fsync(f.fileno())
 
 
-def _single_threaded_run(task: Task, choice: tuple | None = None) -> list[dict]:
-    """Worker entry: one numba thread per worker process (the pool gives the parallelism);
-    `choice`, the open choice in force in the parent (experiments.choices), is made here too."""
-    import contextlib
-
+def _single_threaded_run(task: Task) -> list[dict]:
+    """Worker entry: one numba thread per worker process (the pool gives the parallelism)."""
     import numba
 
     numba.set_num_threads(1)
-    with choices.using(*choice) if choice else contextlib.nullcontext():
-        return run_task(task)
+    return run_task(task)
 
 
 _ENGINE_READY = False
@@ -181,7 +176,7 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
             # one worker compiles first; the others then load its cache when they share
             # NUMBA_CACHE_DIR (docs/REPRODUCTION.md: Dask), instead of every worker compiling at once
             client.submit(_warm_worker, pure=False).result()
-            futures = {client.submit(_single_threaded_run, t, choices.active(), pure=False): t for t in todo}
+            futures = {client.submit(_single_threaded_run, t, pure=False): t for t in todo}
             for fut in as_completed(futures):
                 store.add(futures[fut], fut.result())
                 if progress:
@@ -198,7 +193,7 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
     own = pool is None
     pool = pool or local_pool(workers)
     try:
-        futures = {pool.submit(_single_threaded_run, t, choices.active()): t for t in todo}
+        futures = {pool.submit(_single_threaded_run, t): t for t in todo}
         for fut in cf.as_completed(futures):
             store.add(futures[fut], fut.result())
             if progress:

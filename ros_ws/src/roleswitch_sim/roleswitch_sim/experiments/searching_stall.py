@@ -25,7 +25,6 @@ from roleswitch_robot.core.roles import FORAGER
 from ..world.maps import VISITED_MAPS
 from ..world.picture import draw_world
 from ..world.run import results
-from . import choices
 from .task import EVALUATION_EPISODE, Task, task_worlds
 
 SAMPLE = 1000      # iterations between position samples
@@ -38,9 +37,8 @@ def replay(map_name: str, team: str, world: int, seed: int, visited_map: str = "
     the protocol's (task.task_worlds); visited_map "literal": under that written
     alternative (experiments.choices), the stall; "arena": the maps' own robots, the fix."""
     task = Task(experiment="teams", map=map_name, team=f"het_{team.replace('/', '_')}", team_size=6, seed=seed,
-                trials=1, first_world=world)
-    with choices.using("visited_map", visited_map):      # "arena", ours, changes nothing; a bad value is named
-        w = task_worlds(task)
+                trials=1, first_world=world, choice=("visited_map", visited_map))   # "arena" is ours; a bad value is named
+    w = task_worlds(task)
     w.reset(trial=0, episode=EVALUATION_EPISODE)
     samples = []
     while not w.done[0]:

@@ -32,8 +32,8 @@ CLAIMS = ("C1", "C2", "C3", "C4", "C5p", "C7")
 SECTION = "sensitivity"
 
 
-def plan(seed: int) -> grid.Plan:
-    return grid.Plan(MAPS, WORLDS, 30, seed, policy_trainings=50)
+def plan(seed: int, choice: tuple | None = None) -> grid.Plan:
+    return grid.Plan(MAPS, WORLDS, 30, seed, policy_trainings=50, choice=choice)
 
 
 def tasks(p: grid.Plan) -> list:
@@ -56,19 +56,17 @@ def folder(out: Path, alt) -> Path:
 
 
 def run(out: Path, names: list[str] | None, workers: int, seed: int) -> int:
-    p = plan(seed)
     alts = alternatives(names)
     t0 = time.perf_counter()
     with local_pool(workers) if workers > 1 else contextlib.nullcontext() as pool:
         for k, alt in enumerate(alts, 1):
-            with choices.using(*alt) if alt else contextlib.nullcontext():
-                store = RunStore(folder(out, alt))
-                ts = tasks(p)
-                ran = execute(ts, store, workers=workers, pool=pool)
-                dropped = store.keep_only({task_hash(t) for t in ts})      # rows of an engine that moved since
-                store.canonicalise()
-                verdicts = {v["claim"]: v["verdict"] for v in claims.judge(store.rows)}
-            print(f"[{k}/{len(alts)}] {choices.label() if alt is None else f'{alt[0]}={alt[1]}'}: "
+            store = RunStore(folder(out, alt))
+            ts = tasks(plan(seed, alt))
+            ran = execute(ts, store, workers=workers, pool=pool)
+            dropped = store.keep_only({task_hash(t) for t in ts})      # rows of an engine that moved since
+            store.canonicalise()
+            verdicts = {v["claim"]: v["verdict"] for v in claims.judge(store.rows)}
+            print(f"[{k}/{len(alts)}] {choices.label(alt)}: "
                   f"{ran} of {len(ts)} tasks run now; "
                   + ", ".join(f"{c} {verdicts.get(c, '-')}" for c in CLAIMS)
                   + (f"; {dropped} stale rows dropped" if dropped else "")
@@ -118,8 +116,7 @@ def _same_behaviour(name: str, value) -> bool:
     unchanged (then its rows are ours, and the choice is moot within this protocol)."""
     from .version import engine_version
     ours = {m: engine_version(m) for m in (*MAPS, "lab")}
-    with choices.using(name, value):
-        return all(engine_version(m) == ours[m] for m in ours)
+    return all(engine_version(m, choices.check(name, value)) == ours[m] for m in ours)
 
 
 def expected_rows(seed: int = 2003) -> int:
@@ -134,8 +131,7 @@ def _judged(out: Path, alt, seed: int = 2003) -> dict:
     path = folder(out, alt)
     if not (path / "runs.jsonl").exists():
         return {}
-    with choices.using(*alt) if alt else contextlib.nullcontext():
-        planned = {task_hash(t) for t in tasks(plan(seed))}
+    planned = {task_hash(t) for t in tasks(plan(seed, alt))}
     rows = RunStore(path).rows_in(planned)
     if len(rows) < expected_rows(seed):
         return {}

@@ -98,6 +98,13 @@ class Task:
     enemy_speed: float | None = None  # [m/s] the enemy study; None = the map's
     enemy_seen_range: float | None = None   # [m] range at which the enemy is seen; None = the map's
     sensor: str = "all_round"         # SENSORS: what the robots perceive with (the §7 pair may train with "camera")
+    choice: tuple | None = None       # an open choice's alternative (experiments.choices); None = ours.
+                                      # Not in key(): the engine version, probed under it, keeps its rows apart
+
+    def __post_init__(self) -> None:
+        if self.choice is not None:
+            from . import choices
+            choices.check(*self.choice)
 
     @property
     def learning(self) -> bool:
@@ -105,7 +112,7 @@ class Task:
 
     def key(self) -> str:
         """A stable identity: same configuration, same key (and the same random streams)."""
-        return json.dumps(dataclasses.asdict(self), sort_keys=True)
+        return json.dumps({k: v for k, v in dataclasses.asdict(self).items() if k != "choice"}, sort_keys=True)
 
     def stream_seed(self) -> int:
         """The worlds' seed: the global seed and the map only (paired worlds across tasks)."""
@@ -125,8 +132,8 @@ class Task:
     def robot_params(self) -> RobotParams:
         from ..world.maps import load_map
         from . import choices
-        spec = choices.spec_of(load_map(self.map))
-        p = choices.params_of(spec, spec.robot_params())   # the map's robot (the lab's: no markers, mine pole seen across)
+        spec = choices.spec_of(load_map(self.map), self.choice)
+        p = choices.params_of(spec, spec.robot_params(), self.choice)   # the map's robot (the lab's: no markers, mine pole seen across)
         if self.learning:
             p = with_reward_fn(p, self.reward_fn or "R4")
             kw = {k: v for k, v in (("learning_rate", self.learning_rate),
@@ -207,7 +214,7 @@ def task_worlds(task: Task):
     from ..world.maps import load_map
     from ..world.state import Worlds
     from . import choices
-    spec = choices.spec_of(load_map(task.map))       # as the open choice in force makes it (ours: as it is)
+    spec = choices.spec_of(load_map(task.map), task.choice)     # as the task's open choice makes it (ours: as it is)
     worlds = Worlds(spec, task.make_team(), task.trials, seed=task.stream_seed(),
                     params=task.robot_params(), max_iterations=task.max_iterations,
                     world_ids=range(task.first_world, task.first_world + task.trials), **sensor_config(task.sensor))

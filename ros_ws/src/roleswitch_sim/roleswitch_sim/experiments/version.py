@@ -52,10 +52,12 @@ def source_hash() -> str:
                            + core_jit.source_hash(pkg / "maps", pattern="*.yaml")).encode()).hexdigest()[:16]
 
 
-def probe_tasks(map_name: str) -> list:
+def probe_tasks(map_name: str, choice: tuple | None = None) -> list:
     from roleswitch_sim.experiments.task import Task
     common = {"experiment": "probe", "map": map_name, "seed": PROBE_SEED, "trials": PROBE_WORLDS,
               "max_iterations": PROBE_ITERATIONS}
+    if choice is not None:       # a tree from before choices were task fields has no such field
+        common["choice"] = choice
     return [Task(team="het_3_1_2", team_size=6, **common),
             Task(team="homogeneous", team_size=6, **common),
             Task(team="qlearn", team_size=6, training_trials=2, **common),
@@ -64,11 +66,11 @@ def probe_tasks(map_name: str) -> list:
             Task(team="het_2_2_2", team_size=6, enemy_speed=0.75, enemy_seen_range=10.0, **common)]
 
 
-def probe(map_name: str) -> str:
-    """12 hex digits over the probe's rows and final states on `map_name`. Only Task,
-    run_task and the state arrays are used, so this file also probes an older tree
-    (`python version.py --maps ...` with that tree's packages on PYTHONPATH)."""
-    return _digest_of(probe_tasks(map_name))
+def probe(map_name: str, choice: tuple | None = None) -> str:
+    """12 hex digits over the probe's rows and final states on `map_name` under `choice`.
+    Only Task, run_task and the state arrays are used, so this file also probes an older
+    tree (`python version.py --maps ...` with that tree's packages on PYTHONPATH)."""
+    return _digest_of(probe_tasks(map_name, choice))
 
 
 def _digest_of(tasks: list) -> str:
@@ -89,13 +91,12 @@ def _digest_of(tasks: list) -> str:
     return h.hexdigest()[:12]
 
 
-def engine_version(map_name: str) -> str:
+def engine_version(map_name: str, choice: tuple | None = None) -> str:
     """The behaviour version of the engine on `map_name` (a shipped map's name or a map
     file), from the cache when this source was probed before on this machine."""
     if _probing:
         return "probe"
-    from . import choices
-    return _cached(_version_key(map_name, choices.active()), lambda: probe(map_name))
+    return _cached(_version_key(map_name, choice), lambda: probe(map_name, choice))
 
 
 def _version_key(map_name: str, choice: tuple | None) -> str:
@@ -107,18 +108,10 @@ def _version_key(map_name: str, choice: tuple | None) -> str:
     return f"{source_hash()}|{_map_key(map_name)}" + ("" if choice is None else f"|{choice[0]}={choice[1]}")
 
 
-def _probe_under(map_name: str, choice: tuple | None) -> str:
-    import contextlib
-
-    from . import choices
-    with choices.using(*choice) if choice else contextlib.nullcontext():
-        return probe(map_name)
-
-
 def _probe_in_worker(map_name: str, choice: tuple | None) -> str:
     import numba
     numba.set_num_threads(1)         # the pool gives the parallelism; the probe's result does not depend on it
-    return _probe_under(map_name, choice)
+    return probe(map_name, choice)
 
 
 def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> dict:
@@ -133,7 +126,7 @@ def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> 
         with local_pool(min(workers, len(todo))) as pool:
             found = dict(zip(todo, pool.map(_probe_in_worker, *zip(*todo.values()))))
         _write_cache(found)
-    return {p: _cached(k, lambda p=p: _probe_under(*p)) for p, k in keys.items()}
+    return {p: _cached(k, lambda p=p: probe(*p)) for p, k in keys.items()}
 
 
 # ---------------------------------------------------------------- the camera's version

@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
         os.environ["ROLESWITCH_NUMBA_COPIES"] = "1"
     with tempfile.TemporaryDirectory(prefix="engine-asm-") as cache:
         os.environ["NUMBA_CACHE_DIR"] = cache
-        from roleswitch_robot.core import jit
+        from roleswitch_robot import numba_inliner
 
         from ..world import driver
         from ..world.warm import warm_engine
@@ -52,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     with open(a.out, "w") as f:
         f.write(text)
     print(f"engine_asm: {a.out}, {len(text):,} characters, sha256 {hashlib.sha256(text.encode()).hexdigest()[:16]}; "
-          f"inliner copies {'kept' if not jit.INLINE_WITHOUT_COPIES else 'spared'}; "
+          f"inliner copies {'spared' if numba_inliner.applied() else 'kept'}; "
           f"compiled in {time.perf_counter() - t0:.1f} s")
     return 0
 

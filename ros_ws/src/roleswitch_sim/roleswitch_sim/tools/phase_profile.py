@@ -11,15 +11,16 @@ from __future__ import annotations
 import argparse
 import time
 
+from roleswitch_robot.core.jit import scoped
 from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.teams import parse_team
 
 from ..world import bundles, geometry, rules, sensing
-from ..world.jit import COMPILED, njit, njit_once, set_cache_scope
+from ..world.jit import COMPILED
 from ..world.maps import load_map
 from ..world.state import Worlds
 
-set_cache_scope(*COMPILED, __file__)   # these loops call the world's compiled modules
+njit, njit_once = scoped(*COMPILED, __file__)   # these loops call the world's compiled modules
 
 # The timed loops are compiled as the engine's world_iteration is (njit_once: no reference
 # counting), so a phase costs here what it costs in the engine; their tables and copies

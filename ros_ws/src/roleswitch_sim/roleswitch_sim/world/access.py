@@ -6,7 +6,6 @@ outside world/ indexes a state array by column (tests/test_vocabulary.py checks)
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
 
@@ -30,30 +29,19 @@ from roleswitch_robot.core.layout import (
     R_X,
     R_Y,
 )
-from roleswitch_robot.core.params import P_EXPLORATION_RATE, P_LEARNING
 from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.status import ALIVE
 
-from .geometry import new_near_tables
+from .access_objects import LearningAccess, ObjectsAccess, SensingAccess
 from .layout import (
     END_NAMES,
     END_STOPPED,
     ENEMY_HUNT,
     ENEMY_WAIT,
     EVENT_NAMES,
-    K_ACTIVE,
-    K_X,
-    K_Y,
-    M_STATE,
-    M_X,
-    M_Y,
-    MINE_DELIVERED,
-    MINE_GROUND,
     N_EV,
-    N_SONAR,
     N_W_HASHED,
     W_CLEARED,
-    W_DEAD_POLE,
     W_DEATHS,
     W_DELIVERED,
     W_DONE,
@@ -71,8 +59,6 @@ from .layout import (
     W_MARKERS_PLACED,
     W_MARKERS_REMOVED,
     W_PICKED,
-    W_POLE_X,
-    W_POLE_Y,
     W_REPAIRS,
     W_RESULT,
     W_STUCK,
@@ -83,13 +69,12 @@ from .layout import (
     WP_ROBOT_RADIUS,
     WP_SENSE,
 )
-from .sensing import B_ID, B_KIND, B_RANGE, B_X, B_Y, BLOB_ROWS, SONAR_ANGLES, sense_blobs, sonar_ranges
 
 STATE_ARRAYS = ("R", "P", "Q", "V", "M", "K", "W", "H", "S")     # what digest() covers
 
 
-class WorldsAccess:
-    """Named access to a Worlds' arrays (mixed into Worlds)."""
+class CountersAccess:
+    """World b's counters, how its run ended, time per FSA state and role, events, the state digest."""
 
     def counters(self, b: int = 0) -> dict[str, int]:
         """World b's running totals."""
@@ -113,6 +98,48 @@ class WorldsAccess:
     def role_time(self, b: int = 0) -> np.ndarray:
         """(N, 3) iterations each robot of world b spent alive in each role."""
         return self.R[b, :, R_ROLE_T0:R_ROLE_T0 + N_ROLES].copy()
+
+    def events(self, b: int = 0) -> list[tuple[str, int]]:
+        """World b's events of its last iteration, as (event name, robot index) pairs
+        (core.events.EVENT_NAMES); step one iteration at a time to see every event."""
+        out = []
+        for i in range(self.N):
+            for e in range(N_EV):
+                out.extend([(EVENT_NAMES[e], i)] * int(self.E[b, i, e]))
+        return out
+
+    def event_counts(self, b: int, i: int) -> np.ndarray:
+        """(N_EV,) how many of each event robot i had in world b's last iteration."""
+        return self.E[b, i].astype(np.int64)
+
+    def end_run(self, b: int = 0) -> None:
+        """Stop world b where it is (a wall-clock limit): its result is the iterations done."""
+        self.W[b, W_DONE] = 1.0
+        self.W[b, W_RESULT] = self.W[b, W_ITER]
+        self.W[b, W_END] = END_STOPPED
+
+    def digest(self) -> str:
+        """16 hex digits of a SHA-256 over every state array of the worlds: robot rows up to
+        R_GOAL_Y (the cached cos/sin fields after it may be added or moved), world rows up
+        to N_W_HASHED (the teleop enemy's heading, added later, is never touched by the
+        engine), streams up to 2N + 1 (the learners' own streams came after). Two runs
+        with the same digest are the same run (tools.state_hashes, experiments.version)."""
+        import hashlib
+        h = hashlib.sha256()
+        for name in STATE_ARRAYS:
+            a = getattr(self, name)
+            if name == "R":
+                a = a[:, :, :R_GOAL_Y + 1]
+            elif name == "W":
+                a = a[:, :N_W_HASHED]
+            elif name == "S":
+                a = a[:, :2 * self.N + 1]
+            h.update(np.ascontiguousarray(a).tobytes())
+        return h.hexdigest()[:16]
+
+
+class RobotsAccess:
+    """The robots: status, poses, commands, loads, roles, parameters, and the hands-on commands and hazards."""
 
     def robot_status(self, b: int = 0) -> np.ndarray:
         """(N,) each robot's status (core.status: ALIVE, KILLED, STUCK)."""
@@ -144,67 +171,6 @@ class WorldsAccess:
     def robot_roles(self, b: int = 0) -> np.ndarray:
         return self.R[b, :, R_ROLE].astype(np.int64)
 
-    def enemy_pose(self, b: int = 0) -> tuple[float, float]:
-        return float(self.W[b, W_EN_X]), float(self.W[b, W_EN_Y])
-
-    def enemy_mode(self, b: int = 0) -> int:
-        """layout.ENEMY_WAIT (hidden at the edge), ENEMY_HUNT or ENEMY_RETREAT."""
-        return int(self.W[b, W_EN_MODE])
-
-    def enemy_active(self, b: int = 0) -> bool:
-        return self.enemy_mode(b) != ENEMY_WAIT
-
-    def mines_left(self, b: int = 0) -> int:
-        return self.n_mines - int(self.W[b, W_DELIVERED])
-
-    def mines_not_delivered(self, b: int = 0) -> list[tuple[int, float, float]]:
-        """(index, x, y) of world b's mines on the ground or carried."""
-        m = self.M[b]
-        return [(k, float(m[k, M_X]), float(m[k, M_Y])) for k in range(self.n_mines) if m[k, M_STATE] != MINE_DELIVERED]
-
-    def ground_mines(self, b: int = 0) -> list[tuple[float, float]]:
-        """(x, y) of world b's mines lying on the ground (not carried, not delivered)."""
-        m = self.M[b]
-        return [(float(m[k, M_X]), float(m[k, M_Y])) for k in np.flatnonzero(m[:, M_STATE] == MINE_GROUND)]
-
-    def digest(self) -> str:
-        """16 hex digits of a SHA-256 over every state array of the worlds: robot rows up to
-        R_GOAL_Y (the cached cos/sin fields after it may be added or moved), world rows up
-        to N_W_HASHED (the teleop enemy's heading, added later, is never touched by the
-        engine), streams up to 2N + 1 (the learners' own streams came after). Two runs
-        with the same digest are the same run (tools.state_hashes, experiments.version)."""
-        import hashlib
-        h = hashlib.sha256()
-        for name in STATE_ARRAYS:
-            a = getattr(self, name)
-            if name == "R":
-                a = a[:, :, :R_GOAL_Y + 1]
-            elif name == "W":
-                a = a[:, :N_W_HASHED]
-            elif name == "S":
-                a = a[:, :2 * self.N + 1]
-            h.update(np.ascontiguousarray(a).tobytes())
-        return h.hexdigest()[:16]
-
-    def mines(self, b: int = 0) -> np.ndarray:
-        """(mines, 4) x, y, state, carrier of world b's mines (layout M_*)."""
-        return self.M[b].copy()
-
-    def active_markers(self, b: int = 0) -> list[tuple[int, float, float]]:
-        """(slot, x, y) of world b's markers that stand."""
-        K = self.K[b]
-        return [(int(k), float(K[k, K_X]), float(K[k, K_Y])) for k in np.flatnonzero(K[:, K_ACTIVE] > 0.0)]
-
-    def dead_pole(self, b: int = 0) -> tuple[bool, float, float]:
-        """Whether the operator's dead-robot pole stands, and where."""
-        w = self.W[b]
-        return bool(w[W_DEAD_POLE] > 0.0), float(w[W_POLE_X]), float(w[W_POLE_Y])
-
-    # ------------------------------------------------------------------ named writes
-    def set_dead_pole(self, b: int, present: bool, x: float, y: float) -> None:
-        self.W[b, W_DEAD_POLE] = 1.0 if present else 0.0
-        self.W[b, W_POLE_X], self.W[b, W_POLE_Y] = x, y
-
     def set_command(self, b: int, i: int, v: float, omega: float, magnet: bool, role: int | None = None,
                     marker: tuple[float, float, float, float] | None = None) -> None:
         """Robot i's commands for world b's next apply_rules, as its drivers would take
@@ -219,51 +185,27 @@ class WorldsAccess:
         if marker is not None:
             r[R_MARKER_CMD], r[R_MARKER_X], r[R_MARKER_Y], r[R_MARKER_ID] = marker
 
-    def set_q_table(self, b: int, i: int, q: np.ndarray) -> None:
-        """Robot i of world b plays from table q (48 x 3; a loaded policy)."""
-        q = np.asarray(q, dtype=np.float64)
-        if q.shape != self.Q.shape[2:]:
-            raise ValueError(f"a Q-table has shape {self.Q.shape[2:]}, got {q.shape}")
-        self.Q[b, i] = q
-
-    def q_tables(self) -> np.ndarray:
-        """(B, N, 48, 3) a copy of every robot's Q-table (training keeps them; policies)."""
-        return self.Q.copy()
-
-    def set_q_tables(self, q: np.ndarray) -> None:
-        """Every robot of every world plays from q (B, N, 48, 3), e.g. the tables a training left."""
-        q = np.asarray(q, dtype=np.float64)
-        if q.shape != self.Q.shape:
-            raise ValueError(f"Q-tables have shape {self.Q.shape}, got {q.shape}")
-        self.Q[:] = q
-
-    def freeze_learning(self) -> None:
-        """Every learner plays greedy from its table and no longer updates it (transfer to a
-        robot: learning 0, exploration rate 0)."""
-        self.params[:, :, P_LEARNING] = 0.0
-        self.params[:, :, P_EXPLORATION_RATE] = 0.0
+    def freeze_commands(self, frozen: bool = True) -> None:
+        """The robots drive on with the commands they have (a bench of the world alone)."""
+        self.wp[WP_FROZEN_COMMANDS] = 1.0 if frozen else 0.0
 
     def set_hazard_at(self, b: int, i: int, iteration: int) -> None:
         """Robot i of world b gets stuck at `iteration` (its next terrain hazard)."""
         self.H[b, i] = iteration
 
-    def carried_streams(self, b: int = 0) -> list[int]:
-        """The random streams that go on from trial to trial in world b (robots', learners');
-        the world's and the hazards' start afresh in every episode."""
-        n = self.N
-        return [int(v) for v in self.S[b, 1:n + 1]] + [int(v) for v in self.S[b, 2 * n + 1:3 * n + 1]]
 
-    def set_carried_streams(self, b: int, streams: Sequence[int]) -> None:
-        """Put back what carried_streams gave (a resumed training)."""
-        n = self.N
-        if len(streams) != 2 * n:
-            raise ValueError(f"carried streams: {2 * n} for {n} robots, got {len(streams)}")
-        s = np.array(streams, dtype=np.uint64)
-        self.S[b, 1:n + 1], self.S[b, 2 * n + 1:3 * n + 1] = s[:n], s[n:]
+class EnemyAccess:
+    """The enemy: where it is, what it does, and the study's and the teleop operator's changes."""
 
-    def freeze_commands(self, frozen: bool = True) -> None:
-        """The robots drive on with the commands they have (a bench of the world alone)."""
-        self.wp[WP_FROZEN_COMMANDS] = 1.0 if frozen else 0.0
+    def enemy_pose(self, b: int = 0) -> tuple[float, float]:
+        return float(self.W[b, W_EN_X]), float(self.W[b, W_EN_Y])
+
+    def enemy_mode(self, b: int = 0) -> int:
+        """layout.ENEMY_WAIT (hidden at the edge), ENEMY_HUNT or ENEMY_RETREAT."""
+        return int(self.W[b, W_EN_MODE])
+
+    def enemy_active(self, b: int = 0) -> bool:
+        return self.enemy_mode(b) != ENEMY_WAIT
 
     def set_enemy(self, speed: float | None = None, seen_range: float | None = None) -> None:
         """Change the enemy of every world (the enemy study): its speed [m/s] and the range
@@ -276,12 +218,6 @@ class WorldsAccess:
             if not (math.isfinite(seen_range) and 0.0 < seen_range <= self.wp[WP_SENSE]):
                 raise ValueError(f"enemy seen range must be in (0, {self.wp[WP_SENSE]:g}] m, got {seen_range}")
             self.wp[WP_EN_SENSE] = seen_range
-
-    def end_run(self, b: int = 0) -> None:
-        """Stop world b where it is (a wall-clock limit): its result is the iterations done."""
-        self.W[b, W_DONE] = 1.0
-        self.W[b, W_RESULT] = self.W[b, W_ITER]
-        self.W[b, W_END] = END_STOPPED
 
     def move_teleop_enemy(self, b: int, v: float, omega: float, dt: float) -> None:
         """A human drives the enemy (unicycle, heading in W_EN_HEADING), kept in the arena;
@@ -301,38 +237,13 @@ class WorldsAccess:
         self.W[b, W_EN_TIMER] = 0.0
         self.W[b, W_EN_TARGET] = -1.0
 
-    def events(self, b: int = 0) -> list[tuple[str, int]]:
-        """World b's events of its last iteration, as (event name, robot index) pairs
-        (core.events.EVENT_NAMES); step one iteration at a time to see every event."""
-        out = []
-        for i in range(self.N):
-            for e in range(N_EV):
-                out.extend([(EVENT_NAMES[e], i)] * int(self.E[b, i, e]))
-        return out
 
-    def event_counts(self, b: int, i: int) -> np.ndarray:
-        """(N_EV,) how many of each event robot i had in world b's last iteration."""
-        return self.E[b, i].astype(np.int64)
 
-    def sonar(self, b: int = 0) -> np.ndarray:
-        """(N, 16) sonar ranges [m from the rim] of world b's robots (sensing.SONAR_ANGLES)."""
-        out = np.empty((self.N, N_SONAR))
-        for i in range(self.N):
-            sonar_ranges(i, self.R[b], self.obstacles, self.wp, out[i])
-        return out
 
-    sonar_angles = SONAR_ANGLES
 
-    def blobs_seen(self, b: int, i: int, wp: np.ndarray | None = None) -> np.ndarray:
-        """(n, 5) robot i's geometric blob list in world b, in the engine's order: kind,
-        forward, left [m, robot frame], range [m], object id — what the engine's robot
-        perceives (world_sim's geometric perception publishes it as the robot's blobs);
-        `wp`: another world parameter row to sense with (e.g. without the camera sensor)."""
-        buf = np.empty((BLOB_ROWS, self.N + self.K.shape[1] + self.n_mines + 4))
-        n = sense_blobs(i, self.R[b], self.M[b], self.K[b], self.W[b], self.obstacles,
-                        self.wp if wp is None else wp, buf)
-        return buf[[B_KIND, B_X, B_Y, B_RANGE, B_ID], :n].T.copy()
 
-    def near_tables(self) -> tuple[np.ndarray, np.ndarray]:
-        """Fresh near-obstacle tables for one world's robots (geometry.new_near_tables)."""
-        return new_near_tables(self.N, self.obstacles)
+
+
+class WorldsAccess(CountersAccess, RobotsAccess, EnemyAccess, ObjectsAccess, LearningAccess, SensingAccess):
+    """Named access to a Worlds' arrays, in groups (mixed into Worlds)."""
+

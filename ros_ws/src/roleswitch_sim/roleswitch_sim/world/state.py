@@ -33,6 +33,7 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
+from roleswitch_robot import compile_setup
 from roleswitch_robot.core import qlearner as ql
 from roleswitch_robot.core import rng as _rng
 from roleswitch_robot.core.fsa import initial_state
@@ -179,6 +180,7 @@ class Worlds(WorldsAccess):
                  world_ids: Sequence[int] | None = None, max_iterations: int = MAX_ITERATIONS,
                  fov: float = 2 * math.pi, sonar_percept: bool = False, teleop_enemy: bool = False,
                  camera_sensor: CameraSensor | None = None) -> None:
+        compile_setup.set_up()      # the engine's compiled code cached (once per process)
         if n_worlds < 1:
             raise ValueError(f"n_worlds must be >= 1, got {n_worlds}")
         if team.size > LAYOUT_STREAM - HAZARD_STREAM0:

@@ -13,7 +13,9 @@ COLD_NODES = "15 to 30 s"
 def warm_engine() -> float:
     """Step a 2-robot lab world twice (Worlds.step: the whole engine); seconds taken."""
     t0 = time.perf_counter()
+    from roleswitch_robot.compile_setup import set_up
     from roleswitch_robot.core.teams import homogeneous_team
+    set_up()
 
     from .maps import load_map
     from .state import Worlds
