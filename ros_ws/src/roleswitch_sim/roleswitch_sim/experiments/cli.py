@@ -25,7 +25,7 @@ from pathlib import Path
 from roleswitch_robot.files import atomic_path
 
 from ..world.maps import MapError, load_map
-from . import choices, claims, grid, plots, report, select
+from . import choices, claims, grid, plots, report, tune_selection
 from .runner import RunStore, ensure_engine, execute, local_pool, task_hash
 from .task import SENSORS
 
@@ -185,17 +185,16 @@ def _interrupt(signum, frame) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = parser()
     a = ap.parse_args(argv)
-    if a.choice is None:
-        return _main(a)
-    try:
-        name, value = choices.parse(a.choice)
-    except ValueError as e:
-        ap.error(f"--choice {e}")
-    with choices.using(name, value):
-        return _main(a)
+    choice = None
+    if a.choice is not None:
+        try:
+            choice = choices.parse(a.choice)
+        except ValueError as e:
+            ap.error(f"--choice {e}")
+    return _main(a, choice)
 
 
-def _main(a) -> int:
+def _main(a, choice: tuple | None) -> int:
     signal.signal(signal.SIGTERM, _interrupt)
     base = QUICK if a.quick else FULL
     worlds = a.worlds or base["worlds"]
@@ -203,7 +202,8 @@ def _main(a) -> int:
     maps = _maps(a.maps, QUICK["maps"] if a.quick else grid.PAPER_MAPS)
     sizes = {k: base[k] for k in ("tune_worlds", "sweep_worlds", "sweep_training", "enemy_worlds", "enemy_training",
                                   "policy_trainings", "enemy_maps", "curve_trials") if k in base}
-    plan = grid.Plan(maps, worlds, training, a.seed, base.get("max_iterations", 1_000_000), a.quick, **sizes)
+    plan = grid.Plan(maps, worlds, training, a.seed, base.get("max_iterations", 1_000_000), a.quick, **sizes,
+                     choice=choice)
     out = Path(a.out)
     if a.command == "report":        # the results section of docs/REPRODUCTION.md from what --out holds
         if not (out / "runs.jsonl").exists():
@@ -272,24 +272,24 @@ def _cells(best: dict | None) -> dict | None:
 def tune(plan: grid.Plan, store: RunStore, a, pool, planned: set[str]) -> dict[str, grid.Cell]:
     """Staged tuning: stage 1 over every cell on a few tuning worlds; the best
     STAGE2_CELLS of each map (quick: 1) and the paper's cell on more; stage 2's best two
-    (the finalists) on more again; the best of stage 3 (select.finalists_verdict says
+    (the finalists) on more again; the best of stage 3 (tune_selection.finalists_verdict says
     whether it separates from the runner-up)."""
     s1 = grid.tune_tasks(plan, 1)
     _run(s1, store, a, "tune stage 1 (Table 2)", pool)
     planned |= {task_hash(t) for t in s1}
     rows = store.rows_in(planned)
     k = 1 if plan.quick else grid.STAGE2_CELLS
-    top = {m: [c for c, _, _ in select.tune_scores(rows, m, "stage1")[:k]] for m in plan.maps}
+    top = {m: [c for c, _, _ in tune_selection.tune_scores(rows, m, "stage1")[:k]] for m in plan.maps}
     s2 = grid.tune_tasks(plan, 2, top)
     _run(s2, store, a, "tune stage 2", pool)
     planned |= {task_hash(t) for t in s2}
     rows = store.rows_in(planned)
-    finalists = {m: [c for c, _, _ in select.tune_scores(rows, m, "stage2")[:grid.STAGE3_CELLS]] for m in plan.maps}
+    finalists = {m: [c for c, _, _ in tune_selection.tune_scores(rows, m, "stage2")[:grid.STAGE3_CELLS]] for m in plan.maps}
     s3 = grid.tune_tasks(plan, 3, finalists)
     _run(s3, store, a, "tune stage 3 (the finalists)", pool)
     planned |= {task_hash(t) for t in s3}
     rows = store.rows_in(planned)
-    return {m: select.tune_scores(rows, m, "stage3")[0][0] for m in plan.maps}
+    return {m: tune_selection.tune_scores(rows, m, "stage3")[0][0] for m in plan.maps}
 
 
 def write_results(doc: Path, text: str) -> None:

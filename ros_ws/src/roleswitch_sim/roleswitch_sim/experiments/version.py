@@ -52,10 +52,12 @@ def source_hash() -> str:
                            + core_jit.source_hash(pkg / "maps", pattern="*.yaml")).encode()).hexdigest()[:16]
 
 
-def probe_tasks(map_name: str) -> list:
+def probe_tasks(map_name: str, choice: tuple | None = None) -> list:
     from roleswitch_sim.experiments.task import Task
     common = {"experiment": "probe", "map": map_name, "seed": PROBE_SEED, "trials": PROBE_WORLDS,
               "max_iterations": PROBE_ITERATIONS}
+    if choice is not None:       # a tree from before choices were task fields has no such field
+        common["choice"] = choice
     return [Task(team="het_3_1_2", team_size=6, **common),
             Task(team="homogeneous", team_size=6, **common),
             Task(team="qlearn", team_size=6, training_trials=2, **common),
@@ -64,19 +66,11 @@ def probe_tasks(map_name: str) -> list:
             Task(team="het_2_2_2", team_size=6, enemy_speed=0.75, enemy_seen_range=10.0, **common)]
 
 
-def state_digest(w) -> str:
-    """Worlds.digest(); a tree from before it has the same digest as tools.state_hashes."""
-    if hasattr(w, "digest"):
-        return w.digest()
-    from roleswitch_sim.tools.state_hashes import state_hash  # trees of issue 20 to c606bd9
-    return state_hash(w)
-
-
-def probe(map_name: str) -> str:
-    """12 hex digits over the probe's rows and final states on `map_name`. Only Task,
-    run_task and the state arrays are used, so this file also probes an older tree
-    (`python version.py --maps ...` with that tree's packages on PYTHONPATH)."""
-    return _digest_of(probe_tasks(map_name))
+def probe(map_name: str, choice: tuple | None = None) -> str:
+    """12 hex digits over the probe's rows and final states on `map_name` under `choice`.
+    Only Task, run_task and the state arrays are used, so this file also probes an older
+    tree (`python version.py --maps ...` with that tree's packages on PYTHONPATH)."""
+    return _digest_of(probe_tasks(map_name, choice))
 
 
 def _digest_of(tasks: list) -> str:
@@ -91,19 +85,18 @@ def _digest_of(tasks: list) -> str:
             rows, worlds = run_task(task, return_worlds=True)
             for row in rows:
                 h.update(json.dumps({k: v for k, v in row.items() if k not in _UNSTABLE}, sort_keys=True).encode())
-            h.update(state_digest(worlds).encode())
+            h.update(worlds.digest().encode())
     finally:
         _probing = False
     return h.hexdigest()[:12]
 
 
-def engine_version(map_name: str) -> str:
+def engine_version(map_name: str, choice: tuple | None = None) -> str:
     """The behaviour version of the engine on `map_name` (a shipped map's name or a map
     file), from the cache when this source was probed before on this machine."""
     if _probing:
         return "probe"
-    from . import choices
-    return _cached(_version_key(map_name, choices.active()), lambda: probe(map_name))
+    return _cached(_version_key(map_name, choice), lambda: probe(map_name, choice))
 
 
 def _version_key(map_name: str, choice: tuple | None) -> str:
@@ -115,18 +108,10 @@ def _version_key(map_name: str, choice: tuple | None) -> str:
     return f"{source_hash()}|{_map_key(map_name)}" + ("" if choice is None else f"|{choice[0]}={choice[1]}")
 
 
-def _probe_under(map_name: str, choice: tuple | None) -> str:
-    import contextlib
-
-    from . import choices
-    with choices.using(*choice) if choice else contextlib.nullcontext():
-        return probe(map_name)
-
-
 def _probe_in_worker(map_name: str, choice: tuple | None) -> str:
     import numba
     numba.set_num_threads(1)         # the pool gives the parallelism; the probe's result does not depend on it
-    return _probe_under(map_name, choice)
+    return probe(map_name, choice)
 
 
 def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> dict:
@@ -141,7 +126,7 @@ def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> 
         with local_pool(min(workers, len(todo))) as pool:
             found = dict(zip(todo, pool.map(_probe_in_worker, *zip(*todo.values()))))
         _write_cache(found)
-    return {p: _cached(k, lambda p=p: _probe_under(*p)) for p, k in keys.items()}
+    return {p: _cached(k, lambda p=p: probe(*p)) for p, k in keys.items()}
 
 
 # ---------------------------------------------------------------- the camera's version
@@ -322,7 +307,7 @@ def _in_tree(tree: str | Path, args: list[str]) -> list[list[str]]:
     import subprocess
     import sys
     src, env = _tree_env(tree)
-    # -P: not the script's folder first on sys.path (experiments/select.py would shadow select)
+    # -P: the script's folder is not first on sys.path, so none of its modules shadows the standard library's
     out = subprocess.run([sys.executable, "-P", __file__, *args], env=env, capture_output=True, text=True, cwd=str(src),
                          check=False)
     if out.returncode != 0:
