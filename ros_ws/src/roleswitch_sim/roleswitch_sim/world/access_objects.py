@@ -25,7 +25,7 @@ from .layout import (
     W_POLE_X,
     W_POLE_Y,
 )
-from .sensing import B_ID, B_KIND, B_RANGE, B_X, B_Y, BLOB_ROWS, sense_blobs, sonar_ranges
+from .sensing import B_ID, B_KIND, B_RANGE, B_X, B_Y, BLOB_ROWS, SONAR_ANGLES, sense_blobs, sonar_ranges
 
 
 class ObjectsAccess:
@@ -107,6 +107,8 @@ class LearningAccess:
 
 class SensingAccess:
     """What the robots sense: sonar ranges, the blobs a robot sees, the obstacle tables."""
+
+    sonar_angles = SONAR_ANGLES      # [rad] of the 16 sonars, as sonar() orders them
 
     def sonar(self, b: int = 0) -> np.ndarray:
         """(N, 16) sonar ranges [m from the rim] of world b's robots (sensing.SONAR_ANGLES)."""
