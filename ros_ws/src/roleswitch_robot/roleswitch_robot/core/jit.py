@@ -74,6 +74,8 @@ def scoped(*sources: str | Path) -> tuple[Callable, Callable]:
     def decorator(**options) -> Callable:
         def decorate(f):
             d = numba.njit(f, **options)
+            if not hasattr(d, "enable_caching"):      # NUMBA_DISABLE_JIT: the plain function
+                return d
             if _cache_base:
                 _enable(d, scope)
             else:
