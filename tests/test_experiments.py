@@ -177,9 +177,20 @@ def test_bad_flags_give_clear_errors(tmp_path):
     assert not (tmp_path / "runs.jsonl").exists()
 
 
+def _tutorials_quick_command() -> list[str]:
+    """The arguments of docs/TUTORIAL.md's `experiments all --quick` line, as a reader types them."""
+    line = next(x for x in (ROOT / "docs" / "TUTORIAL.md").read_text().splitlines()
+                if x.startswith("rs_run roleswitch_sim experiments all --quick"))
+    return line.split("#")[0].split()[3:]
+
+
 def test_all_quick_outputs_pass_the_schema_and_resume(tmp_path):
+    """The tutorial's quick command, run as written (its --out moved to a scratch folder)."""
     out = tmp_path / "q"
-    r = experiments("all", "--quick", "--out", str(out), "--workers", "2")
+    args = _tutorials_quick_command()
+    assert args[:2] == ["all", "--quick"] and "--out" in args
+    args[args.index("--out") + 1] = str(out)
+    r = experiments(*args, "--workers", "2")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     rows = [json.loads(line) for line in open(out / "runs.jsonl")]
     assert {r["experiment"] for r in rows} == {"teams", "tune", "tuned", "sweep", "enemy", "curves", "policy"}
