@@ -251,7 +251,25 @@ WORLD_SIM_CASES = [   # parameter, value, what world_sim must say
     ("perception", "telepathic", "parameter perception must be one of camera, geometric, camera_sensor, got 'telepathic'"),
     ("stuck_at", "['robot9:10']", "parameter stuck_at: expected 'robotN:ITERATION' with N in 1..2"),
     ("resend", "-1.0", "parameter resend must be a positive number, got -1.0"),
+    ("enemy_speed", "-0.5", "parameter world setting enemy_speed must be > 0 (0: the map's), got -0.5"),
 ]
+
+
+def test_a_world_setting_reaches_the_engines_row_by_its_own_name():
+    """maps.WORLD_SETTINGS: world_sim's enemy_speed / intercept_radius / hazard_max_interval
+    are the MapSpec fields of those names, and the engine's world parameter row carries them."""
+    from roleswitch_robot.core.teams import homogeneous_team
+    from roleswitch_sim.world.layout import WP_EN_SPEED, WP_HAZARD_MAX, WP_INTERCEPT
+    from roleswitch_sim.world.maps import MapError, load_map, with_settings
+    from roleswitch_sim.world.state import Worlds
+    lab = load_map("lab")
+    assert with_settings(lab, {"enemy_speed": 0, "intercept_radius": 0.0}) == lab      # 0: the map's own
+    faster = with_settings(lab, {"enemy_speed": 0.75, "intercept_radius": 2.0, "hazard_max_interval": 500})
+    assert (faster.enemy_speed, faster.intercept_radius, faster.hazard_max_interval) == (0.75, 2.0, 500)
+    w = Worlds(faster, homogeneous_team(2), 1, 1)
+    assert (w.wp[WP_EN_SPEED], w.wp[WP_INTERCEPT], w.wp[WP_HAZARD_MAX]) == (0.75, 2.0, 500)
+    with pytest.raises(MapError, match="unknown world setting 'enemy_sped'"):
+        with_settings(lab, {"enemy_sped": 1.0})
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ from roleswitch_robot.vision import Camera
 
 from ..vision.camera_model import preset
 from ..vision.render import SENSOR_NOISE
-from ..world.maps import MapError, load_map
+from ..world.maps import WORLD_SETTINGS, MapError, load_map, with_settings
 from .stepping import MODES
 
 ENEMIES = ("scripted", "teleop")
@@ -66,6 +66,8 @@ def read_parameters(node: Node) -> dict:
     `stuck_at` as {robot index: iteration}."""
     for name, default, text in PARAMETERS:
         node.declare_parameter(name, default, param_descriptor(description=text))
+    for name, kind, text in WORLD_SETTINGS:      # the map's world settings, by their MapSpec names
+        node.declare_parameter(name, kind(0), param_descriptor(description=f"{text}; 0 = the map's"))
     p = {name: typed_param(node, name, list if isinstance(default, list) else type(default))
          for name, default, _ in PARAMETERS}
     where = f"{node.get_name()}: parameter"
@@ -73,6 +75,10 @@ def read_parameters(node: Node) -> dict:
         p["map"] = load_map(p["map"])
     except MapError as e:
         raise SystemExit(f"{where} map: {e}") from None
+    try:
+        p["map"] = with_settings(p["map"], {name: typed_param(node, name, kind) for name, kind, _ in WORLD_SETTINGS})
+    except MapError as e:
+        raise SystemExit(f"{where} {e}") from None
     try:
         p["camera_model_name"] = p["camera_model"] or "ideal"
         p["camera_model"] = preset(p["camera_model"])

@@ -91,6 +91,32 @@ class MapSpec:
     def mines_total(self) -> int:
         return sum(p.mines for p in self.patches)
 
+# The world settings a user changes on a run without writing a map: each is a MapSpec field,
+# a world_sim parameter of the same name (0 = the map's own) and the engine's value through
+# world_params. (name, type, description); every one must be > 0.
+WORLD_SETTINGS: tuple[tuple[str, type, str], ...] = (
+    ("enemy_speed", float, "[m/s] the enemy's speed while hunting and retreating"),
+    ("intercept_radius", float, "[m] a SOLDIER this close removes the enemy"),
+    ("hazard_max_interval", int, "[iterations] the longest time between terrain hazards, per robot"),
+)
+
+
+def with_settings(spec: MapSpec, values: dict) -> MapSpec:
+    """`spec` with the WORLD_SETTINGS in `values` (a name missing, or 0: the map's own);
+    MapError naming a setting that is unknown or not > 0."""
+    known = {name: kind for name, kind, _ in WORLD_SETTINGS}
+    changes = {}
+    for name, v in values.items():
+        if name not in known:
+            raise MapError(f"unknown world setting {name!r}; expected one of {', '.join(known)}")
+        if v == 0:
+            continue
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise MapError(f"world setting {name} must be > 0 (0: the map's), got {v!r}")
+        changes[name] = known[name](v)
+    return dataclasses.replace(spec, **changes) if changes else spec
+
+
 
 DEAD_LOADS = ("drop", "keep")   # a dead carrier's mine: left on the ground where it died, or kept on the magnet
 VISITED_MAPS = ("arena", "literal")     # AVOID_PAST knowing the arena's walls (the fix), or blind to them
