@@ -28,10 +28,10 @@ from roleswitch_robot.core.layout import (
     R_MARKER_ID,
     R_MARKER_X,
     R_MARKER_Y,
-    R_QL_ALPHA,
     R_QL_BITS,
     R_QL_DECISIONS,
-    R_QL_EPS,
+    R_QL_EXPLORATION_RATE,
+    R_QL_LEARNING_RATE,
     R_QL_PREV_A,
     R_QL_PREV_S,
     R_QL_REASON,
@@ -150,9 +150,9 @@ def test_rates_decay_once_per_trial():
     r = new_robot_row(0, 0, 0, FORAGER, QLEARN)
     prm = P.replace(learning_rate=0.3, learning_rate_decay=0.9, exploration_rate=0.2, exploration_decay=0.5).array()
     ql.start_trial(r, 0, prm)
-    assert (r[R_QL_ALPHA], r[R_QL_EPS]) == pytest.approx((0.3, 0.2))
+    assert (r[R_QL_LEARNING_RATE], r[R_QL_EXPLORATION_RATE]) == pytest.approx((0.3, 0.2))
     ql.start_trial(r, 3, prm)
-    assert (r[R_QL_ALPHA], r[R_QL_EPS]) == pytest.approx((0.3 * 0.729, 0.2 * 0.125))
+    assert (r[R_QL_LEARNING_RATE], r[R_QL_EXPLORATION_RATE]) == pytest.approx((0.3 * 0.729, 0.2 * 0.125))
 
 
 class Bot:
@@ -503,8 +503,8 @@ def test_the_row_views_name_every_slot_and_write_through():
     assert list(ParamRow._slots) == [f.name for f in dataclasses.fields(pm.RobotParams)]
     r = new_robot_row(1.0, 2.0, 0.5, FORAGER, 0)
     row = RobotRow(r)
-    row.fsa, row.ql_eps = 3, 0.25
-    assert (r[R_FSA], r[layout.R_QL_EPS], row.x, row.th) == (3.0, 0.25, 1.0, 0.5)
+    row.fsa, row.ql_exploration_rate = 3, 0.25
+    assert (r[R_FSA], r[layout.R_QL_EXPLORATION_RATE], row.x, row.th) == (3.0, 0.25, 1.0, 0.5)
     p = pm.RobotParams().array()
     ParamRow(p).learning = 0.0
     assert p[pm.P_LEARNING] == 0.0 and ParamRow(p).detect_range == 30.0

@@ -30,7 +30,7 @@ R_QL_PREV_S, R_QL_PREV_A = _row(2)       # last decision (-1 = none: restart)
 R_QL_TIMER = _row()                      # iterations since the last decision
 R_QL_REWARD = _row()                     # reward accumulated since the last decision
 R_QL_BITS = _row()                       # trigger bits at the last consultation
-R_QL_ALPHA, R_QL_EPS = _row(2)           # this trial's learning / exploration rate
+R_QL_LEARNING_RATE, R_QL_EXPLORATION_RATE = _row(2)           # this trial's learning / exploration rate
 R_QL_DECISIONS, R_QL_EXPLORED = _row(2)  # counters
 R_QL_REASON = _row()                     # why the last decision: 0 start, 1 event, 2 triggers, 3 timeout
 R_EV_DELIVERED = _row()                  # world: this robot dropped a mine at the base this iteration

@@ -15,11 +15,11 @@ import numpy as np
 from . import rng as _rng
 from .jit import njit
 from .layout import (
-    R_QL_ALPHA,
     R_QL_BITS,
     R_QL_DECISIONS,
-    R_QL_EPS,
+    R_QL_EXPLORATION_RATE,
     R_QL_EXPLORED,
+    R_QL_LEARNING_RATE,
     R_QL_PREV_A,
     R_QL_PREV_S,
     R_QL_REASON,
@@ -55,8 +55,8 @@ def init_q(q: np.ndarray, params: np.ndarray, states: np.ndarray, k: int) -> Non
 def start_trial(r: np.ndarray, trial: int, params: np.ndarray) -> None:
     """Rates of trial `trial` (0-based): initial rate * decay**trial, as QLEARN's
     constructor applied the decay once per construction."""
-    r[R_QL_ALPHA] = params[P_LEARNING_RATE] * params[P_LEARNING_RATE_DECAY] ** trial
-    r[R_QL_EPS] = params[P_EXPLORATION_RATE] * params[P_EXPLORATION_DECAY] ** trial
+    r[R_QL_LEARNING_RATE] = params[P_LEARNING_RATE] * params[P_LEARNING_RATE_DECAY] ** trial
+    r[R_QL_EXPLORATION_RATE] = params[P_EXPLORATION_RATE] * params[P_EXPLORATION_DECAY] ** trial
     restart(r)
 
 
@@ -111,8 +111,8 @@ def decide(r: np.ndarray, q: np.ndarray, s: int, reason: int, params: np.ndarray
     learning = params[P_LEARNING] > 0.0
     if learning and r[R_QL_PREV_A] >= 0.0:
         q_update(q, int(r[R_QL_PREV_S]), int(r[R_QL_PREV_A]), r[R_QL_REWARD], s,
-                 r[R_QL_ALPHA], params[P_DISCOUNT])
-    if learning and r[R_QL_EPS] > 0.0 and _rng.uniform(states, k) < r[R_QL_EPS]:
+                 r[R_QL_LEARNING_RATE], params[P_DISCOUNT])
+    if learning and r[R_QL_EXPLORATION_RATE] > 0.0 and _rng.uniform(states, k) < r[R_QL_EXPLORATION_RATE]:
         a = _rng.randint(states, k, N_ROLES)
         r[R_QL_EXPLORED] += 1.0
     else:

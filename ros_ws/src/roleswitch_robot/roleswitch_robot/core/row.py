@@ -3,8 +3,8 @@
 The compiled core reads a robot's state row and parameter row by index constant
 (core.layout R_*, core.params P_*); a node holds the same arrays and reads and writes them
 through these views instead: `RobotRow(r).fsa` is `r[R_FSA]`, `ParamRow(p).learning` is
-`p[P_LEARNING]`, `PerceptRow(p).en_sum` is `p[EN_SUM]`. The attribute names are generated from the constants (R_QL_EPS ->
-`ql_eps`; P_EXPLORATION_RATE -> `exploration_rate`, RobotParams' own field names), so a
+`p[P_LEARNING]`, `PerceptRow(p).en_sum` is `p[EN_SUM]`. The attribute names are generated from the constants (R_QL_EXPLORATION_RATE ->
+`ql_exploration_rate`; P_EXPLORATION_RATE -> `exploration_rate`, RobotParams' own field names), so a
 slot added to a layout is at once a name here, and nothing outside the core has to know
 a column (tests/test_vocabulary.py checks that nothing does).
 """
@@ -46,7 +46,7 @@ def _named(cls: type, module, prefixes: tuple[str, ...], count: str, strip: bool
 
 class RobotRow(_Row):
     """A robot's state row (N_ROBOT floats, core.layout) by name: .x .y .th .status .role
-    .fsa .holding .magnet .marker_cmd ... .ql_eps .ev_delivered ... (R_<NAME> -> name)."""
+    .fsa .holding .magnet .marker_cmd ... .ql_exploration_rate .ev_delivered ... (R_<NAME> -> name)."""
     __slots__ = ()
 
 

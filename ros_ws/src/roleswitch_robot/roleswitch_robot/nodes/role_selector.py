@@ -188,7 +188,7 @@ class RoleSelector(Node):
                 ParamRow(self.params).learning = 1.0 if p.value else 0.0
             elif p.name == "exploration_rate":
                 ParamRow(self.params).exploration_rate = float(p.value)     # this trial's rate, decayed as at start-up
-                self.row.ql_eps = float(p.value) * ParamRow(self.params).exploration_decay ** self.trial
+                self.row.ql_exploration_rate = float(p.value) * ParamRow(self.params).exploration_decay ** self.trial
             self.get_logger().info(f"parameter {p.name} set to {p.value!r}")
         return SetParametersResult(successful=True)
 
@@ -250,8 +250,8 @@ class RoleSelector(Node):
                 self.get_logger().error(f"checkpoint not written: {e}")
         self.r = new_robot_row(0.0, 0.0, 0.0, self.start_role, int(self.row.controller))
         ql.start_trial(self.r, self.trial, self.params)
-        self.get_logger().info(f"trial {self.trial}: learning rate {self.row.ql_alpha:.4g}, "
-                               f"exploration {self.row.ql_eps:.4g}")
+        self.get_logger().info(f"trial {self.trial}: learning rate {self.row.ql_learning_rate:.4g}, "
+                               f"exploration {self.row.ql_exploration_rate:.4g}")
 
     def _event(self, msg: BehaviourEvent) -> None:
         if msg.event == BehaviourEvent.REPAIRED:

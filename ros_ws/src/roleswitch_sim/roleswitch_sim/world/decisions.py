@@ -27,8 +27,8 @@ from roleswitch_robot.core.layout import (
     R_EV_FIXED,
     R_EV_REPAIRED,
     R_ITER,
-    R_QL_ALPHA,
-    R_QL_EPS,
+    R_QL_EXPLORATION_RATE,
+    R_QL_LEARNING_RATE,
     R_QL_REWARD,
     R_QL_TIMER,
     R_ROLE,
@@ -77,7 +77,7 @@ def reward_at_end(R: np.ndarray, params: np.ndarray) -> np.ndarray:
 
 def learner_rates(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(alpha, epsilon), each (B, N): the rates of each robot's current trial."""
-    return R[:, :, R_QL_ALPHA].copy(), R[:, :, R_QL_EPS].copy()
+    return R[:, :, R_QL_LEARNING_RATE].copy(), R[:, :, R_QL_EXPLORATION_RATE].copy()
 
 
 def learner_stream_state(S: np.ndarray, N: int, b: int, i: int) -> int:
