@@ -498,6 +498,7 @@ def test_an_open_choice_changes_the_world_and_the_engine_version_and_reaches_the
     assert wide.key() == t.key() and runner.task_hash(wide) != runner.task_hash(t)
     far = dataclasses.replace(t, choice=("mine_range", 6.0))
     assert far.robot_params().mine_range == 6.0 and t.robot_params() == ours[0]
+    assert choices.spec_of(load_map("map4"), far.choice).mine_sense_range == 6.0
     in_worker = runner._single_threaded_run(wide)
     strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]   # noqa: E731
     assert strip(run_task(wide)) == strip(in_worker)

@@ -389,7 +389,7 @@ def test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tab
     later = Trace({p: rows[results[0]:] for p, rows in engine.rows.items()}, engine.meta)
     graph = Trace.load(out / "trace.npz")
     assert len(graph) == len(later) and first_divergence(later, graph) is None
-    assert summary["state_digest"] == _digest_of_trace(later) and summary["lockstep_timeouts"] == 0
+    assert summary["state_digest"] == later.run_digest() and summary["lockstep_timeouts"] == 0
     for i in range(2):
         q, prov = load_policy(save / f"lab_robot{i + 1}.yaml")
         feasible = list(FEASIBLE_STATES)
@@ -399,17 +399,6 @@ def test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tab
     rows = (out / "curve.csv").read_text().splitlines()
     assert len(rows) == 4 and rows[0].startswith("trial,episode,iterations,result")
     print(f"killed in trial 2, resumed from the trial-2 checkpoint: {results}, trials 2-3 and tables equal")
-
-
-def _digest_of_trace(trace) -> str:
-    """The state digest world_sim's summary gives for the iterations of `trace`."""
-    import hashlib
-
-    from roleswitch_sim.world.run_trace import digest_of
-    h = hashlib.blake2b(digest_size=12)
-    for t in range(len(trace)):
-        h.update(bytes.fromhex(digest_of({p: rows[t] for p, rows in trace.rows.items()})))
-    return h.hexdigest()
 
 
 def test_world_0_of_the_engines_band_is_the_graphs_world():

@@ -114,17 +114,12 @@ def valid_range(name: str) -> str:
 
 
 def _valid(name: str, v: float) -> tuple[bool, str]:
+    """(whether v is in parameter `name`'s range, the range in words: valid_range)."""
     if not math.isfinite(v):
         return False, "finite"
-    if name in POSITIVE:
-        return v > 0.0, "> 0"
-    if name in NON_NEGATIVE:
-        return v >= 0.0, ">= 0"
-    if name in UNIT:
-        return 0.0 <= v <= 1.0, "in [0, 1]"
-    if name in FLAGS:
-        return v in (0.0, 1.0), "0 or 1"
-    return True, ""
+    words = valid_range(name)
+    return {"> 0": v > 0.0, ">= 0": v >= 0.0, "in [0, 1]": 0.0 <= v <= 1.0, "0 or 1": v in (0.0, 1.0),
+            "finite": True}[words], words
 
 
 # Index constants P_<NAME> (compile-time constants inside numba functions); a test checks

@@ -15,7 +15,6 @@ two traces must be equal row by row; `compare` says where they are not.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import math
 import sys
 from pathlib import Path
@@ -28,7 +27,7 @@ from roleswitch_robot.vision import Camera
 
 from ..world.camera_sensor import camera_sensor
 from ..world.maps import MapError, load_map
-from ..world.run_trace import Trace, TraceError, first_divergence
+from ..world.run_trace import RunDigest, Trace, TraceError, first_divergence
 from ..world.state import Worlds
 
 CONTROLLERS = ("qlearn", "handcoded", "fixed")
@@ -76,14 +75,16 @@ def twin_worlds(map_name: str, robots: int, seed: int, controller: str = "qlearn
     return w
 
 
-def run_twin(w: Worlds, trace: Trace | None = None, digest=None) -> str:
+def run_twin(w: Worlds, trace: Trace | None = None, digest: RunDigest | None = None) -> str:
     """Step world 0 to its end one iteration at a time; returns the run's state digest (the
     one world_sim's summary.json gives; `digest`: go on with an earlier run's)."""
-    digest = digest if digest is not None else hashlib.blake2b(digest_size=12)
+    digest = digest if digest is not None else RunDigest()
     while not w.done[0]:
         w.step(1)
-        d = trace.record(w, 0) if trace is not None else _digest(w)
-        digest.update(bytes.fromhex(d))
+        if trace is not None:
+            digest.add(trace.record(w, 0))
+        else:
+            digest.add_world(w)
     return digest.hexdigest()
 
 
@@ -91,18 +92,13 @@ def train_twin(w: Worlds, trials: int, trace: Trace | None = None) -> tuple[str,
     """The engine's training of world 0, as `sim.sh --trials T` runs it on the graph (and as
     experiments.task trains): trial t in episode t + 1, the tables kept, the rates decayed
     per trial. Returns the state digest over every trial and each trial's result."""
-    digest = hashlib.blake2b(digest_size=12)
+    digest = RunDigest()
     results = []
     for t in range(trials):
         w.reset(trial=t, episode=t + 1)
         run_twin(w, trace, digest)
         results.append(int(w.result[0]))
     return digest.hexdigest(), results
-
-
-def _digest(w: Worlds) -> str:
-    from ..world.run_trace import digest_of, world_rows
-    return digest_of(world_rows(w, 0))
 
 
 def _engine(a: argparse.Namespace) -> int:

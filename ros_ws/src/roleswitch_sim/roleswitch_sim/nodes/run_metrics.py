@@ -3,13 +3,11 @@ each role, and a digest of every iteration's world state (one seed, one digest),
 into the run's summary.json."""
 from __future__ import annotations
 
-import hashlib
-
 import numpy as np
 
 from roleswitch_robot.core.roles import ROLES
 
-from ..world.run_trace import digest_of, world_rows
+from ..world.run_trace import RunDigest
 from ..world.state import Worlds
 
 
@@ -19,7 +17,7 @@ class RunMetrics:
         self.missed = 0                     # realtime: answers not there at the next step
         self.late = 0                       # ... of which came later (the rest never came: lost frames)
         self.role_time = np.zeros((n_robots, len(ROLES)))
-        self.digest = hashlib.blake2b(digest_size=12)
+        self.digest = RunDigest()
         # realtime: who falls behind, and where the period goes
         self.missed_by_robot = np.zeros(n_robots, np.int64)
         self.latency_by_robot: list[list[float]] = [[] for _ in range(n_robots)]
@@ -79,7 +77,7 @@ class RunMetrics:
         state (world.run_trace.world_rows: what the engine's twin of the run digests too) goes
         into the digest."""
         self.missed += missed
-        self.digest.update(bytes.fromhex(digest_of(world_rows(worlds, b))))
+        self.digest.add_world(worlds, b)
 
     def role_shares(self) -> np.ndarray:
         return self.role_time / np.maximum(1, self.role_time.sum(axis=1, keepdims=True))

@@ -54,6 +54,23 @@ def digest_of(rows: dict[str, np.ndarray]) -> str:
     return h.hexdigest()
 
 
+class RunDigest:
+    """A run's state digest (world_sim's summary.json `state_digest`, the engine twin's):
+    a hash over every iteration's digest_of, in order."""
+
+    def __init__(self) -> None:
+        self._h = hashlib.blake2b(digest_size=12)
+
+    def add(self, iteration_digest: str) -> None:
+        self._h.update(bytes.fromhex(iteration_digest))
+
+    def add_world(self, worlds: Worlds, b: int = 0) -> None:
+        self.add(digest_of(world_rows(worlds, b)))
+
+    def hexdigest(self) -> str:
+        return self._h.hexdigest()
+
+
 @dataclass
 class Trace:
     """The state after every iteration of one run (row t: after iteration t + 1) and the
@@ -71,6 +88,13 @@ class Trace:
         for p in PARTS:
             self.rows[p].append(rows[p])
         return digest_of(rows)
+
+    def run_digest(self) -> str:
+        """The run digest of this trace's iterations (RunDigest)."""
+        d = RunDigest()
+        for t in range(len(self)):
+            d.add(digest_of({p: rows[t] for p, rows in self.rows.items()}))
+        return d.hexdigest()
 
     def __len__(self) -> int:
         return len(self.rows["world"])
