@@ -26,7 +26,9 @@ from roleswitch_sim.world.camera_sensor import (
     read_range,
     write_limits,
 )
-from roleswitch_sim.world.layout import (
+from roleswitch_sim.world.maps import load_map
+from roleswitch_sim.world.state import Worlds
+from roleswitch_sim.world.world_layout import (
     K_ACTIVE,
     K_X,
     K_Y,
@@ -40,8 +42,6 @@ from roleswitch_sim.world.layout import (
     WP_CAMERA,
     WP_FOV,
 )
-from roleswitch_sim.world.maps import load_map
-from roleswitch_sim.world.state import Worlds
 
 PAL = load_palette()
 CAM = Camera()

@@ -1,11 +1,11 @@
-"""The decision rules of docs/REPRODUCTION.md (experiments/claims.py) on synthetic runs
+"""The decision rules of docs/REPRODUCTION.md (experiments/protocol/claims.py) on synthetic runs
 whose answer is known: each rule must be able to say supported, contradicted and not
 decided."""
 from __future__ import annotations
 
 import numpy as np
 
-from roleswitch_sim.experiments import cell_comparisons, claims
+from roleswitch_sim.experiments.protocol import cell_comparisons, claims
 
 
 def _row(experiment, m, team, world, iterations, cleared=True, mode=None, tag=None, size=6, **kw):

@@ -15,10 +15,10 @@ from conftest import ROOT, RS_RUN
 from roleswitch_robot.core.policy import load_policy
 from roleswitch_robot.core.roles import FORAGER, MECHANIC, SOLDIER
 from roleswitch_robot.core.states import COMMON_STATES, FEASIBLE_STATES, N_STATES
-from roleswitch_sim.experiments import grid, report
-from roleswitch_sim.experiments.policies import role_shares
-from roleswitch_sim.experiments.runner import RunStore, execute, task_hash
-from roleswitch_sim.experiments.task import Task, run_task
+from roleswitch_sim.experiments.protocol import grid, report
+from roleswitch_sim.experiments.protocol.policies import role_shares
+from roleswitch_sim.experiments.protocol.runner import RunStore, execute, task_hash
+from roleswitch_sim.experiments.protocol.task import Task, run_task
 
 REQUIRED = {"experiment": str, "map": str, "team": str, "team_size": int, "reward_fn": (str, type(None)),
             "learning_rate": (float, type(None)), "exploration_rate": (float, type(None)),
@@ -237,7 +237,41 @@ def _children(pid: int) -> set[int]:
         return set()
 
 
-def test_pool_workers_end_when_experiments_is_killed(tmp_path):
+def test_a_stopped_pool_ends_its_workers_mid_task():
+    """LocalPool.stop ends a worker busy with a long task within seconds (shutdown alone
+    would leave it computing for the task's whole length)."""
+    import os
+    import time
+
+    from roleswitch_sim.experiments.protocol.runner import LocalPool
+    pool = LocalPool(1)
+    worker = pool.submit(os.getpid).result(timeout=60)
+    try:
+        pool.submit(time.sleep, 120)
+        time.sleep(0.5)
+        pool.stop()
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and _alive(worker):
+            time.sleep(0.1)
+        assert not _alive(worker), "the worker kept running after stop()"
+    finally:
+        if _alive(worker):
+            os.kill(worker, 9)
+
+
+def _alive(pid: int) -> bool:
+    """A running process (not a zombie waiting to be reaped)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.parametrize("how", ["SIGKILL", "SIGINT"])
+def test_pool_workers_end_when_experiments_is_killed_or_interrupted(tmp_path, how):
+    """kill -9: the workers see their parent gone; Ctrl-C of the parent alone (the workers
+    keep computing unless told): it stops its pool, and exits 130."""
     import os
     import signal
     import time
@@ -252,8 +286,9 @@ def test_pool_workers_end_when_experiments_is_killed(tmp_path):
                        if "spawn_main" in open(f"/proc/{c}/cmdline").read().replace("\0", " ")}
             time.sleep(0.2)
         assert len(workers) >= 2, "the pool never started"
-        os.kill(parent.pid, signal.SIGKILL)
-        parent.wait()
+        os.kill(parent.pid, getattr(signal, how))
+        code = parent.wait(30)
+        assert code == (-signal.SIGKILL if how == "SIGKILL" else 130)
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline and any(os.path.exists(f"/proc/{w}") for w in workers):
             time.sleep(0.2)
@@ -271,7 +306,7 @@ def test_pool_workers_end_when_experiments_is_killed(tmp_path):
 
 
 def test_resuming_after_an_engine_change_reruns_instead_of_mixing(tmp_path, monkeypatch):
-    from roleswitch_sim.experiments import version
+    from roleswitch_sim.experiments.provenance import version
     t = Task(experiment="teams", map="map3", team="homogeneous", team_size=2, seed=1, trials=2, max_iterations=300)
     store = RunStore(tmp_path)
     rows = run_task(t)
@@ -291,8 +326,8 @@ def test_the_engine_version_is_the_behaviour_of_a_map_not_the_text(tmp_path, mon
     (here: the visited map's arena, the searching-stall fix)."""
     import dataclasses
 
-    from roleswitch_sim.experiments import task as task_mod
-    from roleswitch_sim.experiments import version
+    from roleswitch_sim.experiments.protocol import task as task_mod
+    from roleswitch_sim.experiments.provenance import version
     monkeypatch.setenv("ROLESWITCH_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(version, "_memo", {})
     a = version.engine_version("map4")
@@ -314,7 +349,7 @@ def test_the_vision_version_is_what_the_camera_path_renders_and_detects(tmp_path
     """experiments.version.vision_version: a digest of rendered images and detected blobs,
     cached per source; it repeats, and moves when the renderer or the detector does."""
     from roleswitch_robot.vision import detector
-    from roleswitch_sim.experiments import version
+    from roleswitch_sim.experiments.provenance import version
     from roleswitch_sim.vision import render
     monkeypatch.setenv("ROLESWITCH_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(version, "_memo", {})
@@ -344,7 +379,7 @@ def test_the_vision_version_is_what_the_camera_path_renders_and_detects(tmp_path
 def test_an_older_trees_name_for_both_cameras_names_each_camera_it_still_describes(monkeypatch):
     """experiments.version.camera_names: a name that an older tree gave both cameras at once
     is today's name of a camera whose probe it recorded as today's, and of no other."""
-    from roleswitch_sim.experiments import version
+    from roleswitch_sim.experiments.provenance import version
     aliases = {"vision": {"old0both": {"ideal": "i1", "real_camera": "r1"}, "old1both": {"ideal": "i1", "real_camera": "r0"}}}
     monkeypatch.setattr(version, "_aliases", lambda: aliases)
     assert version.camera_names("vision", "ideal", "i1") == ["old0both", "old1both", "i1"]
@@ -363,8 +398,8 @@ def test_migrate_relabels_only_rows_it_can_rebuild_on_maps_whose_behaviour_did_n
     whose task cannot be rebuilt, stay as they are."""
     import hashlib
 
-    from roleswitch_sim.experiments import migrate
-    from roleswitch_sim.experiments.version import engine_version
+    from roleswitch_sim.experiments.provenance import migrate
+    from roleswitch_sim.experiments.provenance.version import engine_version
     t = Task(experiment="teams", map="map3", team="homogeneous", team_size=2, seed=1, trials=2, max_iterations=300)
     rows = run_task(t)
     old = "0123456789ab"
@@ -387,7 +422,7 @@ def test_migrate_relabels_only_rows_it_can_rebuild_on_maps_whose_behaviour_did_n
 
 
 def _stored_under(rows, task) -> bool:
-    from roleswitch_sim.experiments.runner import task_hash
+    from roleswitch_sim.experiments.protocol.runner import task_hash
     return all(r["task"] == task_hash(task) for r in rows)
 
 
@@ -396,8 +431,8 @@ def test_the_committed_results_are_of_todays_engine():
     (experiments.version), under the open choice its folder names (sensitivity/NAME=VALUE):
     a change that moves the engine's behaviour fails here until the results it moves are
     regenerated (or, if it moved nothing, this passes untouched)."""
-    from roleswitch_sim.experiments import choices
-    from roleswitch_sim.experiments.version import engine_versions
+    from roleswitch_sim.experiments.protocol import choices
+    from roleswitch_sim.experiments.provenance.version import engine_versions
 
     def choice_of(f):
         """The choice that a folder of the path names (sensitivity/NAME=VALUE, NAME=VALUE/transfer)."""
@@ -422,8 +457,8 @@ def test_the_committed_results_are_of_todays_engine():
 def test_the_committed_camera_rows_are_of_todays_vision():
     """The camera conditions' rows that docs/results' transfer tables use (the last of each
     condition and seed) carry today's vision version (experiments.version.vision_version)."""
-    from roleswitch_sim.experiments.transfer import CAMERA_CONDITIONS, SENSOR_CONDITIONS, camera_of
-    from roleswitch_sim.experiments.version import same_camera
+    from roleswitch_sim.experiments.graph.transfer import CAMERA_CONDITIONS, SENSOR_CONDITIONS, camera_of
+    from roleswitch_sim.experiments.provenance.version import same_camera
     files = sorted((ROOT / "docs" / "results").glob("transfer*/runs.jsonl"))
     assert files
     for f in files:
@@ -439,7 +474,7 @@ def test_the_committed_camera_rows_are_of_todays_vision():
 
 
 # stages of the protocol, in order; a module may import its own stage's and earlier ones
-EXPERIMENT_STAGES = (("helpers", {"stats", "row", "choices"}),
+EXPERIMENT_STAGES = (("helpers", {"stats", "run_row", "choices"}),
                      ("run", {"task", "version", "grid", "runner", "migrate"}),
                      ("select", {"cell_comparisons", "tune_selection", "policies"}),
                      ("claims", {"claims"}),
@@ -450,9 +485,13 @@ def _experiment_imports(path) -> set[str]:
     import ast
     out = set()
     for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
-            if node.module:
-                out.add(node.module.split(".")[0])
+        if isinstance(node, ast.ImportFrom) and node.level in (1, 2):
+            # `.task`, `..provenance.version`: the module's own name (they are unique in experiments/)
+            names = node.module.split(".") if node.module else []
+            if node.level == 2 and len(names) == 1:      # from ..provenance import version
+                out |= {a.name for a in node.names}
+            elif names:
+                out.add(names[-1] if node.level == 2 else names[0])
             else:
                 out |= {a.name for a in node.names}
     return out
@@ -460,19 +499,21 @@ def _experiment_imports(path) -> set[str]:
 
 def test_the_experiments_flow_one_way():
     """The pipeline: run (grid -> tasks -> rows) -> select -> claims -> report; no module
-    of an earlier stage imports a later one (entry points such as cli may import all)."""
+    of an earlier stage imports a later one (entry points such as `command` may import all)."""
     folder = ROOT / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "experiments"
+    path_of = {p.stem: p for p in folder.glob("*/*.py")}
     stage_of = {m: k for k, (_, mods) in enumerate(EXPERIMENT_STAGES) for m in mods}
+    assert set(stage_of) <= set(path_of), set(stage_of) - set(path_of)
     backwards = []
     for name, k in stage_of.items():
-        for dep in _experiment_imports(folder / f"{name}.py"):
+        for dep in _experiment_imports(path_of[name]):
             if stage_of.get(dep, len(EXPERIMENT_STAGES)) > k:
                 backwards.append(f"{name} ({EXPERIMENT_STAGES[k][0]}) imports {dep}")
     assert not backwards, backwards
 
 
 def test_a_row_has_the_fields_of_row_in_their_order():
-    from roleswitch_sim.experiments.row import ROW_FIELDS
+    from roleswitch_sim.experiments.protocol.run_row import ROW_FIELDS
     rows = run_task(Task(experiment="teams", map="map3", team="qlearn", team_size=2, seed=1, trials=1, training_trials=1, max_iterations=300))
     assert [list(r) for r in rows] == [list(ROW_FIELDS), list(ROW_FIELDS) + ["policy", "visited"]]
 
@@ -484,7 +525,8 @@ def test_an_open_choice_changes_the_world_and_the_engine_version_and_reaches_the
     move) and a pool worker, given the task, runs the same choice."""
     import dataclasses
 
-    from roleswitch_sim.experiments import choices, runner, version
+    from roleswitch_sim.experiments.protocol import choices, runner
+    from roleswitch_sim.experiments.provenance import version
     from roleswitch_sim.world.maps import load_map
     monkeypatch.setenv("ROLESWITCH_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(version, "_memo", {})
@@ -513,7 +555,7 @@ def test_the_second_stage_power_estimate_matches_a_hand_computed_case():
     log ratios; here every world's ratio is 1.5 or 1.2 (sd of the logs known) against 1.25."""
     import math
 
-    from roleswitch_sim.experiments import second_stage
+    from roleswitch_sim.experiments.protocol import second_stage
     rows = []
     for w in range(30):
         a = 1500 if w % 2 else 1200
@@ -533,7 +575,7 @@ def test_a_policy_pair_written_again_unchanged_keeps_its_file(tmp_path, monkeypa
     byte for byte (code_version stays the commit that first wrote them); another table or
     another provenance field rewrites them."""
     from roleswitch_robot.core.states import FEASIBLE_STATES
-    from roleswitch_sim.experiments import policies
+    from roleswitch_sim.experiments.protocol import policies
     rng = np.random.default_rng(5)
     qs = [1.0 + rng.random((48, 3)) for _ in range(2)]
     prov = {"seed": 7, "trials": 30, "learning_rate": 0.1, "sensor": "all_round", "shipped_by": ["a", 1]}

@@ -278,7 +278,7 @@ def test_policy_transfer_role_selector_decides_as_the_engine(processes, rclpy_co
     from roleswitch_robot.core.teams import qlearn_team
     from roleswitch_robot.core.triggers import trigger_bits_of
     from roleswitch_robot.ros.convert import stamp_of
-    from roleswitch_sim.experiments.task import Task, run_task
+    from roleswitch_sim.experiments.protocol.task import Task, run_task
     from roleswitch_sim.world.maps import load_map
     from roleswitch_sim.world.state import Worlds
 

@@ -6,7 +6,7 @@ import numpy as np
 
 
 def test_the_graph_learning_rule_on_curves_with_a_known_answer():
-    from roleswitch_sim.experiments.graph_learning import verdict
+    from roleswitch_sim.experiments.graph.graph_learning import verdict
     rng = np.random.default_rng(3)
     engine = np.exp(rng.normal(np.log(np.linspace(3000, 800, 30)), 0.3, size=(50, 30))).round().astype(int).tolist()
     like = np.exp(np.log(np.linspace(3000, 800, 30)) + rng.normal(0, 0.1, 30)).round().astype(int).tolist()
@@ -21,7 +21,7 @@ def test_the_graph_learning_rule_on_curves_with_a_known_answer():
 def test_the_graph_learning_rule_by_blocks_counts_all_dead_runs_as_not_cleared():
     """Per block of 10 trials the engine's pooled clear rate must lie inside the Wilson
     95 % interval of the graph's k of 10."""
-    from roleswitch_sim.experiments.graph_learning import blocks
+    from roleswitch_sim.experiments.graph.graph_learning import blocks
     engine = [[t >= 10 or w % 2 == 0 for t in range(30)] for w in range(50)]     # 50 %, then 100 %
     graph = [t % 2 == 0 for t in range(10)] + [True] * 20                       # 5 of 10, then 10 and 10
     b = blocks(engine, graph)
@@ -44,7 +44,7 @@ def test_a_camera_condition_transfers_by_the_rule_written_before_the_run():
     """(i) the clear-rate difference's interval inside +-10 points, (ii) every role share
     within 5 points of the twin's, (iii) every trigger's recall against the twin's camera
     sensor >= 90 %; each camera condition against the twin with its own camera's sensor."""
-    from roleswitch_sim.experiments.transfer import summarise
+    from roleswitch_sim.experiments.graph.transfer import summarise
     seeds = range(1, 101)
     shares = [[0.9, 0.05, 0.05], [0.3, 0.3, 0.4]]
     good = {t: [95, 1, 5, 900] for t in ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")}
@@ -67,7 +67,7 @@ def test_a_camera_condition_transfers_by_the_rule_written_before_the_run():
 
 
 def test_comparing_two_pairs_in_one_condition_is_paired_by_seed():
-    from roleswitch_sim.experiments.transfer import compare_pairs
+    from roleswitch_sim.experiments.graph.transfer import compare_pairs
     a = [{"condition": "graph_camera", "seed": s, "cleared": s % 3 == 0} for s in range(1, 31)]
     b = [{"condition": "graph_camera", "seed": s, "cleared": s % 3 != 1} for s in range(1, 31)]
     res = compare_pairs(a, b, "graph_camera")
@@ -77,7 +77,7 @@ def test_comparing_two_pairs_in_one_condition_is_paired_by_seed():
 
 def test_a_training_never_replaces_a_pair_shipped_for_another_sensor(tmp_path):
     from roleswitch_robot.core.policy import load_policy
-    from roleswitch_sim.experiments.policies import write_policies
+    from roleswitch_sim.experiments.protocol.policies import write_policies
     q = [np.zeros((48, 3)), np.ones((48, 3))]
     write_policies(tmp_path, "lab", q, {"sensor": "camera"})            # the shipped camera pair
     written = write_policies(tmp_path, "lab", q[::-1], {"sensor": "all_round"})
@@ -92,7 +92,8 @@ def test_a_team_of_four_is_written_read_and_tabled_robot_by_robot(tmp_path):
     version of its tables and to the table's share columns; a missing robot is named."""
     import pytest
 
-    from roleswitch_sim.experiments import policies, transfer
+    from roleswitch_sim.experiments.graph import transfer
+    from roleswitch_sim.experiments.protocol import policies
     q = [np.full((48, 3), float(i)) for i in range(4)]
     policies.write_policies(tmp_path, "lab", q, {"sensor": "camera_ideal"})
     assert transfer.team_size(tmp_path) == 4
@@ -113,7 +114,7 @@ def test_a_team_of_four_is_written_read_and_tabled_robot_by_robot(tmp_path):
 def test_the_team_size_claim_by_its_rule():
     """C8: supported when every larger team's paired interval lies above the pair's clear
     rate in every condition, contradicted when one lies entirely below, else not decided."""
-    from roleswitch_sim.experiments.transfer import compare_pairs, judge_teams
+    from roleswitch_sim.experiments.graph.transfer import compare_pairs, judge_teams
     pair = [{"condition": "graph_camera", "seed": s, "cleared": s % 2 == 0} for s in range(1, 101)]
     more = [{"condition": "graph_camera", "seed": s, "cleared": s % 5 != 0} for s in range(1, 101)]
     same = [dict(r) for r in pair]
@@ -127,7 +128,8 @@ def test_the_team_size_claim_by_its_rule():
 def test_a_change_seen_through_one_camera_reruns_only_that_cameras_rows(monkeypatch, tmp_path):
     """transfer.current: a camera row is kept when the name it carries is today's behaviour
     of the camera it saw through (version.same_camera), whatever the other camera did."""
-    from roleswitch_sim.experiments import transfer, version
+    from roleswitch_sim.experiments.graph import transfer
+    from roleswitch_sim.experiments.provenance import version
     today = {("vision", "ideal"): "vi", ("vision", "real_camera"): "vr2",
              ("sensor", "ideal"): "si", ("sensor", "real_camera"): "sr"}
     monkeypatch.setattr(version, "_raw", lambda kind, model: today[kind, model])

@@ -85,7 +85,7 @@ def test_the_sweep_reads_small_poles_under_bayer_and_jpeg():
     """The sweep's own scenes (backgrounds varied), on a seed it was not tuned on: under
     every demosaicing algorithm from 4 px, under JPEG 50-60 from 4.5 px, all read; no false
     decode from 4 px up."""
-    from roleswitch_sim.vision.measure.small_poles import small_poles
+    from roleswitch_sim.vision.measure.small_poles_bench import small_poles
     res = small_poles(24, seed=7, widths=(4.0, 4.5, 6.0))
     for (family, camera), cells in res.items():
         for width, (found, n, false) in cells.items():

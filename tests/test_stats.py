@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from roleswitch_sim.experiments.stats import geometric_mean, paired_ratio, wilson
+from roleswitch_sim.experiments.protocol.stats import geometric_mean, paired_ratio, wilson
 
 
 def test_wilson_matches_hand_computed_intervals():
@@ -62,7 +62,7 @@ def test_paired_bootstrap_intervals_cover_the_true_ratio_about_95_percent_of_the
 
 
 def test_stratified_ratio_weighs_maps_equally_and_covers_a_known_ratio():
-    from roleswitch_sim.experiments.stats import stratified_ratio
+    from roleswitch_sim.experiments.protocol.stats import stratified_ratio
     b1, b2 = np.array([10.0, 20.0, 40.0]), np.array([1000.0, 3000.0, 500.0, 200.0])
     r, lo, hi = stratified_ratio([(2.0 * b1, b1), (8.0 * b2, b2)])
     assert r == pytest.approx(4.0) and lo == pytest.approx(4.0) and hi == pytest.approx(4.0)   # sqrt(2 * 8)
@@ -81,7 +81,7 @@ def test_stratified_ratio_weighs_maps_equally_and_covers_a_known_ratio():
 
 
 def test_paired_difference_of_completion_covers_a_known_difference():
-    from roleswitch_sim.experiments.stats import paired_difference
+    from roleswitch_sim.experiments.protocol.stats import paired_difference
     assert paired_difference([1, 1, 1, 1], [0, 0, 0, 0]) == (1.0, 1.0, 1.0)
     rng = np.random.default_rng(9)
     covered, reps = 0, 300
@@ -96,14 +96,14 @@ def test_paired_difference_of_completion_covers_a_known_difference():
 
 
 def test_stratified_geometric_mean_weighs_each_map_the_same():
-    from roleswitch_sim.experiments.stats import stratified_geometric_mean_ci
+    from roleswitch_sim.experiments.protocol.stats import stratified_geometric_mean_ci
     v, lo, hi = stratified_geometric_mean_ci([[1.0, 100.0], [1000.0] * 5])   # maps at 10 and 1000 -> 100
     assert v == pytest.approx(100.0) and lo <= v <= hi
     assert stratified_geometric_mean_ci([[5.0, 5.0]])[1:] == pytest.approx((5.0, 5.0))
 
 
 def test_rank_stability_finds_a_clear_winner_and_refuses_to_crown_a_lucky_one():
-    from roleswitch_sim.experiments.stats import rank_stability
+    from roleswitch_sim.experiments.protocol.stats import rank_stability
     rng = np.random.default_rng(4)
     world = rng.normal(0.0, 1.0, 30)                       # what every cell shares about a world
     base = np.exp(10.0 + world)

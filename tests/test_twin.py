@@ -99,7 +99,7 @@ def test_geometric_blobs_fold_to_the_engines_percept():
     from roleswitch_robot.core.percept import add_obstacle, fold_blobs, new_percept
     from roleswitch_robot.ros.convert import blob_rows, cloud_to_echoes, sonar_to_cloud, stamp_of
     from roleswitch_robot.vision import Camera
-    from roleswitch_sim.experiments.engine_twin import twin_worlds
+    from roleswitch_sim.experiments.graph.engine_twin import twin_worlds
     from roleswitch_sim.nodes.world_messages import geometric_blobs
 
     w = twin_worlds("map1", 6, 4, "handcoded")
@@ -125,7 +125,7 @@ def test_geometric_blobs_fold_to_the_engines_percept():
 
 # ------------------------------------------------------------------ traces and where runs part
 def test_first_divergence_names_the_iteration_robot_and_field_where_runs_part(tmp_path):
-    from roleswitch_sim.experiments.engine_twin import load_trace, run_twin, twin_worlds
+    from roleswitch_sim.experiments.graph.engine_twin import load_trace, run_twin, twin_worlds
     from roleswitch_sim.world.run_trace import Trace, TraceError, first_divergence
 
     def run(tweak=None):
@@ -156,7 +156,7 @@ def test_first_divergence_names_the_iteration_robot_and_field_where_runs_part(tm
     a.save(tmp_path / "a.npz")
     b.save(tmp_path / "b.npz")
     c.save(tmp_path / "c.npz")
-    cli = [sys.executable, "-m", "roleswitch_sim.experiments.engine_twin", "compare"]
+    cli = [sys.executable, "-m", "roleswitch_sim.experiments.graph.engine_twin", "compare"]
     r = subprocess.run([*cli, str(tmp_path / "a.npz"), str(tmp_path / "b.npz")], capture_output=True, text=True)
     assert r.returncode == 0 and "equal: 600 iterations" in r.stdout, r.stdout + r.stderr
     r = subprocess.run([*cli, str(tmp_path / "a.npz"), str(tmp_path / "c.npz")], capture_output=True, text=True)
@@ -260,7 +260,7 @@ def run_geometric_sim(out, seed: int, extra: list[str], timeout: float) -> dict:
 def run_sim_and_twin(tmp_path, seed: int, sim: list[str], twin: dict, composed: bool = True) -> tuple[dict, str]:
     """sim.sh in lockstep with geometric perception to the run's end, and the engine's
     twin; returns the graph's summary and the comparison's line."""
-    from roleswitch_sim.experiments.engine_twin import run_twin, twin_worlds
+    from roleswitch_sim.experiments.graph.engine_twin import run_twin, twin_worlds
     from roleswitch_sim.world.run_trace import Trace, first_divergence
 
     out = tmp_path / f"sim{seed}"
@@ -349,7 +349,7 @@ def test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tab
     from roleswitch_robot import checkpoint as ck
     from roleswitch_robot.core.policy import load_policy
     from roleswitch_robot.core.states import FEASIBLE_STATES
-    from roleswitch_sim.experiments.engine_twin import train_twin, twin_worlds
+    from roleswitch_sim.experiments.graph.engine_twin import train_twin, twin_worlds
     from roleswitch_sim.world.run_trace import Trace, first_divergence
 
     save, ckpt = tmp_path / "tables", tmp_path / "tables" / "checkpoints"
@@ -403,8 +403,8 @@ def test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tab
 
 def test_world_0_of_the_engines_band_is_the_graphs_world():
     """graph_learning's band steps worlds 0..E-1 at once; world 0 must be twin_worlds' own."""
-    from roleswitch_sim.experiments.engine_twin import train_twin, twin_worlds
-    from roleswitch_sim.experiments.graph_learning import engine_band
+    from roleswitch_sim.experiments.graph.engine_twin import train_twin, twin_worlds
+    from roleswitch_sim.experiments.graph.graph_learning import engine_band
     alone = train_twin(twin_worlds("lab", 2, 1, "qlearn", learning=True, max_iterations=15_000), 2, None)[1]
     band, cleared = engine_band(3, 2, seed=1, progress=lambda m: None)
     assert band[0] == alone and band[1] != alone, (band, alone)

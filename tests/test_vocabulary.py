@@ -6,7 +6,7 @@ import pytest
 
 from conftest import ROOT, requires_ros
 from roleswitch_robot.core import events, layout, params, percept, roles, status
-from roleswitch_sim.world import layout as world_layout
+from roleswitch_sim.world import world_layout
 
 
 def _constants(module, prefix: str, exclude: tuple[str, ...] = ()) -> dict[str, int]:
@@ -109,7 +109,7 @@ def test_the_fsa_time_slots_follow_the_fsa_states():
 
 
 # ---------------------------------------------------------------- state by name
-_LAYOUT_MODULES = ("core.layout", "core.params", "core.percept", "world.layout")
+_LAYOUT_MODULES = ("core.layout", "core.params", "core.percept", "world.world_layout")
 _COLUMN = ("R_", "W_", "WP_", "M_", "K_", "P_", "OB_", "EN_", "DD_", "MI_", "MK_", "BA_", "RB_")
 _STATE_ARRAYS = {"R", "P", "Q", "V", "M", "K", "W", "H", "S", "E", "wp", "params"}
 # Still indexing by column, each with why it waits (a test of its own will hold them too):
@@ -166,5 +166,5 @@ def test_no_node_imports_the_vision_measurements():
 
 def test_the_column_rule_catches_a_new_use(tmp_path):
     bad = tmp_path / "bad.py"
-    bad.write_text("from roleswitch_sim.world.layout import W_EN_X\n\ndef f(w):\n    return w.H[0, 1]\n")
+    bad.write_text("from roleswitch_sim.world.world_layout import W_EN_X\n\ndef f(w):\n    return w.H[0, 1]\n")
     assert len(_column_uses(bad)) == 2

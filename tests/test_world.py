@@ -30,7 +30,10 @@ from roleswitch_robot.core.status import KILLED, STUCK
 from roleswitch_robot.core.teams import fixed_team, parse_team
 from roleswitch_sim.vision.measure.agreement import geometric_blobs
 from roleswitch_sim.world import geometry, rules
-from roleswitch_sim.world.layout import (
+from roleswitch_sim.world.maps import MAP_NAMES, MAPS_DIR, MapError, load_map, parse_map
+from roleswitch_sim.world.run import results, run_to_end
+from roleswitch_sim.world.state import Worlds
+from roleswitch_sim.world.world_layout import (
     ENEMY_HUNT,
     ENEMY_RETREAT,
     ENEMY_WAIT,
@@ -67,9 +70,6 @@ from roleswitch_sim.world.layout import (
     WP_SONAR_RANGE,
     WP_WIDTH,
 )
-from roleswitch_sim.world.maps import MAP_NAMES, MAPS_DIR, MapError, load_map, parse_map
-from roleswitch_sim.world.run import results, run_to_end
-from roleswitch_sim.world.state import Worlds
 
 MAP3 = load_map("map3")
 
@@ -333,7 +333,7 @@ def test_top_down_picture_is_a_png_of_the_arena(tmp_path):
 
 # ---------------------------------------------------------------- events and sonar
 def test_events_of_each_iteration_add_up_to_the_world_counters():
-    from roleswitch_sim.world.layout import EVENT_NAMES
+    from roleswitch_sim.world.world_layout import EVENT_NAMES
     spec = dataclasses.replace(load_map("map1"), hazard_max_interval=3000, enemy_first_wait=300, enemy_wait=300)
     w = Worlds(spec, parse_team("2/2/2"), 1, seed=5)
     seen = {name: 0 for name in EVENT_NAMES}
@@ -366,7 +366,7 @@ def test_marker_place_and_remove_events():
 
 
 def test_sonar_ranges_see_walls_obstacles_and_robots_along_16_pioneer_directions():
-    from roleswitch_sim.world.layout import SONAR_ANGLES_DEG
+    from roleswitch_sim.world.world_layout import SONAR_ANGLES_DEG
     rad = 0.25
     spec = dataclasses.replace(MAP3, obstacles=(type(load_map("map6").obstacles[0])(x=13.0, y=1.25, radius=1.0),))
     w = worlds("0/0/2", spec=spec)
@@ -608,7 +608,7 @@ def test_the_enemy_is_a_parameter_of_the_world_seen_range_and_speed():
     15 m away is in a robot's percept; a faster enemy kills more fixed foragers on the same
     worlds; bad values are refused by name."""
     from roleswitch_robot.core.percept import EN_COUNT
-    from roleswitch_sim.world.layout import W_EN_TIMER
+    from roleswitch_sim.world.world_layout import W_EN_TIMER
     seen = {}
     for rng_m in (30.0, 10.0):
         w = worlds("homogeneous")

@@ -139,7 +139,7 @@ def test_named_read_outs_match_the_state():
 
 
 def test_the_teleop_enemy_keeps_its_heading_in_its_own_slot():
-    from roleswitch_sim.world.layout import W_EN_HEADING, W_EN_TX, W_EN_TY, W_EN_X, W_EN_Y
+    from roleswitch_sim.world.world_layout import W_EN_HEADING, W_EN_TX, W_EN_TY, W_EN_X, W_EN_Y
     w = Worlds(load_map("lab"), homogeneous_team(2), 1, seed=1, teleop_enemy=True)
     w.W[0, W_EN_X], w.W[0, W_EN_Y] = 2.0, 1.5
     retreat = (w.W[0, W_EN_TX], w.W[0, W_EN_TY])
@@ -259,9 +259,9 @@ def test_a_world_setting_reaches_the_engines_row_by_its_own_name():
     """maps.WORLD_SETTINGS: world_sim's enemy_speed / intercept_radius / hazard_max_interval
     are the MapSpec fields of those names, and the engine's world parameter row carries them."""
     from roleswitch_robot.core.teams import homogeneous_team
-    from roleswitch_sim.world.layout import WP_EN_SPEED, WP_HAZARD_MAX, WP_INTERCEPT
     from roleswitch_sim.world.maps import MapError, load_map, with_settings
     from roleswitch_sim.world.state import Worlds
+    from roleswitch_sim.world.world_layout import WP_EN_SPEED, WP_HAZARD_MAX, WP_INTERCEPT
     lab = load_map("lab")
     assert with_settings(lab, {"enemy_speed": 0, "intercept_radius": 0.0}) == lab      # 0: the map's own
     faster = with_settings(lab, {"enemy_speed": 0.75, "intercept_radius": 2.0, "hazard_max_interval": 500})

@@ -14,15 +14,9 @@ import time
 
 import numpy as np
 
-_warmed = False
-
-
 def warm_kernels() -> float:
     """Call every kernel the nodes call from Python with the argument types they pass;
-    seconds taken (0 after the first call in a process)."""
-    global _warmed
-    if _warmed:
-        return 0.0
+    seconds taken (a few ms once they are loaded: each node of a composed process calls it)."""
     t0 = time.perf_counter()
     from .compile_setup import set_up
     from .core import qlearner as ql
@@ -63,5 +57,4 @@ def warm_kernels() -> float:
     xy = np.empty((2, 2))
     sonar_points(np.array([0.0, 1.0]), np.array([1.0, 2.0]), 0.25, xy)
     echo_of_point(0.5, 0.1, 0.25, 5.0)
-    _warmed = True
     return time.perf_counter() - t0

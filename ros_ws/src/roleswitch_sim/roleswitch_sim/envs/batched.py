@@ -87,7 +87,7 @@ class RoleSwitchBatch:
             raise ValueError(f"unknown reward {reward!r}; the paper's are {', '.join(REWARD_FUNCTIONS)}")
         if sensor not in SENSORS:
             raise ValueError(f"unknown sensor {sensor!r}; expected one of {', '.join(SENSORS)}")
-        from ..experiments.task import sensor_config
+        from ..experiments.protocol.task import sensor_config
         self.map, self.sensor, self.reward_fn = spec.name, sensor, reward
         self.params = with_reward_fn(spec.robot_params(), reward)
         self.worlds = Worlds(spec, qlearn_team(int(robots)), int(worlds), seed=seed, params=self.params,

@@ -34,8 +34,8 @@ from roleswitch_robot.core.percept import N_PERCEPT
 from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.states import bits_of_state, role_of_state, triggers_of_bits
 
-from ..world.layout import END_CAP
 from ..world.state import MAX_ITERATIONS
+from ..world.world_layout import END_CAP
 from .batched import REASONS, RoleSwitchBatch
 
 OBSERVATIONS = ("state", "percept")

@@ -20,7 +20,7 @@ from roleswitch_robot.core.layout import MARKER_PLACE, MARKER_REMOVE
 from roleswitch_robot.core.roles import NO_ROLE, ROLES
 from roleswitch_robot.ros.convert import EVENTS_QOS, MAGNET_QOS, iteration_of
 
-from ..world.layout import ID_MARKER0
+from ..world.world_layout import ID_MARKER0
 
 
 def marker_command(m: MarkerRequest) -> tuple[float, float, float, float]:

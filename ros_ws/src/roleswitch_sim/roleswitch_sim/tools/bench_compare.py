@@ -23,15 +23,18 @@ HERE = Path(__file__).resolve()
 ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or next(p for p in HERE.parents if (p / "ros_ws").is_dir()))
 
 
+BENCH_MODULES = ("roleswitch_sim.tools.engine_bench", "roleswitch_sim.tools.bench", "roleswitch_sim.bench")
+
+
 def _src_path(tree: Path) -> str:
     return os.pathsep.join(str(tree / "ros_ws" / "src" / p) for p in ("roleswitch_robot", "roleswitch_sim"))
 
 
 def _bench(tree: Path, cache: Path, args: list[str]) -> dict[tuple[str, str], float]:
     env = dict(os.environ, PYTHONPATH=_src_path(tree), NUMBA_CACHE_DIR=str(cache))
-    # the bench's module where that tree has it (tools/, or the package's top in older trees)
-    moved = (tree / "ros_ws" / "src" / "roleswitch_sim" / "roleswitch_sim" / "tools" / "bench.py").exists()
-    module = "roleswitch_sim.tools.bench" if moved else "roleswitch_sim.bench"
+    # the bench's module where that tree has it (a commit to compare against may be older)
+    pkg = tree / "ros_ws" / "src" / "roleswitch_sim"
+    module = next(m for m in BENCH_MODULES if (pkg / (m.replace(".", "/") + ".py")).exists())
     out = subprocess.run([sys.executable, "-m", module, *args], env=env, capture_output=True, text=True, cwd=tree)
     if out.returncode != 0:
         raise SystemExit(f"bench_compare: bench failed in {tree}:\n{out.stderr[-3000:]}")

@@ -44,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
         from roleswitch_robot import numba_inliner
 
         from ..world import driver
-        from ..world.warm import warm_engine
+        from ..world.engine_load import warm_engine
         t0 = time.perf_counter()
         warm_engine()
         text = "\n".join(neutral(f.inspect_asm(sig)) for f in (driver.step_worlds, driver.world_iteration)

@@ -16,9 +16,9 @@ from roleswitch_robot.core.robot import robot_step
 from roleswitch_robot.core.teams import parse_team
 
 from ..world import bundles, geometry, rules, sensing
-from ..world.jit import COMPILED
 from ..world.maps import load_map
 from ..world.state import Worlds
+from ..world.world_jit import COMPILED
 
 njit, njit_once = scoped(*COMPILED, __file__)   # these loops call the world's compiled modules
 

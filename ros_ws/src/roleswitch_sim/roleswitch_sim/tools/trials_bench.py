@@ -36,7 +36,7 @@ def engine_rate(trials: int, seed: int, worlds: int, batched: bool) -> dict:
     all at once on every core (batched), or one after the other on one thread."""
     import numba
 
-    from ..experiments.engine_twin import twin_worlds
+    from ..experiments.graph.engine_twin import twin_worlds
     from ..world.run import run_trials
     make = lambda ids: twin_worlds("lab", 2, seed, "qlearn", learning=True,  # noqa: E731
                                    max_iterations=MAX_ITERATIONS, world_ids=ids)

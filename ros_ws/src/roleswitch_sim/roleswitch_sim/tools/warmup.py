@@ -19,7 +19,7 @@ import numpy as np
 from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.states import N_STATES
 
-from ..world.warm import COLD_ENGINE, COLD_NODES, warm_engine
+from ..world.engine_load import COLD_ENGINE, COLD_NODES, warm_engine
 
 
 def warm() -> float:

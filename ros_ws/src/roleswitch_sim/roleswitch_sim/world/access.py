@@ -33,7 +33,7 @@ from roleswitch_robot.core.roles import N_ROLES
 from roleswitch_robot.core.status import ALIVE
 
 from .access_objects import LearningAccess, ObjectsAccess, SensingAccess
-from .layout import (
+from .world_layout import (
     END_NAMES,
     END_STOPPED,
     ENEMY_HUNT,

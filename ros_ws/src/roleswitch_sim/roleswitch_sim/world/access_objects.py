@@ -10,7 +10,8 @@ import numpy as np
 from roleswitch_robot.core.params import P_EXPLORATION_RATE, P_LEARNING
 
 from .geometry import new_near_tables
-from .layout import (
+from .sensing import B_ID, B_KIND, B_RANGE, B_X, B_Y, BLOB_ROWS, SONAR_ANGLES, sense_blobs, sonar_ranges
+from .world_layout import (
     K_ACTIVE,
     K_X,
     K_Y,
@@ -25,7 +26,6 @@ from .layout import (
     W_POLE_X,
     W_POLE_Y,
 )
-from .sensing import B_ID, B_KIND, B_RANGE, B_X, B_Y, BLOB_ROWS, SONAR_ANGLES, sense_blobs, sonar_ranges
 
 
 class ObjectsAccess:

@@ -9,7 +9,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .jit import njit
+from .world_jit import njit
 
 
 class WorldRows(NamedTuple):

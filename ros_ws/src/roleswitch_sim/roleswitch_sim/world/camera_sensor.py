@@ -54,8 +54,8 @@ from roleswitch_robot.core.percept import (
 from roleswitch_robot.core.rng import mix64
 from roleswitch_robot.core.status import ALIVE
 
-from .jit import njit
-from .layout import (
+from .world_jit import njit
+from .world_layout import (
     B_ID,
     B_KIND,
     B_RANGE,
@@ -216,7 +216,7 @@ def camera_sensor(model: str = "ideal", camera=None, palette=None, path: Path = 
 
 def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) -> None:
     """Store measured limits (atomic: a temp file renamed over the old one)."""
-    from ..experiments.version import vision_version
+    from ..experiments.provenance.version import vision_version
     doc = {"measured_by": command, "date": datetime.date.today().isoformat(),
            "vision_version": {m: vision_version(m) for m in limits},
            "models": {m: {"min_pixels": int(v["min_pixels"]), "range_sigma": float(v["range_sigma"]),

@@ -14,8 +14,8 @@ from roleswitch_robot.core.layout import (
 )
 from roleswitch_robot.core.status import KILLED
 
-from .jit import njit
-from .layout import (
+from .world_jit import njit
+from .world_layout import (
     EV_DELIVERED,
     EV_DROPPED,
     EV_KILLED,

@@ -45,10 +45,10 @@ from .bundles import Scratch, Tables, WorldRows
 from .camera_sensor import OCCLUDER_ROWS, column_capacity, occluder_capacity
 from .driver import reindex_dropped_mines
 from .geometry import line_of_sight_table, near_reach
-from .jit import njit, njit_once
-from .layout import W_DONE, W_END, W_ITER
 from .rules import apply_rules
 from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
+from .world_jit import njit, njit_once
+from .world_layout import W_DONE, W_END, W_ITER
 
 NOT_DUE = -1      # due[b, i] when robot i of world b has no decision pending
 DEAD = -2         # role_now[b, i] of a robot that is not alive this iteration

@@ -24,10 +24,10 @@ from roleswitch_robot.core.robot import robot_step
 from .bundles import Scratch, Tables, WorldRows
 from .camera_sensor import OCCLUDER_ROWS, column_capacity, occluder_capacity
 from .geometry import line_of_sight_table, near_reach
-from .jit import njit, njit_once
-from .layout import EV_DROPPED, W_DONE, W_ITER, WP_FROZEN_COMMANDS
 from .rules import apply_rules
 from .sensing import BLOB_ROWS, ECHO_ROWS, SONAR_ANGLES, markers_in_use, mine_index_into, perceive
+from .world_jit import njit, njit_once
+from .world_layout import EV_DROPPED, W_DONE, W_ITER, WP_FROZEN_COMMANDS
 
 
 @njit_once

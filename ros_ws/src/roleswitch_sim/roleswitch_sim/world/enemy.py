@@ -18,8 +18,8 @@ from roleswitch_robot.core.roles import SOLDIER
 from roleswitch_robot.core.status import ALIVE, KILLED
 
 from .casualties import die
-from .jit import njit
-from .layout import (
+from .world_jit import njit
+from .world_layout import (
     ENEMY_HUNT,
     ENEMY_RETREAT,
     ENEMY_WAIT,

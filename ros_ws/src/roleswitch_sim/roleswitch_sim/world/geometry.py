@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-from .jit import njit
-from .layout import WP_HEIGHT, WP_MINE_SENSE, WP_ROBOT_RADIUS, WP_SONAR_RANGE, WP_WIDTH
+from .world_jit import njit
+from .world_layout import WP_HEIGHT, WP_MINE_SENSE, WP_ROBOT_RADIUS, WP_SONAR_RANGE, WP_WIDTH
 
 NEAR_SLACK = 0.5   # [m] a robot's near-obstacle table reaches this much further than it must, so it
                    # is rebuilt only after the robot moved that far (10 iterations at cruise speed)

@@ -10,7 +10,8 @@ from roleswitch_robot.core.layout import R_ROLE, R_STATUS, R_TH, R_X, R_Y
 from roleswitch_robot.core.roles import ROLES
 from roleswitch_robot.files import atomic_path
 
-from .layout import (
+from .state import ROBOT_RADIUS, Worlds
+from .world_layout import (
     ENEMY_MODE_NAMES,
     ENEMY_WAIT,
     K_ACTIVE,
@@ -31,7 +32,6 @@ from .layout import (
     W_POLE_X,
     W_POLE_Y,
 )
-from .state import ROBOT_RADIUS, Worlds
 
 ROLE_COLOURS = {0: "tab:green", 1: "tab:red", 2: "tab:purple"}
 DEAD_COLOUR = "gold"

@@ -53,8 +53,8 @@ from .bundles import Tables, WorldRows, rule_tables
 from .casualties import die, drop_mine
 from .enemy import enemy
 from .geometry import near_reach, near_table, new_near_tables, wrap_angle
-from .jit import njit
-from .layout import (
+from .world_jit import njit
+from .world_layout import (
     END_ALL_DEAD,
     END_CAP,
     END_CLEARED,

@@ -20,11 +20,11 @@ import numpy as np
 from roleswitch_robot.core.layout import R_HOLDING, R_MAGNET, R_ROLE, R_STATUS, R_TH, R_V, R_W, R_X, R_Y
 from roleswitch_robot.files import atomic_path
 
-from . import layout
-from .layout import K_ACTIVE, K_X, K_Y, M_CARRIER, M_STATE, M_X, M_Y, N_W
+from . import world_layout
 from .state import Worlds
+from .world_layout import K_ACTIVE, K_X, K_Y, M_CARRIER, M_STATE, M_X, M_Y, N_W
 
-W_NAMES = tuple(next((n[2:].lower() for n, v in vars(layout).items()
+W_NAMES = tuple(next((n[2:].lower() for n, v in vars(world_layout).items()
                       if n.startswith("W_") and not n.startswith("WP_") and v == k), f"w{k}") for k in range(N_W))
 
 ROBOT_FIELDS = (("x", R_X), ("y", R_Y), ("heading", R_TH), ("v", R_V), ("omega", R_W), ("status", R_STATUS),

@@ -37,8 +37,8 @@ from roleswitch_robot.core.status import ALIVE
 from .bundles import Scratch, Tables, WorldRows
 from .camera_sensor import OCCLUDER_ROWS, camera_reads, column_capacity, occluder_capacity
 from .geometry import far_occluded, line_of_sight_table, near_obstacles, near_reach, near_table, occluded, ray_circle
-from .jit import njit
-from .layout import (
+from .world_jit import njit
+from .world_layout import (
     B_ID,
     B_KIND,
     B_RANGE,

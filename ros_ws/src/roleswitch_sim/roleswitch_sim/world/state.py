@@ -53,7 +53,9 @@ from .access import WorldsAccess
 from .bundles import WorldRows
 from .camera_sensor import CameraSensor
 from .driver import step_worlds
-from .layout import (
+from .maps import DEAD_LOADS, MapSpec
+from .rules import hazard_delay, hazard_stream, world_rules
+from .world_layout import (
     ENEMY_HUNT,
     ENEMY_WAIT,
     K_ACTIVE,
@@ -111,8 +113,6 @@ from .layout import (
     WP_SONAR_RANGE,
     WP_WIDTH,
 )
-from .maps import DEAD_LOADS, MapSpec
-from .rules import hazard_delay, hazard_stream, world_rules
 
 HAZARD_STREAM0 = 512        # the key of slot 0's hazard stream in an episode (teams up to 511 robots)
 LAYOUT_STREAM = 1023        # the key of an episode's mine-layout stream

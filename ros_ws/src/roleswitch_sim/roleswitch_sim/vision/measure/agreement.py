@@ -30,7 +30,7 @@ from roleswitch_robot.core.teams import parse_team
 from roleswitch_robot.core.triggers import trigger_bits_of
 from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
 
-from ...experiments.stats import wilson
+from ...experiments.protocol.stats import wilson
 from ...world.camera_sensor import CAMERA_SENSOR_FILE, camera_sensor, without_camera
 from ...world.maps import DEAD_LOADS, VISITED_MAPS, load_map
 from ...world.state import Worlds

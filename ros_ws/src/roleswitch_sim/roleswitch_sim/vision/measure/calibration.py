@@ -27,7 +27,7 @@ from pathlib import Path
 
 from roleswitch_robot.vision import Camera
 
-from ...experiments.stats import wilson
+from ...experiments.protocol.stats import wilson
 from ...world.camera_sensor import CameraSensorError, load_limits
 from ...world.maps import DEAD_LOADS
 from .agreement import TRIGGERS, agreement
@@ -104,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
              f"trigger with camera 1s) {'met' if met else 'NOT met'}.")
     print(text)
     if a.write_doc:
-        from ...experiments.report import replace_section
+        from ...experiments.protocol.report import replace_section
         replace_section(a.write_doc, a.section, text)
     return 0 if met else 1
 

@@ -27,7 +27,7 @@ from roleswitch_robot.files import atomic_path
 from roleswitch_robot.vision import BarcodeDetector, Camera, load_palette
 from roleswitch_robot.vision.calibrate import calibrate, collect
 
-from ...experiments.stats import wilson
+from ...experiments.protocol.stats import wilson
 from .painted import CASTS, Lens, pole_photo, pole_scene
 
 BANDS = ((1, 2), (2, 4), (4, 6), (6, 8))

@@ -39,7 +39,7 @@ import numpy as np
 
 from roleswitch_robot.vision import BarcodeDetector, Camera, Palette, load_palette
 
-from ...experiments.stats import wilson
+from ...experiments.protocol.stats import wilson
 from ...world.camera_sensor import (
     _span,
     band_rows,

@@ -57,7 +57,7 @@ FIXED_TEAMS = ("het_3_1_2", "het_2_2_2", "homogeneous")
 
 @dataclasses.dataclass(frozen=True)
 class Plan:
-    """Sizes shared by every experiment of one invocation (FULL / QUICK in cli.py)."""
+    """Sizes shared by every experiment of one invocation (FULL / QUICK in command.py)."""
     maps: tuple[str, ...]
     worlds: int                       # evaluation worlds per Figure 5/6 cell
     training_trials: int              # training trials of a learning team before its evaluation

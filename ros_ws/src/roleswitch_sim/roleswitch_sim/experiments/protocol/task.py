@@ -33,7 +33,7 @@ from typing import Any
 from roleswitch_robot.core.params import RobotParams, with_reward_fn
 from roleswitch_robot.core.teams import Team, fixed_team, homogeneous_team, qlearn_team
 
-from .row import Row
+from .run_row import Row
 
 TEAM_NAMES = ("het_3_1_2", "het_2_2_2", "homogeneous", "qlearn", "qlearn_tuned")
 LEARNING_TEAMS = ("qlearn", "qlearn_tuned")
@@ -60,7 +60,7 @@ def sensor_config(sensor: str) -> dict:
     if sensor == "camera":
         return {"fov": Camera().hfov, "sonar_percept": True}
     if sensor in CAMERA_SENSOR_MODELS:
-        from ..world.camera_sensor import camera_sensor
+        from ...world.camera_sensor import camera_sensor
         return {"fov": Camera().hfov, "sonar_percept": True, "camera_sensor": camera_sensor(CAMERA_SENSOR_MODELS[sensor])}
     raise ValueError(f"unknown sensor {sensor!r}; expected one of {', '.join(SENSORS)}")
 
@@ -72,7 +72,7 @@ def sensor_provenance(sensor: str) -> dict:
            "obstacles_from": "sonar" if c["sonar_percept"] else "nearest points"}
     if c.get("camera_sensor") is not None:
         cs = c["camera_sensor"]
-        from .version import sensor_version
+        from ..provenance.version import sensor_version
         out.update(camera_model=cs.model, camera_min_pixels=cs.min_pixels, camera_range_sigma=cs.range_sigma,
                    camera_sensor_version=sensor_version(cs.model))
     return out
@@ -130,7 +130,7 @@ class Task:
         raise ValueError(f"unknown team {self.team!r}; expected one of {', '.join(TEAM_NAMES)}")
 
     def robot_params(self) -> RobotParams:
-        from ..world.maps import load_map
+        from ...world.maps import load_map
         from . import choices
         spec = choices.spec_of(load_map(self.map), self.choice)
         p = choices.params_of(spec, spec.robot_params(), self.choice)   # the map's robot (the lab's: no markers, mine pole seen across)
@@ -211,8 +211,8 @@ def task_worlds(task: Task):
     """The task's batch of worlds as the protocol builds them: its map as the open choice in
     force makes it, its team and robots, its paired world ids and streams, its sensor and
     enemy (run_task, and replays of one of its runs)."""
-    from ..world.maps import load_map
-    from ..world.state import Worlds
+    from ...world.maps import load_map
+    from ...world.state import Worlds
     from . import choices
     spec = choices.spec_of(load_map(task.map), task.choice)     # as the task's open choice makes it (ours: as it is)
     worlds = Worlds(spec, task.make_team(), task.trials, seed=task.stream_seed(),
@@ -226,7 +226,7 @@ def run_task(task: Task, return_worlds: bool = False) -> Any:
     """Train (learning teams) and evaluate one task; one dict per evaluated run (learning
     teams: two per world, `mode` learning and greedy). With return_worlds, also return the
     Worlds as they were after training (Q-tables of the trained team; for policies)."""
-    from ..world.run import run_to_end, run_trials
+    from ...world.run import run_to_end, run_trials
 
     t0 = time.perf_counter()
     worlds = task_worlds(task)

@@ -12,7 +12,7 @@ rules on one map (say the lab's) marks just that map's rows stale.
 The probe is a sample: a change whose effect never shows within its runs would go
 unseen; it covers every rule the protocol uses within 20,000 iterations of each map
 (enemy attacks, hazards, repairs, markers, deliveries, training). Versions are cached per
-source hash (the robot core, the world package, maps, experiments/task.py and this
+source hash (the robot core, the world package, maps, experiments/protocol/task.py and this
 file) in ENGINE_VERSIONS, so the probe runs once per machine and source.
 """
 from __future__ import annotations
@@ -29,7 +29,6 @@ PROBE_SEED = 11
 PROBE_ITERATIONS = 20000
 PROBE_WORLDS = 3
 _UNSTABLE = ("wall_s", "engine_version")      # row fields that are not behaviour
-_probing = False
 _memo: dict[str, str] = {}
 
 
@@ -45,15 +44,16 @@ def source_hash() -> str:
     loaded them (hashed at first use, once: a source edited while a run goes on is not
     what that run runs)."""
     from roleswitch_robot.core import jit as core_jit
-    pkg = Path(__file__).resolve().parents[1]
+    pkg = Path(__file__).resolve().parents[2]
     return hashlib.sha256((core_jit.source_hash(Path(core_jit.__file__).parent, pkg / "world",
-                                                pkg / "experiments" / "task.py", pkg / "experiments" / "choices.py",
+                                                pkg / "experiments" / "protocol" / "task.py",
+                                                pkg / "experiments" / "protocol" / "choices.py",
                                                 __file__)
                            + core_jit.source_hash(pkg / "maps", pattern="*.yaml")).encode()).hexdigest()[:16]
 
 
 def probe_tasks(map_name: str, choice: tuple | None = None) -> list:
-    from roleswitch_sim.experiments.task import Task
+    from roleswitch_sim.experiments.protocol.task import Task
     common = {"experiment": "probe", "map": map_name, "seed": PROBE_SEED, "trials": PROBE_WORLDS,
               "max_iterations": PROBE_ITERATIONS}
     if choice is not None:       # a tree from before choices were task fields has no such field
@@ -75,34 +75,28 @@ def probe(map_name: str, choice: tuple | None = None) -> str:
 
 def _digest_of(tasks: list) -> str:
     """12 hex digits over the tasks' rows (without the fields that are not behaviour) and
-    final states, each run with the protocol's run_task."""
-    global _probing
-    from roleswitch_sim.experiments.task import run_task
+    final states, each run with the protocol's run_task (which stamps no version: the
+    runner does, so a probe never asks for the version it computes)."""
+    from roleswitch_sim.experiments.protocol.task import run_task
     h = hashlib.sha256()
-    _probing = True
-    try:
-        for task in tasks:
-            rows, worlds = run_task(task, return_worlds=True)
-            for row in rows:
-                h.update(json.dumps({k: v for k, v in row.items() if k not in _UNSTABLE}, sort_keys=True).encode())
-            h.update(worlds.digest().encode())
-    finally:
-        _probing = False
+    for task in tasks:
+        rows, worlds = run_task(task, return_worlds=True)
+        for row in rows:
+            h.update(json.dumps({k: v for k, v in row.items() if k not in _UNSTABLE}, sort_keys=True).encode())
+        h.update(worlds.digest().encode())
     return h.hexdigest()[:12]
 
 
 def engine_version(map_name: str, choice: tuple | None = None) -> str:
     """The behaviour version of the engine on `map_name` (a shipped map's name or a map
     file), from the cache when this source was probed before on this machine."""
-    if _probing:
-        return "probe"
     return _cached(_version_key(map_name, choice), lambda: probe(map_name, choice))
 
 
 def _version_key(map_name: str, choice: tuple | None) -> str:
     """The cache key; a choice that changes nothing of a shipped map has ours (choices.changes)."""
-    from ..world.maps import MAP_NAMES
-    from . import choices
+    from ...world.maps import MAP_NAMES
+    from ..protocol import choices
     if choice is not None and map_name in MAP_NAMES and not choices.changes(choice, map_name):
         choice = None
     return f"{source_hash()}|{_map_key(map_name)}" + ("" if choice is None else f"|{choice[0]}={choice[1]}")
@@ -121,7 +115,7 @@ def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> 
     cached = _read_cache()
     todo = {k: p for p, k in keys.items() if k not in _memo and k not in cached}   # one pair per key
     if todo and workers > 1:
-        from .runner import ensure_engine, local_pool
+        from ..protocol.runner import ensure_engine, local_pool
         ensure_engine(lambda _msg: None)
         with local_pool(min(workers, len(todo))) as pool:
             found = dict(zip(todo, pool.map(_probe_in_worker, *zip(*todo.values()))))
@@ -142,7 +136,7 @@ def vision_source_hash() -> str:
     hashed once per process as source_hash is."""
     import roleswitch_robot.vision as robot_vision
     from roleswitch_robot.core import jit as core_jit
-    pkg = Path(__file__).resolve().parents[1]
+    pkg = Path(__file__).resolve().parents[2]
     return hashlib.sha256((core_jit.source_hash(Path(robot_vision.__file__).parent, pkg / "vision", __file__)
                            + core_jit.source_hash(robot_vision.DEFAULT_PALETTE)).encode()).hexdigest()[:16]
 
@@ -197,7 +191,7 @@ def sensor_probe(model: str) -> str:
     (its limits in camera_sensor.yaml, its code, the palette's codes): a learning pair on
     the lab and the hand-coded team on map 1, each run with the protocol's run_task, over
     their rows and final states."""
-    from roleswitch_sim.experiments.task import CAMERA_SENSOR_MODELS, Task
+    from roleswitch_sim.experiments.protocol.task import CAMERA_SENSOR_MODELS, Task
     sensor = next(name for name, m in CAMERA_SENSOR_MODELS.items() if m == model)
     common = {"experiment": "probe", "seed": PROBE_SEED, "max_iterations": PROBE_ITERATIONS, "sensor": sensor}
     return _digest_of([Task(map="lab", team="qlearn", team_size=2, trials=2, training_trials=2, **common),
@@ -209,8 +203,6 @@ def sensor_version(model: str) -> str:
     cached per engine source and the model's limits: what a camera twin's row, a policy
     trained with the sensor and the training's resume key are made with. Named as rows
     name it (camera_name)."""
-    if _probing:
-        return "probe"
     return camera_name("sensor", model, _raw("sensor", model))
 
 
@@ -221,16 +213,16 @@ def _raw(kind: str, model: str) -> str:
         raise ValueError(f"unknown camera {model!r}; expected one of: {', '.join(CAMERA_PROBE_MODELS)}")
     if kind == "vision":
         return _cached(f"vision|{model}|{vision_source_hash()}|{source_hash()}", lambda: vision_probe(model=model))
-    from ..world.camera_sensor import load_limits
+    from ...world.camera_sensor import load_limits
     limits = json.dumps(load_limits().get(model), sort_keys=True)
     return _cached(f"sensor|{model}|{source_hash()}|{limits}", lambda: sensor_probe(model))
 
 
 # ------------------------------------------------ names that older trees gave a version
 def camera_names(kind: str, model: str, version: str) -> list[str]:
-    """Every name a row of this behaviour may carry: the names of older trees that versioned
-    both cameras at once, where that tree behaved so through `model` (ALIASES_FILE, written
-    by `--aliases TREE` from the tree itself), sorted, then `version`."""
+    """Every name a row of this behaviour may carry: the names that older trees, which
+    versioned both cameras at once, gave where they behaved so through `model` (recorded
+    in ALIASES_FILE by probing each such tree through each camera), sorted, then `version`."""
     aliases = _aliases().get(kind, {})
     return sorted(old for old, per_model in aliases.items() if per_model.get(model) == version) + [version]
 
@@ -321,63 +313,9 @@ def probe_tree(tree: str | Path, maps: list[str]) -> dict[str, str]:
     return dict(_in_tree(tree, ["--maps", ",".join(maps)]))
 
 
-def write_aliases(tree: str | Path) -> dict:
-    """Record what an older checkout's names for both cameras at once (its vision_version()
-    and camera sensor's sensor_version()) mean per camera: each camera's probes run against
-    that tree's packages. Added to ALIASES_FILE (a temp file renamed over it)."""
-    import subprocess
-    lines = _in_tree(tree, ["--cameras"])
-    commit = subprocess.run(["git", "-C", str(tree), "rev-parse", "--short=12", "HEAD"], capture_output=True,
-                            text=True, check=False).stdout.strip() or str(tree)
-    try:
-        doc = json.loads(ALIASES_FILE.read_text())
-    except FileNotFoundError:
-        doc = {"about": "names that trees versioning both cameras at once gave a version, per camera "
-                        "(python -m roleswitch_sim.experiments.version --aliases TREE)", "aliases": {}, "trees": {}}
-    for kind, old, model, version in lines:
-        doc["aliases"].setdefault(kind, {}).setdefault(old, {})[model] = version
-        doc["trees"][old] = commit
-    tmp = ALIASES_FILE.with_name(f"{ALIASES_FILE.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")
-    os.replace(tmp, ALIASES_FILE)
-    _aliases.cache_clear()
-    return doc
-
-
-def _print_cameras() -> None:
-    """The tree on PYTHONPATH: its own names for both cameras at once, and this file's probes
-    of each camera through it (write_aliases)."""
-    from roleswitch_sim.experiments import version as own
-    from roleswitch_sim.world import camera_sensor as own_sensor
-    try:
-        names = {"vision": own.vision_version(), "sensor": own_sensor.sensor_version()}
-    except (TypeError, AttributeError):
-        return                   # a tree that names each camera's versions itself
-    for model in CAMERA_PROBE_MODELS:
-        print("vision", names["vision"], model, vision_probe(model=model), flush=True)
-        print("sensor", names["sensor"], model, sensor_probe(model), flush=True)
-
-
 if __name__ == "__main__":       # the probe of whatever tree is on PYTHONPATH (probe_tree)
     import argparse
-    ap = argparse.ArgumentParser(description="print each map's behaviour probe, or record an older tree's "
-                                             "camera names")
-    ap.add_argument("--maps", help="print each map's engine probe, of the tree on PYTHONPATH")
-    ap.add_argument("--cameras", action="store_true", help="print the tree's camera names and this file's probes")
-    ap.add_argument("--aliases", metavar="TREE", help="record what TREE's camera names mean per camera")
-    a = ap.parse_args()
-    if a.aliases:
-        doc = write_aliases(a.aliases)
-        print(json.dumps(doc["aliases"], indent=1, sort_keys=True))
-    elif a.cameras:
-        _print_cameras()
-    elif a.maps:
-        try:        # this tree's own version module: its rows must not probe again from inside the probe
-            from roleswitch_sim.experiments import version as _own
-            _own._probing = True
-        except ImportError:     # a tree from before behaviour versions
-            pass
-        for name in a.maps.split(","):
-            print(name, probe(name), flush=True)
-    else:
-        ap.error("give --maps, --cameras or --aliases")
+    ap = argparse.ArgumentParser(description="print each map's behaviour probe, of the tree on PYTHONPATH")
+    ap.add_argument("--maps", required=True, help="comma-separated map names")
+    for name in ap.parse_args().maps.split(","):
+        print(name, probe(name), flush=True)

@@ -7,7 +7,7 @@ from pathlib import Path
 from roleswitch_robot.core.jit import scoped
 
 _HERE = Path(__file__).resolve().parent
-COMPILED = tuple(_HERE / f for f in ("jit.py", "layout.py", "geometry.py", "sensing.py", "casualties.py", "enemy.py",
+COMPILED = tuple(_HERE / f for f in ("world_jit.py", "world_layout.py", "geometry.py", "sensing.py", "casualties.py", "enemy.py",
                                         "rules.py", "driver.py", "camera_sensor.py", "decisions.py"))
 njit, njit_once = scoped(*COMPILED)
 

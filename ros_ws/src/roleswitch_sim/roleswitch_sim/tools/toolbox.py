@@ -26,10 +26,12 @@ import importlib
 import sys
 
 TOOLS = {name: f"roleswitch_sim.tools.{name}" for name in
-         ("bench", "bench_compare", "compile_profile", "engine_asm", "envs_bench", "phase_profile", "state_hashes", "trials_bench", "warmup",
-          "views")} | \
+         ("bench_compare", "compile_profile", "engine_asm", "envs_bench", "phase_profile", "state_hashes", "trials_bench",
+          "warmup", "views")} | \
         {f"vision_{name}": f"roleswitch_sim.vision.measure.{name}" for name in
-         ("bench", "sweep", "agreement", "speed_compare", "calibration", "pole_curve", "small_poles", "casts")}
+         ("sweep", "agreement", "speed_compare", "calibration", "pole_curve", "casts")} | \
+        {"bench": "roleswitch_sim.tools.engine_bench", "vision_bench": "roleswitch_sim.vision.measure.detector_bench",
+         "vision_small_poles": "roleswitch_sim.vision.measure.small_poles_bench"}
 
 
 def main(argv: list[str] | None = None) -> int:

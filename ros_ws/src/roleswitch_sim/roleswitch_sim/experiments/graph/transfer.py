@@ -33,14 +33,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..nodes.trigger_log import UNKNOWN, triggers_path
-from ..world.run_trace import Trace, first_divergence
+from ...nodes.trigger_log import UNKNOWN, triggers_path
+from ...world.run_trace import Trace, first_divergence
+from ..protocol.report import publish, replace_section
+from ..protocol.stats import paired_difference, paired_ratio, wilson
+from ..provenance.version import engine_version, same_camera, sensor_version, vision_version
 from .engine_twin import load_trace, run_twin, twin_worlds
-from .report import publish, replace_section
-from .stats import paired_difference, paired_ratio, wilson
-from .version import engine_version, same_camera, sensor_version, vision_version
 
-ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])   # the checkout (scripts/)
+ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[6])   # the checkout (scripts/)
 CONDITIONS = ("engine", "engine_camera", "engine_real_camera", "graph_geometric", "graph_camera",
               "graph_real_camera")
 TWIN_CAMERA = {"engine": None, "engine_camera": "ideal", "engine_real_camera": "real_camera"}   # the twins' sensor

@@ -2,7 +2,7 @@
 and where its foragers spend their time (near a wall, pinned in a corner, in which part of
 the arena), with the world drawn at the end.
 
-    python -m roleswitch_sim.experiments.searching_stall [--map map2] [--team 2/2/2] [--world 1]
+    python -m roleswitch_sim.experiments.protocol.searching_stall [--map map2] [--team 2/2/2] [--world 1]
         [--seed 2003] [--visited-map literal|arena] [--png stall.png]
 
 --visited-map literal (the default here) replays the stall: AVOID_PAST blind to the
@@ -22,9 +22,9 @@ import numpy as np
 
 from roleswitch_robot.core.roles import FORAGER
 
-from ..world.maps import VISITED_MAPS
-from ..world.picture import draw_world
-from ..world.run import results
+from ...world.maps import VISITED_MAPS
+from ...world.picture import draw_world
+from ...world.run import results
 from .task import EVALUATION_EPISODE, Task, task_worlds
 
 SAMPLE = 1000      # iterations between position samples
@@ -59,7 +59,7 @@ def where(samples: np.ndarray, width: float, height: float) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="roleswitch_sim.experiments.searching_stall", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="roleswitch_sim.experiments.protocol.searching_stall", description=__doc__.split("\n")[0])
     ap.add_argument("--map", default="map2")
     ap.add_argument("--team", default="2/2/2", choices=("3/1/2", "2/2/2"))
     ap.add_argument("--world", type=int, default=1)

@@ -17,7 +17,7 @@ from typing import Any
 
 from roleswitch_robot.core.params import RobotParams
 
-from ..world.maps import MAP_NAMES, blind_to_arena
+from ...world.maps import MAP_NAMES, blind_to_arena
 
 
 @dataclasses.dataclass(frozen=True)
@@ -136,7 +136,7 @@ def changes(choice: tuple[str, Any], map_name: str) -> bool:
     """Whether `choice` changes anything of map `map_name` (its spec or its robots): the
     choice reaches a task only through spec_of and params_of, so where it changes neither,
     the engine does there what it does under ours (experiments.version then reuses ours)."""
-    from ..world.maps import load_map
+    from ...world.maps import load_map
     spec = load_map(map_name)
     params = spec.robot_params()
     return spec_of(spec, choice) != spec or params_of(spec, params, choice) != params

@@ -8,17 +8,19 @@ whichever executor ran it and in whatever order tasks finished.
 """
 from __future__ import annotations
 
+import concurrent.futures as cf
 import hashlib
 import json
+import multiprocessing as mp
 import os
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 from roleswitch_robot.files import atomic_path
 
-from .row import CELL
+from ..provenance.version import engine_version
+from .run_row import CELL
 from .task import CAMERA_SENSOR_MODELS, Task, run_task
-from .version import engine_version
 
 ORDER = CELL + ("training_trials", "seed", "world", "mode")     # the canonical order of runs.jsonl
 
@@ -32,7 +34,7 @@ def task_hash(task: Task) -> str:
     sense with it)."""
     key = task.key() + "|" + engine_version(task.map, task.choice)
     if task.sensor in CAMERA_SENSOR_MODELS:
-        from .version import sensor_version
+        from ..provenance.version import sensor_version
         key += "|" + sensor_version(CAMERA_SENSOR_MODELS[task.sensor])
     return hashlib.sha256(key.encode()).hexdigest()[:16]
 
@@ -114,53 +116,61 @@ def _single_threaded_run(task: Task) -> list[dict]:
     return run_task(task)
 
 
-_ENGINE_READY = False
-
-
 def ensure_engine(say: Callable[[str], None] = print) -> None:
-    """Load the compiled engine in this process, compiling it first on a cold cache (once
-    per process), and say so: a cold compile takes minutes and shows no progress."""
-    global _ENGINE_READY
-    if _ENGINE_READY:
+    """Load the compiled engine in this process unless it is loaded, compiling it first on a
+    cold cache, and say so: a cold compile takes minutes and shows no progress."""
+    from ...world.engine_load import COLD_ENGINE, engine_loaded, warm_engine
+    if engine_loaded():
         return
-    from ..world.warm import COLD_ENGINE, warm_engine
     say(f"engine: loading from the numba cache, or compiling it (a cold cache: {COLD_ENGINE}, once per machine)")
     say(f"engine: ready in {warm_engine():.1f} s")
-    _ENGINE_READY = True
 
 
 def _warm_worker() -> float:
-    from ..world.warm import warm_engine
+    from ...world.engine_load import warm_engine
     return warm_engine()
 
 
 def _cost(task: Task) -> float:
     """A rough cost, to start the long tasks first (better load balance)."""
-    from ..world.maps import load_map
+    from ...world.maps import load_map
     mines = load_map(task.map).mines_total
     return (task.training_trials + 1) * task.trials * mines * (12 / max(task.team_size, 1)) ** 0.5
 
 
-def _exit_with_parent(parent_pid: int) -> None:
+def _exit_with_parent(parent_pid: int, stop) -> None:
     """Pool worker start-up: end this worker when the process that started it is gone (a
-    `kill -9` of `experiments` must not leave workers behind as orphans)."""
+    `kill -9` of `experiments` must not leave workers behind as orphans) or when the pool
+    is stopped (LocalPool.stop)."""
     import threading
-    import time
 
     def watch() -> None:
-        while os.getppid() == parent_pid:
-            time.sleep(1.0)
+        while os.getppid() == parent_pid and not stop.wait(1.0):
+            pass
         os._exit(3)
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
-def local_pool(workers: int):
+class LocalPool(cf.ProcessPoolExecutor):
     """A process pool of single-threaded workers (spawned: no state inherited from the
-    parent), each ending itself within a second when the parent dies."""
-    import concurrent.futures as cf
-    import multiprocessing as mp
-    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
-                                  initializer=_exit_with_parent, initargs=(os.getpid(),))
+    parent), each ending itself within a second when the parent dies or `stop()` is called."""
+
+    def __init__(self, workers: int) -> None:
+        context = mp.get_context("spawn")
+        self._stop = context.Event()
+        super().__init__(max_workers=workers, mp_context=context, initializer=_exit_with_parent,
+                         initargs=(os.getpid(), self._stop))
+
+    def stop(self) -> None:
+        """End the workers within a second, mid-task (an interrupted protocol: what finished
+        is saved, what ran is redone on resume), and drop the queued tasks."""
+        self._stop.set()
+        self.shutdown(wait=False, cancel_futures=True)
+
+
+def local_pool(workers: int) -> LocalPool:
+    """A LocalPool of `workers` processes."""
+    return LocalPool(workers)
 
 
 def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler: str | None = None,
@@ -189,7 +199,6 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
             if progress:
                 progress(t.trials)
         return len(todo)
-    import concurrent.futures as cf
     own = pool is None
     pool = pool or local_pool(workers)
     try:

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from roleswitch_robot.files import atomic_path
 
-from ..world.maps import MapError, load_map
+from ...world.maps import MapError, load_map
 from . import choices, claims, grid, plots, report, tune_selection
 from .runner import RunStore, ensure_engine, execute, local_pool, task_hash
 from .task import SENSORS
@@ -253,9 +253,7 @@ def _main(a, choice: tuple | None) -> int:
         return 130
     finally:
         if pool is not None:
-            for proc in list(getattr(pool, "_processes", {}).values()):   # do not leave workers computing
-                proc.terminate()
-            pool.shutdown(wait=False, cancel_futures=True)
+            pool.stop()          # do not leave workers computing
     store.canonicalise()
     print(finish(store, out, policy_text, planned))
     print(f"wall {time.perf_counter() - t0:.1f} s; outputs in {out.resolve()}")

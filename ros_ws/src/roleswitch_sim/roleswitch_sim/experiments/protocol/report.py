@@ -37,7 +37,7 @@ from .claims import (
     specialisation,
 )
 from .grid import LARGE_SIZES, PAPER_TUNED, SWEEP_SIZES, TEAM_SIZES
-from .row import CELL
+from .run_row import CELL
 from .stats import geometric_mean_ci, wilson
 from .task import Task
 from .tune_selection import (

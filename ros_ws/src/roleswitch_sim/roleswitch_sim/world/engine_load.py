@@ -10,6 +10,13 @@ COLD_ENGINE = "30 s to 1 min"
 COLD_NODES = "15 to 30 s"
 
 
+def engine_loaded() -> bool:
+    """The engine's step is compiled or loaded in this process (numba's record of it: the
+    step's signatures; never, with NUMBA_DISABLE_JIT, where there is nothing to load)."""
+    from .driver import step_worlds
+    return bool(getattr(step_worlds, "signatures", ()))
+
+
 def warm_engine() -> float:
     """Step a 2-robot lab world twice (Worlds.step: the whole engine); seconds taken."""
     t0 = time.perf_counter()

@@ -8,9 +8,9 @@ reads world_sim's sonar clouds), the same controllers, tables and parameters —
 `run_twin` steps it, recording the world state after every iteration (world.run_trace). The
 two traces must be equal row by row; `compare` says where they are not.
 
-    python -m roleswitch_sim.experiments.engine_twin engine --map lab --robots 2 --seed 1 \\
+    python -m roleswitch_sim.experiments.graph.engine_twin engine --map lab --robots 2 --seed 1 \\
         --policy policies --learning false --out engine.npz
-    python -m roleswitch_sim.experiments.engine_twin compare engine.npz sim_out/trace.npz
+    python -m roleswitch_sim.experiments.graph.engine_twin compare engine.npz sim_out/trace.npz
 """
 from __future__ import annotations
 
@@ -25,10 +25,10 @@ from roleswitch_robot.core.roles import ROLES
 from roleswitch_robot.core.teams import Team, fixed_team, homogeneous_team, qlearn_team
 from roleswitch_robot.vision import Camera
 
-from ..world.camera_sensor import camera_sensor
-from ..world.maps import MapError, load_map
-from ..world.run_trace import RunDigest, Trace, TraceError, first_divergence
-from ..world.state import Worlds
+from ...world.camera_sensor import camera_sensor
+from ...world.maps import MapError, load_map
+from ...world.run_trace import RunDigest, Trace, TraceError, first_divergence
+from ...world.state import Worlds
 
 CONTROLLERS = ("qlearn", "handcoded", "fixed")
 CAMERA_HFOV = Camera().hfov      # world_sim's default camera_hfov

@@ -114,7 +114,7 @@ def table(out: Path) -> tuple[str, dict]:
 def _same_behaviour(name: str, value) -> bool:
     """Whether the alternative leaves the engine's behaviour version of every map it runs
     unchanged (then its rows are ours, and the choice is moot within this protocol)."""
-    from .version import engine_version
+    from ..provenance.version import engine_version
     ours = {m: engine_version(m) for m in (*MAPS, "lab")}
     return all(engine_version(m, choices.check(name, value)) == ours[m] for m in ours)
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from roleswitch_robot.vision import BarcodeDetector, Camera, Palette, load_palette
 
-from ...experiments.stats import wilson
+from ...experiments.protocol.stats import wilson
 from ..camera_model import BAYER_CODES, CameraModel, degrade
 from ..render import Pole, Renderer
 from .sweep import BACKGROUNDS, GOAL, MATCH

@@ -1,7 +1,7 @@
 """The marker jam of docs/MODEL.md, both ways: one world run under the paper's literal
 "near a marker" rule (marker_patience 0) and under the fix, with the jammed world drawn.
 
-    python -m roleswitch_sim.experiments.marker_jam [--map map4] [--team 3/1/2] [--world 1]
+    python -m roleswitch_sim.experiments.protocol.marker_jam [--map map4] [--team 3/1/2] [--world 1]
         [--seed 1] [--max-iterations 60000] [--png docs/results/stall_map4_world1.png]
 """
 from __future__ import annotations
@@ -12,10 +12,10 @@ import json
 from roleswitch_robot.core.params import RobotParams
 from roleswitch_robot.core.teams import parse_team
 
-from ..world.maps import MapError, load_map
-from ..world.picture import TrailRecorder, draw_world
-from ..world.run import results
-from ..world.state import Worlds
+from ...world.maps import MapError, load_map
+from ...world.picture import TrailRecorder, draw_world
+from ...world.run import results
+from ...world.state import Worlds
 
 TRAIL = 3000     # iterations of trail drawn
 
@@ -33,7 +33,7 @@ def run(spec, team, world: int, seed: int, max_iterations: int, patience: float,
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="roleswitch_sim.experiments.marker_jam", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="roleswitch_sim.experiments.protocol.marker_jam", description=__doc__.split("\n")[0])
     ap.add_argument("--map", default="map4")
     ap.add_argument("--team", default="3/1/2")
     ap.add_argument("--world", type=int, default=1)

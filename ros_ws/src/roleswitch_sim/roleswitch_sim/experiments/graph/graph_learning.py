@@ -28,12 +28,12 @@ import numpy as np
 
 from roleswitch_robot.files import atomic_path
 
-from ..world.run import run_trials
+from ...world.run import run_trials
+from ..protocol.report import publish
+from ..protocol.stats import wilson
 from .engine_twin import twin_worlds
-from .report import publish
-from .stats import wilson
 
-ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[5])
+ROOT = Path(os.environ.get("ROLESWITCH_ROOT") or Path(__file__).resolve().parents[6])
 TRIALS, ENGINE_WORLDS, GRAPH_SEED = 30, 50, 1
 MAX_ITERATIONS = 15_000          # per trial, as the transfer runs
 INSIDE_TRIALS = 27               # the rule: the graph's result inside the band on >= 27 of 30 trials
@@ -142,7 +142,7 @@ def _doc_path(out: Path) -> str:
 
 def band_sensor_version(sensor: str) -> str | None:
     """The behaviour version of the engine band's camera sensor (None: the field of view)."""
-    from .version import sensor_version
+    from ..provenance.version import sensor_version
     model = SENSOR_MODELS[sensor]
     return None if model is None else sensor_version(model)
 

@@ -3,7 +3,7 @@ did not change: the rows of a map are relabelled only if the probe (experiments.
 of the tree they were run with equals today's on that map, and each experiment row's task
 is rebuilt and checked against the hash it was stored under before it gets its new one.
 
-    python -m roleswitch_sim.experiments.migrate --old-tree DIR [--dry-run] FILE [FILE ...]
+    python -m roleswitch_sim.experiments.provenance.migrate --old-tree DIR [--dry-run] FILE [FILE ...]
 
 DIR is a checkout of the commit the rows were run with (`git worktree add DIR <commit>`).
 Rows of maps whose probe differs, and tasks that cannot be rebuilt, are left as they are
@@ -18,8 +18,8 @@ from pathlib import Path
 
 from roleswitch_robot.files import atomic_path
 
-from .runner import task_hash
-from .task import SENSORS, Task
+from ..protocol.runner import task_hash
+from ..protocol.task import SENSORS, Task
 from .version import engine_version, probe_tree
 
 _CAPS = (1_000_000, 300_000, 100_000, 50_000, 20_000, 10_000)   # max_iterations a row does not record
@@ -73,7 +73,7 @@ def migrate(rows: list[dict], same: dict[str, bool]) -> tuple[list[dict], dict]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="roleswitch_sim.experiments.migrate", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="roleswitch_sim.experiments.provenance.migrate", description=__doc__.split("\n")[0])
     ap.add_argument("files", nargs="+", type=Path)
     ap.add_argument("--old-tree", required=True, help="a checkout of the commit the rows were run with")
     ap.add_argument("--dry-run", action="store_true")
