@@ -64,8 +64,8 @@ from roleswitch_sim.world.world_layout import (
     WP_BASE_X,
     WP_BASE_Y,
     WP_DT,
-    WP_EN_SPEED,
-    WP_HAZARD_MAX,
+    WP_ENEMY_SPEED,
+    WP_HAZARD_MAX_INTERVAL,
     WP_HEIGHT,
     WP_SONAR_RANGE,
     WP_WIDTH,
@@ -99,7 +99,7 @@ def test_kill_at_0_1_m():
     for gap, killed in ((0.0999, True), (0.1001, False)):
         w = worlds("0/0/1")
         R, Wb = w.R[0], w.W[0]
-        step = w.wp[WP_EN_SPEED] * w.wp[WP_DT]
+        step = w.wp[WP_ENEMY_SPEED] * w.wp[WP_DT]
         R[0, R_X], R[0, R_Y] = 10.0, 10.0
         Wb[W_EN_X], Wb[W_EN_Y], Wb[W_EN_MODE] = 10.0 + gap + step, 10.0, ENEMY_HUNT
         rules.enemy(R, w.M[0], w.wp, Wb, w.E[0], w.S[0])
@@ -137,7 +137,7 @@ def test_hazard_interval_is_respected():
     # in a run: no robot stays alive longer than the interval after its (re)start
     w.step(50)
     assert (w.R[:, :, R_STATUS] != 0).any(axis=1).all() or (w.W[:, W_REPAIRS] > 0).all()
-    assert w.wp[WP_HAZARD_MAX] == 50
+    assert w.wp[WP_HAZARD_MAX_INTERVAL] == 50
 
 
 def test_repair_by_contact_with_a_mechanic_only():
@@ -612,7 +612,7 @@ def test_the_enemy_is_a_parameter_of_the_world_seen_range_and_speed():
     seen = {}
     for rng_m in (30.0, 10.0):
         w = worlds("homogeneous")
-        w.set_enemy(seen_range=rng_m)
+        w.set_enemy(enemy_seen_range=rng_m)
         w.W[0, W_EN_X], w.W[0, W_EN_Y] = w.R[0, 0, R_X] + 15.0, w.R[0, 0, R_Y]
         w.W[0, W_EN_MODE], w.W[0, W_EN_TIMER] = ENEMY_HUNT, 0.0
         w.step(2)
@@ -621,15 +621,15 @@ def test_the_enemy_is_a_parameter_of_the_world_seen_range_and_speed():
     kills = {}
     for speed in (0.3, 0.75):
         w = Worlds(load_map("map1"), parse_team("3/1/2", 6), 4, seed=5, max_iterations=40_000)
-        w.set_enemy(speed=speed)
+        w.set_enemy(enemy_speed=speed)
         run_to_end(w)
         kills[speed] = sum(w.counters(b)["kills"] for b in range(4))
     assert kills[0.75] > 2 * max(kills[0.3], 1), kills
     w = worlds()
-    with pytest.raises(ValueError, match="enemy speed must be > 0 m/s, got -1"):
-        w.set_enemy(speed=-1.0)
-    with pytest.raises(ValueError, match=r"enemy seen range must be in \(0, 30\] m, got 50"):
-        w.set_enemy(seen_range=50.0)
+    with pytest.raises(ValueError, match="enemy_speed must be > 0 m/s, got -1"):
+        w.set_enemy(enemy_speed=-1.0)
+    with pytest.raises(ValueError, match=r"enemy_seen_range must be in \(0, 30\] m, got 50"):
+        w.set_enemy(enemy_seen_range=50.0)
 
 
 def test_run_trials_is_the_trial_by_trial_training_without_waiting_for_the_batch():

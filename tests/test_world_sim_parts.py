@@ -256,18 +256,25 @@ WORLD_SIM_CASES = [   # parameter, value, what world_sim must say
 
 
 def test_a_world_setting_reaches_the_engines_row_by_its_own_name():
-    """maps.WORLD_SETTINGS: world_sim's enemy_speed / intercept_radius / hazard_max_interval
-    are the MapSpec fields of those names, and the engine's world parameter row carries them."""
+    """maps.WORLD_SETTINGS: each world_sim setting (enemy_speed, intercept_radius,
+    hazard_max_interval) is the MapSpec field of that name and the engine's world parameter
+    slot WP_<NAME>, and a value given by name lands in that slot."""
+    import dataclasses
+
     from roleswitch_robot.core.teams import homogeneous_team
-    from roleswitch_sim.world.maps import MapError, load_map, with_settings
+    from roleswitch_sim.world import world_layout
+    from roleswitch_sim.world.maps import WORLD_SETTINGS, MapError, MapSpec, load_map, with_settings
     from roleswitch_sim.world.state import Worlds
-    from roleswitch_sim.world.world_layout import WP_EN_SPEED, WP_HAZARD_MAX, WP_INTERCEPT
     lab = load_map("lab")
     assert with_settings(lab, {"enemy_speed": 0, "intercept_radius": 0.0}) == lab      # 0: the map's own
-    faster = with_settings(lab, {"enemy_speed": 0.75, "intercept_radius": 2.0, "hazard_max_interval": 500})
-    assert (faster.enemy_speed, faster.intercept_radius, faster.hazard_max_interval) == (0.75, 2.0, 500)
+    values = {"enemy_speed": 0.75, "intercept_radius": 2.0, "hazard_max_interval": 500}
+    assert {name for name, _, _ in WORLD_SETTINGS} == set(values)
+    faster = with_settings(lab, values)
     w = Worlds(faster, homogeneous_team(2), 1, 1)
-    assert (w.wp[WP_EN_SPEED], w.wp[WP_INTERCEPT], w.wp[WP_HAZARD_MAX]) == (0.75, 2.0, 500)
+    fields = {f.name for f in dataclasses.fields(MapSpec)}
+    for name, value in values.items():
+        assert name in fields and getattr(faster, name) == value != getattr(lab, name)
+        assert w.wp[getattr(world_layout, "WP_" + name.upper())] == value, name
     with pytest.raises(MapError, match="unknown world setting 'enemy_sped'"):
         with_settings(lab, {"enemy_sped": 1.0})
 

@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+
 def warm_kernels() -> float:
     """Call every kernel the nodes call from Python with the argument types they pass;
     seconds taken (a few ms once they are loaded: each node of a composed process calls it)."""

@@ -187,39 +187,59 @@ def forager_step(r, p, params) -> tuple[int, float, float, float]:
     the marker (near it: mine seen -> COLLECT_OBJECT, else remove the marker), and
     COLLECT_OBJECT: MOVE_TO(mine) -> PICKUP -> MOVE_TO_GOAL(last known base) -> DROP."""
     r[R_MARKER_CMD] = MARKER_NONE
-    state = int(r[R_FSA])
-    was = state
-    holding = r[R_HOLDING] > 0.0
-    marker_seen = p[MK_COUNT] > 0.0
-    mine_seen = p[MI_COUNT] > 0.0
+    was = int(r[R_FSA])
+    state = _after_pickup_or_loss(r, p, was)
+    state = _find_object(r, p, params, state)
+    state = _at_marker(r, p, params, state, was)
+    state = _collect_object(r, p, params, state)
+    r[R_FSA] = state
+    return _forager_drive(r, p, params, state)
 
-    if holding:
+
+@njit
+def _after_pickup_or_loss(r, p, state: int) -> int:
+    """Holding a mine -> MOVE_TO_GOAL (until DROP); after a drop, a failed pickup or a mine
+    or marker lost from sight -> the marker if one is seen, else FIND_OBJECT."""
+    marker_seen, mine_seen = p[MK_COUNT] > 0.0, p[MI_COUNT] > 0.0
+    if r[R_HOLDING] > 0.0:
         if state != DROP:
             state = MOVE_TO_GOAL
         r[R_MAGNET] = 1.0
     elif state == DROP or state == PICKUP or state == MOVE_TO_GOAL:
-        # after a drop (or a pickup that failed / a mine lost): marker seen -> go to it, else FIND_OBJECT
         state = MOVE_TO_MARKER if marker_seen else EXPLORE
         r[R_MAGNET] = 0.0
     if state == MOVE_TO_MINE and not mine_seen:
         state = MOVE_TO_MARKER if marker_seen else EXPLORE
     if state == MOVE_TO_MARKER and not marker_seen:
         state = EXPLORE
-    if state == EXPLORE or state == HERDING or state == INTERCEPT or state == MOVE_TO_DEAD or state == STOPPED:
-        if marker_seen:
-            state = MOVE_TO_MARKER
-        elif mine_seen and params[P_USE_MARKERS] <= 0.0:
-            state = MOVE_TO_MINE          # no markers (the real robots): COLLECT_OBJECT at once
-        elif mine_seen:
-            # FIND_OBJECT found a mine: drop a marker next to it, then leave FIND_OBJECT
-            f = (p[MI_RANGE] - params[P_MARKER_OFFSET]) / max(p[MI_RANGE], 1e-9)   # short of the mine
-            mx, my = f * p[MI_X], f * p[MI_Y]
-            r[R_MARKER_CMD] = MARKER_PLACE
-            r[R_MARKER_X], r[R_MARKER_Y] = ms.to_odom_point(r, mx, my)
-            state = MOVE_TO_MARKER
-        else:
-            state = EXPLORE
+    return state
 
+
+@njit
+def _find_object(r, p, params, state: int) -> int:
+    """FIND_OBJECT (from EXPLORE or another role's state): a marker seen -> MOVE_TO it; a
+    mine seen -> drop a marker short of it and MOVE_TO that (no markers, as on the real
+    robots: COLLECT_OBJECT at once)."""
+    if not (state == EXPLORE or state == HERDING or state == INTERCEPT or state == MOVE_TO_DEAD
+            or state == STOPPED):
+        return state
+    if p[MK_COUNT] > 0.0:
+        return MOVE_TO_MARKER
+    if p[MI_COUNT] <= 0.0:
+        return EXPLORE
+    if params[P_USE_MARKERS] <= 0.0:
+        return MOVE_TO_MINE
+    f = (p[MI_RANGE] - params[P_MARKER_OFFSET]) / max(p[MI_RANGE], 1e-9)   # short of the mine
+    r[R_MARKER_CMD] = MARKER_PLACE
+    r[R_MARKER_X], r[R_MARKER_Y] = ms.to_odom_point(r, f * p[MI_X], f * p[MI_Y])
+    return MOVE_TO_MARKER
+
+
+@njit
+def _at_marker(r, p, params, state: int, was: int) -> int:
+    """Near the marker (or held off it by a crowd): a mine seen -> MOVE_TO it, else remove
+    the marker and FIND_OBJECT again."""
+    marker_seen = p[MK_COUNT] > 0.0
     if state == MOVE_TO_MARKER and marker_seen:
         # progress towards the marker: others around it can hold a forager off the last 0.1 m
         # for ever (docs/MODEL.md), so no progress for marker_patience within marker_crowd is "near"
@@ -230,20 +250,29 @@ def forager_step(r, p, params) -> tuple[int, float, float, float]:
     crowded = (params[P_MARKER_PATIENCE] > 0.0 and r[R_MK_WAIT] >= params[P_MARKER_PATIENCE]
                and p[MK_RANGE] < params[P_MARKER_CROWD])
     if state == MOVE_TO_MARKER and marker_seen and (p[MK_RANGE] < params[P_NEAR_MARKER] or crowded):
-        if mine_seen:
-            state = MOVE_TO_MINE
-        else:
-            r[R_MARKER_CMD] = MARKER_REMOVE
-            r[R_MARKER_ID] = p[MK_ID]
-            state = EXPLORE
+        if p[MI_COUNT] > 0.0:
+            return MOVE_TO_MINE
+        r[R_MARKER_CMD] = MARKER_REMOVE
+        r[R_MARKER_ID] = p[MK_ID]
+        return EXPLORE
+    return state
+
+
+@njit
+def _collect_object(r, p, params, state: int) -> int:
+    """COLLECT_OBJECT: the mine within reach -> PICKUP; the base within its drop radius -> DROP."""
     if state == MOVE_TO_MINE and p[MI_RANGE] < params[P_PICKUP_REACH]:
-        state = PICKUP
+        return PICKUP
     if state == MOVE_TO_GOAL and r[R_BASE_KNOWN] > 0.0:
         bx, by = ms.point_in_robot_frame(r, r[R_BASE_X], r[R_BASE_Y])
         if ms.norm(bx, by) < params[P_BASE_DROP_RADIUS]:
-            state = DROP
+            return DROP
+    return state
 
-    r[R_FSA] = state
+
+@njit
+def _forager_drive(r, p, params, state: int) -> tuple[int, float, float, float]:
+    """What the forager's state asks of the motor schemas (drive, goal, docking reach)."""
     if state == EXPLORE:
         r[R_MAGNET] = 0.0
         return DRIVE_EXPLORE, 0.0, 0.0, 0.0

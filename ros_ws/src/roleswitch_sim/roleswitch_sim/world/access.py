@@ -62,9 +62,9 @@ from .world_layout import (
     W_REPAIRS,
     W_RESULT,
     W_STUCK,
-    WP_EN_SENSE,
-    WP_EN_SPEED,
-    WP_EN_TELEOP,
+    WP_ENEMY_SEEN_RANGE,
+    WP_ENEMY_SPEED,
+    WP_ENEMY_TELEOP,
     WP_FROZEN_COMMANDS,
     WP_ROBOT_RADIUS,
     WP_SENSE,
@@ -207,17 +207,17 @@ class EnemyAccess:
     def enemy_active(self, b: int = 0) -> bool:
         return self.enemy_mode(b) != ENEMY_WAIT
 
-    def set_enemy(self, speed: float | None = None, seen_range: float | None = None) -> None:
+    def set_enemy(self, enemy_speed: float | None = None, enemy_seen_range: float | None = None) -> None:
         """Change the enemy of every world (the enemy study): its speed [m/s] and the range
         [m] at which robots see it (at most the pole sensing range); None keeps the map's."""
-        if speed is not None:
-            if not (math.isfinite(speed) and speed > 0.0):
-                raise ValueError(f"enemy speed must be > 0 m/s, got {speed}")
-            self.wp[WP_EN_SPEED] = speed
-        if seen_range is not None:
-            if not (math.isfinite(seen_range) and 0.0 < seen_range <= self.wp[WP_SENSE]):
-                raise ValueError(f"enemy seen range must be in (0, {self.wp[WP_SENSE]:g}] m, got {seen_range}")
-            self.wp[WP_EN_SENSE] = seen_range
+        if enemy_speed is not None:
+            if not (math.isfinite(enemy_speed) and enemy_speed > 0.0):
+                raise ValueError(f"enemy_speed must be > 0 m/s, got {enemy_speed}")
+            self.wp[WP_ENEMY_SPEED] = enemy_speed
+        if enemy_seen_range is not None:
+            if not (math.isfinite(enemy_seen_range) and 0.0 < enemy_seen_range <= self.wp[WP_SENSE]):
+                raise ValueError(f"enemy_seen_range must be in (0, {self.wp[WP_SENSE]:g}] m, got {enemy_seen_range}")
+            self.wp[WP_ENEMY_SEEN_RANGE] = enemy_seen_range
 
     def move_teleop_enemy(self, b: int, v: float, omega: float, dt: float) -> None:
         """A human drives the enemy (unicycle, heading in W_EN_HEADING), kept in the arena;
@@ -231,7 +231,7 @@ class EnemyAccess:
     def set_enemy_shown(self, b: int, shown: bool) -> None:
         """Put the teleop enemy into the arena (seen, dangerous) or take it out (unseen,
         harmless) where it stands; a scripted enemy keeps its script (ValueError)."""
-        if self.wp[WP_EN_TELEOP] <= 0.0:
+        if self.wp[WP_ENEMY_TELEOP] <= 0.0:
             raise ValueError("the enemy is scripted: only a teleop enemy (teleop_enemy=True) is shown or hidden by hand")
         self.W[b, W_EN_MODE] = ENEMY_HUNT if shown else ENEMY_WAIT
         self.W[b, W_EN_TIMER] = 0.0

@@ -34,12 +34,12 @@ from .world_layout import (
     W_INTERCEPTS,
     W_KILLS,
     WP_DT,
-    WP_EN_SPEED,
-    WP_EN_TELEOP,
-    WP_EN_WAIT,
+    WP_ENEMY_SPEED,
+    WP_ENEMY_TELEOP,
+    WP_ENEMY_WAIT,
     WP_HEIGHT,
-    WP_INTERCEPT,
-    WP_KILL,
+    WP_INTERCEPT_RADIUS,
+    WP_KILL_RADIUS,
     WP_WIDTH,
 )
 
@@ -65,15 +65,42 @@ def relocate_enemy(Wb, wp, states) -> None:
     ex, ey = random_edge_point(states, 0, wp)
     Wb[W_EN_X], Wb[W_EN_Y] = ex, ey
     Wb[W_EN_MODE] = ENEMY_WAIT
-    Wb[W_EN_TIMER] = wp[WP_EN_WAIT]
+    Wb[W_EN_TIMER] = wp[WP_ENEMY_WAIT]
     Wb[W_EN_TARGET] = -1.0
+
+
+@njit
+def soldier_intercepts(R, i, Wb, wp) -> bool:
+    """Robot i is a live SOLDIER within the intercept radius of the enemy (PAPER §2)."""
+    if R[i, R_STATUS] != ALIVE or R[i, R_ROLE] != SOLDIER:
+        return False
+    dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
+    return dx * dx + dy * dy <= wp[WP_INTERCEPT_RADIUS] * wp[WP_INTERCEPT_RADIUS]
+
+
+@njit
+def count_intercept(i, Wb, E) -> None:
+    Wb[W_INTERCEPTS] += 1.0
+    E[i, EV_INTERCEPTED] += 1.0
+
+
+@njit
+def nearest_live_robot(R, Wb) -> int:
+    """The live robot nearest the enemy (the first of equals), -1 when none lives."""
+    best, best_d2 = -1, np.inf
+    for i in range(R.shape[0]):
+        if R[i, R_STATUS] == ALIVE:
+            dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
+            if dx * dx + dy * dy < best_d2:
+                best, best_d2 = i, dx * dx + dy * dy
+    return best
 
 
 @njit
 def enemy(R, M, wp, Wb, E, states) -> None:
     mode = Wb[W_EN_MODE]
-    step = wp[WP_EN_SPEED] * wp[WP_DT]
-    if wp[WP_EN_TELEOP] > 0.0:
+    step = wp[WP_ENEMY_SPEED] * wp[WP_DT]          # [m] the enemy_speed of one iteration
+    if wp[WP_ENEMY_TELEOP] > 0.0:
         teleop_enemy(R, M, wp, Wb, E, states)
         return
     if mode == ENEMY_WAIT:
@@ -82,22 +109,13 @@ def enemy(R, M, wp, Wb, E, states) -> None:
             Wb[W_EN_MODE] = ENEMY_HUNT
         return
     # a soldier close enough intercepts it: the environment removes and relocates it
-    ic2 = wp[WP_INTERCEPT] * wp[WP_INTERCEPT]
     for i in range(R.shape[0]):
-        if R[i, R_STATUS] == ALIVE and R[i, R_ROLE] == SOLDIER:
-            dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
-            if dx * dx + dy * dy <= ic2:
-                Wb[W_INTERCEPTS] += 1.0
-                E[i, EV_INTERCEPTED] += 1.0
-                relocate_enemy(Wb, wp, states)
-                return
+        if soldier_intercepts(R, i, Wb, wp):
+            count_intercept(i, Wb, E)
+            relocate_enemy(Wb, wp, states)
+            return
     if mode == ENEMY_HUNT:
-        best, best_d2 = -1, np.inf
-        for i in range(R.shape[0]):
-            if R[i, R_STATUS] == ALIVE:
-                dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
-                if dx * dx + dy * dy < best_d2:
-                    best, best_d2 = i, dx * dx + dy * dy
+        best = nearest_live_robot(R, Wb)
         Wb[W_EN_TARGET] = best
         if best < 0:
             return
@@ -114,14 +132,14 @@ def enemy(R, M, wp, Wb, E, states) -> None:
         Wb[W_EN_Y] += step * dy / d
         d -= step
     if mode == ENEMY_HUNT:
-        if d <= wp[WP_KILL]:
+        if d <= wp[WP_KILL_RADIUS]:
             die(best, KILLED, R, M, wp, Wb, E)
             Wb[W_KILLS] += 1.0
             Wb[W_EN_MODE] = ENEMY_RETREAT
             Wb[W_EN_TX], Wb[W_EN_TY] = random_edge_point(states, 0, wp)
     elif d <= 0.0:
         Wb[W_EN_MODE] = ENEMY_WAIT
-        Wb[W_EN_TIMER] = wp[WP_EN_WAIT]
+        Wb[W_EN_TIMER] = wp[WP_ENEMY_WAIT]
 
 
 @njit
@@ -134,19 +152,14 @@ def teleop_enemy(R, M, wp, Wb, E, states) -> None:
     is killed, and it stays where it is."""
     if Wb[W_EN_MODE] == ENEMY_WAIT:
         return
-    ic2 = wp[WP_INTERCEPT] * wp[WP_INTERCEPT]
-    k2 = wp[WP_KILL] * wp[WP_KILL]
+    k2 = wp[WP_KILL_RADIUS] * wp[WP_KILL_RADIUS]
     for i in range(R.shape[0]):
-        if R[i, R_STATUS] != ALIVE:
-            continue
-        dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
-        d2 = dx * dx + dy * dy
-        if R[i, R_ROLE] == SOLDIER and d2 <= ic2:
-            Wb[W_INTERCEPTS] += 1.0
-            E[i, EV_INTERCEPTED] += 1.0
+        if soldier_intercepts(R, i, Wb, wp):
+            count_intercept(i, Wb, E)
             Wb[W_EN_MODE] = ENEMY_WAIT
             Wb[W_EN_TARGET] = -1.0
             return
-        if d2 <= k2:
+        dx, dy = R[i, R_X] - Wb[W_EN_X], R[i, R_Y] - Wb[W_EN_Y]
+        if R[i, R_STATUS] == ALIVE and dx * dx + dy * dy <= k2:
             die(i, KILLED, R, M, wp, Wb, E)
             Wb[W_KILLS] += 1.0

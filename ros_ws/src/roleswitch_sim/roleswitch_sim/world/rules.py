@@ -91,7 +91,7 @@ from .world_layout import (
     WP_DT,
     WP_FIX_RADIUS,
     WP_GRAB,
-    WP_HAZARD_MAX,
+    WP_HAZARD_MAX_INTERVAL,
     WP_HEIGHT,
     WP_MARKER_MERGE,
     WP_MARKER_REACH,
@@ -113,7 +113,7 @@ def hazard_stream(i: int, n_robots: int) -> int:
 @njit
 def hazard_delay(states: np.ndarray, k: int, wp: np.ndarray) -> float:
     """Iterations until a robot's next terrain hazard: uniform on [1, max_interval]."""
-    return 1.0 + float(_rng.randint(states, k, int(wp[WP_HAZARD_MAX])))
+    return 1.0 + float(_rng.randint(states, k, int(wp[WP_HAZARD_MAX_INTERVAL])))
 
 
 @njit

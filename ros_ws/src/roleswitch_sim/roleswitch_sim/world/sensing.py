@@ -68,7 +68,7 @@ from .world_layout import (
     WP_BASE_X,
     WP_BASE_Y,
     WP_CAMERA,
-    WP_EN_SENSE,
+    WP_ENEMY_SEEN_RANGE,
     WP_FOV,
     WP_HEIGHT,
     WP_MINE_SENSE,
@@ -218,7 +218,7 @@ def blobs_seen(i, R, M, K, k_hi, Wb, obstacles, sight, index, near, n0, n1, reac
         if t == 0:
             if Wb[W_EN_MODE] == ENEMY_WAIT:
                 continue
-            kind, ox, oy, oid, max_range = KIND_ENEMY, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY, wp[WP_EN_SENSE]
+            kind, ox, oy, oid, max_range = KIND_ENEMY, Wb[W_EN_X], Wb[W_EN_Y], ID_ENEMY, wp[WP_ENEMY_SEEN_RANGE]
         elif t == 1:
             kind, ox, oy, oid = KIND_BASE, wp[WP_BASE_X], wp[WP_BASE_Y], ID_BASE
         elif t == 2:

@@ -89,18 +89,18 @@ from .world_layout import (
     WP_DEAD_KEEPS_LOAD,
     WP_DEAD_SCORE,
     WP_DT,
-    WP_EN_FIRST_WAIT,
-    WP_EN_SENSE,
-    WP_EN_SPEED,
-    WP_EN_TELEOP,
-    WP_EN_WAIT,
+    WP_ENEMY_FIRST_WAIT,
+    WP_ENEMY_SEEN_RANGE,
+    WP_ENEMY_SPEED,
+    WP_ENEMY_TELEOP,
+    WP_ENEMY_WAIT,
     WP_FIX_RADIUS,
     WP_FOV,
     WP_GRAB,
-    WP_HAZARD_MAX,
+    WP_HAZARD_MAX_INTERVAL,
     WP_HEIGHT,
-    WP_INTERCEPT,
-    WP_KILL,
+    WP_INTERCEPT_RADIUS,
+    WP_KILL_RADIUS,
     WP_MARKER_MERGE,
     WP_MARKER_REACH,
     WP_MAX_ITER,
@@ -130,11 +130,11 @@ def world_params(spec: MapSpec, max_iterations: int = MAX_ITERATIONS, fov: float
     wp[WP_ROBOT_RADIUS] = ROBOT_RADIUS
     wp[WP_DT] = 0.1
     wp[WP_MAX_V], wp[WP_MAX_W] = MAX_SPEED, MAX_TURN
-    wp[WP_EN_SPEED], wp[WP_EN_WAIT], wp[WP_EN_FIRST_WAIT] = spec.enemy_speed, spec.enemy_wait, spec.enemy_first_wait
-    wp[WP_INTERCEPT], wp[WP_KILL] = spec.intercept_radius, spec.kill_radius
-    wp[WP_HAZARD_MAX] = spec.hazard_max_interval
+    wp[WP_ENEMY_SPEED], wp[WP_ENEMY_WAIT], wp[WP_ENEMY_FIRST_WAIT] = spec.enemy_speed, spec.enemy_wait, spec.enemy_first_wait
+    wp[WP_INTERCEPT_RADIUS], wp[WP_KILL_RADIUS] = spec.intercept_radius, spec.kill_radius
+    wp[WP_HAZARD_MAX_INTERVAL] = spec.hazard_max_interval
     wp[WP_SENSE], wp[WP_MINE_SENSE] = spec.sense_range, spec.mine_sense_range
-    wp[WP_EN_SENSE] = spec.sense_range
+    wp[WP_ENEMY_SEEN_RANGE] = spec.sense_range
     if spec.dead_load not in DEAD_LOADS:
         raise ValueError(f"map {spec.name!r}: dead_load must be one of {', '.join(DEAD_LOADS)}, got {spec.dead_load!r}")
     wp[WP_DEAD_KEEPS_LOAD] = 1.0 if spec.dead_load == "keep" else 0.0
@@ -199,7 +199,7 @@ class Worlds(WorldsAccess):
         for b, p in enumerate(plist):
             self.params[b, :, :] = p.array()
         self.wp = world_params(spec, max_iterations, fov, sonar_percept)
-        self.wp[WP_EN_TELEOP] = 1.0 if teleop_enemy else 0.0
+        self.wp[WP_ENEMY_TELEOP] = 1.0 if teleop_enemy else 0.0
         if camera_sensor is not None:
             camera_sensor.into(self.wp)
         self.obstacles = np.array([[o.x, o.y, o.radius] for o in spec.obstacles], dtype=np.float64).reshape(-1, 3)
@@ -279,8 +279,8 @@ class Worlds(WorldsAccess):
                     k += 1
             w = self.W[b]
             w[W_EN_X], w[W_EN_Y] = spec.enemy_x, spec.enemy_y
-            w[W_EN_MODE], w[W_EN_TIMER], w[W_EN_TARGET] = ENEMY_WAIT, self.wp[WP_EN_FIRST_WAIT], -1
-            if self.wp[WP_EN_TELEOP] > 0.0:    # a human's enemy is in the arena from the start, no script
+            w[W_EN_MODE], w[W_EN_TIMER], w[W_EN_TARGET] = ENEMY_WAIT, self.wp[WP_ENEMY_FIRST_WAIT], -1
+            if self.wp[WP_ENEMY_TELEOP] > 0.0:    # a human's enemy is in the arena from the start, no script
                 w[W_EN_MODE], w[W_EN_TIMER] = ENEMY_HUNT, 0.0
             w[W_TRIAL] = self.trial
             w[W_POLE_X], w[W_POLE_Y] = spec.dead_pole_x, spec.dead_pole_y

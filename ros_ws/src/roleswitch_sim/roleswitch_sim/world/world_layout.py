@@ -56,11 +56,11 @@ WP_ROBOT_RADIUS = _wp()    # [m] Pioneer2-DXE footprint ~0.44 x 0.38 m -> 0.25 m
 WP_DT = _wp()              # [s] per iteration
 WP_MAX_V = _wp()           # [m/s] the world clamps commands to the hardware limit
 WP_MAX_W = _wp()           # [rad/s]
-WP_EN_SPEED = _wp()        # [m/s]
-WP_EN_WAIT = _wp()         # [iterations]
-WP_INTERCEPT = _wp()       # [m]
-WP_KILL = _wp()            # [m]
-WP_HAZARD_MAX = _wp()      # [iterations]
+WP_ENEMY_SPEED = _wp()        # [m/s]
+WP_ENEMY_WAIT = _wp()         # [iterations]
+WP_INTERCEPT_RADIUS = _wp()       # [m]
+WP_KILL_RADIUS = _wp()            # [m]
+WP_HAZARD_MAX_INTERVAL = _wp()      # [iterations]
 WP_SENSE = _wp()           # [m] pole sensing range
 WP_MINE_SENSE = _wp()      # [m]
 WP_GRAB = _wp()            # [m] electromagnet reach, centre to mine
@@ -71,12 +71,12 @@ WP_MAX_ITER = _wp()        # hard cap (1e6)
 WP_DEAD_SCORE = _wp()      # the score when every robot is dead (1e6)
 WP_FOV = _wp()             # [rad] field of view of the blob sensor (2*pi: all round, as MissionLab)
 WP_SONAR_RANGE = _wp()     # [m] max range of an obstacle echo
-WP_EN_FIRST_WAIT = _wp()
+WP_ENEMY_FIRST_WAIT = _wp()
 WP_SONAR_PERCEPT = _wp()   # 1: robots avoid obstacles from the 16 sonar ranges (as on the real robot);
                            # 0: from the nearest point of every object (MissionLab's obstacle list, faster)
-WP_EN_TELEOP = _wp()       # 1: a human drives the enemy (world_sim, /enemy/cmd_vel); 0: scripted
+WP_ENEMY_TELEOP = _wp()       # 1: a human drives the enemy (world_sim, /enemy/cmd_vel); 0: scripted
 WP_FROZEN_COMMANDS = _wp()  # 1: robots keep their last commands (no robot_step): the world's own cost (bench)
-WP_EN_SENSE = _wp()        # [m] range at which the enemy's pole is seen (<= WP_SENSE; the enemy study varies it)
+WP_ENEMY_SEEN_RANGE = _wp()        # [m] range at which the enemy's pole is seen (<= WP_SENSE; the enemy study varies it)
 WP_DEAD_KEEPS_LOAD = _wp() # 1: a robot that dies carrying keeps its mine on the magnet; 0: drops it where it stands
 # the camera sensor (world/camera_sensor.py): 1 = blobs as the camera path reads them
 WP_CAMERA = _wp()

@@ -218,7 +218,7 @@ def task_worlds(task: Task):
     worlds = Worlds(spec, task.make_team(), task.trials, seed=task.stream_seed(),
                     params=task.robot_params(), max_iterations=task.max_iterations,
                     world_ids=range(task.first_world, task.first_world + task.trials), **sensor_config(task.sensor))
-    worlds.set_enemy(task.enemy_speed, task.enemy_seen_range)
+    worlds.set_enemy(enemy_speed=task.enemy_speed, enemy_seen_range=task.enemy_seen_range)
     return worlds
 
 
