@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import time
 
-# what a cold compile takes (docs/PERFORMANCE.md §5): the engine 37-47 s, the node kernels
-# 19-28 s on a machine whose bench gives ~3·10⁶ robot-steps/s on map 1
+# what a cold compile takes (docs/PERFORMANCE.md §5, §6): the engine 38 s, the node kernels
+# 26 s on a quiet machine of this project's kind
 COLD_ENGINE = "30 s to 1 min"
 COLD_NODES = "15 to 30 s"
 

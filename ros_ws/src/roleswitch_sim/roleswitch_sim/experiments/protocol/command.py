@@ -260,11 +260,11 @@ def _main(a, choice: tuple | None) -> int:
     return 0
 
 
-CELL_NAMES = ("learning_rate", "exploration_rate", "exploration_decay", "learning_rate_decay")
+CELL_NAMES = grid.Cell._fields
 
 
 def _cells(best: dict | None) -> dict | None:
-    return None if best is None else {m: tuple(v[k] for k in CELL_NAMES) for m, v in best.items()}
+    return None if best is None else {m: grid.Cell(**{k: v[k] for k in CELL_NAMES}) for m, v in best.items()}
 
 
 def tune(plan: grid.Plan, store: RunStore, a, pool, planned: set[str]) -> dict[str, grid.Cell]:

@@ -18,33 +18,43 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+from typing import NamedTuple
 
 from .task import TUNING_FIRST_WORLD, Task
 
 PAPER_MAPS = ("map1", "map2", "map3", "map4", "map5", "map6", "map7")
 
-# A cell of Q-learning parameters: (learning rate, exploration rate, exploration decay, learning-rate decay)
-Cell = tuple[float, float, float, float]
-QLEARN_ALPHA_DECAY = 0.9     # MissionLab QLEARN's demo value; the paper gives none
+
+
+class Cell(NamedTuple):
+    """A cell of Q-learning parameters, by the names of RobotParams and Task (a tuple: a
+    cell read back from rows or tune_best.json compares and hashes as one)."""
+    learning_rate: float
+    exploration_rate: float
+    exploration_decay: float
+    learning_rate_decay: float
+
+
+QLEARN_LEARNING_RATE_DECAY = 0.9     # MissionLab QLEARN's demo value; the paper gives none
+_Q = QLEARN_LEARNING_RATE_DECAY
 # Table 2: map -> (learning rate, exploration rate, exploration decay); its learning-rate decay is QLEARN's
 PAPER_TUNED: dict[str, Cell] = {
-    "map1": (0.3, 0.1, 0.98, QLEARN_ALPHA_DECAY), "map2": (0.1, 0.3, 0.99, QLEARN_ALPHA_DECAY),
-    "map3": (0.3, 0.2, 0.1, QLEARN_ALPHA_DECAY), "map4": (0.1, 0.3, 0.98, QLEARN_ALPHA_DECAY),
-    "map5": (0.1, 0.2, 0.9995, QLEARN_ALPHA_DECAY), "map6": (0.1, 0.5, 0.9995, QLEARN_ALPHA_DECAY),
-    "map7": (0.1, 0.3, 0.99, QLEARN_ALPHA_DECAY),
+    "map1": Cell(0.3, 0.1, 0.98, _Q), "map2": Cell(0.1, 0.3, 0.99, _Q), "map3": Cell(0.3, 0.2, 0.1, _Q),
+    "map4": Cell(0.1, 0.3, 0.98, _Q), "map5": Cell(0.1, 0.2, 0.9995, _Q), "map6": Cell(0.1, 0.5, 0.9995, _Q),
+    "map7": Cell(0.1, 0.3, 0.99, _Q),
 }
 # The untuned Q-learning team: MissionLab QLEARN's demo values (docs/PAPER.md §4).
-UNTUNED: Cell = (0.1, 0.1, 1.0, QLEARN_ALPHA_DECAY)
+UNTUNED = Cell(0.1, 0.1, 1.0, _Q)
 # Tuning stage 1: Table 2's two learning rates, exploration rates at both ends of its range,
 # decays from "gone after one trial" (0.1, map 3's) to "kept" (0.9995), and a learning rate
 # that decays as QLEARN's (0.9) or stays (1.0): 24 cells, plus the map's Table 2 cell.
 TUNE_LEARNING_RATES = (0.1, 0.3)
 TUNE_EXPLORATION_RATES = (0.1, 0.3)
 TUNE_EXPLORATION_DECAYS = (0.1, 0.98, 0.9995)
-TUNE_ALPHA_DECAYS = (0.9, 1.0)
+TUNE_LEARNING_RATE_DECAYS = (0.9, 1.0)
 STAGE2_CELLS = 4             # the best stage-1 cells that go on to stage 2 (with the paper's)
 STAGE3_CELLS = 2             # the finalists: stage 2's best two, on stage 3's worlds
-QUICK_TUNE: tuple[Cell, ...] = ((0.1, 0.3, 0.98, 0.9), (0.3, 0.1, 0.9995, 1.0))
+QUICK_TUNE = (Cell(0.1, 0.3, 0.98, 0.9), Cell(0.3, 0.1, 0.9995, 1.0))
 SWEEP_REWARDS = ("R1", "R2", "R3", "R4", "R5")
 SWEEP_SIZES = (2, 4, 6, 8, 10, 12)             # Figure 7
 LARGE_SIZES = (16, 24, 32, 48)                 # beyond the paper: R4 only
@@ -78,12 +88,10 @@ class Plan:
 def _q(plan: Plan, experiment: str, m: str, team: str, size: int, cell: Cell, reward_fn: str = "R4",
        tag: str = "", worlds: int | None = None, training: int | None = None, first_world: int = 0,
        **kw) -> Task:
-    lr, er, ed, ad = cell
     return Task(experiment=experiment, map=m, team=team, team_size=size, seed=plan.seed,
                 trials=worlds or plan.worlds, training_trials=plan.training_trials if training is None else training,
-                reward_fn=reward_fn, learning_rate=lr, exploration_rate=er, exploration_decay=ed,
-                learning_rate_decay=ad, max_iterations=plan.max_iterations, tag=tag, first_world=first_world,
-                choice=plan.choice, **kw)
+                reward_fn=reward_fn, **Cell(*cell)._asdict(), max_iterations=plan.max_iterations, tag=tag,
+                first_world=first_world, choice=plan.choice, **kw)
 
 
 def _fixed(plan: Plan, experiment: str, m: str, team: str, size: int = 6, worlds: int | None = None,
@@ -104,8 +112,8 @@ def tune_grid(quick: bool) -> list[Cell]:
     """Stage 1's cells (without the map's Table 2 cell, which tune_tasks adds)."""
     if quick:
         return list(QUICK_TUNE)
-    return list(itertools.product(TUNE_LEARNING_RATES, TUNE_EXPLORATION_RATES, TUNE_EXPLORATION_DECAYS,
-                                  TUNE_ALPHA_DECAYS))
+    return [Cell(*c) for c in itertools.product(TUNE_LEARNING_RATES, TUNE_EXPLORATION_RATES,
+                                                TUNE_EXPLORATION_DECAYS, TUNE_LEARNING_RATE_DECAYS)]
 
 
 def _cells_with_paper(plan: Plan, m: str, cells) -> list[Cell]:
