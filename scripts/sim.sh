@@ -7,7 +7,7 @@
 #                  [--out DIR] [--record FILE.mcap] [--time-limit S] [--max-iterations N]
 #                  [--exit-on-finish] [--composed] [--perception camera|geometric|camera_sensor]
 #                  [--controller qlearn|handcoded|fixed] [--trace FILE.npz] [--lockstep-timeout S]
-#                  [--camera-model NAME] [--trials T] [--save DIR] [--resume]
+#                  [--camera-model NAME] [--trials T] [--save DIR] [--resume] [--executor single|events]
 #
 # --composed runs each robot's four nodes in one process (roleswitch_robot robot_stack):
 # the same nodes and topics, 1 + N processes instead of 1 + 4N (6 robots on 2 cores).
@@ -28,6 +28,8 @@
 #   checkpoints at every trial boundary in DIR/checkpoints/trial_K/ (tables, trial
 #   counters, random streams, the curve so far). --resume: go on from the last complete
 #   checkpoint there (after a crash or Ctrl-C; a torn file is named and skipped).
+# --executor events: every process spins rclpy's EventsExecutor (ROLESWITCH_EXECUTOR):
+#   half the CPU per robot with many robots in real time (docs/PERFORMANCE.md §4).
 # --lockstep-timeout: step without a robot's answer after this long (0.5 s; a loaded
 #   machine may need more to keep a run reproducible: its summary counts the timeouts).
 # The robots get the map's robot parameters (`roleswitch_sim robot_params`: the engine's
@@ -37,6 +39,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MAP=lab; ROBOTS=2; POLICY=none; LEARNING=true; MODE=lockstep; RATE=10; SEED=1; ENEMY=scripted
 OUT=sim_out; RECORD=""; TIME_LIMIT=0; MAX_ITERATIONS=1000000; EXIT_ON_FINISH=false; COMPOSED=false
 PERCEPTION=camera; CONTROLLER=qlearn; TRACE=""; LOCKSTEP_TIMEOUT=0.5; CAMERA_MODEL=""; TRIALS=0; SAVE=""; RESUME=false
+EXECUTOR="${ROLESWITCH_EXECUTOR:-single}"
 while [ $# -gt 0 ]; do
   case "$1" in
     --map) MAP="$2"; shift 2 ;;
@@ -61,13 +64,16 @@ while [ $# -gt 0 ]; do
     --trials) TRIALS="$2"; shift 2 ;;
     --save) SAVE="$2"; shift 2 ;;
     --resume) RESUME=true; shift ;;
-    -h|--help) sed -n '2,33p' "$0"; exit 0 ;;
+    --executor) EXECUTOR="$2"; shift 2 ;;
+    -h|--help) sed -n '2,36p' "$0"; exit 0 ;;
     *) echo "sim.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 case "$ROBOTS" in ''|*[!0-9]*) echo "sim.sh: --robots must be a number, got '$ROBOTS'" >&2; exit 2 ;; esac
 case "$PERCEPTION" in camera|geometric|camera_sensor) ;; *) echo "sim.sh: --perception must be camera, geometric or camera_sensor, got '$PERCEPTION'" >&2; exit 2 ;; esac
 case "$CONTROLLER" in qlearn|handcoded|fixed) ;; *) echo "sim.sh: --controller must be qlearn, handcoded or fixed, got '$CONTROLLER'" >&2; exit 2 ;; esac
+case "$EXECUTOR" in single|events) ;; *) echo "sim.sh: --executor must be single or events, got '$EXECUTOR'" >&2; exit 2 ;; esac
+export ROLESWITCH_EXECUTOR="$EXECUTOR"
 # shellcheck source=/dev/null
 source "$ROOT/scripts/env.sh"
 mkdir -p "$OUT/logs"

@@ -103,3 +103,13 @@ def test_every_robot_parameter_is_a_node_parameter_of_the_same_name_and_range(rc
     missing = [f.name for f in dataclasses.fields(RobotParams) if f.name not in seen]
     assert not missing, f"robot parameters no node declares: {missing}"
     assert seen["detect_range"] == ["behaviour", "trigger_node"] and seen["learning"] == ["role_selector"]
+
+
+@requires_ros
+def test_an_unknown_executor_is_named_in_one_line(monkeypatch):
+    from roleswitch_robot.ros.spin import executor_name
+    monkeypatch.setenv("ROLESWITCH_EXECUTOR", "multi")
+    with pytest.raises(SystemExit, match="ROLESWITCH_EXECUTOR must be one of single, events, got 'multi'"):
+        executor_name()
+    monkeypatch.setenv("ROLESWITCH_EXECUTOR", "")
+    assert executor_name() == "single"

@@ -281,11 +281,13 @@ def run_sim_and_twin(tmp_path, seed: int, sim: list[str], twin: dict, composed: 
 
 
 @requires_ros
-@pytest.mark.parametrize("seed,composed", [(1, False), (16, True)])
-def test_graph_runs_the_engines_robot_the_shipped_pair_frozen(tmp_path, seed, composed):
+@pytest.mark.parametrize("seed,composed,executor", [(1, False, "single"), (16, True, "single"), (1, True, "events")])
+def test_graph_runs_the_engines_robot_the_shipped_pair_frozen(tmp_path, seed, composed, executor):
     """Seed 1: an intercept, cleared in 886 iterations; seed 16: a kill, a repair and an
-    intercept, cleared in 1,004 (the events of seed 2's 3,640 iterations, in a quarter)."""
-    s, line = run_sim_and_twin(tmp_path, seed, ["--policy", str(POLICIES), "--learning", "false"],
+    intercept, cleared in 1,004 (the events of seed 2's 3,640 iterations, in a quarter).
+    With rclpy's EventsExecutor (`--executor events`) the graph is the engine too."""
+    s, line = run_sim_and_twin(tmp_path, seed, ["--policy", str(POLICIES), "--learning", "false",
+                                                "--executor", executor],
                                {"controller": "qlearn", "policy": str(POLICIES), "learning": False}, composed)
     print(line)
 

@@ -2,13 +2,39 @@
 from __future__ import annotations
 
 import gc
+import os
 import signal
 from collections.abc import Callable, Sequence
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+
+# ROLESWITCH_EXECUTOR: which rclpy executor every roleswitch process spins. "single" (the
+# default) is rclpy's SingleThreadedExecutor, which rebuilds its wait set in Python at every
+# wake-up; "events" is rclpy's EventsExecutor (rclpy.experimental, C++), which does not:
+# half the CPU per robot with 24 composed robots in real time (docs/PERFORMANCE.md §4).
+EXECUTORS = ("single", "events")
+
+
+def executor_name() -> str:
+    """ROLESWITCH_EXECUTOR, checked: one of EXECUTORS ("single" when unset or empty)."""
+    name = os.environ.get("ROLESWITCH_EXECUTOR") or "single"
+    if name not in EXECUTORS:
+        raise SystemExit(f"ROLESWITCH_EXECUTOR must be one of {', '.join(EXECUTORS)}, got {name!r}")
+    return name
+
+
+def spin(executor: Executor, name: str) -> None:
+    """Spin until the context goes down. The EventsExecutor of this rclpy (7.1.5) serves
+    no timer from spin() (measured: a 20 Hz timer never fired in 2 s), so it is spun by
+    spin_once, which does; the timeout bounds how long a shutdown waits to be seen."""
+    if name == "single":
+        executor.spin()
+        return
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=0.5)
 
 
 def _leave_the_stop_to_rclpy(signum, frame) -> None:
@@ -29,9 +55,14 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
     # a finaliser run by the collector, where it is printed as an ignored exception with
     # its traceback; a handler that only returns leaves the stop to rclpy.
     signal.signal(signal.SIGINT, _leave_the_stop_to_rclpy)
+    name = executor_name()
     rclpy.init(args=args)
     nodes: list[Node] = []
-    executor = SingleThreadedExecutor()
+    if name == "events":
+        from rclpy.experimental import EventsExecutor
+        executor = EventsExecutor()
+    else:
+        executor = SingleThreadedExecutor()
     try:
         for make in makers:
             nodes.append(make())
@@ -41,7 +72,7 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
         # of the collector's scans, which otherwise stall a callback now and then
         gc.collect()
         gc.freeze()
-        executor.spin()
+        spin(executor, name)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception:
