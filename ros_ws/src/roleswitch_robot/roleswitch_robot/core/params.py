@@ -20,7 +20,7 @@ def _field(default: float, doc: str):
     return dataclasses.field(default=default, metadata={"doc": doc})
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True, kw_only=True)
 class RobotParams:
     # --- triggers (PAPER §3) ---
     detect_range: float = _field(30.0, "[m] Detect_Enemy / Detect_Dead range (paper: 30.0 m)")
