@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 from roleswitch_robot.core.layout import R_HOLDING, R_MAGNET, R_STATUS, R_TH, R_X, R_Y
 from roleswitch_robot.core.percept import KIND_NAMES
@@ -259,8 +260,9 @@ def test_the_limits_written_are_the_limits_read(tmp_path):
     limits = {"ideal": {"min_pixels": 2, "range_sigma": 0.001, "margin_px": 1.0, "join_px": 0.0},
               "real_camera": {"min_pixels": 4, "range_sigma": 0.04, "margin_px": 3.0, "join_px": 3.0}}
     path = tmp_path / "limits.yaml"
-    write_limits(path, limits, "test")
+    write_limits(path, limits, "test", {"ideal": "v-ideal", "real_camera": "v-real"})
     assert load_limits(path) == {m: {k: float(x) for k, x in v.items()} for m, v in limits.items()}
+    assert yaml.safe_load(path.read_text())["vision_version"] == {"ideal": "v-ideal", "real_camera": "v-real"}
     sensor = camera_sensor("real_camera", CAM, PAL, path)
     assert (sensor.min_pixels, sensor.margin_px, sensor.join_px) == (4, 3.0, 3.0)
 

@@ -168,3 +168,31 @@ def test_the_column_rule_catches_a_new_use(tmp_path):
     bad = tmp_path / "bad.py"
     bad.write_text("from roleswitch_sim.world.world_layout import W_EN_X\n\ndef f(w):\n    return w.H[0, 1]\n")
     assert len(_column_uses(bad)) == 2
+
+
+def _imported_modules(path, package: str) -> set[str]:
+    """Every module `path` (a module of `package`, dotted) imports, resolved to absolute names."""
+    import ast
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = package.split(".")[:len(package.split(".")) - (node.level - 1)] if node.level else []
+            out.add(".".join(base + ([node.module] if node.module else [])))
+    return out
+
+
+def test_the_world_and_the_robot_import_nothing_above_them():
+    """The engine's world/ and the robot package sit below the experiments, tools and nodes
+    that use them: none of their modules imports one of those (also not inside a function)."""
+    src = ROOT / "ros_ws" / "src"
+    above = ("roleswitch_sim.experiments", "roleswitch_sim.tools", "roleswitch_sim.nodes", "roleswitch_sim.vision.measure")
+    bad = []
+    for folder, package in ((src / "roleswitch_sim" / "roleswitch_sim" / "world", "roleswitch_sim.world"),
+                            (src / "roleswitch_robot" / "roleswitch_robot", "roleswitch_robot")):
+        for path in sorted(folder.rglob("*.py")):
+            sub = ".".join(path.relative_to(folder).parent.parts)
+            mods = _imported_modules(path, package + ("." + sub if sub else ""))
+            bad += [f"{path.name} imports {m}" for m in sorted(mods) if m.startswith(above)]
+    assert not bad, bad

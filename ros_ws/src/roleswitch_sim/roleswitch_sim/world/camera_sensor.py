@@ -214,11 +214,13 @@ def camera_sensor(model: str = "ideal", camera=None, palette=None, path: Path = 
                         margin_px=lim["margin_px"], join_px=lim["join_px"])
 
 
-def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str) -> None:
-    """Store measured limits (atomic: a temp file renamed over the old one)."""
-    from ..experiments.provenance.version import vision_version
+def write_limits(path: Path, limits: dict[str, dict[str, float]], command: str,
+                 vision_versions: dict[str, str]) -> None:
+    """Store measured limits with the camera path's behaviour version each was measured
+    through (experiments.provenance.version.vision_version: the caller's, so that world/
+    imports nothing above it); atomic: a temp file renamed over the old one."""
     doc = {"measured_by": command, "date": datetime.date.today().isoformat(),
-           "vision_version": {m: vision_version(m) for m in limits},
+           "vision_version": {m: vision_versions[m] for m in limits},
            "models": {m: {"min_pixels": int(v["min_pixels"]), "range_sigma": float(v["range_sigma"]),
                           **{k: float(v.get(k, d)) for k, d in OPTIONAL.items()}}
                       for m, v in limits.items()}}

@@ -350,7 +350,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  -> read at >= {GOAL:.0%} from {pixel_limit(hidden)} spare columns (the sensor keeps from 0)",
               flush=True)
     if a.write:
-        write_limits(Path(a.write), found, " ".join(["pole_curve"] + (argv if argv is not None else sys.argv[1:])))
+        from ...experiments.provenance.version import vision_version
+        write_limits(Path(a.write), found, " ".join(["pole_curve"] + (argv if argv is not None else sys.argv[1:])),
+                     {m: vision_version(m) for m in found})
         print(f"wrote {a.write}")
     return 0 if all(math.isfinite(v["min_pixels"]) and math.isfinite(v["margin_px"]) for v in found.values()) else 1
 
