@@ -29,7 +29,7 @@
 #   counters, random streams, the curve so far). --resume: go on from the last complete
 #   checkpoint there (after a crash or Ctrl-C; a torn file is named and skipped).
 # --executor events: every process spins rclpy's EventsExecutor (ROLESWITCH_EXECUTOR):
-#   half the CPU per robot with many robots in real time (docs/PERFORMANCE.md §4).
+#   a composed robot process at 10 Hz takes about half the CPU (docs/PERFORMANCE.md §4).
 # --lockstep-timeout: step without a robot's answer after this long (0.5 s; a loaded
 #   machine may need more to keep a run reproducible: its summary counts the timeouts).
 # The robots get the map's robot parameters (`roleswitch_sim robot_params`: the engine's

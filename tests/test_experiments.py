@@ -243,7 +243,7 @@ def test_a_stopped_pool_ends_its_workers_mid_task():
     import os
     import time
 
-    from roleswitch_sim.experiments.protocol.runner import LocalPool
+    from roleswitch_sim.experiments.protocol.pool import LocalPool
     pool = LocalPool(1)
     worker = pool.submit(os.getpid).result(timeout=60)
     try:
@@ -474,7 +474,7 @@ def test_the_committed_camera_rows_are_of_todays_vision():
 
 
 # stages of the protocol, in order; a module may import its own stage's and earlier ones
-EXPERIMENT_STAGES = (("helpers", {"stats", "run_row", "choices"}),
+EXPERIMENT_STAGES = (("helpers", {"stats", "run_row", "choices", "pool"}),
                      ("run", {"task", "version", "grid", "runner", "migrate"}),
                      ("select", {"cell_comparisons", "tune_selection", "policies"}),
                      ("claims", {"claims"}),

@@ -14,7 +14,7 @@ from rclpy.node import Node
 # ROLESWITCH_EXECUTOR: which rclpy executor every roleswitch process spins. "single" (the
 # default) is rclpy's SingleThreadedExecutor, which rebuilds its wait set in Python at every
 # wake-up; "events" is rclpy's EventsExecutor (rclpy.experimental, C++), which does not:
-# half the CPU per robot with 24 composed robots in real time (docs/PERFORMANCE.md §4).
+# a composed robot process at 10 Hz takes about half the CPU (docs/PERFORMANCE.md §4).
 EXECUTORS = ("single", "events")
 
 

@@ -91,6 +91,7 @@ class MapSpec:
     def mines_total(self) -> int:
         return sum(p.mines for p in self.patches)
 
+
 # The world settings a user changes on a run without writing a map: each is a MapSpec field,
 # a world_sim parameter of the same name (0 = the map's own) and the engine's value through
 # world_params. (name, type, description); every one must be > 0.
@@ -115,7 +116,6 @@ def with_settings(spec: MapSpec, values: dict) -> MapSpec:
             raise MapError(f"world setting {name} must be > 0 (0: the map's), got {v!r}")
         changes[name] = known[name](v)
     return dataclasses.replace(spec, **changes) if changes else spec
-
 
 
 DEAD_LOADS = ("drop", "keep")   # a dead carrier's mine: left on the ground where it died, or kept on the magnet

@@ -26,7 +26,8 @@ from roleswitch_robot.files import atomic_path
 
 from ...world.maps import MapError, load_map
 from . import choices, claims, grid, plots, report, tune_selection
-from .runner import RunStore, ensure_engine, execute, local_pool, task_hash
+from .pool import LocalPool, ensure_engine
+from .runner import RunStore, execute, task_hash
 from .task import SENSORS
 
 SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "enemy", "curves", "policy", "all", "report")
@@ -224,7 +225,7 @@ def _main(a, choice: tuple | None) -> int:
           + (f", scheduler {a.scheduler}" if a.scheduler else f", {a.workers} workers"), flush=True)
     policy_text = ""
     planned: set[str] = set()      # the tasks of this invocation: outputs use only their runs
-    pool = local_pool(a.workers) if (a.workers > 1 and not a.scheduler) else None
+    pool = LocalPool(a.workers) if (a.workers > 1 and not a.scheduler) else None
     try:
         for cmd in cmds:
             if cmd in ("tune", "tuned"):

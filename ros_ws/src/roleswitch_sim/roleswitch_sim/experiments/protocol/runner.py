@@ -11,14 +11,15 @@ from __future__ import annotations
 import concurrent.futures as cf
 import hashlib
 import json
-import multiprocessing as mp
 import os
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 from roleswitch_robot.files import atomic_path
 
+from ...world.engine_load import warm_engine
 from ..provenance.version import engine_version
+from .pool import LocalPool, ensure_engine
 from .run_row import CELL
 from .task import CAMERA_SENSOR_MODELS, Task, run_task
 
@@ -27,7 +28,7 @@ ORDER = CELL + ("training_trials", "seed", "world", "mode")     # the canonical 
 
 def task_hash(task: Task) -> str:
     """The resume key of runs.jsonl rows: the task and the engine's behaviour version on
-    its map (experiments.version), so a run of an engine that behaves otherwise is not
+    its map (provenance.version), so a run of an engine that behaves otherwise is not
     taken as done (the random streams come from task.key() alone: the same seed still
     means the same worlds); a task whose robots sense with the camera sensor, also the
     sensor's version for its camera (version.sensor_version: the engine's probe does not
@@ -116,21 +117,6 @@ def _single_threaded_run(task: Task) -> list[dict]:
     return run_task(task)
 
 
-def ensure_engine(say: Callable[[str], None] = print) -> None:
-    """Load the compiled engine in this process unless it is loaded, compiling it first on a
-    cold cache, and say so: a cold compile takes minutes and shows no progress."""
-    from ...world.engine_load import COLD_ENGINE, engine_loaded, warm_engine
-    if engine_loaded():
-        return
-    say(f"engine: loading from the numba cache, or compiling it (a cold cache: {COLD_ENGINE}, once per machine)")
-    say(f"engine: ready in {warm_engine():.1f} s")
-
-
-def _warm_worker() -> float:
-    from ...world.engine_load import warm_engine
-    return warm_engine()
-
-
 def _cost(task: Task) -> float:
     """A rough cost, to start the long tasks first (better load balance)."""
     from ...world.maps import load_map
@@ -138,45 +124,10 @@ def _cost(task: Task) -> float:
     return (task.training_trials + 1) * task.trials * mines * (12 / max(task.team_size, 1)) ** 0.5
 
 
-def _exit_with_parent(parent_pid: int, stop) -> None:
-    """Pool worker start-up: end this worker when the process that started it is gone (a
-    `kill -9` of `experiments` must not leave workers behind as orphans) or when the pool
-    is stopped (LocalPool.stop)."""
-    import threading
-
-    def watch() -> None:
-        while os.getppid() == parent_pid and not stop.wait(1.0):
-            pass
-        os._exit(3)
-    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
-
-
-class LocalPool(cf.ProcessPoolExecutor):
-    """A process pool of single-threaded workers (spawned: no state inherited from the
-    parent), each ending itself within a second when the parent dies or `stop()` is called."""
-
-    def __init__(self, workers: int) -> None:
-        context = mp.get_context("spawn")
-        self._stop = context.Event()
-        super().__init__(max_workers=workers, mp_context=context, initializer=_exit_with_parent,
-                         initargs=(os.getpid(), self._stop))
-
-    def stop(self) -> None:
-        """End the workers within a second, mid-task (an interrupted protocol: what finished
-        is saved, what ran is redone on resume), and drop the queued tasks."""
-        self._stop.set()
-        self.shutdown(wait=False, cancel_futures=True)
-
-
-def local_pool(workers: int) -> LocalPool:
-    """A LocalPool of `workers` processes."""
-    return LocalPool(workers)
-
-
 def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler: str | None = None,
             progress: Callable[[int], None] | None = None, pool=None) -> int:
     """Run every task not already in `store`; returns how many ran now. `pool`: an open
-    local_pool to reuse (one per invocation, so workers load the compiled kernel once)."""
+    LocalPool to reuse (one per invocation, so workers load the compiled kernel once)."""
     todo = sorted({t for t in tasks if not store.done(t)}, key=lambda t: (-_cost(t), t.key()))
     if not todo:
         return 0
@@ -185,7 +136,7 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
         with Client(scheduler, timeout="30s") as client:
             # one worker compiles first; the others then load its cache when they share
             # NUMBA_CACHE_DIR (docs/REPRODUCTION.md: Dask), instead of every worker compiling at once
-            client.submit(_warm_worker, pure=False).result()
+            client.submit(warm_engine, pure=False).result()
             futures = {client.submit(_single_threaded_run, t, pure=False): t for t in todo}
             for fut in as_completed(futures):
                 store.add(futures[fut], fut.result())
@@ -200,7 +151,7 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
                 progress(t.trials)
         return len(todo)
     own = pool is None
-    pool = pool or local_pool(workers)
+    pool = pool or LocalPool(workers)
     try:
         futures = {pool.submit(_single_threaded_run, t): t for t in todo}
         for fut in cf.as_completed(futures):

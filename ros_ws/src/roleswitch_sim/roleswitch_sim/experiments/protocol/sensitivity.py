@@ -23,8 +23,9 @@ import time
 from pathlib import Path
 
 from . import choices, claims, grid
+from .pool import LocalPool
 from .report import publish
-from .runner import RunStore, execute, local_pool, task_hash
+from .runner import RunStore, execute, task_hash
 
 MAPS = ("map1", "map3", "map4")
 WORLDS = 10
@@ -58,7 +59,7 @@ def folder(out: Path, alt) -> Path:
 def run(out: Path, names: list[str] | None, workers: int, seed: int) -> int:
     alts = alternatives(names)
     t0 = time.perf_counter()
-    with local_pool(workers) if workers > 1 else contextlib.nullcontext() as pool:
+    with LocalPool(workers) if workers > 1 else contextlib.nullcontext() as pool:
         for k, alt in enumerate(alts, 1):
             store = RunStore(folder(out, alt))
             ts = tasks(plan(seed, alt))

@@ -129,10 +129,15 @@ class Task:
             return qlearn_team(self.team_size)
         raise ValueError(f"unknown team {self.team!r}; expected one of {', '.join(TEAM_NAMES)}")
 
-    def robot_params(self) -> RobotParams:
+    def spec(self):
+        """The task's map as its open choice makes it (ours: as the map file has it)."""
         from ...world.maps import load_map
         from . import choices
-        spec = choices.spec_of(load_map(self.map), self.choice)
+        return choices.spec_of(load_map(self.map), self.choice)
+
+    def robot_params(self) -> RobotParams:
+        from . import choices
+        spec = self.spec()
         p = choices.params_of(spec, spec.robot_params(), self.choice)   # the map's robot (the lab's: no markers, mine pole seen across)
         if self.learning:
             p = with_reward_fn(p, self.reward_fn or "R4")
@@ -208,14 +213,11 @@ def policy_strings(q, q0) -> tuple[list[str], list[str]]:
 
 
 def task_worlds(task: Task):
-    """The task's batch of worlds as the protocol builds them: its map as the open choice in
-    force makes it, its team and robots, its paired world ids and streams, its sensor and
-    enemy (run_task, and replays of one of its runs)."""
-    from ...world.maps import load_map
+    """The task's batch of worlds as the protocol builds them: its map as its open choice
+    makes it, its team and robots, its paired world ids and streams, its sensor and enemy
+    (run_task, and replays of one of its runs)."""
     from ...world.state import Worlds
-    from . import choices
-    spec = choices.spec_of(load_map(task.map), task.choice)     # as the task's open choice makes it (ours: as it is)
-    worlds = Worlds(spec, task.make_team(), task.trials, seed=task.stream_seed(),
+    worlds = Worlds(task.spec(), task.make_team(), task.trials, seed=task.stream_seed(),
                     params=task.robot_params(), max_iterations=task.max_iterations,
                     world_ids=range(task.first_world, task.first_world + task.trials), **sensor_config(task.sensor))
     worlds.set_enemy(enemy_speed=task.enemy_speed, enemy_seen_range=task.enemy_seen_range)

@@ -115,9 +115,9 @@ def engine_versions(pairs: list[tuple[str, tuple | None]], workers: int = 2) -> 
     cached = _read_cache()
     todo = {k: p for p, k in keys.items() if k not in _memo and k not in cached}   # one pair per key
     if todo and workers > 1:
-        from ..protocol.runner import ensure_engine, local_pool
+        from ..protocol.pool import LocalPool, ensure_engine
         ensure_engine(lambda _msg: None)
-        with local_pool(min(workers, len(todo))) as pool:
+        with LocalPool(min(workers, len(todo))) as pool:
             found = dict(zip(todo, pool.map(_probe_in_worker, *zip(*todo.values()))))
         _write_cache(found)
     return {p: _cached(k, lambda p=p: probe(*p)) for p, k in keys.items()}
