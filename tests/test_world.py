@@ -649,3 +649,31 @@ def test_run_trials_is_the_trial_by_trial_training_without_waiting_for_the_batch
     assert run_trials(b, 4, lengths) == loop and len(lengths) == 24
     assert a.digest() == b.digest()
     assert len({tuple(r) for r in loop}) > 1        # the worlds did differ
+
+
+def test_a_run_digest_is_blake2b_over_each_iterations_state_bytes_and_sees_one_change():
+    """RunDigest (world_sim's state_digest, the twin's, Trace.run_digest) written out by hand:
+    BLAKE2b-96 over each iteration's BLAKE2b-96 of its state parts' bytes, in order; one
+    value of one iteration changed changes it."""
+    import hashlib
+
+    from roleswitch_robot.core.teams import homogeneous_team
+    from roleswitch_sim.world.maps import load_map
+    from roleswitch_sim.world.run_trace import PARTS, RunDigest, Trace
+    from roleswitch_sim.world.state import Worlds
+    w = Worlds(load_map("lab"), homogeneous_team(2), 1, 1)
+    trace, live = Trace.new(), RunDigest()
+    for _ in range(3):
+        w.step(1)
+        trace.record(w)
+        live.add_world(w)
+    outer = hashlib.blake2b(digest_size=12)
+    for t in range(3):
+        inner = hashlib.blake2b(digest_size=12)
+        for part in PARTS:
+            inner.update(np.ascontiguousarray(trace.rows[part][t]).tobytes())
+        outer.update(inner.digest())
+    assert trace.run_digest() == live.hexdigest() == outer.hexdigest()
+    trace.rows[PARTS[0]][1] = trace.rows[PARTS[0]][1].copy()
+    trace.rows[PARTS[0]][1].flat[0] += 1.0
+    assert trace.run_digest() != outer.hexdigest()
