@@ -169,6 +169,50 @@ def test_store_resumes_and_drops_a_torn_line(tmp_path):
     assert len(kept.rows) == 4 and kept.done(t2) and not kept.done(t1)
 
 
+def test_a_stage_reuses_the_worlds_an_earlier_stage_ran_and_they_are_the_same_runs(tmp_path, monkeypatch):
+    """Tuning's stage 2 holds stage 1's worlds first: they are taken from stage 1's rows, not
+    run again, and the rows equal those of the whole stage run from nothing (a world's
+    streams are keyed by seed and world id, not by its batch)."""
+    from roleswitch_sim.experiments.protocol import runner
+    first = tiny(experiment="tune", trials=2, first_world=100_000, tag="stage1")
+    second = tiny(experiment="tune", trials=4, first_world=100_000, tag="stage2")
+    other = tiny(experiment="tune", trials=4, first_world=100_000, tag="stage2", learning_rate=0.3)
+    store = RunStore(tmp_path / "staged")
+    execute([first], store, workers=1)
+    ran = []
+    monkeypatch.setattr(runner, "run_task", lambda t: ran.append(t) or run_task(t))
+    execute([second, other], store, workers=1, earlier=[first])
+    assert sorted((t.learning_rate, t.first_world, t.trials) for t in ran) == [(0.1, 100_002, 2), (0.3, 100_000, 4)]
+    fresh = RunStore(tmp_path / "fresh")
+    execute([second], fresh, workers=1)
+
+    def runs(rows):
+        return sorted((r["trial"], r["world"], r["mode"], json.dumps({k: v for k, v in r.items() if k != "wall_s"}))
+                      for r in rows)
+    assert len(store.rows_of(second)) == 8 and runs(store.rows_of(second)) == runs(fresh.rows_of(second))
+    assert [r["wall_s"] for r in store.rows_of(second) if r["world"] < 100_002] == [0.0] * 4
+    assert len({r["iterations"] for r in fresh.rows_of(second) if r["mode"] == "greedy"}) > 1   # four worlds, not one
+    assert execute([second], RunStore(tmp_path / "staged"), workers=1, earlier=[first]) == 0   # resumed: done
+
+
+def test_the_cost_table_sums_wall_times_by_stage_and_map_and_counts_repeated_worlds():
+    def row(tag, m, world, wall, mode="greedy", lr=0.1):
+        return {"experiment": "tune", "map": m, "team": "qlearn", "team_size": 6, "reward_fn": "R4",
+                "learning_rate": lr, "exploration_rate": 0.1, "exploration_decay": 1.0, "learning_rate_decay": 1.0,
+                "enemy_speed": None, "enemy_seen_range": None, "tag": tag, "mode": mode, "training_trials": 30,
+                "seed": 1, "world": world, "wall_s": wall}
+    rows = [row("stage1", "map2", 100_000, 120.0), row("stage1", "map2", 100_000, 999.0, mode="learning"),
+            row("stage1", "map3", 100_000, 60.0), row("stage2", "map2", 100_000, 30.0),     # the same run again
+            row("stage2", "map2", 100_001, 90.0), row("stage2", "map2", 100_000, 0.0, lr=0.3),
+            row("stage3", "map2", 100_000, 0.0)]                                             # reused: no wall
+    assert report.repeated_tuning_worlds(rows) == (1, 30.0)
+    table = report.cost_by_map_markdown(rows)
+    assert table[0] == "| experiment | map2 | map3 | all | share |"
+    assert table[2] == "| tune stage1 | 2 (1) | 1 (1) | 3 | 60 % |"       # 120 s and 60 s of 300
+    assert table[3] == "| tune stage2 | 2 (3) | — | 2 | 40 % |"
+    assert table[-3] == "| all | 4 | 1 | 5 | 100 % |" and table[-1].endswith("by a later stage: 1, 0 core-minutes.")
+
+
 def test_bad_flags_give_clear_errors(tmp_path):
     r = experiments("teams", "--maps", "1,9", "--out", str(tmp_path), timeout=120)
     assert r.returncode != 0 and "unknown map 'map9'" in r.stderr

@@ -1,12 +1,13 @@
 """experiments: the reproduction protocol of docs/REPRODUCTION.md with the fast engine.
 
-    ros2 run roleswitch_sim experiments {teams,tune,tuned,sweep,enemy,policy,all,report}
+    ros2 run roleswitch_sim experiments {teams,tune,tuned,sweep,enemy,policy,all,report,cost}
         [--maps 1,2,...] [--worlds N] [--training-trials N] [--seed S] [--out DIR]
         [--workers N] [--scheduler ADDRESS] [--quick] [--policies DIR] [--write-doc MD]
 
 `report` prints the results section of docs/REPRODUCTION.md (claims judged by their
 pre-written rules, tables with intervals) from the runs in --out; with --write-doc it
-replaces that section of a markdown file. Writes into --out: runs.jsonl (one JSON object
+replaces that section of a markdown file. `cost` prints where the core-minutes of the runs
+in --out went, by experiment (tuning: by stage) and map. Writes into --out: runs.jsonl (one JSON object
 per evaluated run, training curves included), summary.csv, the plots (forest.png,
 curves.png, fig5_teams.png, fig6_tuned.png, fig7_sweep.png, enemy.png), tune_best.json
 and policy_shares.txt. Re-running with the same --out resumes: finished runs are not redone.
@@ -30,7 +31,7 @@ from .pool import LocalPool, ensure_engine
 from .runner import RunStore, execute, task_hash
 from .task import SENSORS
 
-SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "enemy", "curves", "policy", "all", "report")
+SUBCOMMANDS = ("teams", "tune", "tuned", "sweep", "enemy", "curves", "policy", "all", "report", "cost")
 FULL = {"worlds": 30, "training_trials": 30}
 QUICK = {"worlds": 3, "training_trials": 2, "maps": ("map3", "map4"), "max_iterations": 200_000,
          "tune_worlds": (2, 3, 4), "sweep_worlds": 2, "sweep_training": 1, "enemy_worlds": 2, "enemy_training": 1,
@@ -111,7 +112,7 @@ def _progress(total: int, desc: str):
     return bar.update, bar.close
 
 
-def _run(tasks, store: RunStore, a, desc: str, pool=None) -> None:
+def _run(tasks, store: RunStore, a, desc: str, pool=None, earlier=()) -> None:
     todo = [t for t in tasks if not store.done(t)]
     skipped = len(tasks) - len(todo)
     if skipped and todo:
@@ -124,7 +125,7 @@ def _run(tasks, store: RunStore, a, desc: str, pool=None) -> None:
         ensure_engine()      # before the progress bar: a cold compile says so and takes a while
     update, close = _progress(sum(t.trials for t in todo), desc)
     try:
-        execute(todo, store, workers=a.workers, scheduler=a.scheduler, progress=update, pool=pool)
+        execute(todo, store, workers=a.workers, scheduler=a.scheduler, progress=update, pool=pool, earlier=earlier)
     finally:
         close()
 
@@ -206,9 +207,12 @@ def _main(a, choice: tuple | None) -> int:
     plan = grid.Plan(maps, worlds, training, a.seed, base.get("max_iterations", 1_000_000), a.quick, **sizes,
                      choice=choice)
     out = Path(a.out)
+    if a.command in ("report", "cost") and not (out / "runs.jsonl").exists():
+        raise SystemExit(f"experiments {a.command}: no {out / 'runs.jsonl'}; run an experiment first")
+    if a.command == "cost":
+        print("\n".join(report.cost_by_map_markdown(RunStore(out).rows)))
+        return 0
     if a.command == "report":        # the results section of docs/REPRODUCTION.md from what --out holds
-        if not (out / "runs.jsonl").exists():
-            raise SystemExit(f"experiments report: no {out / 'runs.jsonl'}; run an experiment first")
         best = json.loads((out / "tune_best.json").read_text()) if (out / "tune_best.json").exists() else None
         text = report.results_markdown(RunStore(out).rows, _cells(best))
         if a.write_doc:
@@ -280,12 +284,12 @@ def tune(plan: grid.Plan, store: RunStore, a, pool, planned: set[str]) -> dict[s
     k = 1 if plan.quick else grid.STAGE2_CELLS
     top = {m: [c for c, _, _ in tune_selection.tune_scores(rows, m, "stage1")[:k]] for m in plan.maps}
     s2 = grid.tune_tasks(plan, 2, top)
-    _run(s2, store, a, "tune stage 2", pool)
+    _run(s2, store, a, "tune stage 2", pool, earlier=s1)      # a stage's first worlds are the stage before's
     planned |= {task_hash(t) for t in s2}
     rows = store.rows_in(planned)
     finalists = {m: [c for c, _, _ in tune_selection.tune_scores(rows, m, "stage2")[:grid.STAGE3_CELLS]] for m in plan.maps}
     s3 = grid.tune_tasks(plan, 3, finalists)
-    _run(s3, store, a, "tune stage 3 (the finalists)", pool)
+    _run(s3, store, a, "tune stage 3 (the finalists)", pool, earlier=s1 + s2)
     planned |= {task_hash(t) for t in s3}
     rows = store.rows_in(planned)
     return {m: tune_selection.tune_scores(rows, m, "stage3")[0][0] for m in plan.maps}

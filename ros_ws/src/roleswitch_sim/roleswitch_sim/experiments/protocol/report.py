@@ -309,7 +309,50 @@ def cost_markdown(rows) -> list[str]:
              "| experiment | core-minutes |", "|---|---|"]
     lines += [f"| {e} | {m / 60:,.0f} |" for e, m in sorted(per.items(), key=lambda x: -x[1])]
     lines.append(f"| all | {sum(per.values()) / 60:,.0f} |")
-    return lines + [""]
+    n, wall = repeated_tuning_worlds(rows)
+    return lines + ["", f"Tuning worlds that a later stage ran again instead of taking its first worlds from the "
+                        f"stage before (runner.reuse_prefix): {n}, {wall / 60:,.0f} core-minutes.", ""]
+
+
+def cost_by_map_markdown(rows) -> list[str]:
+    """Core-minutes by experiment (tuning by stage) and map, from the rows' `wall_s` (as
+    cost_markdown), with each line's share of the whole and its evaluated worlds."""
+    per: dict[tuple[str, str], list] = {}
+    for r in rows:
+        if r.get("mode") in (None, "greedy") and r.get("wall_s") is not None:
+            name = r["experiment"] + (f" {r['tag']}" if r["experiment"] == "tune" and r.get("tag") else "")
+            c = per.setdefault((name, r["map"]), [0.0, 0])
+            c[0], c[1] = c[0] + r["wall_s"], c[1] + 1
+    maps = sorted({m for _, m in per})
+    names = sorted({e for e, _ in per}, key=lambda e: -sum(v[0] for (n, _), v in per.items() if n == e))
+    total = sum(v[0] for v in per.values()) or 1.0
+    lines = ["| experiment | " + " | ".join(maps) + " | all | share |", "|---|" + "---|" * (len(maps) + 2)]
+    for e in names:
+        cells = [per.get((e, m), [0.0, 0]) for m in maps]
+        row_total = sum(c[0] for c in cells)
+        lines.append(f"| {e} | " + " | ".join(f"{c[0] / 60:,.0f} ({c[1]})" if c[1] else "—" for c in cells)
+                     + f" | {row_total / 60:,.0f} | {100 * row_total / total:.0f} % |")
+    col = [sum(per.get((e, m), [0.0, 0])[0] for e in names) for m in maps]
+    lines.append("| all | " + " | ".join(f"{c / 60:,.0f}" for c in col) + f" | {total / 60:,.0f} | 100 % |")
+    n, wall = repeated_tuning_worlds(rows)
+    return lines + ["", "Core-minutes (evaluated worlds in brackets); tuning worlds run again by a later stage: "
+                        f"{n}, {wall / 60:,.0f} core-minutes."]
+
+
+def repeated_tuning_worlds(rows) -> tuple[int, float]:
+    """Greedy tuning rows with a wall time whose cell, seed and world an earlier stage's rows
+    already hold (the same run twice): how many, and their summed wall_s."""
+    def run_key(r):
+        return tuple(r.get(k) for k in CELL if k != "tag") + (r["training_trials"], r["seed"], r["world"])
+    tune = sorted((r for r in rows if r["experiment"] == "tune" and r.get("mode") == "greedy"),
+                  key=lambda r: r.get("tag") or "")
+    seen, n, wall = set(), 0, 0.0
+    for r in tune:
+        k = run_key(r)
+        if k in seen and r.get("wall_s"):
+            n, wall = n + 1, wall + r["wall_s"]
+        seen.add(k)
+    return n, wall
 
 
 def tuning_markdown(rows, tune_best) -> list[str]:

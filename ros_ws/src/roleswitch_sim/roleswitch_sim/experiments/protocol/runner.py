@@ -9,6 +9,7 @@ whichever executor ran it and in whatever order tasks finished.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import dataclasses
 import hashlib
 import json
 import os
@@ -124,11 +125,70 @@ def _cost(task: Task) -> float:
     return (task.training_trials + 1) * task.trials * mines * (12 / max(task.team_size, 1)) ** 0.5
 
 
+def _run_identity(task: Task) -> str:
+    """What decides one world's runs of a task: everything but its label (`tag`) and which
+    worlds it holds. A world's random streams are keyed by (seed, world id) alone
+    (world.state), so world w of one task is world w of any task of the same identity."""
+    return task_hash(dataclasses.replace(task, tag="", trials=1, first_world=0))
+
+
+def reuse_prefix(task: Task, store: RunStore, earlier: Sequence[Task]) -> tuple[list[dict], Task | None]:
+    """The rows of `task`'s first worlds that an `earlier` finished task of the same run
+    identity already holds (tuning's stage 2 replays stage 1's worlds, stage 3 stage 2's),
+    relabelled as `task`'s and costing nothing (`wall_s` 0), and the task of its remaining
+    worlds (None: every world is reused)."""
+    ident, modes = _run_identity(task), ("learning", "greedy") if task.learning else (None,)
+    found: dict[tuple, dict] = {}
+    for e in earlier:
+        if e.experiment == task.experiment and store.done(e) and _run_identity(e) == ident:
+            found.update({(r["world"], r["mode"]): r for r in store.rows_of(e)})
+    n = 0
+    while n < task.trials and all((task.first_world + n, m) in found for m in modes):
+        n += 1
+    rows = [dict(found[(task.first_world + k, m)], experiment=task.experiment, tag=task.tag or None, trial=k,
+                 wall_s=0.0) for m in modes for k in range(n)]
+    rest = None if n == task.trials else dataclasses.replace(task, first_world=task.first_world + n,
+                                                             trials=task.trials - n)
+    return rows, rest
+
+
+def _shifted(rows: Sequence[dict], offset: int) -> list[dict]:
+    """A remaining-worlds task's rows as its parent's: trial counts from the parent's first world."""
+    return [dict(r, trial=r["trial"] + offset) for r in rows]
+
+
 def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler: str | None = None,
-            progress: Callable[[int], None] | None = None, pool=None) -> int:
+            progress: Callable[[int], None] | None = None, pool=None, earlier: Sequence[Task] = ()) -> int:
     """Run every task not already in `store`; returns how many ran now. `pool`: an open
-    LocalPool to reuse (one per invocation, so workers load the compiled kernel once)."""
-    todo = sorted({t for t in tasks if not store.done(t)}, key=lambda t: (-_cost(t), t.key()))
+    LocalPool to reuse (one per invocation, so workers load the compiled kernel once).
+    `earlier`: finished tasks whose worlds a task may reuse (reuse_prefix) instead of
+    running them again; a task's reused rows are stored with its new ones, in one write."""
+    todo = sorted({t for t in tasks if not store.done(t)}, key=Task.key)
+    if not todo:
+        return 0
+    parts = {t: reuse_prefix(t, store, earlier) for t in todo}
+    reused_worlds = sum(t.trials - (rest.trials if rest else 0) for t, (_, rest) in parts.items())
+    if reused_worlds:
+        print(f"{reused_worlds} of {sum(t.trials for t in todo)} worlds already run by an earlier stage: reused",
+              flush=True)
+    for t, (reused, rest) in parts.items():
+        if rest is None:
+            store.add(t, reused)
+            if progress:
+                progress(t.trials)
+    todo = sorted((t for t in todo if parts[t][1] is not None), key=lambda t: (-_cost(parts[t][1]), t.key()))
+    return _dispatch(todo, parts, store, workers, scheduler, progress, pool)
+
+
+def _dispatch(todo: list[Task], parts: dict, store: RunStore, workers: int, scheduler: str | None,
+              progress: Callable[[int], None] | None, pool) -> int:
+    """Run each task's remaining worlds (parts[t][1]) and store them with its reused rows."""
+    def finish(t: Task, rows: Sequence[dict]) -> None:
+        reused, rest = parts[t]
+        store.add(t, reused + _shifted(rows, rest.first_world - t.first_world))
+        if progress:
+            progress(t.trials)
+
     if not todo:
         return 0
     if scheduler:
@@ -137,27 +197,21 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
             # one worker compiles first; the others then load its cache when they share
             # NUMBA_CACHE_DIR (docs/REPRODUCTION.md: Dask), instead of every worker compiling at once
             client.submit(warm_engine, pure=False).result()
-            futures = {client.submit(_single_threaded_run, t, pure=False): t for t in todo}
+            futures = {client.submit(_single_threaded_run, parts[t][1], pure=False): t for t in todo}
             for fut in as_completed(futures):
-                store.add(futures[fut], fut.result())
-                if progress:
-                    progress(futures[fut].trials)
+                finish(futures[fut], fut.result())
         return len(todo)
     ensure_engine()     # compile once, here: the spawned workers then load the cache, never compile at once
     if workers <= 1:
         for t in todo:
-            store.add(t, run_task(t))
-            if progress:
-                progress(t.trials)
+            finish(t, run_task(parts[t][1]))
         return len(todo)
     own = pool is None
     pool = pool or LocalPool(workers)
     try:
-        futures = {pool.submit(_single_threaded_run, t): t for t in todo}
+        futures = {pool.submit(_single_threaded_run, parts[t][1]): t for t in todo}
         for fut in cf.as_completed(futures):
-            store.add(futures[fut], fut.result())
-            if progress:
-                progress(futures[fut].trials)
+            finish(futures[fut], fut.result())
     finally:
         if own:
             pool.shutdown(cancel_futures=True)
