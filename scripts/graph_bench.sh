@@ -9,10 +9,10 @@
 #
 # --realtime-sizes: instead, map 1's composed team of each size in real time at 10 Hz (the
 # summary's missed answers and world_sim's own step time, and the CPU split).
-# --executor: the rclpy executor of every process (sim.sh --executor).
+# --executor: the rclpy executor of every process (sim.sh --executor; default events).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-SECONDS_RUN=30; OUT=graph_bench_out; EXECUTOR=single; SIZES=""
+SECONDS_RUN=30; OUT=graph_bench_out; EXECUTOR=events; SIZES=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) SECONDS_RUN="$2"; shift 2 ;;

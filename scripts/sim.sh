@@ -28,8 +28,9 @@
 #   checkpoints at every trial boundary in DIR/checkpoints/trial_K/ (tables, trial
 #   counters, random streams, the curve so far). --resume: go on from the last complete
 #   checkpoint there (after a crash or Ctrl-C; a torn file is named and skipped).
-# --executor events: every process spins rclpy's EventsExecutor (ROLESWITCH_EXECUTOR):
-#   a composed robot process at 10 Hz takes about half the CPU (docs/PERFORMANCE.md §4).
+# --executor: the rclpy executor every process spins (ROLESWITCH_EXECUTOR): events (the
+#   default), its EventsExecutor; single, its SingleThreadedExecutor, which takes about
+#   twice the CPU in a composed robot process at 10 Hz (docs/PERFORMANCE.md §4).
 # --lockstep-timeout: step without a robot's answer after this long (0.5 s; a loaded
 #   machine may need more to keep a run reproducible: its summary counts the timeouts).
 # The robots get the map's robot parameters (`roleswitch_sim robot_params`: the engine's
@@ -39,7 +40,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MAP=lab; ROBOTS=2; POLICY=none; LEARNING=true; MODE=lockstep; RATE=10; SEED=1; ENEMY=scripted
 OUT=sim_out; RECORD=""; TIME_LIMIT=0; MAX_ITERATIONS=1000000; EXIT_ON_FINISH=false; COMPOSED=false
 PERCEPTION=camera; CONTROLLER=qlearn; TRACE=""; LOCKSTEP_TIMEOUT=0.5; CAMERA_MODEL=""; TRIALS=0; SAVE=""; RESUME=false
-EXECUTOR="${ROLESWITCH_EXECUTOR:-single}"
+EXECUTOR="${ROLESWITCH_EXECUTOR:-events}"
 while [ $# -gt 0 ]; do
   case "$1" in
     --map) MAP="$2"; shift 2 ;;

@@ -112,4 +112,6 @@ def test_an_unknown_executor_is_named_in_one_line(monkeypatch):
     with pytest.raises(SystemExit, match="ROLESWITCH_EXECUTOR must be one of single, events, got 'multi'"):
         executor_name()
     monkeypatch.setenv("ROLESWITCH_EXECUTOR", "")
+    assert executor_name() == "events"
+    monkeypatch.setenv("ROLESWITCH_EXECUTOR", "single")
     assert executor_name() == "single"

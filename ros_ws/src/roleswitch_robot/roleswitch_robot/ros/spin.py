@@ -11,16 +11,17 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
-# ROLESWITCH_EXECUTOR: which rclpy executor every roleswitch process spins. "single" (the
-# default) is rclpy's SingleThreadedExecutor, which rebuilds its wait set in Python at every
-# wake-up; "events" is rclpy's EventsExecutor (rclpy.experimental, C++), which does not:
-# a composed robot process at 10 Hz takes about half the CPU (docs/PERFORMANCE.md §4).
+# ROLESWITCH_EXECUTOR: which rclpy executor every roleswitch process spins. "events" (the
+# default) is rclpy's EventsExecutor (rclpy.experimental, C++), which keeps its wait set
+# between wake-ups: a composed robot process at 10 Hz takes about half the CPU of one
+# spun by "single", rclpy's SingleThreadedExecutor, which rebuilds it in Python at every
+# wake-up (docs/PERFORMANCE.md §4). Both run the same graph: the suite passes with either.
 EXECUTORS = ("single", "events")
 
 
 def executor_name() -> str:
-    """ROLESWITCH_EXECUTOR, checked: one of EXECUTORS ("single" when unset or empty)."""
-    name = os.environ.get("ROLESWITCH_EXECUTOR") or "single"
+    """ROLESWITCH_EXECUTOR, checked: one of EXECUTORS ("events" when unset or empty)."""
+    name = os.environ.get("ROLESWITCH_EXECUTOR") or "events"
     if name not in EXECUTORS:
         raise SystemExit(f"ROLESWITCH_EXECUTOR must be one of {', '.join(EXECUTORS)}, got {name!r}")
     return name
