@@ -120,3 +120,19 @@ def test_rank_stability_finds_a_clear_winner_and_refuses_to_crown_a_lucky_one():
     assert rank_stability({"base": base, "best": best}, resamples=2000)["best"] > 0.99
     with pytest.raises(ValueError, match=">= 2 cells"):
         rank_stability({"a": base})
+
+
+def test_profile_shares_counts_each_sample_once_per_frame(tmp_path):
+    """tools.profile_shares on a hand-written py-spy raw profile: a frame twice on one stack
+    (recursion) counts once, an empty stack is a sample without a Python frame, and a line
+    without a count is refused naming the file and line."""
+    from roleswitch_sim.tools.profile_shares import NO_FRAME, matched, shares
+    f = tmp_path / "p.txt"
+    f.write_text("main (a.py:1);spin (s.py:9) 6\nmain (a.py:1);detect (d.py:3);detect (d.py:3) 3\n 1\n")
+    total, inclusive, own = shares(f)
+    assert total == 10 and inclusive["main (a.py:1)"] == 9 and inclusive["detect (d.py:3)"] == 3
+    assert own["spin (s.py:9)"] == 6 and own[NO_FRAME] == 1 and own["main (a.py:1)"] == 0
+    assert matched(f, "detect") == 3 and matched(f, "a.py") == 9
+    f.write_text("main (a.py:1);spin (s.py:9)\n")
+    with pytest.raises(SystemExit, match=r"p.txt:1: not a py-spy raw line"):
+        shares(f)

@@ -7,6 +7,7 @@
     envs_bench       the outside-learner APIs (batched, PettingZoo) beside the engine's own speed
     engine_asm       the engine's machine code, compiled afresh, for comparing two builds
     phase_profile    time each phase of the world's step (rules.RULE_ORDER)
+    profile_shares   where a sampled process's CPU went, from a py-spy raw profile
     state_hashes     digests of the engine's state after fixed runs (behaviour-neutral changes keep them)
     warmup           compile or load every kernel (--all: the engine too)
     trials_bench     training trials per hour on the lab: the node graph beside the engine
@@ -26,8 +27,8 @@ import importlib
 import sys
 
 TOOLS = {name: f"roleswitch_sim.tools.{name}" for name in
-         ("bench_compare", "compile_profile", "engine_asm", "envs_bench", "phase_profile", "state_hashes", "trials_bench",
-          "warmup", "views")} | \
+         ("bench_compare", "compile_profile", "engine_asm", "envs_bench", "phase_profile", "profile_shares",
+          "state_hashes", "trials_bench", "warmup", "views")} | \
         {f"vision_{name}": f"roleswitch_sim.vision.measure.{name}" for name in
          ("sweep", "agreement", "speed_compare", "calibration", "pole_curve", "casts")} | \
         {"bench": "roleswitch_sim.tools.engine_bench", "vision_bench": "roleswitch_sim.vision.measure.detector_bench",

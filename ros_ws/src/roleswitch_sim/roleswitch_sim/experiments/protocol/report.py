@@ -293,14 +293,21 @@ def width_markdown(rows) -> list[str]:
     return lines + [""] if len(lines) > 5 else []
 
 
-def cost_markdown(rows) -> list[str]:
-    """What each experiment cost the machine that ran it: core-minutes, the sum of its
-    tasks' wall times (each task runs on one core; a learning task's greedy rows carry its
-    whole time), from the rows' own `wall_s`."""
-    per: dict[str, float] = {}
+def _wall_by(rows, key) -> dict:
+    """Summed wall_s and evaluated worlds per key(row): each task runs on one core, and a
+    learning task's greedy rows carry its whole time, so greedy (and plain) rows count."""
+    per: dict = {}
     for r in rows:
         if r.get("mode") in (None, "greedy") and r.get("wall_s") is not None:
-            per[r["experiment"]] = per.get(r["experiment"], 0.0) + r["wall_s"]
+            c = per.setdefault(key(r), [0.0, 0])
+            c[0], c[1] = c[0] + r["wall_s"], c[1] + 1
+    return per
+
+
+def cost_markdown(rows) -> list[str]:
+    """What each experiment cost the machine that ran it: core-minutes, the sum of its
+    tasks' wall times, from the rows' own `wall_s`."""
+    per = {e: v[0] for e, v in _wall_by(rows, lambda r: r["experiment"]).items()}
     if not per:
         return []
     lines = ["### What the protocol cost", "",
@@ -317,12 +324,8 @@ def cost_markdown(rows) -> list[str]:
 def cost_by_map_markdown(rows) -> list[str]:
     """Core-minutes by experiment (tuning by stage) and map, from the rows' `wall_s` (as
     cost_markdown), with each line's share of the whole and its evaluated worlds."""
-    per: dict[tuple[str, str], list] = {}
-    for r in rows:
-        if r.get("mode") in (None, "greedy") and r.get("wall_s") is not None:
-            name = r["experiment"] + (f" {r['tag']}" if r["experiment"] == "tune" and r.get("tag") else "")
-            c = per.setdefault((name, r["map"]), [0.0, 0])
-            c[0], c[1] = c[0] + r["wall_s"], c[1] + 1
+    per = _wall_by(rows, lambda r: (r["experiment"] + (f" {r['tag']}" if r["experiment"] == "tune" and r.get("tag")
+                                                      else ""), r["map"]))
     maps = sorted({m for _, m in per})
     names = sorted({e for e, _ in per}, key=lambda e: -sum(v[0] for (n, _), v in per.items() if n == e))
     total = sum(v[0] for v in per.values()) or 1.0
@@ -335,24 +338,46 @@ def cost_by_map_markdown(rows) -> list[str]:
     col = [sum(per.get((e, m), [0.0, 0])[0] for e in names) for m in maps]
     lines.append("| all | " + " | ".join(f"{c / 60:,.0f}" for c in col) + f" | {total / 60:,.0f} | 100 % |")
     n, wall = repeated_tuning_worlds(rows)
-    return lines + ["", "Core-minutes (evaluated worlds in brackets); tuning worlds run again by a later stage: "
+    return lines + ["", "Core-minutes (evaluated worlds in brackets). Repeated tuning runs that differ from the "
+                        f"earlier stage's run of the same cell, seed and world (but for wall_s): "
+                        f"{differing_tuning_repeats(rows)}; tuning worlds run again by a later stage: "
                         f"{n}, {wall / 60:,.0f} core-minutes."]
+
+
+def _tuning_runs_in_stage_order(rows, modes: tuple) -> list[tuple[tuple, dict]]:
+    """(run key, row) of the tuning rows in `modes`, stage 1 first: the run key is the
+    cell, training trials, seed, world and mode, what decides the run."""
+    def run_key(r):
+        return tuple(r.get(k) for k in CELL if k != "tag") + (r["training_trials"], r["seed"], r["world"], r["mode"])
+    tune = sorted((r for r in rows if r["experiment"] == "tune" and r.get("mode") in modes),
+                  key=lambda r: r.get("tag") or "")
+    return [(run_key(r), r) for r in tune]
 
 
 def repeated_tuning_worlds(rows) -> tuple[int, float]:
     """Greedy tuning rows with a wall time whose cell, seed and world an earlier stage's rows
     already hold (the same run twice): how many, and their summed wall_s."""
-    def run_key(r):
-        return tuple(r.get(k) for k in CELL if k != "tag") + (r["training_trials"], r["seed"], r["world"])
-    tune = sorted((r for r in rows if r["experiment"] == "tune" and r.get("mode") == "greedy"),
-                  key=lambda r: r.get("tag") or "")
     seen, n, wall = set(), 0, 0.0
-    for r in tune:
-        k = run_key(r)
+    for k, r in _tuning_runs_in_stage_order(rows, ("greedy",)):
         if k in seen and r.get("wall_s"):
             n, wall = n + 1, wall + r["wall_s"]
         seen.add(k)
     return n, wall
+
+
+def differing_tuning_repeats(rows) -> int:
+    """Tuning rows (learning and greedy) whose run an earlier stage's rows hold with another
+    outcome: any field but the labels (tag, trial, task) and wall_s differs."""
+    labels = ("tag", "trial", "task", "wall_s")
+    first: dict[tuple, dict] = {}
+    differ = 0
+    for k, r in _tuning_runs_in_stage_order(rows, ("learning", "greedy")):
+        outcome = {f: v for f, v in r.items() if f not in labels}
+        if k in first:
+            differ += outcome != first[k]
+        else:
+            first[k] = outcome
+    return differ
 
 
 def tuning_markdown(rows, tune_best) -> list[str]:

@@ -132,21 +132,28 @@ def _run_identity(task: Task) -> str:
     return task_hash(dataclasses.replace(task, tag="", trials=1, first_world=0))
 
 
-def reuse_prefix(task: Task, store: RunStore, earlier: Sequence[Task]) -> tuple[list[dict], Task | None]:
-    """The rows of `task`'s first worlds that an `earlier` finished task of the same run
-    identity already holds (tuning's stage 2 replays stage 1's worlds, stage 3 stage 2's),
-    relabelled as `task`'s and costing nothing (`wall_s` 0), and the task of its remaining
-    worlds (None: every world is reused)."""
-    ident, modes = _run_identity(task), ("learning", "greedy") if task.learning else (None,)
-    found: dict[tuple, dict] = {}
+def earlier_runs(store: RunStore, earlier: Sequence[Task]) -> dict[tuple, dict]:
+    """The finished `earlier` tasks' rows by (experiment, run identity, world, mode): what a
+    later task of the same identity may reuse."""
+    out: dict[tuple, dict] = {}
     for e in earlier:
-        if e.experiment == task.experiment and store.done(e) and _run_identity(e) == ident:
-            found.update({(r["world"], r["mode"]): r for r in store.rows_of(e)})
+        if store.done(e):
+            ident = (e.experiment, _run_identity(e))
+            out.update({(*ident, r["world"], r["mode"]): r for r in store.rows_of(e)})
+    return out
+
+
+def reuse_prefix(task: Task, found: dict[tuple, dict]) -> tuple[list[dict], Task | None]:
+    """The rows of `task`'s first worlds that `found` (earlier_runs) holds for its run
+    identity (tuning's stage 2 replays stage 1's worlds, stage 3 stage 2's), relabelled as
+    `task`'s and costing nothing (`wall_s` 0), and the task of its remaining worlds (None:
+    every world is reused)."""
+    ident, modes = (task.experiment, _run_identity(task)), ("learning", "greedy") if task.learning else (None,)
     n = 0
-    while n < task.trials and all((task.first_world + n, m) in found for m in modes):
+    while n < task.trials and all((*ident, task.first_world + n, m) in found for m in modes):
         n += 1
-    rows = [dict(found[(task.first_world + k, m)], experiment=task.experiment, tag=task.tag or None, trial=k,
-                 wall_s=0.0) for m in modes for k in range(n)]
+    rows = [dict(found[(*ident, task.first_world + k, m)], experiment=task.experiment, tag=task.tag or None,
+                 trial=k, wall_s=0.0) for m in modes for k in range(n)]
     rest = None if n == task.trials else dataclasses.replace(task, first_world=task.first_world + n,
                                                              trials=task.trials - n)
     return rows, rest
@@ -166,7 +173,8 @@ def execute(tasks: Iterable[Task], store: RunStore, workers: int = 2, scheduler:
     todo = sorted({t for t in tasks if not store.done(t)}, key=Task.key)
     if not todo:
         return 0
-    parts = {t: reuse_prefix(t, store, earlier) for t in todo}
+    found = earlier_runs(store, earlier) if earlier else {}
+    parts = {t: reuse_prefix(t, found) for t in todo}
     reused_worlds = sum(t.trials - (rest.trials if rest else 0) for t, (_, rest) in parts.items())
     if reused_worlds:
         print(f"{reused_worlds} of {sum(t.trials for t in todo)} worlds already run by an earlier stage: reused",
