@@ -143,7 +143,22 @@ def rclpy_context():
     ctx = Context()
     rclpy.init(context=ctx)
     yield ctx
+    destroy_nodes_of(ctx)
     rclpy.try_shutdown(context=ctx)
+
+
+def destroy_nodes_of(ctx) -> None:
+    """Destroy every node of `ctx` that a test left to the collector, before the context
+    shuts down: a node finalised by a later collection, its context gone, hangs the pytest
+    worker for good inside FastDDS (seen: rcl_service_fini of a parameter service waiting
+    in TimedEvent's destructor, mid-import in a later test). Destroying twice is harmless."""
+    import gc
+
+    from rclpy.node import Node
+    gc.collect()
+    for obj in gc.get_objects():
+        if isinstance(obj, Node) and obj.context is ctx:
+            obj.destroy_node()
 
 
 def spin_until(node, predicate, timeout: float, executor=None) -> bool:
