@@ -414,9 +414,27 @@ def test_pole_curves_classes_split_each_painted_size_by_its_columns_and_rows():
 
 @pytest.mark.parametrize("args, says", [(["--maps", "map9"], "unknown map or camera: map9"),
                                         (["--cameras", "fisheye"], "unknown map or camera: fisheye"),
-                                        (["--limits", "/nonexistent/limits.yaml"], "/nonexistent/limits.yaml: cannot read")])
+                                        (["--limits", "/nonexistent/limits.yaml"], "/nonexistent/limits.yaml: cannot read"),
+                                        (["--detector-floor", "-1"], "--detector-floor must be a number >= 0 [px], got -1.0")])
 def test_the_calibration_refuses_an_unknown_map_camera_or_limits_file_in_one_line(args, says, capsys):
     from roleswitch_sim.vision.measure.calibration import main
     with pytest.raises(SystemExit) as e:
         main(args)
     assert e.value.code == 2 and says in capsys.readouterr().err
+
+
+def test_a_disagreement_is_named_by_what_the_view_holds_and_who_sees_it():
+    """agreement.disagreement_cause on hand-built blob lists (kind, bearing, range, id):
+    with fx 190.68 px and r 0.1 m a dead robot 12 m ahead is 3.18 px wide, one 6 m ahead
+    6.36 px; the sensor's min_pixels is 4."""
+    from roleswitch_robot.core.percept import KIND_ENEMY, KIND_ROBOT_DEAD
+    from roleswitch_sim.vision.measure.agreement import disagreement_cause
+    far, near, enemy = (KIND_ROBOT_DEAD, 0.0, 12.0, 1.0), (KIND_ROBOT_DEAD, 0.2, 6.0, 2.0), (KIND_ENEMY, 0.0, 5.0, 3.0)
+
+    def cause(sensed, fov, sensor, camera):
+        return disagreement_cause(KIND_ROBOT_DEAD, sensed, fov, sensor, camera, 4, CAM.fx, PAL.radius)
+    assert cause(False, [enemy], [enemy], [far]).endswith("(a misdecode)")
+    assert cause(False, [far], [], [far]) == "the camera reads one narrower than the sensor's min_pixels"
+    assert cause(False, [near], [], [near]).startswith("the camera reads one that the sensor finds hidden")
+    assert cause(True, [near], [near], []) == "the camera misses one that the sensor keeps"
+    assert cause(True, [near], [near], [(KIND_ROBOT_DEAD, 0.2, 7.5, -1.0)]).startswith("both see one")

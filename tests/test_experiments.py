@@ -408,16 +408,26 @@ def test_the_vision_version_is_what_the_camera_path_renders_and_detects(tmp_path
         real = detector.BarcodeDetector.detect
         m.setattr(detector.BarcodeDetector, "detect", lambda self, img, cam: real(self, img, cam)[1:])
         assert version.vision_probe(samples=3) != a
+    lab, map1, both = (version.vision_probe(samples=10, maps=m) for m in (("lab",), ("map1",), ("lab", "map1")))
+    with monkeypatch.context() as m:       # a change to far poles only: no lab pole is 8 m away (6.1 m diagonal)
+        real = detector.BarcodeDetector.detect
+        m.setattr(detector.BarcodeDetector, "detect", lambda self, img, cam: [d for d in real(self, img, cam) if d.range < 8.0])
+        assert version.vision_probe(samples=10, maps=("lab",)) == lab
+        assert version.vision_probe(samples=10, maps=("map1",)) != map1
+        assert version.vision_probe(samples=10) != both
     with monkeypatch.context() as m:
-        m.setattr(version, "vision_probe", lambda model: "v1" + model)
+        m.setattr(version, "vision_probe", lambda model, maps: "v1" + model + "+".join(maps))
         m.setattr(version, "_aliases", lambda: {})
-        assert version.vision_version("ideal") == "v1ideal"
+        assert version.vision_version("ideal") == "v1ideallab+map1"
+        assert version.vision_version("ideal", "lab") == "v1ideallab"          # the lab's scenes alone
         m.setattr(version, "_memo", {})
-        m.setattr(version, "vision_probe", lambda model: "v2" + model)
-        assert version.vision_version("ideal") == "v1ideal"          # from the cache, not probed again
-        assert version.vision_version("real_camera") == "v2real_camera"
+        m.setattr(version, "vision_probe", lambda model, maps: "v2" + model + "+".join(maps))
+        assert version.vision_version("ideal") == "v1ideallab+map1"          # from the cache, not probed again
+        assert version.vision_version("real_camera") == "v2real_cameralab+map1"
         with pytest.raises(ValueError, match="unknown camera 'fisheye'"):
             version.vision_version("fisheye")
+        with pytest.raises(ValueError, match="no vision probe of map 'map7'"):
+            version.vision_version("ideal", "map7")
 
 
 def test_an_older_trees_name_for_both_cameras_names_each_camera_it_still_describes(monkeypatch):
@@ -501,7 +511,7 @@ def test_the_committed_results_are_of_todays_engine():
 def test_the_committed_camera_rows_are_of_todays_vision():
     """The camera conditions' rows that docs/results' transfer tables use (the last of each
     condition and seed) carry today's vision version (experiments.version.vision_version)."""
-    from roleswitch_sim.experiments.graph.transfer import CAMERA_CONDITIONS, SENSOR_CONDITIONS, camera_of
+    from roleswitch_sim.experiments.graph.transfer import CAMERA_CONDITIONS, ROW_VISION, SENSOR_CONDITIONS, camera_of
     from roleswitch_sim.experiments.provenance.version import same_camera
     files = sorted((ROOT / "docs" / "results").glob("transfer*/runs.jsonl"))
     assert files
@@ -511,7 +521,7 @@ def test_the_committed_camera_rows_are_of_todays_vision():
             r = json.loads(line)
             last[(r["condition"], r["seed"])] = r
         stale = {k for k, r in last.items() if k[0] in CAMERA_CONDITIONS and
-                 not same_camera("vision", camera_of(k[0]), r.get("vision_version"))}
+                 not same_camera(ROW_VISION, camera_of(k[0]), r.get("vision_version"))}
         stale |= {k for k, r in last.items() if k[0] in SENSOR_CONDITIONS and
                   not same_camera("sensor", camera_of(k[0]), r.get("sensor_version"))}
         assert not stale, f"{f.relative_to(ROOT)}: {sorted(stale)[:5]}"

@@ -130,10 +130,15 @@ def test_a_change_seen_through_one_camera_reruns_only_that_cameras_rows(monkeypa
     of the camera it saw through (version.same_camera), whatever the other camera did."""
     from roleswitch_sim.experiments.graph import transfer
     from roleswitch_sim.experiments.provenance import version
-    today = {("vision", "ideal"): "vi", ("vision", "real_camera"): "vr2",
+    # the rows ran on the lab: its scenes' vision decides ("vision:lab"), not the probe of
+    # every map, which here moved through both cameras (a change to far poles only)
+    assert transfer.ROW_VISION == "vision:lab"
+    today = {("vision:lab", "ideal"): "vi", ("vision:lab", "real_camera"): "vr2",
+             ("vision", "ideal"): "vi-all-2", ("vision", "real_camera"): "vr-all-2",
              ("sensor", "ideal"): "si", ("sensor", "real_camera"): "sr"}
     monkeypatch.setattr(version, "_raw", lambda kind, model: today[kind, model])
-    monkeypatch.setattr(version, "_aliases", lambda: {"vision": {"both0": {"ideal": "vi", "real_camera": "vr1"}},
+    monkeypatch.setattr(version, "_aliases", lambda: {"vision:lab": {"both0": {"ideal": "vi", "real_camera": "vr1"}},
+                                                       "vision": {"both0": {"ideal": "vi-all-1", "real_camera": "vr-all-1"}},
                                                        "sensor": {"both0": {"ideal": "si", "real_camera": "sr"}}})
     monkeypatch.setattr(transfer, "policy_version", lambda p: "pol")
     monkeypatch.setattr(transfer, "engine_version", lambda m: "eng")

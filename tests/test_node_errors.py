@@ -17,6 +17,7 @@ CASES = [   # package, executable, parameter, value, what stderr must say
      "blob_detector: parameter palette: /nonexistent/palette.yaml: cannot read"),
     ("roleswitch_robot", "blob_detector", "tilt", "3.0", "blob_detector: parameter tilt: expected an angle in"),
     ("roleswitch_robot", "blob_detector", "mount_height", "high", "blob_detector: parameter mount_height: expected float, got 'high'"),
+    ("roleswitch_robot", "blob_detector", "min_width_px", "-2.0", "blob_detector: parameter min_width_px: expected a number >= 0 [px], got -2.0"),
     ("roleswitch_robot", "trigger_node", "safety_margin", "-3.0", "trigger_node: robot parameter safety_margin must be > 0, got -3.0"),
     ("roleswitch_robot", "role_selector", "exploration_rate", "2.0", "role_selector: robot parameter exploration_rate must be in [0, 1], got 2.0"),
     ("roleswitch_robot", "role_selector", "trial", "-1", "role_selector: parameter trial: expected an integer >= 0, got -1"),

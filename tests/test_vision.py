@@ -338,3 +338,20 @@ def test_the_widened_sweep_meets_the_goal_on_a_seed_it_was_not_diagnosed_on():
     from roleswitch_sim.vision.measure.sweep import widened
     for family, r in widened(60, seed=5).items():
         assert r["rate"] >= 0.97 and r["false"] == 0, (family, r)
+
+
+def test_a_detector_floor_refuses_poles_narrower_than_it_by_their_read_range():
+    """BarcodeDetector(min_width_px=4): a pole is 2 fx r / depth px wide (4 px at 9.53 m
+    here); one at 13 m (2.93 px) is read without the floor and refused with it, one at 6 m
+    (6.36 px) is read with both."""
+    floored = BarcodeDetector(PAL, min_width_px=4.0)
+    assert 2 * CAM.fx * PAL.radius / 4.0 == pytest.approx(9.534, abs=1e-3)
+    far, near = view(at("ENEMY", 13.0, 5.0)), view(at("ENEMY", 6.0, 5.0))
+    read = DET.detect(far, CAM)
+    assert [d.kind for d in read] == ["ENEMY"]
+    assert floored.width_px(read[0], CAM) == pytest.approx(2 * CAM.fx * PAL.radius / 13.0, rel=0.12)
+    assert floored.detect(far, CAM) == []
+    assert [d.kind for d in floored.detect(near, CAM)] == ["ENEMY"] == [d.kind for d in DET.detect(near, CAM)]
+    for bad in (-1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="min_width_px"):
+            BarcodeDetector(PAL, min_width_px=bad)

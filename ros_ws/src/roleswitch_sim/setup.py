@@ -6,7 +6,7 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={package_name: ["maps/*.yaml", "world/camera_sensor.yaml", "experiments/version_aliases.json"]},
+    package_data={package_name: ["maps/*.yaml", "world/camera_sensor.yaml", "experiments/provenance/version_aliases.json"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),

@@ -32,9 +32,13 @@ class BlobDetector(Node):
         self.declare_parameter("mount_height", Camera().mount_height, d(description="[m] lens above the floor"))
         self.declare_parameter("tilt", 0.0, d(description="[rad] camera pitch down"))
         self.declare_parameter("read_cut_ends", True, d(description="read poles cut at the top/bottom (near ones)"))
+        self.declare_parameter("min_width_px", 0.0, d(description="[px] refuse poles narrower than this "
+                                                                   "(from their read range; 0: none)"))
+        floor = typed_param(self, "min_width_px", float, lambda v: math.isfinite(v) and v >= 0.0, "a number >= 0 [px]")
         try:
             self.detector = BarcodeDetector.from_yaml(typed_param(self, "palette", str) or None,
-                                                      read_cut_ends=typed_param(self, "read_cut_ends", bool))
+                                                      read_cut_ends=typed_param(self, "read_cut_ends", bool),
+                                                      min_width_px=floor)
         except PaletteError as e:
             raise SystemExit(f"blob_detector: parameter palette: {e}") from None
         self.mount = positive_param(self, "mount_height")

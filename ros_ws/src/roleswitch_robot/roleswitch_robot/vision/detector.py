@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
+import math
 from pathlib import Path
 
 import cv2
@@ -81,13 +82,19 @@ class BarcodeDetector:
     """`BarcodeDetector.from_yaml(path).detect(image_bgr, camera)` -> list[Detection]."""
 
     def __init__(self, palette: Palette, min_band_area: int = 3, min_fill: float = 0.55,
-                 max_height_ratio: float = 2.0, read_cut_ends: bool = False) -> None:
+                 max_height_ratio: float = 2.0, read_cut_ends: bool = False, min_width_px: float = 0.0) -> None:
         """read_cut_ends: also read a pole whose top or bottom band leaves the frame (all
         three colours seen, the middle band whole; range from the middle band). Off by
         default: a partial pole is rejected. The robot's blob_detector turns it on, or a
-        forager would lose a mine pole in the last half metre before its electromagnet."""
+        forager would lose a mine pole in the last half metre before its electromagnet.
+        min_width_px: refuse a pole whose width in the image, from its read range, is under
+        this [px] (0: none), a camera's floor below which it reads a pole only some of the
+        time (a written alternative; docs/PERFORMANCE.md §3)."""
+        if not (math.isfinite(min_width_px) and min_width_px >= 0.0):
+            raise ValueError(f"min_width_px must be a finite number >= 0, got {min_width_px!r}")
         self.palette = palette
         self.read_cut_ends = read_cut_ends
+        self.min_width_px = float(min_width_px)
         self.min_band_area = min_band_area
         self.min_fill = min_fill
         self.max_height_ratio = max_height_ratio
@@ -217,8 +224,14 @@ class BarcodeDetector:
             if d is not None:
                 out.append(d)
         out = [d for d in out if not ringing_ghost(img, d.box)]
+        if self.min_width_px > 0.0:
+            out = [d for d in out if self.width_px(d, camera) >= self.min_width_px]
         out.sort(key=lambda d: d.range)
         return out
+
+    def width_px(self, d: Detection, camera: Camera) -> float:
+        """[px] the pole's width in the image that its read range and bearing imply."""
+        return 2.0 * camera.fx * self.palette.radius / (d.range * max(1e-9, math.cos(d.bearing)))
 
     def _chains(self, bands: list[_Band], img: np.ndarray, camera: Camera) -> list[Detection]:
         """The poles of stacked bands: chains of exactly three, none branching."""
@@ -362,7 +375,7 @@ def _edge(img: np.ndarray, cols: slice, band: _Band, edge: int, up: bool) -> flo
     if dd < 900.0:                       # < 30 grey levels apart: no edge to measure
         return float(edge)
     f = (prof - c_out) @ d / dd          # 0 = background, 1 = band, per row
-    rows = range(beyond - lo, inside - lo, -step)
+    rows = range(beyond - lo, inside - lo - step, -step)   # up to the band's middle row itself
     prev = None
     for r in rows:                       # walk from the background towards the band
         if f[r] >= 0.5:

@@ -30,6 +30,7 @@ from .palette import Palette
 SMALL_BAND_PX = 9          # [px] bands at most this wide seed a profile read (a pole >= ~5 m away)
 MIN_HEIGHT = 9             # [rows] the smallest pole read so (3 px wide): under it a code is a few specks
 MAX_GAP = 3                # [rows] unclassified rows allowed between two bands (a blurred boundary)
+MAX_MIDDLE = 8             # [rows] the widest unclassified gap between two end bands read for a middle band
 MIN_BAND_CHROMA = 0.35     # each band's peak chroma, as a share of the read's strongest band's
 MIN_CHROMA_WEIGHT = 0.5    # a colour's palette chroma counts for at least this (ringing stays refused)
 RELAXED_SATURATION = 0.6   # a vivid row's saturation floor, as a share of its colour's
@@ -120,9 +121,17 @@ class ProfileReader:
         self._relaxed = channel_luts(palette, RELAXED_SATURATION)
         self._blends = blend_hues(palette)
         self._weight = [max(MIN_CHROMA_WEIGHT, c.chroma) for c in palette.colours]
+        index = {n: k for k, n in enumerate(self.names)}
+        # each code's ends share a colour, and no two codes share an end colour: between two
+        # runs of an end colour only that code's middle colour can stand
+        self._middle = {index[a]: index[b] for a, b, d in palette.codes.values() if a == d}
 
     def labels(self, img: np.ndarray, column: int, y0: int, y1: int) -> tuple[np.ndarray, np.ndarray]:
-        """(colour index per row, the profile's chroma per row) of columns column, column + 1."""
+        """(colour index per row, the profile's chroma per row) of columns column, column + 1.
+        Unclassified rows between two runs of a code's end colour take the code's middle
+        colour where they are of it under the lower saturation floor: on a 4-5 px pole a dark
+        middle band between bright ones (BLUE between YELLOW) is greyed by both neighbours'
+        blur, not only desaturated as a vivid row is."""
         prof = (img[y0:y1, column].astype(np.float32) + img[y0:y1, column + 1]) * 0.5    # the two columns' mean
         pixels = np.clip(prof + 0.5, 0, 255).astype(np.uint8)[None]
         lab = _labels(pixels, self._strict)
@@ -133,8 +142,22 @@ class ProfileReader:
         if sides.shape[1]:
             background = np.median(chroma(sides), axis=1)
             vivid = c >= VIVID[0] * background + VIVID[1]
-            lab = np.where((lab < 0) & vivid, _labels(pixels, self._relaxed), lab)
+            relaxed = _labels(pixels, self._relaxed)
+            lab = np.where((lab < 0) & vivid, relaxed, lab)
+            lab = self._middles(lab, relaxed)
         return lab, c
+
+    def _middles(self, lab: np.ndarray, relaxed: np.ndarray) -> np.ndarray:
+        """lab with each gap of unclassified rows between two runs of one end colour (at
+        most MAX_MIDDLE rows) given that code's middle colour where `relaxed` reads it."""
+        out = lab.copy()
+        runs = _runs(lab)
+        for (x, s0, n0), (y, s1, _) in zip(runs, runs[1:]):
+            gap = slice(s0 + n0, s1)
+            if x == y and x in self._middle and 0 < s1 - (s0 + n0) <= MAX_MIDDLE and np.all(lab[gap] < 0):
+                mid = self._middle[x]
+                out[gap] = np.where(relaxed[gap] == mid, mid, -1)
+        return out
 
     def read_column(self, labelled: tuple[np.ndarray, np.ndarray], column: int, y0: int, y1: int) -> list[ProfileRead]:
         """Every code read down columns column, column + 1 between rows y0 and y1, from

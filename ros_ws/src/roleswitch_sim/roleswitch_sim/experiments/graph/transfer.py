@@ -147,6 +147,7 @@ def load_rows(path: Path) -> list[dict]:
 
 
 CAMERA_CONDITIONS = ("graph_camera", "graph_real_camera")
+ROW_VISION = "vision:lab"      # a graph camera row's vision: the camera path on the lab's scenes, where it ran
 SENSOR_CONDITIONS = ("engine_camera", "engine_real_camera")
 
 
@@ -159,7 +160,7 @@ def current(rows: list[dict], policies: Path) -> list[dict]:
     for r in rows:
         if r["policies"] == version["policies"] and r["engine_version"] == version["engine_version"] and \
                 (r["condition"] not in CAMERA_CONDITIONS or
-                 same_camera("vision", camera_of(r["condition"]), r.get("vision_version"))) and \
+                 same_camera(ROW_VISION, camera_of(r["condition"]), r.get("vision_version"))) and \
                 (r["condition"] not in SENSOR_CONDITIONS or
                  same_camera("sensor", camera_of(r["condition"]), r.get("sensor_version"))):
             keep[(r["condition"], r["seed"])] = r
@@ -172,7 +173,7 @@ def camera_versions(condition: str) -> dict:
     camera = camera_of(condition)
     if camera is None:
         return {}
-    out = {"vision_version": vision_version(camera)} if condition in CAMERA_CONDITIONS else {}
+    out = {"vision_version": vision_version(camera, "lab")} if condition in CAMERA_CONDITIONS else {}
     return dict(out, sensor_version=sensor_version(camera))
 
 

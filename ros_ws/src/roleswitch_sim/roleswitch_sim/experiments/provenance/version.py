@@ -141,12 +141,13 @@ def vision_source_hash() -> str:
                            + core_jit.source_hash(robot_vision.DEFAULT_PALETTE)).encode()).hexdigest()[:16]
 
 
-def vision_probe(samples: int = VISION_PROBE_SAMPLES, model: str = "ideal") -> str:
+def vision_probe(samples: int = VISION_PROBE_SAMPLES, model: str = "ideal",
+                 maps: tuple[str, ...] = VISION_PROBE_MAPS) -> str:
     """12 hex digits over what the graph's camera path does through camera `model`
     (CAMERA_PROBE_MODELS): world_sim's renderer (its default camera and noise, the model's
     degradations), then blob_detector's BarcodeDetector and its blobs, for the robots of a
-    run every 50 iterations on the lab and map 1 (enemy, mines, markers, dead robots),
-    over the images' bytes and the blobs."""
+    run every 50 iterations on `maps` (the lab and map 1: enemy, mines, markers, dead
+    robots, near and far), over the images' bytes and the blobs."""
     from roleswitch_robot.core.teams import parse_team
     from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
     from roleswitch_sim.vision.camera_model import preset
@@ -158,7 +159,7 @@ def vision_probe(samples: int = VISION_PROBE_SAMPLES, model: str = "ideal") -> s
     renderer = Renderer(palette, camera, Effects(noise_sigma=SENSOR_NOISE, seed=PROBE_SEED),
                         preset(CAMERA_PROBE_MODELS[model]))
     h = hashlib.sha256()
-    for map_name in VISION_PROBE_MAPS:
+    for map_name in maps:
         spec = load_map(map_name)
         # the scenes are a fixed sample of what a camera meets: robots of the map's `robot:`
         # section with a visited map blind to the arena (as when the probe was written), so
@@ -177,13 +178,26 @@ def vision_probe(samples: int = VISION_PROBE_SAMPLES, model: str = "ideal") -> s
     return h.hexdigest()[:12]
 
 
-def vision_version(model: str) -> str:
-    """The behaviour version of the camera path through camera `model` (vision_probe),
-    cached per vision source as engine_version is per engine source: a camera condition's
-    rows are kept only for the vision they were measured with, a refactor that renders and
-    detects the same keeps them, and a change seen through one camera only keeps the
-    other camera's rows. Named as rows name it (camera_name)."""
-    return camera_name("vision", model, _raw("vision", model))
+def vision_version(model: str, map_name: str | None = None) -> str:
+    """The behaviour version of the camera path through camera `model` (vision_probe) on
+    every probed map, or on `map_name`'s scenes alone (kind "vision:<map>"), cached per
+    vision source as engine_version is per engine source: a camera condition's rows are
+    kept only for the vision they were measured with on their map, a refactor that renders
+    and detects the same keeps them, and a change seen through one camera, or on another
+    map's scenes (far poles of map 1), keeps the other rows. Named as rows name it
+    (camera_name)."""
+    kind = "vision" if map_name is None else f"vision:{map_name}"
+    return camera_name(kind, model, _raw(kind, model))
+
+
+def _probe_maps(kind: str) -> tuple[str, ...]:
+    """The maps a vision kind probes: "vision" every one, "vision:<map>" that map's."""
+    if kind == "vision":
+        return VISION_PROBE_MAPS
+    map_name = kind.split(":", 1)[1]
+    if map_name not in VISION_PROBE_MAPS:
+        raise ValueError(f"no vision probe of map {map_name!r}; probed: {', '.join(VISION_PROBE_MAPS)}")
+    return (map_name,)
 
 
 def sensor_probe(model: str) -> str:
@@ -207,12 +221,15 @@ def sensor_version(model: str) -> str:
 
 
 def _raw(kind: str, model: str) -> str:
-    """Today's behaviour version of `model`'s camera path ("vision") or camera sensor
-    ("sensor"), probed once per source (and, for the sensor, per limits) on this machine."""
+    """Today's behaviour version of `model`'s camera path ("vision", or "vision:<map>" on
+    that map's scenes) or camera sensor ("sensor"), probed once per source (and, for the
+    sensor, per limits) on this machine."""
     if model not in CAMERA_PROBE_MODELS:
         raise ValueError(f"unknown camera {model!r}; expected one of: {', '.join(CAMERA_PROBE_MODELS)}")
-    if kind == "vision":
-        return _cached(f"vision|{model}|{vision_source_hash()}|{source_hash()}", lambda: vision_probe(model=model))
+    if kind == "vision" or kind.startswith("vision:"):
+        maps = _probe_maps(kind)
+        return _cached(f"{kind}|{model}|{vision_source_hash()}|{source_hash()}",
+                       lambda: vision_probe(model=model, maps=maps))
     from ...world.camera_sensor import load_limits
     limits = json.dumps(load_limits().get(model), sort_keys=True)
     return _cached(f"sensor|{model}|{source_hash()}|{limits}", lambda: sensor_probe(model))

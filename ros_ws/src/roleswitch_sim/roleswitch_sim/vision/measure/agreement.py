@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import collections
 import dataclasses
+import math
 import sys
 
 import numpy as np
@@ -52,14 +53,15 @@ def geometric_blobs(w: Worlds, b: int, i: int, wp: np.ndarray | None = None) -> 
 def agreement(map_name: str, team: str, size: int, iterations: int, every: int, camera: Camera, seed: int,
               runs: int = 1, noise: float = SENSOR_NOISE, model: CameraModel | None = None,
               visited_map: str = "arena", model_name: str = "", sensor: str = "fov", dead_load: str = "keep",
-              limits: str | None = None) -> dict:
+              limits: str | None = None, detector_floor: float = 0.0) -> dict:
     """Sampled over `runs` runs (world ids 0..runs-1 of `seed`), each up to `iterations`
     iterations; `model`: the camera's degradations (default: preset(model_name), ideal);
     `visited_map` "literal": robots blind to the arena's walls (the scenes before the
     searching-stall fix; they explore otherwise, so they meet other scenes); `sensor`
     "camera": the robots perceive with the engine's camera sensor (else the field of view);
     `dead_load`: the map's rule for a dead carrier's mine (world.maps.DEAD_LOADS); `limits`:
-    another file of the camera sensor's limits (default world/camera_sensor.yaml)."""
+    another file of the camera sensor's limits (default world/camera_sensor.yaml);
+    `detector_floor`: the detector's min_width_px (0: none, as blob_detector by default)."""
     if sensor not in SENSORS:
         raise ValueError(f"sensor must be one of {', '.join(SENSORS)}, got {sensor!r}")
     spec = dataclasses.replace(load_map(map_name), dead_load=dead_load)
@@ -67,18 +69,19 @@ def agreement(map_name: str, team: str, size: int, iterations: int, every: int, 
     pal = load_palette()
     model = model if model is not None else preset(model_name)
     ren = Renderer(pal, camera, Effects(noise_sigma=noise, seed=seed), model)
-    det = BarcodeDetector(pal, read_cut_ends=True)        # as blob_detector reads (near poles too)
+    det = BarcodeDetector(pal, read_cut_ends=True, min_width_px=detector_floor)   # as blob_detector reads
     cam_sensor = camera_sensor(model_name or "ideal", camera, pal, path=limits or CAMERA_SENSOR_FILE)
     tally = Tally()
     done = 0
     for run in range(runs):
         w = Worlds(spec, parse_team(team, size), 1, seed=seed, world_ids=[run], fov=camera.hfov,
                    max_iterations=iterations, params=robots, camera_sensor=cam_sensor if sensor == "camera" else None)
-        _sample_run(w, every, ren, det, camera, cam_sensor, tally)
+        _sample_run(w, every, ren, det, camera, cam_sensor, tally, pal.radius)
         done += int(w.iteration[0])
     return {"map": map_name, "samples": tally.total, "agree": tally.agree, "rate": tally.agree / max(1, tally.total),
             "disagreements": dict(tally.wrong), "missed_poles": dict(tally.places), "iterations": done,
-            "calibration": tally.scores("sensor"), "camera_recall": tally.scores("geometric")}
+            "calibration": tally.scores("sensor"), "camera_recall": tally.scores("geometric"),
+            "causes": {f"{t}: {c}": n for (t, c), n in sorted(tally.causes.items())}}
 
 
 SENSORS = ("fov", "camera")
@@ -93,6 +96,7 @@ class Tally:
     agree: int = 0
     wrong: collections.Counter = dataclasses.field(default_factory=collections.Counter)
     places: collections.Counter = dataclasses.field(default_factory=collections.Counter)
+    causes: collections.Counter = dataclasses.field(default_factory=collections.Counter)   # (trigger, cause)
     confusion: dict = dataclasses.field(default_factory=lambda: {k: {t: [0, 0, 0] for t in TRIGGERS}
                                                                  for k in ("sensor", "geometric")})
 
@@ -124,8 +128,27 @@ def _place(blobs: list[tuple[int, float, float, float]], kind: int, hfov: float)
     return "nearer and inside the frame"
 
 
+def disagreement_cause(kind: int, sensed: bool, fov_blobs: list, sensor_blobs: list, camera_blobs: list,
+                       min_width: float, fx: float, radius: float) -> str:
+    """Why the camera sensor and the camera path differ on a detect_* trigger for poles of
+    `kind`: what the field of view holds of that kind and which side sees one (widths
+    2 fx r / depth against the sensor's min_pixels)."""
+    seen = {name: any(b[0] == kind for b in blobs) for name, blobs in
+            (("fov", fov_blobs), ("sensor", sensor_blobs), ("camera", camera_blobs))}
+    if seen["sensor"] and seen["camera"]:
+        return "both see one: its range differs across the trigger's threshold"
+    if sensed:
+        return "the camera misses one that the sensor keeps"
+    if not seen["fov"]:
+        return "the camera reads one where none is in view (a misdecode)"
+    widths = [2.0 * fx * radius / max(1e-9, b[2] * math.cos(b[1])) for b in fov_blobs if b[0] == kind]
+    if max(widths) < min_width:
+        return "the camera reads one narrower than the sensor's min_pixels"
+    return "the camera reads one that the sensor finds hidden, joined or at the frame's side"
+
+
 def _sample_run(w: Worlds, every: int, ren: Renderer, det: BarcodeDetector, camera: Camera, cam_sensor,
-                tally: Tally) -> None:
+                tally: Tally, radius: float) -> None:
     b = 0
     fov_wp = without_camera(w.wp)           # the field of view alone: the geometric truth
     sensor_wp = cam_sensor.row(w.wp)
@@ -138,11 +161,18 @@ def _sample_run(w: Worlds, every: int, ren: Renderer, det: BarcodeDetector, came
             params = w.robot_parameters(b, i)
             blobs = geometric_blobs(w, b, i, fov_wp)
             geo = trigger_bits_of(percept_from_blobs(blobs, [], params), params)
-            sensed = trigger_bits_of(percept_from_blobs(geometric_blobs(w, b, i, sensor_wp), [], params), params)
+            sensor_blobs = geometric_blobs(w, b, i, sensor_wp)
+            sensed = trigger_bits_of(percept_from_blobs(sensor_blobs, [], params), params)
             img = render_robot_view(ren, w, b, i)
-            vis = trigger_bits_of(percept_from_blobs(detections_to_blobs(det.detect(img, camera)), [], params), params)
+            camera_blobs = detections_to_blobs(det.detect(img, camera))
+            vis = trigger_bits_of(percept_from_blobs(camera_blobs, [], params), params)
             tally.total += 1
             tally.count("sensor", sensed, vis)
+            for t, name in enumerate(TRIGGERS):
+                bit = 1 << (3 - t)
+                if name in POLE_OF and sensed & bit != vis & bit:
+                    tally.causes[name, disagreement_cause(POLE_OF[name], bool(sensed & bit), blobs, sensor_blobs,
+                                                          camera_blobs, cam_sensor.min_pixels, camera.fx, radius)] += 1
             tally.count("geometric", geo, vis)
             if geo == vis:
                 tally.agree += 1

@@ -2,7 +2,7 @@
 trigger, camera and map — the calibration table.
 
     rs_run roleswitch_sim tools vision_calibration [--workers 2] [--dead-load keep]
-        [--maps lab,map1] [--cameras ideal,real_camera] [--limits FILE]
+        [--maps lab,map1] [--cameras ideal,real_camera] [--limits FILE] [--detector-floor PX]
         [--write-doc docs/PERFORMANCE.md [--section camera_calibration]]
 
 Four vision_agreement runs with the robots sensing through the camera sensor (lab: 60
@@ -15,11 +15,14 @@ and the camera path's recall against the geometric truth (the field of view alon
 The goal is >= 97 % precision and recall for every trigger; the command exits 1 when a
 cell with camera 1s misses it. `--write-doc` puts the table in the doc's
 `camera_calibration` section (or `--section`). `--limits` runs the sensor with another
-limits file (a written alternative to world/camera_sensor.yaml's measured limits).
+limits file (a written alternative to world/camera_sensor.yaml's measured limits);
+`--detector-floor` runs the camera path with the detector refusing poles narrower than PX
+(blob_detector's min_width_px: a written alternative; 0, the default, refuses none).
 """
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -38,9 +41,9 @@ CAMERAS = ("ideal", "real_camera")
 
 
 def _one(args: tuple) -> tuple[str, str, dict]:
-    (map_name, team, size, runs, iterations, every), model, dead_load, limits = args
+    (map_name, team, size, runs, iterations, every), model, dead_load, limits, floor = args
     res = agreement(map_name, team, size, iterations, every, Camera(), seed=1, runs=runs, model_name=model,
-                    sensor="camera", dead_load=dead_load, limits=limits)
+                    sensor="camera", dead_load=dead_load, limits=limits, detector_floor=floor)
     return map_name, model or "ideal", res
 
 
@@ -64,6 +67,17 @@ def table(results: list[tuple[str, str, dict]]) -> tuple[str, bool]:
     return "\n".join(lines), met
 
 
+def causes_table(results: list[tuple[str, str, dict]]) -> str:
+    """The samples where the sensor and the camera path differ on detect_enemy or
+    detect_dead, by cause (agreement.disagreement_cause)."""
+    lines = ["| map | camera | trigger | why the sensor and the camera differ | samples |", "|---|---|---|---|---|"]
+    for map_name, model, res in results:
+        for key, n in res["causes"].items():
+            trigger, cause = key.split(": ", 1)
+            lines.append(f"| {map_name} | {model} | {trigger} | {cause} | {n} |")
+    return "\n".join(lines) if len(lines) > 2 else "No detect_enemy or detect_dead sample differs."
+
+
 def _pct(v: float, ci: tuple[float, float], n: int) -> str:
     return "—" if n == 0 else f"{v:.1%} [{ci[0]:.1%}, {ci[1]:.1%}]"
 
@@ -78,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cameras", default=",".join(CAMERAS), help="comma-separated, of: " + ", ".join(CAMERAS))
     ap.add_argument("--limits", default=None, metavar="YAML", help="the camera sensor's limits (default: "
                     "world/camera_sensor.yaml)")
+    ap.add_argument("--detector-floor", type=float, default=0.0, metavar="PX",
+                    help="the detector refuses poles narrower than this [px] (blob_detector min_width_px)")
     ap.add_argument("--write-doc", default=None, metavar="MD")
     ap.add_argument("--section", default="camera_calibration", help="the doc's section to replace")
     a = ap.parse_args(argv)
@@ -85,12 +101,14 @@ def main(argv: list[str] | None = None) -> int:
     bad = [m for m in maps if m not in {r[0] for r in RUNS}] + [c for c in cameras if c not in CAMERAS]
     if bad:
         ap.error(f"unknown map or camera: {', '.join(bad)}")
+    if not (math.isfinite(a.detector_floor) and a.detector_floor >= 0.0):
+        ap.error(f"--detector-floor must be a number >= 0 [px], got {a.detector_floor}")
     if a.limits is not None:
         try:
             load_limits(Path(a.limits))
         except CameraSensorError as e:                    # names the file, the field and the value
             ap.error(str(e))
-    jobs = [(run, "" if model == "ideal" else model, a.dead_load, a.limits)
+    jobs = [(run, "" if model == "ideal" else model, a.dead_load, a.limits, a.detector_floor)
             for run in RUNS if run[0] in maps for model in cameras]
     results, t0 = [], time.perf_counter()
     with ProcessPoolExecutor(max_workers=max(1, a.workers)) as pool:
@@ -99,7 +117,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"vision_calibration: {res[0]} {res[1]} done ({len(results)}/{len(jobs)}, "
                   f"{(time.perf_counter() - t0) / 60:.1f} min)", file=sys.stderr, flush=True)
     text, met = table(results)
-    flags = f"--dead-load {a.dead_load}" + (f" --limits {a.limits}" if a.limits else "")
+    text += "\n\n" + causes_table(results)
+    flags = f"--dead-load {a.dead_load}" + (f" --limits {a.limits}" if a.limits else "") + \
+        (f" --detector-floor {a.detector_floor:g}" if a.detector_floor else "")
     text += (f"\n\n`vision_calibration {flags}`: goal (>= {GOAL:.0%} precision and recall, every "
              f"trigger with camera 1s) {'met' if met else 'NOT met'}.")
     print(text)
