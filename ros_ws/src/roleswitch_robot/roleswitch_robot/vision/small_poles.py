@@ -31,6 +31,7 @@ SMALL_BAND_PX = 9          # [px] bands at most this wide seed a profile read (a
 MIN_HEIGHT = 9             # [rows] the smallest pole read so (3 px wide): under it a code is a few specks
 MAX_GAP = 3                # [rows] unclassified rows allowed between two bands (a blurred boundary)
 MAX_MIDDLE = 8             # [rows] the widest unclassified gap between two end bands read for a middle band
+MIDDLE_CONTRAST = 15.0     # such a middle row's chroma over the background's beside it (JPEG ringing has less)
 MIN_BAND_CHROMA = 0.35     # each band's peak chroma, as a share of the read's strongest band's
 MIN_CHROMA_WEIGHT = 0.5    # a colour's palette chroma counts for at least this (ringing stays refused)
 RELAXED_SATURATION = 0.6   # a vivid row's saturation floor, as a share of its colour's
@@ -144,12 +145,13 @@ class ProfileReader:
             vivid = c >= VIVID[0] * background + VIVID[1]
             relaxed = _labels(pixels, self._relaxed)
             lab = np.where((lab < 0) & vivid, relaxed, lab)
-            lab = self._middles(lab, relaxed)
+            lab = self._middles(lab, np.where(c >= background + MIDDLE_CONTRAST, relaxed, -1))
         return lab, c
 
     def _middles(self, lab: np.ndarray, relaxed: np.ndarray) -> np.ndarray:
         """lab with each gap of unclassified rows between two runs of one end colour (at
-        most MAX_MIDDLE rows) given that code's middle colour where `relaxed` reads it."""
+        most MAX_MIDDLE rows) given that code's middle colour where `relaxed` reads it
+        (rows MIDDLE_CONTRAST more colourful than the background beside them)."""
         out = lab.copy()
         runs = _runs(lab)
         for (x, s0, n0), (y, s1, _) in zip(runs, runs[1:]):
