@@ -432,7 +432,7 @@ def test_a_disagreement_is_named_by_what_the_view_holds_and_who_sees_it():
     far, near, enemy = (KIND_ROBOT_DEAD, 0.0, 12.0, 1.0), (KIND_ROBOT_DEAD, 0.2, 6.0, 2.0), (KIND_ENEMY, 0.0, 5.0, 3.0)
 
     def cause(sensed, fov, sensor, camera):
-        return disagreement_cause(KIND_ROBOT_DEAD, sensed, fov, sensor, camera, 4, CAM.fx, PAL.radius)
+        return disagreement_cause(KIND_ROBOT_DEAD, sensed, fov, sensor, camera, 4, CAM, PAL.radius)
     assert cause(False, [enemy], [enemy], [far]).endswith("(a misdecode)")
     assert cause(False, [far], [], [far]) == "the camera reads one narrower than the sensor's min_pixels"
     assert cause(False, [near], [], [near]).startswith("the camera reads one that the sensor finds hidden")

@@ -118,6 +118,11 @@ class Camera:
         ct, st = math.cos(self.tilt), math.sin(self.tilt)
         return ct + b * st, -a, -st + b * ct
 
+    def width_px(self, radius: float, range_m: float, bearing: float) -> float:
+        """[px] the width in the image of a pole of `radius` at horizontal `range_m` and
+        `bearing` (2 fx r / depth)."""
+        return 2.0 * self.fx * radius / (range_m * max(1e-9, math.cos(bearing)))
+
     def bearing(self, u: float, v: float) -> float:
         """[rad] CCW from the robot's heading of the ray through (u, v)."""
         dx, dy, _ = self.ray(u, v)

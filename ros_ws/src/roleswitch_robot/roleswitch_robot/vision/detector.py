@@ -231,7 +231,7 @@ class BarcodeDetector:
 
     def width_px(self, d: Detection, camera: Camera) -> float:
         """[px] the pole's width in the image that its read range and bearing imply."""
-        return 2.0 * camera.fx * self.palette.radius / (d.range * max(1e-9, math.cos(d.bearing)))
+        return camera.width_px(self.palette.radius, d.range, d.bearing)
 
     def _chains(self, bands: list[_Band], img: np.ndarray, camera: Camera) -> list[Detection]:
         """The poles of stacked bands: chains of exactly three, none branching."""

@@ -21,12 +21,12 @@ from __future__ import annotations
 import argparse
 import collections
 import dataclasses
-import math
 import sys
 
 import numpy as np
 
 from roleswitch_robot.core.percept import KIND_ENEMY, KIND_ROBOT_DEAD, percept_from_blobs
+from roleswitch_robot.core.states import DD_BIT, DE_BIT, ID_BIT, II_BIT
 from roleswitch_robot.core.teams import parse_team
 from roleswitch_robot.core.triggers import trigger_bits_of
 from roleswitch_robot.vision import BarcodeDetector, Camera, detections_to_blobs, load_palette
@@ -38,7 +38,8 @@ from ...world.state import Worlds
 from ..camera_model import CameraModel, preset
 from ..render import SENSOR_NOISE, Effects, Renderer, render_robot_view
 
-TRIGGERS = ("detect_enemy", "is_invasion", "detect_dead", "is_dieoff")
+TRIGGER_BITS = {"detect_enemy": DE_BIT, "is_invasion": II_BIT, "detect_dead": DD_BIT, "is_dieoff": ID_BIT}
+TRIGGERS = tuple(TRIGGER_BITS)
 POLE_OF = {"detect_enemy": KIND_ENEMY, "detect_dead": KIND_ROBOT_DEAD}   # the pole a detect_* miss failed to see
 FAR = 20.0          # [m] a pole this far is drawn ~2-3 px per band at 320 x 240
 EDGE = 0.1          # [rad] a pole this close to the frame's edge may be cut by it
@@ -101,8 +102,7 @@ class Tally:
                                                                  for k in ("sensor", "geometric")})
 
     def count(self, which: str, predicted: int, camera: int) -> None:
-        for t, name in enumerate(TRIGGERS):
-            bit = 1 << (3 - t)
+        for name, bit in TRIGGER_BITS.items():
             p, c = bool(predicted & bit), bool(camera & bit)
             if p or c:
                 self.confusion[which][name][0 if p and c else (1 if p else 2)] += 1
@@ -129,10 +129,10 @@ def _place(blobs: list[tuple[int, float, float, float]], kind: int, hfov: float)
 
 
 def disagreement_cause(kind: int, sensed: bool, fov_blobs: list, sensor_blobs: list, camera_blobs: list,
-                       min_width: float, fx: float, radius: float) -> str:
+                       min_width: float, camera: Camera, radius: float) -> str:
     """Why the camera sensor and the camera path differ on a detect_* trigger for poles of
-    `kind`: what the field of view holds of that kind and which side sees one (widths
-    2 fx r / depth against the sensor's min_pixels)."""
+    `kind`: what the field of view holds of that kind and which side sees one (widths in
+    the image, Camera.width_px, against the sensor's min_pixels)."""
     seen = {name: any(b[0] == kind for b in blobs) for name, blobs in
             (("fov", fov_blobs), ("sensor", sensor_blobs), ("camera", camera_blobs))}
     if seen["sensor"] and seen["camera"]:
@@ -141,7 +141,7 @@ def disagreement_cause(kind: int, sensed: bool, fov_blobs: list, sensor_blobs: l
         return "the camera misses one that the sensor keeps"
     if not seen["fov"]:
         return "the camera reads one where none is in view (a misdecode)"
-    widths = [2.0 * fx * radius / max(1e-9, b[2] * math.cos(b[1])) for b in fov_blobs if b[0] == kind]
+    widths = [camera.width_px(radius, b[2], b[1]) for b in fov_blobs if b[0] == kind]
     if max(widths) < min_width:
         return "the camera reads one narrower than the sensor's min_pixels"
     return "the camera reads one that the sensor finds hidden, joined or at the frame's side"
@@ -168,17 +168,15 @@ def _sample_run(w: Worlds, every: int, ren: Renderer, det: BarcodeDetector, came
             vis = trigger_bits_of(percept_from_blobs(camera_blobs, [], params), params)
             tally.total += 1
             tally.count("sensor", sensed, vis)
-            for t, name in enumerate(TRIGGERS):
-                bit = 1 << (3 - t)
+            for name, bit in TRIGGER_BITS.items():
                 if name in POLE_OF and sensed & bit != vis & bit:
                     tally.causes[name, disagreement_cause(POLE_OF[name], bool(sensed & bit), blobs, sensor_blobs,
-                                                          camera_blobs, cam_sensor.min_pixels, camera.fx, radius)] += 1
+                                                          camera_blobs, cam_sensor.min_pixels, camera, radius)] += 1
             tally.count("geometric", geo, vis)
             if geo == vis:
                 tally.agree += 1
             else:
-                for t, name in enumerate(TRIGGERS):
-                    bit = 1 << (3 - t)
+                for name, bit in TRIGGER_BITS.items():
                     if geo & bit != vis & bit:
                         tally.wrong[f"{name} {'missed' if geo & bit else 'extra'}"] += 1
                         if geo & bit and name in POLE_OF:
