@@ -10,5 +10,6 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST   # tests never leave the machine
 # compile the numba kernels up front, engine and node kernels at once (2 cores): under a minute on a
 # fresh machine, a few seconds from the cache afterwards
 python -m roleswitch_sim.tools.warmup --all
-# two workers, each on its own ROS domain (tests/conftest.py): the graph tests mostly wait
-exec python -m pytest tests -n "${TEST_WORKERS:-2}" "$@"
+# three workers on two cores, each on its own ROS domain (tests/conftest.py): the graph tests
+# wait on their nodes part of the time (docs/PERFORMANCE.md §6: -n 2, 3 and 4 side by side)
+exec python -m pytest tests -n "${TEST_WORKERS:-3}" "$@"

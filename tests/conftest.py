@@ -67,6 +67,19 @@ def ros_available() -> bool:
 requires_ros = pytest.mark.skipif(not ros_available(), reason="ROS workspace not built/sourced (run scripts/test.sh)")
 
 
+# The files whose tests run longest (node graphs, trainings: 10-40 s each) start first, so
+# that with two workers the run does not end on one of them while the other worker idles.
+SLOW_FILES = ("test_twin.py", "test_graph.py", "test_hardware_path.py", "test_experiments.py",
+              "test_palette_calibration.py", "test_operator.py")
+
+
+def pytest_collection_modifyitems(session, config, items) -> None:
+    """Longest files first (SLOW_FILES order), then the rest as collected; a stable sort,
+    the same on every xdist worker."""
+    rank = {name: k for k, name in enumerate(SLOW_FILES)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(SLOW_FILES)))
+
+
 class Processes:
     """Spawns node processes in their own process groups and ends exactly those."""
 
@@ -157,7 +170,8 @@ def destroy_nodes_of(ctx) -> None:
     from rclpy.node import Node
     gc.collect()
     for obj in gc.get_objects():
-        if isinstance(obj, Node) and obj.context is ctx:
+        # type(), not isinstance(): a dead weakref.proxy among the objects raises on isinstance
+        if issubclass(type(obj), Node) and obj.context is ctx:
             obj.destroy_node()
 
 
