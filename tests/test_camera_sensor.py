@@ -401,7 +401,7 @@ def test_the_occlusion_curve_of_the_ideal_camera_turns_where_the_sensors_width_t
 def test_pole_curves_classes_split_each_painted_size_by_its_columns_and_rows():
     """The by-class table (kind, painted columns, rows per band) partitions the painted-size
     table: each class's size is the fewer of its columns and rows, and the counts add up."""
-    from roleswitch_sim.vision.measure.pole_curve import curve
+    from roleswitch_sim.vision.measure.pole_curve import bias_by_band_rows, curve
     res = curve("real_camera", per_width=6, widths=(3.0, 3.5, 4.0, 4.5))
     by_size: dict = {}
     for (kind, cols, rows), row in res["by_class"].items():
@@ -410,6 +410,26 @@ def test_pole_curves_classes_split_each_painted_size_by_its_columns_and_rows():
         got[0], got[1] = got[0] + row["read"], got[1] + row["of"]
     assert by_size == {px: [r["read"], r["of"]] for px, r in res["by_pixels"].items()}
     assert sum(of for _, of in by_size.values()) == 24
+    bias = bias_by_band_rows(res["by_class"])
+    reads = sum(r["read"] for r in res["by_class"].values())
+    assert sum(n for n, _, _ in bias.values()) == reads and all(rms >= abs(mean) for _, mean, rms in bias.values())
+
+
+def test_pole_curve_measures_a_camera_model_the_sensor_has_no_limits_for():
+    """A new camera is measured before its limits exist (pole_curve --camera-model NAME)."""
+    from roleswitch_sim.vision.measure.pole_curve import curve, occlusion_curve
+    assert "blur 1.5 px" not in load_limits()
+    res = curve("blur 1.5 px", per_width=3, widths=(5.0,))
+    assert sum(r["of"] for r in res["by_pixels"].values()) == 3
+    assert sum(r["of"] for r in occlusion_curve("blur 1.5 px", per_run=1).values()) == 24
+
+
+def test_the_ideal_cameras_range_is_the_painted_rows_range_at_every_band_height():
+    """Through the ideal camera the detector's ends are the painted ends: its read range
+    against the painted rows' range is off by well under a percent at 2-6 rows per band."""
+    from roleswitch_sim.vision.measure.pole_curve import bias_by_band_rows, curve
+    bias = bias_by_band_rows(curve("", per_width=6, widths=(2.5, 3.5, 4.5, 6.0))["by_class"])
+    assert set(bias) >= {3, 4, 6} and all(abs(mean) < 0.005 and rms < 0.01 for _, mean, rms in bias.values())
 
 
 @pytest.mark.parametrize("args, says", [(["--maps", "map9"], "unknown map or camera: map9"),

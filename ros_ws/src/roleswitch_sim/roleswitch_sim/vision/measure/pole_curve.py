@@ -92,6 +92,13 @@ def edge_scenes(gap_px: float, n: int, rng: np.random.Generator, palette: Palett
     return out
 
 
+def _painting(camera: Camera, palette: Palette) -> np.ndarray:
+    """A world parameter row with the camera's and the poles' geometry, for the painted
+    columns and rows (camera_sensor's, the same whatever the model: any camera model is
+    measured, also one the sensor has no limits for yet)."""
+    return camera_sensor("ideal", camera, palette).row()
+
+
 def _camera_path(model_name: str, seed: int, palette: Palette, camera: Camera):
     """A function poles, frame -> what the graph's camera path (world_sim's renderer with
     its noise and the camera model, blob_detector's detector) reads of them."""
@@ -188,7 +195,7 @@ def occlusion_curve(model_name: str = "", per_run: int = 40, seed: int = 1, pale
     palette = palette or load_palette()
     camera = camera or Camera()
     detect = _camera_path(model_name, seed, palette, camera)
-    wp = camera_sensor(model_name or "ideal", camera, palette).row()
+    wp = _painting(camera, palette)
     pairs = disjoint_pairs(palette)
     rng = np.random.default_rng(seed + 3)
     out: dict = {}
@@ -232,7 +239,7 @@ def curve(model_name: str = "", per_width: int = 40, seed: int = 1, palette: Pal
     palette = palette or load_palette()
     camera = camera or Camera()
     read = _reader(model_name, seed, palette, camera)
-    wp = camera_sensor(model_name or "ideal", camera, palette).row()
+    wp = _painting(camera, palette)
     rng = np.random.default_rng(seed)
     by_width: dict = {}
     by_pixels: dict = {}
@@ -274,6 +281,19 @@ def range_error(by_pixels: dict[int, dict], limit: float, key: str = "errors") -
     if e.size == 0:
         return math.nan, math.nan
     return float(np.median(np.abs(e))), float(np.sqrt(np.mean(e * e)))
+
+
+def bias_by_band_rows(by_class: dict) -> dict[int, tuple[int, float, float]]:
+    """{rows per band: (reads, mean, RMS)} of the read ranges' relative errors against
+    the painted rows' range (camera_sensor.read_range), every kind and column count
+    together: how far the detector's halfway-to-the-background ends sit from the painted
+    ends (on a band too thin for the blur to leave its full colour, the halfway point lies
+    outside it and the pole reads near)."""
+    out: dict = {}
+    for (_, _, rows), row in by_class.items():
+        out.setdefault(rows, []).extend(row["residuals"])
+    return {rows: (len(e), float(np.mean(e)), float(np.sqrt(np.mean(np.square(e)))))
+            for rows, e in sorted(out.items()) if e}
 
 
 def _line(label, row) -> str:
@@ -331,6 +351,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  -> read at >= {GOAL:.0%} from {limit} painted px; range error median {med:.2%}, RMS {rms:.2%}; "
               f"beyond the painted rows' rounding RMS {residual:.2%}", flush=True)
         _print_classes(m or "ideal", res["by_class"], limit, head)
+        print(f"camera {m or 'ideal'}: the read range against the painted rows' range, by rows per band\n"
+              f"    rows  reads     mean     RMS")
+        for rows, (n, mean_e, rms_e) in bias_by_band_rows(res["by_class"]).items():
+            print(f"  {rows:6d}  {n:5d}  {mean_e:+7.2%}  {rms_e:6.2%}")
         print(f"camera {m or 'ideal'}: poles {EDGE_WIDTHS[0]:.0f}-{EDGE_WIDTHS[1]:.0f} px wide by the painted gap "
               f"to the frame's side [px]\n     gap{head}")
         for g, row in edges.items():
