@@ -67,17 +67,24 @@ def ros_available() -> bool:
 requires_ros = pytest.mark.skipif(not ros_available(), reason="ROS workspace not built/sourced (run scripts/test.sh)")
 
 
-# The files whose tests run longest (node graphs, trainings: 10-40 s each) start first, so
-# that with two workers the run does not end on one of them while the other worker idles.
-SLOW_FILES = ("test_twin.py", "test_graph.py", "test_hardware_path.py", "test_experiments.py",
+# The files whose tests run longest start first, so that the run does not end on one worker
+# while the others idle: the behaviour probes of every committed row (2 min on a fresh clone,
+# whose version cache is empty), then node graphs and trainings (10-40 s each).
+SLOW_FILES = ("test_experiments.py", "test_twin.py", "test_graph.py", "test_hardware_path.py",
               "test_palette_calibration.py", "test_operator.py")
+SLOW_TESTS = ("test_the_committed_results_are_of_todays_engine", "test_triggers_from_images_agree_with_geometric_triggers",
+              "test_all_quick_outputs_pass_the_schema_and_resume",
+              "test_a_training_killed_mid_trial_resumes_from_its_checkpoint_to_the_same_tables")
 
 
 def pytest_collection_modifyitems(session, config, items) -> None:
-    """Longest files first (SLOW_FILES order), then the rest as collected; a stable sort,
-    the same on every xdist worker."""
+    """The slowest tests of a fresh clone first (SLOW_TESTS), then the longest files
+    (SLOW_FILES order), then the rest as collected; a stable sort, the same on every
+    xdist worker."""
+    first = {name: k for k, name in enumerate(SLOW_TESTS)}
     rank = {name: k for k, name in enumerate(SLOW_FILES)}
-    items.sort(key=lambda item: rank.get(item.path.name, len(SLOW_FILES)))
+    items.sort(key=lambda item: (first.get(item.originalname, len(SLOW_TESTS)),
+                                 rank.get(item.path.name, len(SLOW_FILES))))
 
 
 class Processes:
