@@ -8,6 +8,7 @@
 #                  [--exit-on-finish] [--composed] [--perception camera|geometric|camera_sensor]
 #                  [--controller qlearn|handcoded|fixed] [--trace FILE.npz] [--lockstep-timeout S]
 #                  [--camera-model NAME] [--trials T] [--save DIR] [--resume] [--executor single|events]
+#                  [--detector-floor PX]
 #
 # --composed runs each robot's four nodes in one process (roleswitch_robot robot_stack):
 # the same nodes and topics, 1 + N processes instead of 1 + 4N (6 robots on 2 cores).
@@ -21,6 +22,9 @@
 #   paper's homogeneous switcher; fixed: FORAGER).
 # --camera-model NAME: render through a real camera's degradations (e.g. real_camera;
 #   roleswitch_sim.vision.camera_model.WORST).
+# --detector-floor PX: each blob_detector refuses poles narrower than PX in the image, from
+#   their read range (its parameter min_width_px; 0 by default: none; the written
+#   alternative of docs/PERFORMANCE.md §3 is 4 for the real camera).
 # --trials T: learn on the graph (lockstep): T trials, trial t in episode t + 1 of the
 #   world (the engine's training), every robot keeping its table; one line per trial in
 #   world_sim's log, OUT/curve.{csv,json,png}. --save DIR: each robot's table is saved to
@@ -40,7 +44,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 MAP=lab; ROBOTS=2; POLICY=none; LEARNING=true; MODE=lockstep; RATE=10; SEED=1; ENEMY=scripted
 OUT=sim_out; RECORD=""; TIME_LIMIT=0; MAX_ITERATIONS=1000000; EXIT_ON_FINISH=false; COMPOSED=false
 PERCEPTION=camera; CONTROLLER=qlearn; TRACE=""; LOCKSTEP_TIMEOUT=0.5; CAMERA_MODEL=""; TRIALS=0; SAVE=""; RESUME=false
-EXECUTOR="${ROLESWITCH_EXECUTOR:-events}"
+EXECUTOR="${ROLESWITCH_EXECUTOR:-events}"; DETECTOR_FLOOR=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --map) MAP="$2"; shift 2 ;;
@@ -66,7 +70,8 @@ while [ $# -gt 0 ]; do
     --save) SAVE="$2"; shift 2 ;;
     --resume) RESUME=true; shift ;;
     --executor) EXECUTOR="$2"; shift 2 ;;
-    -h|--help) sed -n '2,36p' "$0"; exit 0 ;;
+    --detector-floor) DETECTOR_FLOOR="$2"; shift 2 ;;
+    -h|--help) sed -n '2,41p' "$0"; exit 0 ;;
     *) echo "sim.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -74,6 +79,11 @@ case "$ROBOTS" in ''|*[!0-9]*) echo "sim.sh: --robots must be a number, got '$RO
 case "$PERCEPTION" in camera|geometric|camera_sensor) ;; *) echo "sim.sh: --perception must be camera, geometric or camera_sensor, got '$PERCEPTION'" >&2; exit 2 ;; esac
 case "$CONTROLLER" in qlearn|handcoded|fixed) ;; *) echo "sim.sh: --controller must be qlearn, handcoded or fixed, got '$CONTROLLER'" >&2; exit 2 ;; esac
 case "$EXECUTOR" in single|events) ;; *) echo "sim.sh: --executor must be single or events, got '$EXECUTOR'" >&2; exit 2 ;; esac
+if [ -n "$DETECTOR_FLOOR" ]; then
+  [[ "$DETECTOR_FLOOR" =~ ^[0-9]+(\.[0-9]*)?$ ]] \
+    || { echo "sim.sh: --detector-floor must be a number >= 0 [px], got '$DETECTOR_FLOOR'" >&2; exit 2; }
+  [[ "$DETECTOR_FLOOR" == *.* ]] || DETECTOR_FLOOR="$DETECTOR_FLOOR.0"   # a double parameter: 4 -> 4.0
+fi
 export ROLESWITCH_EXECUTOR="$EXECUTOR"
 # shellcheck source=/dev/null
 source "$ROOT/scripts/env.sh"
@@ -134,6 +144,7 @@ for i in $(seq 1 "$ROBOTS"); do
   COMMON=(--ros-args -r "__ns:=$NS" --params-file "$PARAMS" --params-file "$MAP_PARAMS" -p "seed:=$SEED"
           -p "robot_index:=$i")
   [ "$MODE" = lockstep ] && COMMON+=(-p "lockstep:=true")   # decide on one iteration's inputs: reproducible
+  [ -n "$DETECTOR_FLOOR" ] && COMMON+=(-p "min_width_px:=$DETECTOR_FLOOR")   # declared by blob_detector alone
   RS=("${COMMON[@]}" -p "learning:=$LEARNING" -p "controller:=$CONTROLLER")
   MAP_NAME=${MAP##*/}; MAP_NAME=${MAP_NAME%.yaml}
   if [ -n "$SAVE" ]; then RS+=(-p "save_path:=$SAVE/${MAP_NAME}_robot$i.yaml"); fi

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
 import time
 
 import numpy as np
@@ -234,6 +235,14 @@ def test_real_time_mode_runs_on_drivers_topics(processes, rclpy_context, tmp_pat
     log = tmp_path / "robot2_robot_stack.log"
     assert obs.until(lambda: "incompatible QoS" in log.read_text(), 10), log.read_text()[-2000:]
     obs.node.destroy_publisher(bad)
+
+
+@pytest.mark.parametrize("floor", ["-1", "abc", "4px"])
+def test_sim_sh_refuses_a_detector_floor_that_is_no_number_in_one_line(floor):
+    r = subprocess.run(["bash", str(ROOT / "scripts" / "sim.sh"), "--detector-floor", floor],
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and r.stderr.strip() == \
+        f"sim.sh: --detector-floor must be a number >= 0 [px], got '{floor}'", r.stderr
 
 
 def test_killing_one_behaviour_stops_that_robot_and_a_restart_resumes(processes, rclpy_context, tmp_path):

@@ -41,6 +41,8 @@ class BlobDetector(Node):
                                                       min_width_px=floor)
         except PaletteError as e:
             raise SystemExit(f"blob_detector: parameter palette: {e}") from None
+        if floor > 0.0:
+            self.get_logger().info(f"refusing poles narrower than {floor:g} px (min_width_px)")
         self.mount = positive_param(self, "mount_height")
         self.tilt = typed_param(self, "tilt", float, lambda t: abs(t) < math.pi / 2, "an angle in (-pi/2, pi/2) rad")
         self.camera: Camera | None = None
