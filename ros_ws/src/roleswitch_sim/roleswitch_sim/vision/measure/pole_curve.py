@@ -57,12 +57,18 @@ MATCH = math.radians(2.0)
 WIDTHS = tuple(round(1.0 + 0.1 * k, 1) for k in range(51))     # 1.0 .. 6.0 px
 
 
+def depth_of_width(width_px: float, camera: Camera, palette: Palette) -> float:
+    """[m] the depth at which a pole is `width_px` wide on the optical axis (2 f r / X =
+    width; the inverse of Camera.width_px at bearing 0)."""
+    return 2.0 * camera.fx * palette.radius / width_px
+
+
 def width_scenes(width_px: float, n: int, rng: np.random.Generator, palette: Palette,
                  camera: Camera) -> list[tuple[Pole, float, float]]:
     """n single poles (kinds in turn) exactly width_px wide, their whole width at least a
     pixel inside the frame, at random bearings: (pole, bearing, range)."""
     kinds = sorted(palette.codes)
-    depth = 2.0 * camera.fx * palette.radius / width_px
+    depth = depth_of_width(width_px, camera, palette)
     out = []
     for k in range(n):
         # lateral offset whose columns [u - w/2, u + w/2] stay within [1, W - 1]
@@ -84,7 +90,7 @@ def edge_scenes(gap_px: float, n: int, rng: np.random.Generator, palette: Palett
     out = []
     for k in range(n):
         w = float(rng.uniform(*EDGE_WIDTHS))
-        depth = 2.0 * camera.fx * palette.radius / w
+        depth = depth_of_width(w, camera, palette)
         u = gap_px + w / 2 if k % 2 == 0 else camera.width - gap_px - w / 2
         y = (camera.cx - u) * depth / camera.fx
         painted = np.rint(u - w / 2) if k % 2 == 0 else camera.width - np.rint(u + w / 2)
@@ -162,7 +168,7 @@ def join_curve(model_name: str = "", per_gap: int = 36, seed: int = 1, palette: 
         for n in range(per_gap):
             a, b = pairs[n % len(pairs)]
             w = float(rng.uniform(*JOIN_WIDTHS))
-            depth = 2.0 * camera.fx * palette.radius / w
+            depth = depth_of_width(w, camera, palette)
             u1 = float(rng.uniform(30.0, camera.width - 30.0 - 2 * w - g))
             u2 = u1 + w + g
             poles = [Pole(a, depth, (camera.cx - u1) * depth / camera.fx),
@@ -202,7 +208,7 @@ def occlusion_curve(model_name: str = "", per_run: int = 40, seed: int = 1, pale
     for n in range(per_run * 24):
         kind, other = pairs[n % len(pairs)]
         w = float(rng.uniform(*OCCLUSION_WIDTHS))
-        depth = 2.0 * camera.fx * palette.radius / w
+        depth = depth_of_width(w, camera, palette)
         u = float(rng.uniform(2.0 * w + 4.0, camera.width - 2.0 * w - 4.0))
         a, b = _span(depth, (camera.cx - u) * depth / camera.fx, palette.radius, wp)
         run = int(rng.integers(min_run, max(min_run + 1, int(b - a))))
